@@ -1,0 +1,705 @@
+//! `appA-smoke`: the smoke characterisation tests of appendix A (laser extinction, gravimetric
+//! and DRX concentrations, the consistency analysis of section A.5.2), simulated in the
+//! large-scale hallway.
+
+use super::{Experiment, RunOptions};
+use crate::EvalError;
+use crate::figures::{Panel, Series, line_chart};
+use crate::output::ExperimentOutput;
+use scenarios::experiments::AppASmoke;
+use sim::instruments::{DustMonitor, GravimetricSampler};
+use sim::smoke::visibility::{
+    extinction_from_intensity_ratio, mass_intensity_ratio, visibility_from_extinction,
+};
+
+/// The appendix A experiment.
+pub struct AppASmokeExperiment;
+
+/// The seed's reference values (tables 11, 15, 16 and section A.5.2), for the seed column only.
+mod seed {
+    pub const PROPANE_LASER: [f64; 5] = [0.74, 0.69, 0.64, 0.66, 0.81];
+    pub const WOOD_LASER: [f64; 5] = [0.90, 0.80, 0.79, 0.76, 0.78];
+    pub const PROPANE_DRX_MG: [f64; 5] = [50.0, 54.0, 54.0, 54.0, 54.0];
+    pub const PROPANE_DRX_RATIO: [f64; 5] = [0.51, 0.48, 0.48, 0.48, 0.48];
+    pub const WOOD_DRX_MG: [f64; 5] = [6.0, 9.0, 28.0, 30.0, 40.0];
+    pub const WOOD_DRX_RATIO: [f64; 5] = [0.92, 0.89, 0.69, 0.67, 0.58];
+}
+
+/// Everything simulated for one smoke.
+struct SmokeRun {
+    name: String,
+    times: Vec<f64>,
+    true_ratio: Vec<f64>,
+    raw: Vec<f64>,
+    filtered: Vec<f64>,
+    drx_mg: Vec<f64>,
+    drx_saturated: Vec<bool>,
+    arrival_s: Option<f64>,
+    gravimetric_mg: Option<f64>,
+    baseline_std: Option<f64>,
+    noise_std: f64,
+    path_m: f64,
+    window: usize,
+}
+
+impl SmokeRun {
+    fn index_at(&self, t: f64) -> Option<usize> {
+        let dt = self.times.get(1).map_or(1.0, |t1| t1 - self.times[0]);
+        let k = (t / dt).round();
+        (k >= 0.0 && (k as usize) < self.times.len()).then_some(k as usize)
+    }
+
+    fn filtered_at(&self, t: f64) -> Option<f64> {
+        self.index_at(t).map(|k| self.filtered[k])
+    }
+
+    fn drx_at(&self, t: f64) -> Option<f64> {
+        self.index_at(t).map(|k| self.drx_mg[k])
+    }
+
+    /// Filtered reading's noise, the floor below which the photodiode sees nothing.
+    fn noise_floor(&self) -> f64 {
+        2.0 * self.noise_std / (self.window as f64).sqrt()
+    }
+}
+
+fn moving_average(x: &[f64], window: usize) -> Vec<f64> {
+    let half = window / 2;
+    let mut prefix = vec![0.0; x.len() + 1];
+    for (k, v) in x.iter().enumerate() {
+        prefix[k + 1] = prefix[k] + v;
+    }
+    (0..x.len())
+        .map(|k| {
+            let lo = k.saturating_sub(half);
+            let hi = (k + half + 1).min(x.len());
+            (prefix[hi] - prefix[lo]) / (hi - lo) as f64
+        })
+        .collect()
+}
+
+fn mean(x: &[f64]) -> Option<f64> {
+    (!x.is_empty()).then(|| x.iter().sum::<f64>() / x.len() as f64)
+}
+
+/// Two sample standard deviations (the seed's "+/- for 2 standard deviations").
+fn two_sigma(x: &[f64]) -> Option<f64> {
+    let m = mean(x)?;
+    (x.len() > 1)
+        .then(|| 2.0 * (x.iter().map(|v| (v - m).powi(2)).sum::<f64>() / (x.len() - 1) as f64).sqrt())
+}
+
+impl Experiment for AppASmokeExperiment {
+    fn id(&self) -> &'static str {
+        "appA-smoke"
+    }
+
+    fn description(&self) -> &'static str {
+        "Appendix A: laser extinction, gravimetric and DRX concentrations of latex, propane and wood smoke in the hallway (fig. 88, tables 11, 15, 16)"
+    }
+
+    fn run(&self, options: &RunOptions, out: &mut ExperimentOutput) -> Result<(), EvalError> {
+        let exp = AppASmoke::builtin()?;
+        let c = &exp.config;
+        let dt = c.sample_interval_s;
+        let n = (c.duration_s / dt).floor() as usize + 1;
+        let times: Vec<f64> = (0..n).map(|k| k as f64 * dt).collect();
+        let window = ((c.filter_window_s / dt).round() as usize).max(1) | 1;
+        let progress = crate::progress::bar(exp.runs.len() as u64, "appA-smoke");
+
+        let mut runs = Vec::new();
+        for (run, scenario) in &exp.runs {
+            let Some(base_laser) = scenario.laser_extinction.iter().find(|l| l.name == c.laser) else {
+                return Err(EvalError::Usage(format!(
+                    "no laser {} in {}",
+                    c.laser, scenario.name
+                )));
+            };
+            let mut laser = base_laser.clone();
+            laser.noise_std = run.laser_noise_std;
+            let drx = DustMonitor {
+                point: exp.sampler_point,
+                response: c.drx_response,
+                max_g_m3: c.drx_max_mg_m3 / 1000.0,
+            };
+            let mut rng = sim::rng::stream(options.seed, 0, &format!("appA-smoke/{}/photodiode", run.name));
+            let (mut true_ratio, mut raw, mut drx_mg, mut drx_saturated) = (
+                Vec::with_capacity(n),
+                Vec::with_capacity(n),
+                Vec::with_capacity(n),
+                Vec::with_capacity(n),
+            );
+            for &t in &times {
+                let smoke = scenario.world.smoke.at(t);
+                true_ratio.push(laser.true_ratio(&smoke));
+                raw.push(laser.measure(&smoke, &mut rng));
+                let reading = drx.measure(&smoke);
+                drx_mg.push(reading.mass_g_m3 * 1000.0);
+                drx_saturated.push(reading.saturated);
+            }
+            let filtered = moving_average(&raw, window);
+            // Arrival: the first of two consecutive raw readings well below the clear baseline
+            // (the centred filter would anticipate it).
+            let drop = 1.0 - c.arrival_noise_sigmas * laser.noise_std.max(1e-4);
+            let arrival_s = raw
+                .windows(2)
+                .position(|w| w[0] < drop && w[1] < drop)
+                .map(|k| times[k]);
+            let gravimetric_mg = arrival_s.map(|t0| {
+                GravimetricSampler {
+                    point: exp.sampler_point,
+                    capture_efficiency: c.gravimetric_capture_efficiency,
+                }
+                .measure(&scenario.world.smoke, t0, run.gravimetric_flow_min * 60.0)
+                    * 1000.0
+            });
+            let baseline: Vec<f64> = raw
+                .iter()
+                .zip(&true_ratio)
+                .filter(|(_, t)| **t > 1.0 - 1e-12)
+                .map(|(r, _)| *r)
+                .collect();
+            let baseline_std = two_sigma(&baseline).map(|s| s / 2.0);
+            runs.push(SmokeRun {
+                name: run.name.clone(),
+                times: times.clone(),
+                true_ratio,
+                raw,
+                filtered,
+                drx_mg,
+                drx_saturated,
+                arrival_s,
+                gravimetric_mg,
+                baseline_std,
+                noise_std: laser.noise_std,
+                path_m: laser.path_length(),
+                window,
+            });
+            progress.inc(1);
+        }
+        progress.finish_and_clear();
+        write_outputs(&runs, &exp, out)
+    }
+}
+
+fn write_outputs(runs: &[SmokeRun], exp: &AppASmoke, out: &mut ExperimentOutput) -> Result<(), EvalError> {
+    let c = &exp.config;
+    let sigma = c.assumed_sigma_s_m2_per_g;
+    let sigma_alt = c.alternative_sigma_s_m2_per_g;
+    let vis_c = c.visibility_constant;
+    let find = |name: &str| runs.iter().find(|r| r.name == name);
+
+    // ---- Figure 88 and the DRX histories ----
+    let mut header = vec!["t_s".to_string()];
+    for r in runs {
+        for col in ["true", "raw", "filtered"] {
+            header.push(format!("{}_{col}_intensity_ratio", r.name));
+        }
+    }
+    let rows: Vec<Vec<Option<f64>>> = (0..runs[0].times.len())
+        .map(|k| {
+            let mut row = vec![Some(runs[0].times[k])];
+            for r in runs {
+                row.extend([Some(r.true_ratio[k]), Some(r.raw[k]), Some(r.filtered[k])]);
+            }
+            row
+        })
+        .collect();
+    let header_refs: Vec<&str> = header.iter().map(String::as_str).collect();
+    out.write_csv("figure88_intensity_ratio.csv", &header_refs, &rows)?;
+    let panels: Vec<Panel> = runs
+        .iter()
+        .enumerate()
+        .map(|(i, r)| Panel {
+            title: format!("({}) {} smoke", ["a", "b", "c"].get(i).unwrap_or(&""), r.name),
+            x_label: "time [s]".into(),
+            y_label: "I/I0 (632.8 nm)".into(),
+            series: vec![
+                Series {
+                    name: "photodiode (raw)".into(),
+                    points: r.times.iter().zip(&r.raw).map(|(t, v)| (*t, *v)).collect(),
+                    color: 5,
+                    thin: true,
+                    ..Default::default()
+                },
+                Series {
+                    name: format!("filtered ({} s)", r.window),
+                    points: r.times.iter().zip(&r.filtered).map(|(t, v)| (*t, *v)).collect(),
+                    color: 0,
+                    ..Default::default()
+                },
+                Series {
+                    name: "exact transmittance".into(),
+                    points: r.times.iter().zip(&r.true_ratio).map(|(t, v)| (*t, *v)).collect(),
+                    color: 1,
+                    thin: true,
+                    ..Default::default()
+                },
+            ],
+            y_range: Some((-0.05, 1.08)),
+            ..Default::default()
+        })
+        .collect();
+    line_chart(
+        &out.path("figure88_intensity_ratio.png"),
+        &panels,
+        panels.len(),
+        1,
+        (900, 1100),
+    )?;
+
+    let mut drx_header = vec!["t_s".to_string()];
+    for r in runs {
+        drx_header.push(format!("{}_drx_mg_m3", r.name));
+        drx_header.push(format!("{}_drx_saturated", r.name));
+    }
+    let drx_rows: Vec<Vec<Option<f64>>> = (0..runs[0].times.len())
+        .map(|k| {
+            let mut row = vec![Some(runs[0].times[k])];
+            for r in runs {
+                row.push(Some(r.drx_mg[k]));
+                row.push(Some(if r.drx_saturated[k] { 1.0 } else { 0.0 }));
+            }
+            row
+        })
+        .collect();
+    let drx_refs: Vec<&str> = drx_header.iter().map(String::as_str).collect();
+    out.write_csv("drx_concentration.csv", &drx_refs, &drx_rows)?;
+    line_chart(
+        &out.path("drx_concentration.png"),
+        &[Panel {
+            title: "DustTrak DRX at 1.2 m in, 1.6 m up (figures 92, 95, 98)".into(),
+            x_label: "time [s]".into(),
+            y_label: "mass concentration [mg/m^3]".into(),
+            series: runs
+                .iter()
+                .enumerate()
+                .map(|(i, r)| Series {
+                    name: r.name.clone(),
+                    points: r.times.iter().zip(&r.drx_mg).map(|(t, v)| (*t, *v)).collect(),
+                    color: i,
+                    ..Default::default()
+                })
+                .collect(),
+            ..Default::default()
+        }],
+        1,
+        1,
+        (900, 450),
+    )?;
+
+    // ---- Tables 11, 15, 16 ----
+    let tt = &c.table_times_after_arrival_s;
+    let table_values = |r: &SmokeRun| -> (Vec<Option<f64>>, Vec<Option<f64>>) {
+        let laser = tt
+            .iter()
+            .map(|t| r.arrival_s.and_then(|a| r.filtered_at(a + t)))
+            .collect();
+        let drx = tt
+            .iter()
+            .map(|t| r.arrival_s.and_then(|a| r.drx_at(a + t)))
+            .collect();
+        (laser, drx)
+    };
+    let (propane, wood) = (find("propane"), find("wood"));
+    if let (Some(p), Some(w)) = (propane, wood) {
+        let (pl, _) = table_values(p);
+        let (wl, _) = table_values(w);
+        let rows: Vec<Vec<Option<f64>>> = tt
+            .iter()
+            .enumerate()
+            .map(|(k, t)| {
+                vec![
+                    Some(*t),
+                    pl[k],
+                    seed::PROPANE_LASER.get(k).copied(),
+                    wl[k],
+                    seed::WOOD_LASER.get(k).copied(),
+                ]
+            })
+            .collect();
+        out.write_csv(
+            "table11.csv",
+            &[
+                "time_after_arrival_s",
+                "propane_ours",
+                "propane_seed",
+                "wood_ours",
+                "wood_seed",
+            ],
+            &rows,
+        )?;
+    }
+
+    let mut summary_rows: Vec<(String, Option<f64>, Option<f64>, &str, String)> = Vec::new();
+    let path_of = |r: &SmokeRun| r.path_m;
+    let fmt = |x: Option<f64>| x.map(crate::summary::format_number).unwrap_or_default();
+    for (
+        r,
+        table_name,
+        seed_laser,
+        seed_drx_mg,
+        seed_drx_ratio,
+        seed_grav_mg,
+        seed_grav_ratio,
+        seed_two_sigma,
+    ) in [
+        (
+            propane,
+            "table15_propane.csv",
+            seed::PROPANE_LASER,
+            seed::PROPANE_DRX_MG,
+            seed::PROPANE_DRX_RATIO,
+            24.0,
+            0.72,
+            (0.14, 0.03),
+        ),
+        (
+            wood,
+            "table16_wood.csv",
+            seed::WOOD_LASER,
+            seed::WOOD_DRX_MG,
+            seed::WOOD_DRX_RATIO,
+            15.0,
+            0.82,
+            (0.11, 0.30),
+        ),
+    ] {
+        let Some(r) = r else { continue };
+        let (laser, drx) = table_values(r);
+        let l = path_of(r);
+        let grav_ratio = r
+            .gravimetric_mg
+            .map(|m| mass_intensity_ratio(sigma, m / 1000.0, l));
+        let drx_ratio: Vec<Option<f64>> = drx
+            .iter()
+            .map(|m| m.map(|m| mass_intensity_ratio(sigma, m / 1000.0, l)))
+            .collect();
+        let mut rows: Vec<Vec<String>> = Vec::new();
+        for k in 0..tt.len() {
+            rows.push(vec![
+                fmt(Some(tt[k])),
+                fmt(laser[k]),
+                fmt(seed_laser.get(k).copied()),
+                fmt(r.gravimetric_mg),
+                fmt(Some(seed_grav_mg)),
+                fmt(grav_ratio),
+                fmt(Some(seed_grav_ratio)),
+                fmt(drx[k]),
+                fmt(seed_drx_mg.get(k).copied()),
+                fmt(drx_ratio[k]),
+                fmt(seed_drx_ratio.get(k).copied()),
+            ]);
+        }
+        let laser_v: Vec<f64> = laser.iter().flatten().copied().collect();
+        let drx_v: Vec<f64> = drx_ratio.iter().flatten().copied().collect();
+        let seed_avg = |x: &[f64]| mean(x);
+        rows.push(vec![
+            "average".into(),
+            fmt(mean(&laser_v)),
+            fmt(seed_avg(&seed_laser)),
+            String::new(),
+            String::new(),
+            fmt(grav_ratio),
+            fmt(Some(seed_grav_ratio)),
+            String::new(),
+            String::new(),
+            fmt(mean(&drx_v)),
+            fmt(seed_avg(&seed_drx_ratio)),
+        ]);
+        rows.push(vec![
+            "two_sigma".into(),
+            fmt(two_sigma(&laser_v)),
+            fmt(Some(seed_two_sigma.0)),
+            String::new(),
+            String::new(),
+            String::new(),
+            String::new(),
+            String::new(),
+            String::new(),
+            fmt(two_sigma(&drx_v)),
+            fmt(Some(seed_two_sigma.1)),
+        ]);
+        out.write_text_csv(
+            table_name,
+            &[
+                "time_after_arrival_s",
+                "laser_ratio_ours",
+                "laser_ratio_seed",
+                "gravimetric_mg_m3_ours",
+                "gravimetric_mg_m3_seed",
+                "gravimetric_ratio_ours",
+                "gravimetric_ratio_seed",
+                "drx_mg_m3_ours",
+                "drx_mg_m3_seed",
+                "drx_ratio_ours",
+                "drx_ratio_seed",
+            ],
+            &rows,
+        )?;
+
+        let name = &r.name;
+        let by_construction = "DRX readings are our input concentration history (built from the seed's DRX), so agreement is by construction";
+        summary_rows.push((
+            format!("{name}.laser.intensity_ratio"),
+            mean(&laser_v),
+            seed_avg(&seed_laser),
+            "",
+            "mean filtered photodiode I/I0 at the five table times".into(),
+        ));
+        summary_rows.push((
+            format!("{name}.laser.two_sigma"),
+            two_sigma(&laser_v),
+            Some(seed_two_sigma.0),
+            "",
+            "2 sample standard deviations over the five table times".into(),
+        ));
+        summary_rows.push((
+            format!("{name}.gravimetric.mass_concentration_mg_m3"),
+            r.gravimetric_mg,
+            Some(seed_grav_mg),
+            "mg/m^3",
+            format!(
+                "time average over the {} min flow from arrival; ideal filter (capture efficiency {})",
+                fmt(Some(
+                    exp.runs
+                        .iter()
+                        .find(|(f, _)| &f.name == name)
+                        .map_or(0.0, |(f, _)| f.gravimetric_flow_min)
+                )),
+                c.gravimetric_capture_efficiency
+            ),
+        ));
+        summary_rows.push((
+            format!("{name}.gravimetric.intensity_ratio"),
+            grav_ratio,
+            Some(seed_grav_ratio),
+            "",
+            format!("eq. 28 with sigma_s = {sigma} m^2/g, L_p = {} m", fmt(Some(l))),
+        ));
+        summary_rows.push((
+            format!("{name}.drx.mass_concentration_mg_m3"),
+            mean(&drx.iter().flatten().copied().collect::<Vec<_>>()),
+            seed_avg(&seed_drx_mg),
+            "mg/m^3",
+            by_construction.into(),
+        ));
+        summary_rows.push((
+            format!("{name}.drx.intensity_ratio"),
+            mean(&drx_v),
+            seed_avg(&seed_drx_ratio),
+            "",
+            format!("eq. 28 with sigma_s = {sigma} m^2/g; {by_construction}"),
+        ));
+        summary_rows.push((
+            format!("{name}.drx.two_sigma"),
+            two_sigma(&drx_v),
+            Some(seed_two_sigma.1),
+            "",
+            by_construction.into(),
+        ));
+        if name == "propane" {
+            let g = r
+                .gravimetric_mg
+                .map(|m| mass_intensity_ratio(sigma_alt, m / 1000.0, l));
+            let d: Vec<f64> = drx
+                .iter()
+                .flatten()
+                .map(|m| mass_intensity_ratio(sigma_alt, m / 1000.0, l))
+                .collect();
+            summary_rows.push((
+                "propane.sigma6_5.gravimetric.intensity_ratio".into(),
+                g,
+                Some(0.79),
+                "",
+                format!("eq. 28 with sigma_s = {sigma_alt} m^2/g"),
+            ));
+            summary_rows.push((
+                "propane.sigma6_5.drx.intensity_ratio".into(),
+                mean(&d),
+                Some(0.59),
+                "",
+                format!("eq. 28 with sigma_s = {sigma_alt} m^2/g; {by_construction}"),
+            ));
+        }
+        for (k, t) in tt.iter().enumerate() {
+            summary_rows.push((
+                format!("{name}.laser.t{}.intensity_ratio", *t as i64),
+                laser[k],
+                seed_laser.get(k).copied(),
+                "",
+                "table 11: filtered photodiode I/I0".into(),
+            ));
+        }
+    }
+
+    // ---- Latex foam (section A.5.2) ----
+    if let Some(r) = find("latex") {
+        let l = path_of(r);
+        let grav_ratio = r
+            .gravimetric_mg
+            .map(|m| mass_intensity_ratio(sigma, m / 1000.0, l));
+        let flow = exp
+            .runs
+            .iter()
+            .find(|(f, _)| f.name == "latex")
+            .map_or(5.0, |(f, _)| f.gravimetric_flow_min);
+        let window: Vec<f64> = r
+            .arrival_s
+            .map(|a| {
+                r.times
+                    .iter()
+                    .zip(&r.filtered)
+                    .filter(|(t, _)| **t >= a && **t <= a + flow * 60.0)
+                    .map(|(_, v)| *v)
+                    .collect()
+            })
+            .unwrap_or_default();
+        let at_drx = r.arrival_s.map(|a| a + c.latex_drx_delay_s);
+        let drx_mg = at_drx.and_then(|t| r.drx_at(t));
+        summary_rows.push((
+            "latex.gravimetric.mass_concentration_mg_m3".into(),
+            r.gravimetric_mg,
+            Some(470.0),
+            "mg/m^3",
+            format!(
+                "time average over the {} min flow from arrival (ideal filter)",
+                fmt(Some(flow))
+            ),
+        ));
+        summary_rows.push((
+            "latex.gravimetric.intensity_ratio".into(),
+            grav_ratio,
+            Some(0.002),
+            "",
+            format!("eq. 28 with sigma_s = {sigma} m^2/g, L_p = {} m", fmt(Some(l))),
+        ));
+        summary_rows.push((
+            "latex.laser.intensity_ratio".into(),
+            mean(&window),
+            Some(0.0),
+            "",
+            "mean filtered I/I0 over the gravimetric flow (seed: 0 +0.008, in the noise floor)".into(),
+        ));
+        summary_rows.push((
+            "latex.drx100.mass_concentration_mg_m3".into(),
+            drx_mg,
+            Some(100.0),
+            "mg/m^3",
+            format!(
+                "DRX {} s after arrival; our input history was built from this seed reading",
+                fmt(Some(c.latex_drx_delay_s))
+            ),
+        ));
+        summary_rows.push((
+            "latex.drx100.intensity_ratio".into(),
+            drx_mg.map(|m| mass_intensity_ratio(sigma, m / 1000.0, l)),
+            Some(0.26),
+            "",
+            "eq. 28 with the DRX reading 15 s after arrival".into(),
+        ));
+        summary_rows.push((
+            "latex.laser_at_drx100.intensity_ratio".into(),
+            at_drx.and_then(|t| r.filtered_at(t)),
+            Some(0.24),
+            "",
+            "filtered photodiode I/I0 15 s after arrival".into(),
+        ));
+        let saturated = r.drx_saturated.iter().any(|s| *s);
+        summary_rows.push((
+            "latex.drx.saturated".into(),
+            Some(if saturated { 1.0 } else { 0.0 }),
+            Some(1.0),
+            "",
+            "1 when the DRX reached its 150 mg/m^3 maximum (the seed's did)".into(),
+        ));
+    }
+
+    // ---- Visibility, optical thickness, noise (sections A.4.2, A.5.3) ----
+    for r in runs {
+        let l = path_of(r);
+        let floor = r.noise_floor();
+        let min_filtered = r.filtered.iter().copied().fold(f64::INFINITY, f64::min);
+        let measured_vis =
+            visibility_from_extinction(extinction_from_intensity_ratio(min_filtered.max(floor), l), vis_c);
+        let min_true = r.true_ratio.iter().copied().fold(f64::INFINITY, f64::min);
+        let true_vis = visibility_from_extinction(extinction_from_intensity_ratio(min_true, l), vis_c);
+        let seed_note = match r.name.as_str() {
+            "latex" => "seed: below 1 m",
+            "propane" => "seed: above 10 m except two momentary decreases",
+            _ => "seed: above 10 m",
+        };
+        let floor_note = if min_filtered <= floor {
+            "; the photodiode reached its noise floor, so this bounds the true minimum from above"
+        } else {
+            ""
+        };
+        summary_rows.push((
+            format!("{}.min_visibility_m", r.name),
+            Some(measured_vis),
+            None,
+            "m",
+            format!("C = {vis_c}, from the filtered photodiode{floor_note}; {seed_note}"),
+        ));
+        summary_rows.push((
+            format!("{}.min_visibility_true_m", r.name),
+            Some(true_vis),
+            None,
+            "m",
+            "from the exact optical depth".into(),
+        ));
+        summary_rows.push((
+            format!("{}.max_optical_thickness", r.name),
+            Some(-min_true.ln()),
+            None,
+            "",
+            format!(
+                "eq. 31 over the {} m path; {}",
+                fmt(Some(l)),
+                if r.name == "latex" {
+                    "seed: well over 1 (optically thick)"
+                } else {
+                    "seed: well below 1 (optically thin)"
+                }
+            ),
+        ));
+        let seed_std = match r.name.as_str() {
+            "latex" => 0.0041,
+            "propane" => 0.0014,
+            _ => 0.0020,
+        };
+        summary_rows.push((format!("{}.laser.baseline_std", r.name), r.baseline_std, Some(seed_std), "",
+            "standard deviation of the raw reading before the smoke arrives (the configured noise, recovered)".into()));
+        summary_rows.push((
+            format!("{}.arrival_s", r.name),
+            r.arrival_s,
+            None,
+            "s",
+            format!(
+                "first of two consecutive raw readings {} noise standard deviations below the clear baseline",
+                c.arrival_noise_sigmas
+            ),
+        ));
+    }
+
+    for (metric, ours, seed, unit, note) in summary_rows {
+        out.summary.push(&metric, ours, seed, unit, &note);
+    }
+
+    out.note(&format!(
+        "The three tests run in the `{}` scenario with its two-zone smoke layer; the laser crosses the hallway \
+         ({} m path) 1.1 m in at 1.5 m height, the gravimetric sampler and DRX sit 1.2 m in at 1.6 m. \
+         The concentration histories are inputs built from the seed's own measurements (latex: the gravimetric \
+         average and the DRX reading 15 s after arrival; propane and wood: the DRX readings of tables 15-16), \
+         with the true mass-specific extinction of DESIGN.md (9 m^2/g for latex and wood, 6.5 for propane). \
+         The photodiode, the filters and the DRX are simulated: ideal filters and an ideal DRX response.\n\n\
+         What this shows: with one consistent smoke, the laser, gravimetric and DRX routes of section A.5.2 agree \
+         with each other (up to photodiode noise and time averaging). The seed's instruments did not agree for \
+         propane (its filters read 24 mg/m^3 where its DRX read 54); the seed attributes this to sub-micron soot \
+         passing its 1-um filters, which our ideal filters do not model, so our propane gravimetric rows sit near \
+         its DRX rows rather than near its filter rows. Rows marked as built from the DRX agree by construction.",
+        exp.runs.first().map_or("hallway-large-scale", |(_, s)| s.name.as_str()),
+        crate::summary::format_number(runs[0].path_m),
+    ));
+    Ok(())
+}

@@ -1,0 +1,96 @@
+//! The registry of experiments and how one is run into a results folder.
+
+mod appa_smoke;
+
+pub use appa_smoke::AppASmokeExperiment;
+
+use crate::EvalError;
+use crate::output::ExperimentOutput;
+use std::path::{Path, PathBuf};
+
+/// How much work a run does.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Scale {
+    /// Fast enough for CI.
+    Quick,
+    /// The reproduction in `results/`.
+    Default,
+    /// Everything the seed did (large sweeps).
+    Full,
+}
+
+impl Scale {
+    /// `quick`, `default` or `full`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Scale::Quick => "quick",
+            Scale::Default => "default",
+            Scale::Full => "full",
+        }
+    }
+}
+
+/// Options common to every experiment.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RunOptions {
+    /// Experiment seed: every random draw is seeded from (seed, frame, sensor).
+    pub seed: u64,
+    /// Scale of the run.
+    pub scale: Scale,
+    /// Run only slice `k` of `n` of a sweep's jobs (1-based), for job arrays.
+    pub shard: Option<(usize, usize)>,
+}
+
+impl Default for RunOptions {
+    fn default() -> Self {
+        Self {
+            seed: 1,
+            scale: Scale::Default,
+            shard: None,
+        }
+    }
+}
+
+/// An experiment of the seed, reproduced.
+pub trait Experiment: Sync {
+    /// Its id on the command line, e.g. `appA-smoke`.
+    fn id(&self) -> &'static str;
+    /// A one-line description.
+    fn description(&self) -> &'static str;
+    /// Runs it, writing every result through `out`.
+    fn run(&self, options: &RunOptions, out: &mut ExperimentOutput) -> Result<(), EvalError>;
+}
+
+static APPA_SMOKE: AppASmokeExperiment = AppASmokeExperiment;
+
+/// Every experiment, in report order.
+pub fn all() -> Vec<&'static dyn Experiment> {
+    vec![&APPA_SMOKE]
+}
+
+/// The experiment with this id.
+pub fn find(id: &str) -> Option<&'static dyn Experiment> {
+    all().into_iter().find(|e| e.id() == id)
+}
+
+/// Runs `experiment` into `out_dir/<id>/`, atomically: on failure nothing is left behind and an
+/// older result stays in place.
+pub fn run_into(
+    experiment: &dyn Experiment,
+    out_dir: &Path,
+    options: &RunOptions,
+) -> Result<PathBuf, EvalError> {
+    let mut out = ExperimentOutput::begin(out_dir, experiment.id())?;
+    experiment.run(options, &mut out)?;
+    let info = format!(
+        "experiment = \"{}\"\nseed = {}\nscale = \"{}\"\nshard = \"{}\"\nsmokebench = \"{}\"\n",
+        experiment.id(),
+        options.seed,
+        options.scale.name(),
+        options.shard.map(|(k, n)| format!("{k}/{n}")).unwrap_or_default(),
+        env!("CARGO_PKG_VERSION"),
+    );
+    let p = out.path("run.toml");
+    std::fs::write(&p, info).map_err(|e| EvalError::io(&p, e))?;
+    out.commit()
+}

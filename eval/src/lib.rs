@@ -1,0 +1,22 @@
+//! Experiment runners, metrics, figures and reports of smokebench, and the library behind the
+//! `smokebench` command line.
+//!
+//! An [`experiments::Experiment`] writes `DIR/<id>/` through an [`output::ExperimentOutput`]:
+//! `summary.csv` (`metric,ours,seed,unit,note`), its other CSV files and PNG figures, and an
+//! optional `notes.md`. Everything is staged in a temporary folder and renamed into place only
+//! when the experiment succeeds, so a failed run never leaves a partial result.
+//! [`report::write_report`] turns a results folder into `REPORT.md`.
+
+pub mod bench;
+pub mod error;
+pub mod experiments;
+pub mod figures;
+pub mod output;
+pub mod progress;
+pub mod render;
+pub mod report;
+pub mod summary;
+
+pub use error::EvalError;
+pub use experiments::{Experiment, RunOptions, Scale};
+pub use summary::{Summary, SummaryRow};

@@ -1,0 +1,135 @@
+//! `smokebench render`: a scenario's sensor outputs and exact truth at one time.
+
+use crate::EvalError;
+use crate::output::atomic_write;
+use pipeline::Image;
+use sim::smoke::visibility;
+use std::path::{Path, PathBuf};
+
+/// Farthest range of truth rays, m.
+const MAX_RANGE_M: f64 = 200.0;
+
+/// Renders `scenario` (a built-in name or a file) at time `t` into `out_dir`; returns the files
+/// written, the main camera's first.
+pub fn render(scenario: &str, t: f64, out_dir: &Path) -> Result<Vec<PathBuf>, EvalError> {
+    if !t.is_finite() {
+        return Err(EvalError::Usage(format!(
+            "--time {t}: must be a finite number of seconds"
+        )));
+    }
+    let scenario = scenarios::load(scenario)?;
+    std::fs::create_dir_all(out_dir).map_err(|e| EvalError::io(out_dir, e))?;
+    let world = scenario.world.at(t);
+    let mut written = Vec::new();
+
+    let mut cameras = scenario.rig.all_cameras();
+    if let Some(main) = scenario.rig.main() {
+        cameras.sort_by_key(|c| c.name != main.name);
+    }
+    for camera in cameras {
+        let depth = sim::truth::depth_image(world.geometry, camera, MAX_RANGE_M);
+        written.extend(write_depth(out_dir, &camera.name, &depth)?);
+    }
+    for rig in &scenario.rig.stereo {
+        let depth = sim::truth::depth_image(world.geometry, &rig.left, MAX_RANGE_M);
+        let disparity = sim::truth::disparity_from_depth(&depth, rig.baseline_m, rig.left.camera.fx);
+        let pfm = out_dir.join(format!("{}_truth_disparity.pfm", rig.name));
+        atomic_write(&pfm, |p| {
+            pipeline::io::write_pfm(p, &disparity).map_err(EvalError::from)
+        })?;
+        // KITTI convention: disparity x 256 in 16 bits, 0 where invalid.
+        let png = out_dir.join(format!("{}_truth_disparity_x256.png", rig.name));
+        let scaled: Image<u16> = disparity.map(|d| {
+            if d.is_finite() {
+                (d * 256.0).round().clamp(1.0, 65535.0) as u16
+            } else {
+                0
+            }
+        });
+        atomic_write(&png, |p| {
+            pipeline::io::write_gray16(p, &scaled).map_err(EvalError::from)
+        })?;
+        written.push(pfm);
+        written.push(png);
+    }
+    if !scenario.laser_extinction.is_empty() {
+        let path = out_dir.join("laser_extinction.csv");
+        atomic_write(&path, |p| {
+            let mut w = csv::Writer::from_path(p).map_err(|e| EvalError::io(&path, e))?;
+            let io = |e: csv::Error| EvalError::io(&path, e);
+            w.write_record([
+                "name",
+                "path_m",
+                "intensity_ratio",
+                "optical_depth",
+                "extinction_per_m",
+                "visibility_c3_m",
+                "visibility_c2_3_m",
+            ])
+            .map_err(io)?;
+            for l in &scenario.laser_extinction {
+                let ratio = l.true_ratio(&world.smoke);
+                let beta = l.extinction(ratio);
+                let f = crate::summary::format_number;
+                w.write_record([
+                    l.name.clone(),
+                    f(l.path_length()),
+                    f(ratio),
+                    f(-ratio.ln()),
+                    f(beta),
+                    f(visibility::visibility_from_extinction(
+                        beta,
+                        visibility::C_APPENDIX_A,
+                    )),
+                    f(visibility::visibility_from_extinction(
+                        beta,
+                        visibility::C_CHAPTER_2,
+                    )),
+                ])
+                .map_err(io)?;
+            }
+            w.flush().map_err(|e| EvalError::io(&path, e))
+        })?;
+        written.push(path);
+    }
+    Ok(written)
+}
+
+fn write_depth(out_dir: &Path, name: &str, depth: &Image<f32>) -> Result<Vec<PathBuf>, EvalError> {
+    let png = out_dir.join(format!("{name}_truth_depth_mm.png"));
+    let mm: Image<u16> = depth.map(|z| {
+        if z.is_finite() {
+            (f64::from(z) * 1000.0).round().clamp(1.0, 65535.0) as u16
+        } else {
+            0
+        }
+    });
+    atomic_write(&png, |p| {
+        pipeline::io::write_gray16(p, &mm).map_err(EvalError::from)
+    })?;
+    let pfm = out_dir.join(format!("{name}_truth_depth_m.pfm"));
+    atomic_write(&pfm, |p| {
+        pipeline::io::write_pfm(p, depth).map_err(EvalError::from)
+    })?;
+    let csv_path = out_dir.join(format!("{name}_truth_depth_m.csv"));
+    atomic_write(&csv_path, |p| {
+        let mut text = String::with_capacity(depth.width() * depth.height() * 7);
+        for u in 0..depth.height() {
+            let row: Vec<String> = depth
+                .row(u)
+                .iter()
+                .map(|z| {
+                    if z.is_finite() {
+                        format!("{z:.4}")
+                    } else {
+                        String::new()
+                    }
+                })
+                .collect();
+            text.push_str(&row.join(","));
+            text.push('\n');
+        }
+        std::fs::write(p, text).map_err(|e| EvalError::io(&csv_path, e))
+    })?;
+    Ok(vec![png, csv_path, pfm])
+}

@@ -1,0 +1,98 @@
+//! A row-major single-channel image, indexed (u, v) = (row, column) as in the seed.
+
+use crate::PipelineError;
+
+/// A single-channel image stored row-major: pixel (u, v) (row u, column v, as in the seed's
+/// nomenclature) is `data[u * width + v]`.
+///
+/// ```
+/// use pipeline::Image;
+/// let mut image = Image::filled(4, 3, 0.0_f32);
+/// image.set(2, 1, 7.0);
+/// assert_eq!(image.get(2, 1), 7.0);
+/// assert_eq!(image.row(2), &[0.0, 7.0, 0.0, 0.0]);
+/// ```
+#[derive(Clone, Debug, PartialEq)]
+pub struct Image<T> {
+    width: usize,
+    height: usize,
+    data: Vec<T>,
+}
+
+impl<T: Copy> Image<T> {
+    /// An image of `width` x `height` pixels, all set to `value`.
+    pub fn filled(width: usize, height: usize, value: T) -> Self {
+        Self {
+            width,
+            height,
+            data: vec![value; width * height],
+        }
+    }
+
+    /// Wraps row-major `data`; fails when its length is not `width * height`.
+    pub fn from_vec(width: usize, height: usize, data: Vec<T>) -> Result<Self, PipelineError> {
+        if data.len() != width * height {
+            return Err(PipelineError::SizeMismatch(format!(
+                "{} values for a {width}x{height} image",
+                data.len()
+            )));
+        }
+        Ok(Self { width, height, data })
+    }
+
+    /// Number of columns.
+    pub fn width(&self) -> usize {
+        self.width
+    }
+
+    /// Number of rows.
+    pub fn height(&self) -> usize {
+        self.height
+    }
+
+    /// The pixel at row `u`, column `v`. Panics when out of bounds, like slice indexing.
+    #[inline]
+    pub fn get(&self, u: usize, v: usize) -> T {
+        self.data[u * self.width + v]
+    }
+
+    /// Sets the pixel at row `u`, column `v`.
+    #[inline]
+    pub fn set(&mut self, u: usize, v: usize, value: T) {
+        self.data[u * self.width + v] = value;
+    }
+
+    /// Row `u` as a slice.
+    pub fn row(&self, u: usize) -> &[T] {
+        &self.data[u * self.width..(u + 1) * self.width]
+    }
+
+    /// Row `u` as a mutable slice.
+    pub fn row_mut(&mut self, u: usize) -> &mut [T] {
+        &mut self.data[u * self.width..(u + 1) * self.width]
+    }
+
+    /// All pixels, row-major.
+    pub fn as_slice(&self) -> &[T] {
+        &self.data
+    }
+
+    /// All pixels, row-major, mutable.
+    pub fn as_mut_slice(&mut self) -> &mut [T] {
+        &mut self.data
+    }
+
+    /// Consumes the image, returning its row-major pixels.
+    pub fn into_vec(self) -> Vec<T> {
+        self.data
+    }
+
+    /// A new image with `f` applied to every pixel.
+    pub fn map<U: Copy>(&self, f: impl Fn(T) -> U) -> Image<U> {
+        Image {
+            width: self.width,
+            height: self.height,
+            data: self.data.iter().map(|&x| f(x)).collect(),
+        }
+    }
+}

@@ -1,0 +1,16 @@
+//! The perception system of the seed's chapters 3-4, and the sensor-data types it runs on.
+//!
+//! `pipeline` knows nothing of the simulator: images, camera intrinsics, voxel grids and point
+//! clouds are defined here, and the simulator (`sim`) produces exactly these types, as a sensor
+//! driver would. The same code therefore runs on recorded camera and LIDAR data.
+
+pub mod camera;
+pub mod error;
+pub mod grid;
+pub mod image;
+pub mod io;
+
+pub use camera::PinholeCamera;
+pub use error::PipelineError;
+pub use grid::{GridSpec, VoxelIndex, traverse_segment};
+pub use image::Image;

@@ -1,0 +1,940 @@
+//! Turning a parsed scenario file into a simulated world and sensor rig, validating every
+//! value on the way.
+
+use crate::file::{CameraFile, LaserFile, MaterialFile, ObjectFile, ScenarioFile, SmokeFile};
+use crate::{DataSource, ScenarioError, line_of, locate::line_at};
+use glam::{DQuat, DVec3};
+use pipeline::{GridSpec, PinholeCamera};
+use sim::instruments::LaserExtinction;
+use sim::smoke::{
+    AxisBox, NoSmoke, Smoke, SmokeKind, SmokeOptics, TwoZoneLayer, UniformLayer, VoxelGridSmoke,
+};
+use sim::{
+    CameraMount, Geometry, Material, ObjectSpec, Rig, RigidTransform, ShapeKind, SimError, SootDeposit,
+    StereoRig, Temperature, Timeline, World, ZERO_CELSIUS_K,
+};
+
+/// A loaded scenario: the world, the sensor rig and the instruments.
+#[derive(Debug)]
+pub struct Scenario {
+    /// Name.
+    pub name: String,
+    /// One-line description.
+    pub description: String,
+    /// The file it came from.
+    pub file: String,
+    /// Geometry, materials and smoke.
+    pub world: World,
+    /// Cameras and stereo pairs.
+    pub rig: Rig,
+    /// Laser extinction instruments.
+    pub laser_extinction: Vec<LaserExtinction>,
+    /// The parsed file, for tools that derive variants of it.
+    pub raw: ScenarioFile,
+}
+
+/// Validation context: the file being read, its text (for line numbers) and where its data
+/// files live.
+pub(crate) struct Ctx<'a> {
+    pub file: &'a str,
+    pub text: &'a str,
+    pub source: &'a dyn DataSource,
+}
+
+impl Ctx<'_> {
+    pub fn err(&self, field: &str, message: impl Into<String>) -> ScenarioError {
+        ScenarioError::new(self.file, line_of(self.text, field), Some(field), message)
+    }
+
+    fn check(&self, field: &str, ok: bool, value: f64, what: &str) -> Result<f64, ScenarioError> {
+        if ok {
+            Ok(value)
+        } else {
+            Err(self.err(field, format!("{value} {what}")))
+        }
+    }
+
+    pub fn finite(&self, field: &str, v: f64) -> Result<f64, ScenarioError> {
+        self.check(field, v.is_finite(), v, "is not a finite number")
+    }
+
+    pub fn positive(&self, field: &str, v: f64) -> Result<f64, ScenarioError> {
+        self.check(field, v.is_finite() && v > 0.0, v, "must be a finite number > 0")
+    }
+
+    pub fn non_negative(&self, field: &str, v: f64) -> Result<f64, ScenarioError> {
+        self.check(
+            field,
+            v.is_finite() && v >= 0.0,
+            v,
+            "must be a finite number >= 0",
+        )
+    }
+
+    pub fn unit(&self, field: &str, v: f64) -> Result<f64, ScenarioError> {
+        self.check(
+            field,
+            v.is_finite() && (0.0..=1.0).contains(&v),
+            v,
+            "must lie in [0, 1]",
+        )
+    }
+
+    /// A Celsius temperature, returned in kelvin.
+    pub fn celsius(&self, field: &str, v: f64) -> Result<f64, ScenarioError> {
+        self.check(
+            field,
+            v.is_finite() && v > -ZERO_CELSIUS_K,
+            v,
+            "is not a physical temperature (Celsius)",
+        )
+        .map(|c| c + ZERO_CELSIUS_K)
+    }
+
+    pub fn vec3(&self, field: &str, v: [f64; 3]) -> Result<DVec3, ScenarioError> {
+        for (k, x) in v.iter().enumerate() {
+            self.finite(&format!("{field}[{k}]"), *x)?;
+        }
+        Ok(DVec3::from(v))
+    }
+
+    pub fn positive_vec3(&self, field: &str, v: [f64; 3]) -> Result<DVec3, ScenarioError> {
+        for (k, x) in v.iter().enumerate() {
+            self.positive(&format!("{field}[{k}]"), *x)?;
+        }
+        Ok(DVec3::from(v))
+    }
+
+    /// Reads a two-column timeline, checking its value column's name.
+    pub fn timeline(&self, field: &str, relative: &str, column: &str) -> Result<Timeline, ScenarioError> {
+        let (text, shown) = self.source.read(relative, self.file).map_err(|mut e| {
+            e.line = line_of(self.text, field);
+            e.field = Some(field.to_string());
+            e
+        })?;
+        let (timeline, found) = Timeline::parse_csv(&text, &shown).map_err(|e| sim_error(&shown, e))?;
+        if found != column {
+            return Err(ScenarioError::new(
+                &shown,
+                Some(first_content_line(&text)),
+                Some(&found),
+                format!(
+                    "value column must be '{column}' (referenced by {} field {field})",
+                    self.file
+                ),
+            ));
+        }
+        Ok(timeline)
+    }
+}
+
+fn first_content_line(text: &str) -> usize {
+    text.lines()
+        .position(|l| !l.trim().is_empty() && !l.trim().starts_with('#'))
+        .map_or(1, |k| k + 1)
+}
+
+/// Converts a simulator error about a data file into a scenario error.
+fn sim_error(file: &str, e: SimError) -> ScenarioError {
+    match e {
+        SimError::DataFile {
+            source_name,
+            line,
+            message,
+        } => ScenarioError::new(&source_name, Some(line), None, message),
+        SimError::InvalidParameter { field, value, reason } => {
+            ScenarioError::new(file, None, Some(&field), format!("{value} {reason}"))
+        }
+        other => ScenarioError::new(file, None, None, other.to_string()),
+    }
+}
+
+/// A TOML syntax or type error, with the line and the key on it.
+pub(crate) fn toml_error(file: &str, text: &str, e: &toml::de::Error) -> ScenarioError {
+    let line = e.span().map(|s| line_at(text, s.start));
+    let key = line.and_then(|l| text.lines().nth(l - 1)).and_then(|l| {
+        let (k, _) = l.split_once('=')?;
+        let k = k.trim();
+        (!k.is_empty() && !k.starts_with('[')).then(|| k.to_string())
+    });
+    let message = e.message().lines().next().unwrap_or("invalid TOML").to_string();
+    ScenarioError::new(file, line, key.as_deref(), message)
+}
+
+impl Scenario {
+    /// Parses and builds a scenario from TOML text.
+    pub fn from_toml(text: &str, file: &str, source: &dyn DataSource) -> Result<Self, ScenarioError> {
+        let raw: ScenarioFile = toml::from_str(text).map_err(|e| toml_error(file, text, &e))?;
+        let ctx = Ctx { file, text, source };
+        build(raw, &ctx)
+    }
+
+    /// Replaces the scenario's smoke (for experiments that run one scene with several smokes).
+    pub fn set_smoke(&mut self, smoke: Smoke) {
+        self.world.smoke = smoke;
+    }
+}
+
+fn build(raw: ScenarioFile, ctx: &Ctx) -> Result<Scenario, ScenarioError> {
+    let ambient_k = ctx.celsius("ambient_temperature_c", raw.ambient_temperature_c)?;
+    let mut materials = Vec::new();
+    for (k, m) in raw.materials.iter().enumerate() {
+        if raw.materials[..k].iter().any(|o| o.name == m.name) {
+            return Err(ctx.err(
+                &format!("materials[{k}].name"),
+                format!("material '{}' is defined twice", m.name),
+            ));
+        }
+        materials.push(material(m, k, ambient_k, ctx)?);
+    }
+    let mut specs = Vec::new();
+    for (k, o) in raw.objects.iter().enumerate() {
+        if raw.objects[..k].iter().any(|p| p.name == o.name) {
+            return Err(ctx.err(
+                &format!("objects[{k}].name"),
+                format!("object '{}' is defined twice", o.name),
+            ));
+        }
+        specs.push(object(o, k, &raw.materials, ctx)?);
+    }
+    let geometry = Geometry::new(specs).map_err(|e| sim_error(ctx.file, e))?;
+    let smoke = match &raw.smoke {
+        Some(s) => build_smoke_ctx(s, "smoke", ambient_k, ctx)?,
+        None => Smoke {
+            field: Box::new(NoSmoke { ambient_k }),
+            optics: SmokeOptics::for_kind(SmokeKind::Latex),
+        },
+    };
+
+    let mut rig = Rig::default();
+    for (k, c) in raw.cameras.iter().enumerate() {
+        let field = format!("cameras[{k}]");
+        let Some(name) = c.name.clone() else {
+            return Err(ctx.err(&field, "a camera needs a name"));
+        };
+        rig.cameras.push(camera(c, &name, &field, ctx)?);
+    }
+    for (k, s) in raw.stereo.iter().enumerate() {
+        let field = format!("stereo[{k}]");
+        if s.camera.name.is_some() {
+            return Err(ctx.err(
+                &format!("{field}.camera.name"),
+                "stereo cameras are named after their rig",
+            ));
+        }
+        let baseline = ctx.positive(&format!("{field}.baseline_m"), s.baseline_m)?;
+        let left = camera(&s.camera, &s.name, &format!("{field}.camera"), ctx)?;
+        rig.stereo
+            .push(StereoRig::new(&s.name, left, baseline).map_err(|e| sim_error(ctx.file, e))?);
+    }
+    let mut names = std::collections::HashSet::new();
+    for c in rig.all_cameras() {
+        if !names.insert(c.name.clone()) {
+            return Err(ctx.err("cameras", format!("camera name '{}' is used twice", c.name)));
+        }
+        if let Some(id) = geometry.solid_containing(c.origin_in_world()) {
+            return Err(ctx.err(
+                "cameras",
+                format!(
+                    "camera '{}' sits inside object '{}'",
+                    c.name,
+                    geometry.object(id).spec.name
+                ),
+            ));
+        }
+    }
+    if let Some(main) = &raw.main_camera {
+        if rig.camera(main).is_none() {
+            return Err(ctx.err(
+                "main_camera",
+                format!("no camera named '{main}' (cameras: {})", names_of(&rig)),
+            ));
+        }
+        rig.main_camera = Some(main.clone());
+    }
+    let mut lasers = Vec::new();
+    for (k, l) in raw.laser_extinction.iter().enumerate() {
+        lasers.push(laser(l, k, ctx)?);
+    }
+    Ok(Scenario {
+        name: raw.name.clone(),
+        description: raw.description.clone(),
+        file: ctx.file.to_string(),
+        world: World {
+            geometry,
+            materials,
+            smoke,
+            ambient_k,
+        },
+        rig,
+        laser_extinction: lasers,
+        raw,
+    })
+}
+
+fn names_of(rig: &Rig) -> String {
+    rig.all_cameras()
+        .iter()
+        .map(|c| c.name.as_str())
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
+fn material(m: &MaterialFile, k: usize, ambient_k: f64, ctx: &Ctx) -> Result<Material, ScenarioError> {
+    let f = |name: &str| format!("materials[{k}].{name}");
+    let temperature = match (&m.temperature_timeline, m.temperature_c) {
+        (Some(path), _) => {
+            let tl = ctx.timeline(&f("temperature_timeline"), path, "temperature_c")?;
+            Temperature::Timeline(tl.map(|c| c + ZERO_CELSIUS_K))
+        }
+        (None, Some(c)) => Temperature::Constant(ctx.celsius(&f("temperature_c"), c)?),
+        (None, None) => Temperature::Constant(ambient_k),
+    };
+    let soot = match &m.soot {
+        Some(s) => Some(SootDeposit {
+            above_z_m: ctx.finite(&f("soot.above_z_m"), s.above_z_m)?,
+            reflectivity_905: ctx.unit(&f("soot.reflectivity_905"), s.reflectivity_905)?,
+            albedo: ctx.unit(&f("soot.albedo"), s.albedo)?,
+        }),
+        None => None,
+    };
+    Ok(Material {
+        name: m.name.clone(),
+        emissivity: ctx.unit(&f("emissivity"), m.emissivity)?,
+        temperature,
+        reflectivity_905: ctx.unit(&f("reflectivity_905"), m.reflectivity_905)?,
+        albedo: ctx.unit(&f("albedo"), m.albedo)?,
+        soot,
+    })
+}
+
+fn rotation_from_deg(ctx: &Ctx, field: &str, r: [f64; 3]) -> Result<DQuat, ScenarioError> {
+    let r = ctx.vec3(field, r)?;
+    Ok(DQuat::from_euler(
+        glam::EulerRot::ZYX,
+        r.z.to_radians(),
+        r.y.to_radians(),
+        r.x.to_radians(),
+    ))
+}
+
+fn object(
+    o: &ObjectFile,
+    k: usize,
+    materials: &[MaterialFile],
+    ctx: &Ctx,
+) -> Result<ObjectSpec, ScenarioError> {
+    let f = |name: &str| format!("objects[{k}].{name}");
+    let Some(material) = materials.iter().position(|m| m.name == o.material) else {
+        let known: Vec<&str> = materials.iter().map(|m| m.name.as_str()).collect();
+        return Err(ctx.err(
+            &f("material"),
+            format!(
+                "unknown material '{}' (materials: {})",
+                o.material,
+                known.join(", ")
+            ),
+        ));
+    };
+    let require = |value: Option<f64>, name: &str| -> Result<f64, ScenarioError> {
+        match value {
+            Some(v) => ctx.positive(&f(name), v),
+            None => Err(ctx.err(&f("shape"), format!("a {} needs {name}", o.shape))),
+        }
+    };
+    let refuse = |present: bool, name: &str| -> Result<(), ScenarioError> {
+        if present {
+            Err(ctx.err(&f(name), format!("not used by a {}", o.shape)))
+        } else {
+            Ok(())
+        }
+    };
+    let shape = match o.shape.as_str() {
+        "cuboid" => {
+            refuse(o.radius_m.is_some(), "radius_m")?;
+            refuse(o.height_m.is_some(), "height_m")?;
+            let Some(size) = o.size_m else {
+                return Err(ctx.err(&f("shape"), "a cuboid needs size_m"));
+            };
+            ShapeKind::Cuboid {
+                half_extents: ctx.positive_vec3(&f("size_m"), size)? * 0.5,
+            }
+        }
+        "cylinder" => {
+            refuse(o.size_m.is_some(), "size_m")?;
+            ShapeKind::Cylinder {
+                half_height: require(o.height_m, "height_m")? * 0.5,
+                radius: require(o.radius_m, "radius_m")?,
+            }
+        }
+        "ball" => {
+            refuse(o.size_m.is_some(), "size_m")?;
+            refuse(o.height_m.is_some(), "height_m")?;
+            ShapeKind::Ball {
+                radius: require(o.radius_m, "radius_m")?,
+            }
+        }
+        "mesh" => {
+            let (Some(vertices), Some(triangles)) = (&o.vertices_m, &o.triangles) else {
+                return Err(ctx.err(&f("shape"), "a mesh needs vertices_m and triangles"));
+            };
+            let mut v = Vec::with_capacity(vertices.len());
+            for (i, p) in vertices.iter().enumerate() {
+                v.push(ctx.vec3(&f(&format!("vertices_m[{i}]")), *p)?);
+            }
+            for (i, t) in triangles.iter().enumerate() {
+                if t.iter().any(|&x| x as usize >= v.len()) {
+                    return Err(ctx.err(
+                        &f(&format!("triangles[{i}]")),
+                        format!("{t:?} refers to a vertex beyond the {} given", v.len()),
+                    ));
+                }
+            }
+            ShapeKind::TriMesh {
+                vertices: v,
+                indices: triangles.clone(),
+            }
+        }
+        other => {
+            return Err(ctx.err(
+                &f("shape"),
+                format!("unknown shape '{other}' (cuboid, cylinder, ball, mesh)"),
+            ));
+        }
+    };
+    let rotation = rotation_from_deg(ctx, &f("rotation_deg"), o.rotation_deg)?;
+    Ok(ObjectSpec {
+        name: o.name.clone(),
+        shape,
+        world_from_object: RigidTransform::new(rotation, ctx.vec3(&f("center_m"), o.center_m)?),
+        material,
+    })
+}
+
+fn camera(c: &CameraFile, name: &str, field: &str, ctx: &Ctx) -> Result<CameraMount, ScenarioError> {
+    let f = |n: &str| format!("{field}.{n}");
+    if c.width <= 0 {
+        return Err(ctx.err(
+            &f("width"),
+            format!("{} must be a positive number of pixels", c.width),
+        ));
+    }
+    if c.height <= 0 {
+        return Err(ctx.err(
+            &f("height"),
+            format!("{} must be a positive number of pixels", c.height),
+        ));
+    }
+    let (w, h) = (c.width as usize, c.height as usize);
+    let camera = match (c.focal_length_px, c.focal_length_mm, c.pixel_pitch_um) {
+        (Some(px), None, None) => PinholeCamera::new(w, h, ctx.positive(&f("focal_length_px"), px)?, px),
+        (None, Some(mm), Some(um)) => PinholeCamera::from_lens(
+            w,
+            h,
+            ctx.positive(&f("focal_length_mm"), mm)? * 1e-3,
+            ctx.positive(&f("pixel_pitch_um"), um)? * 1e-6,
+        ),
+        _ => {
+            return Err(ctx.err(
+                field,
+                "give either focal_length_px, or focal_length_mm with pixel_pitch_um",
+            ));
+        }
+    }
+    .map_err(|e| ctx.err(field, e.to_string()))?;
+    let eye = ctx.vec3(&f("position_m"), c.position_m)?;
+    let world_from_camera = match (c.look_at_m, c.yaw_pitch_roll_deg) {
+        (Some(target), None) => {
+            let target = ctx.vec3(&f("look_at_m"), target)?;
+            if target.distance(eye) < 1e-9 {
+                return Err(ctx.err(&f("look_at_m"), "must differ from position_m"));
+            }
+            RigidTransform::looking_at(eye, target, DVec3::Z)
+        }
+        (None, Some(ypr)) => {
+            let ypr = ctx.vec3(&f("yaw_pitch_roll_deg"), ypr)?;
+            let (yaw, pitch, roll) = (ypr.x.to_radians(), ypr.y.to_radians(), ypr.z.to_radians());
+            let forward = DVec3::new(pitch.cos() * yaw.cos(), pitch.cos() * yaw.sin(), pitch.sin());
+            let base = RigidTransform::looking_at(eye, eye + forward, DVec3::Z);
+            RigidTransform::new((base.rotation * DQuat::from_rotation_z(roll)).normalize(), eye)
+        }
+        _ => return Err(ctx.err(field, "give either look_at_m or yaw_pitch_roll_deg")),
+    };
+    Ok(CameraMount {
+        name: name.to_string(),
+        model: c.model.clone(),
+        camera,
+        world_from_camera,
+    })
+}
+
+fn laser(l: &LaserFile, k: usize, ctx: &Ctx) -> Result<LaserExtinction, ScenarioError> {
+    let f = |n: &str| format!("laser_extinction[{k}].{n}");
+    let from = ctx.vec3(&f("from_m"), l.from_m)?;
+    let to = ctx.vec3(&f("to_m"), l.to_m)?;
+    if from.distance(to) < 1e-6 {
+        return Err(ctx.err(&f("to_m"), "the beam needs a positive length"));
+    }
+    Ok(LaserExtinction::hene(
+        &l.name,
+        from,
+        to,
+        ctx.non_negative(&f("noise_std"), l.noise_std)?,
+    ))
+}
+
+/// Builds a smoke from a `[smoke]` table found at `field` of the TOML `text` of `file`.
+pub fn build_smoke(
+    smoke: &SmokeFile,
+    field: &str,
+    ambient_k: f64,
+    file: &str,
+    text: &str,
+    source: &dyn DataSource,
+) -> Result<Smoke, ScenarioError> {
+    build_smoke_ctx(smoke, field, ambient_k, &Ctx { file, text, source })
+}
+
+fn build_smoke_ctx(s: &SmokeFile, field: &str, ambient_k: f64, ctx: &Ctx) -> Result<Smoke, ScenarioError> {
+    let f = |n: &str| format!("{field}.{n}");
+    let Some(kind) = SmokeKind::parse(&s.kind) else {
+        return Err(ctx.err(
+            &f("kind"),
+            format!("unknown smoke '{}' (latex, propane, wood)", s.kind),
+        ));
+    };
+    let defaults = SmokeOptics::for_kind(kind);
+    let sigma = match s.sigma_s_m2_per_g {
+        Some(v) => ctx.positive(&f("sigma_s_m2_per_g"), v)?,
+        None => defaults.sigma_s_m2_per_g,
+    };
+    let alpha = match s.angstrom_exponent {
+        Some(v) => ctx.non_negative(&f("angstrom_exponent"), v)?,
+        None => defaults.angstrom_exponent,
+    };
+    let optics =
+        SmokeOptics::new(sigma, alpha, defaults.albedo_table.clone()).map_err(|e| sim_error(ctx.file, e))?;
+
+    // Which optional fields each field type uses; any other given field is an error.
+    let given: Vec<(&str, bool)> = vec![
+        ("concentration_mg_m3", s.concentration_mg_m3.is_some()),
+        ("concentration_timeline", s.concentration_timeline.is_some()),
+        ("visibility_timeline", s.visibility_timeline.is_some()),
+        ("visibility_constant", s.visibility_constant.is_some()),
+        ("region_min_m", s.region_min_m.is_some()),
+        ("region_max_m", s.region_max_m.is_some()),
+        ("temperature_c", s.temperature_c.is_some()),
+        ("temperature_timeline", s.temperature_timeline.is_some()),
+        ("interface_height_m", s.interface_height_m.is_some()),
+        ("interface_timeline", s.interface_timeline.is_some()),
+        ("lower_layer_fraction", s.lower_layer_fraction.is_some()),
+        ("front_source_x_m", s.front_source_x_m.is_some()),
+        ("front_speed_m_s", s.front_speed_m_s.is_some()),
+        ("front_start_time_s", s.front_start_time_s.is_some()),
+        (
+            "ceiling_temperature_source_c",
+            s.ceiling_temperature_source_c.is_some(),
+        ),
+        (
+            "ceiling_temperature_source_timeline",
+            s.ceiling_temperature_source_timeline.is_some(),
+        ),
+        ("ceiling_temperature_far_c", s.ceiling_temperature_far_c.is_some()),
+        (
+            "ceiling_temperature_far_timeline",
+            s.ceiling_temperature_far_timeline.is_some(),
+        ),
+        ("origin_m", s.origin_m.is_some()),
+        ("voxel_size_m", s.voxel_size_m.is_some()),
+        ("dims", s.dims.is_some()),
+        ("file", s.file.is_some()),
+        ("scale_timeline", s.scale_timeline.is_some()),
+    ];
+    const CONCENTRATION: [&str; 4] = [
+        "concentration_mg_m3",
+        "concentration_timeline",
+        "visibility_timeline",
+        "visibility_constant",
+    ];
+    let allowed: Vec<&str> = match s.field.as_str() {
+        "none" => vec![],
+        "uniform-layer" => [
+            &CONCENTRATION[..],
+            &[
+                "region_min_m",
+                "region_max_m",
+                "temperature_c",
+                "temperature_timeline",
+            ],
+        ]
+        .concat(),
+        "two-zone" => [
+            &CONCENTRATION[..],
+            &[
+                "region_min_m",
+                "region_max_m",
+                "interface_height_m",
+                "interface_timeline",
+                "lower_layer_fraction",
+                "front_source_x_m",
+                "front_speed_m_s",
+                "front_start_time_s",
+                "ceiling_temperature_source_c",
+                "ceiling_temperature_source_timeline",
+                "ceiling_temperature_far_c",
+                "ceiling_temperature_far_timeline",
+            ],
+        ]
+        .concat(),
+        "grid" => vec!["origin_m", "voxel_size_m", "dims", "file", "scale_timeline"],
+        other => {
+            return Err(ctx.err(
+                &f("field"),
+                format!("unknown smoke field '{other}' (none, uniform-layer, two-zone, grid)"),
+            ));
+        }
+    };
+    for (name, present) in &given {
+        if *present && !allowed.contains(name) {
+            return Err(ctx.err(&f(name), format!("not used by a {} field", s.field)));
+        }
+    }
+
+    let concentration = || -> Result<Timeline, ScenarioError> {
+        let c = s
+            .visibility_constant
+            .map(|c| ctx.positive(&f("visibility_constant"), c))
+            .transpose()?;
+        match (
+            &s.concentration_mg_m3,
+            &s.concentration_timeline,
+            &s.visibility_timeline,
+        ) {
+            (Some(m), None, None) => Ok(Timeline::constant(
+                ctx.non_negative(&f("concentration_mg_m3"), *m)? / 1000.0,
+            )),
+            (None, Some(path), None) => {
+                let tl = ctx.timeline(&f("concentration_timeline"), path, "mass_concentration_mg_m3")?;
+                if tl.min_value() < 0.0 {
+                    return Err(ctx.err(
+                        &f("concentration_timeline"),
+                        format!("{path} has a negative concentration"),
+                    ));
+                }
+                Ok(tl.map(|m| m / 1000.0))
+            }
+            (None, None, Some(path)) => {
+                let tl = ctx.timeline(&f("visibility_timeline"), path, "visibility_m")?;
+                if tl.min_value() <= 0.0 {
+                    return Err(ctx.err(&f("visibility_timeline"), format!("{path} has a visibility <= 0")));
+                }
+                let c = c.unwrap_or(sim::smoke::visibility::C_APPENDIX_A);
+                // V = C / beta and beta = sigma_s * M_s at 632.8 nm (eq. 28-29, 32).
+                Ok(tl.map(|v| sim::smoke::visibility::extinction_from_visibility(v, c) / sigma))
+            }
+            _ => Err(ctx.err(
+                &f("field"),
+                "give exactly one of concentration_mg_m3, concentration_timeline, visibility_timeline",
+            )),
+        }
+    };
+    let temperature =
+        |value: Option<f64>, timeline: &Option<String>, name: &str| -> Result<Timeline, ScenarioError> {
+            match (timeline, value) {
+                (Some(path), _) => Ok(ctx
+                    .timeline(&f(&format!("{name}_timeline")), path, "temperature_c")?
+                    .map(|c| c + ZERO_CELSIUS_K)),
+                (None, Some(c)) => Ok(Timeline::constant(ctx.celsius(&f(&format!("{name}_c")), c)?)),
+                (None, None) => Ok(Timeline::constant(ambient_k)),
+            }
+        };
+    let region = |finite_required: bool| -> Result<AxisBox, ScenarioError> {
+        let (Some(lo), Some(hi)) = (s.region_min_m, s.region_max_m) else {
+            return Err(ctx.err(
+                &f("field"),
+                format!("a {} field needs region_min_m and region_max_m", s.field),
+            ));
+        };
+        for a in 0..3 {
+            let (fl, fh) = (f(&format!("region_min_m[{a}]")), f(&format!("region_max_m[{a}]")));
+            if lo[a].is_nan() || (finite_required && !lo[a].is_finite()) {
+                return Err(ctx.err(&fl, format!("{} is not a finite number", lo[a])));
+            }
+            if hi[a].is_nan() || (finite_required && !hi[a].is_finite()) {
+                return Err(ctx.err(&fh, format!("{} is not a finite number", hi[a])));
+            }
+            if lo[a] >= hi[a] {
+                return Err(ctx.err(
+                    &fh,
+                    format!("{} must exceed region_min_m[{a}] = {}", hi[a], lo[a]),
+                ));
+            }
+        }
+        Ok(AxisBox::new(DVec3::from(lo), DVec3::from(hi)))
+    };
+
+    let field_box: Box<dyn sim::SmokeField> = match s.field.as_str() {
+        "none" => Box::new(NoSmoke { ambient_k }),
+        "uniform-layer" => Box::new(UniformLayer {
+            region: region(false)?,
+            concentration: concentration()?,
+            temperature: temperature(s.temperature_c, &s.temperature_timeline, "temperature")?,
+            ambient_k,
+        }),
+        "two-zone" => {
+            let region = region(true)?;
+            let interface_height = match (&s.interface_timeline, s.interface_height_m) {
+                (Some(path), None) => ctx.timeline(&f("interface_timeline"), path, "interface_height_m")?,
+                (None, Some(z)) => Timeline::constant(ctx.finite(&f("interface_height_m"), z)?),
+                _ => {
+                    return Err(ctx.err(
+                        &f("field"),
+                        "a two-zone field needs exactly one of interface_height_m, interface_timeline",
+                    ));
+                }
+            };
+            let Some(speed) = s.front_speed_m_s else {
+                return Err(ctx.err(&f("field"), "a two-zone field needs front_speed_m_s"));
+            };
+            let source_x = match s.front_source_x_m {
+                Some(x) => {
+                    let x = ctx.finite(&f("front_source_x_m"), x)?;
+                    if x < region.lo.x || x > region.hi.x {
+                        return Err(ctx.err(
+                            &f("front_source_x_m"),
+                            format!("{x} lies outside the region's x range"),
+                        ));
+                    }
+                    x
+                }
+                None => region.hi.x,
+            };
+            Box::new(TwoZoneLayer {
+                region,
+                interface_height,
+                concentration: concentration()?,
+                lower_layer_fraction: match s.lower_layer_fraction {
+                    Some(v) => ctx.unit(&f("lower_layer_fraction"), v)?,
+                    None => 0.0,
+                },
+                front_source_x: source_x,
+                front_speed_m_s: ctx.positive(&f("front_speed_m_s"), speed)?,
+                front_start_time_s: match s.front_start_time_s {
+                    Some(t) => ctx.finite(&f("front_start_time_s"), t)?,
+                    None => 0.0,
+                },
+                ambient_k,
+                ceiling_temperature_source: temperature(
+                    s.ceiling_temperature_source_c,
+                    &s.ceiling_temperature_source_timeline,
+                    "ceiling_temperature_source",
+                )?,
+                ceiling_temperature_far: temperature(
+                    s.ceiling_temperature_far_c,
+                    &s.ceiling_temperature_far_timeline,
+                    "ceiling_temperature_far",
+                )?,
+            })
+        }
+        "grid" => {
+            let (Some(origin), Some(size), Some(dims), Some(path)) =
+                (s.origin_m, s.voxel_size_m, s.dims, &s.file)
+            else {
+                return Err(ctx.err(
+                    &f("field"),
+                    "a grid field needs origin_m, voxel_size_m, dims and file",
+                ));
+            };
+            let origin = ctx.vec3(&f("origin_m"), origin)?;
+            let size = ctx.positive_vec3(&f("voxel_size_m"), size)?;
+            let mut n = [0usize; 3];
+            for a in 0..3 {
+                if dims[a] <= 0 {
+                    return Err(ctx.err(
+                        &f(&format!("dims[{a}]")),
+                        format!("{} must be a positive number of voxels", dims[a]),
+                    ));
+                }
+                n[a] = dims[a] as usize;
+            }
+            if n.iter().product::<usize>() > 50_000_000 {
+                return Err(ctx.err(&f("dims"), format!("{n:?} is more than 50 million voxels")));
+            }
+            let grid = GridSpec::new(origin.to_array(), size.to_array(), n)
+                .map_err(|e| ctx.err(&f("dims"), e.to_string()))?;
+            let scale = match &s.scale_timeline {
+                Some(p) => {
+                    let tl = ctx.timeline(&f("scale_timeline"), p, "scale")?;
+                    if tl.min_value() < 0.0 {
+                        return Err(ctx.err(&f("scale_timeline"), format!("{p} has a negative scale")));
+                    }
+                    tl
+                }
+                None => Timeline::constant(1.0),
+            };
+            let (text, shown) = ctx.source.read(path, ctx.file).map_err(|mut e| {
+                e.line = line_of(ctx.text, &f("file"));
+                e.field = Some(f("file"));
+                e
+            })?;
+            Box::new(
+                VoxelGridSmoke::parse_csv(&text, &shown, grid, ambient_k, scale)
+                    .map_err(|e| sim_error(&shown, e))?,
+            )
+        }
+        _ => unreachable!("checked above"),
+    };
+    Ok(Smoke {
+        field: field_box,
+        optics,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::{EmbeddedSource, builtin_scenarios};
+
+    /// Property: every built-in scenario loads, has a main camera in air, and a smoke.
+    #[test]
+    fn builtins_load() {
+        for b in builtin_scenarios() {
+            let s = Scenario::from_toml(b.toml, b.name, &EmbeddedSource).unwrap_or_else(|e| panic!("{e}"));
+            assert_eq!(s.name, b.name);
+            assert!(s.rig.main().is_some(), "{}", b.name);
+            assert!(!s.world.geometry.objects().is_empty());
+        }
+        crate::experiments::AppASmoke::builtin().unwrap_or_else(|e| panic!("{e}"));
+    }
+
+    const GOOD: &str = r#"name = "t"
+description = "test"
+ambient_temperature_c = 20.0
+
+[[materials]]
+name = "m"
+emissivity = 0.9
+reflectivity_905 = 0.5
+albedo = 0.5
+
+[[objects]]
+name = "box"
+material = "m"
+shape = "cuboid"
+size_m = [1.0, 1.0, 1.0]
+center_m = [5.0, 0.0, 0.0]
+
+[smoke]
+kind = "latex"
+field = "uniform-layer"
+concentration_mg_m3 = 100.0
+region_min_m = [-10.0, -10.0, 0.5]
+region_max_m = [10.0, 10.0, 2.0]
+
+[[cameras]]
+name = "cam"
+model = "tau320"
+width = 32
+height = 24
+focal_length_px = 40.0
+position_m = [0.0, 0.0, 0.0]
+look_at_m = [1.0, 0.0, 0.0]
+"#;
+
+    fn load(text: &str) -> Result<Scenario, ScenarioError> {
+        Scenario::from_toml(text, "t.toml", &EmbeddedSource)
+    }
+
+    /// Property: each kind of bad input gives an error naming file, line and field.
+    #[test]
+    fn bad_inputs_name_file_line_and_field() {
+        assert!(load(GOOD).is_ok());
+        let cases: &[(&str, &str, &str)] = &[
+            (
+                "size_m = [1.0, 1.0, 1.0]",
+                "size_m = [1.0, -1.0, 1.0]",
+                "t.toml:15: field objects[0].size_m[1]: -1 must be a finite number > 0",
+            ),
+            (
+                "concentration_mg_m3 = 100.0",
+                "concentration_mg_m3 = -3.0",
+                "t.toml:21: field smoke.concentration_mg_m3: -3 must be a finite number >= 0",
+            ),
+            (
+                "concentration_mg_m3 = 100.0",
+                "concentration_mg_m3 = nan",
+                "t.toml:21: field smoke.concentration_mg_m3: NaN must be a finite number >= 0",
+            ),
+            (
+                "width = 32",
+                "width = 0",
+                "t.toml:28: field cameras[0].width: 0 must be a positive number of pixels",
+            ),
+            (
+                "emissivity = 0.9",
+                "emissivity = 1.5",
+                "t.toml:7: field materials[0].emissivity: 1.5 must lie in [0, 1]",
+            ),
+            (
+                "material = \"m\"",
+                "material = \"nope\"",
+                "t.toml:13: field objects[0].material: unknown material 'nope' (materials: m)",
+            ),
+            (
+                "shape = \"cuboid\"",
+                "shape = \"cone\"",
+                "t.toml:14: field objects[0].shape: unknown shape 'cone' (cuboid, cylinder, ball, mesh)",
+            ),
+            (
+                "width = 32",
+                "width = \"wide\"",
+                "t.toml:28: field width: invalid type: string \"wide\", expected i64",
+            ),
+            (
+                "albedo = 0.5\n",
+                "albedo = 0.5\ncolour = 3\n",
+                "t.toml:10: field colour: unknown field `colour`",
+            ),
+            (
+                "position_m = [0.0, 0.0, 0.0]",
+                "position_m = [5.0, 0.0, 0.0]",
+                "camera 'cam' sits inside object 'box'",
+            ),
+            (
+                "field = \"uniform-layer\"",
+                "field = \"fog\"",
+                "t.toml:20: field smoke.field: unknown smoke field 'fog'",
+            ),
+            (
+                "kind = \"latex\"",
+                "kind = \"diesel\"",
+                "t.toml:19: field smoke.kind: unknown smoke 'diesel'",
+            ),
+            (
+                "region_max_m = [10.0, 10.0, 2.0]",
+                "region_max_m = [10.0, 10.0, 0.1]",
+                "t.toml:23: field smoke.region_max_m[2]: 0.1 must exceed",
+            ),
+            (
+                "concentration_mg_m3 = 100.0",
+                "concentration_timeline = \"nope.csv\"",
+                "t.toml:21: field smoke.concentration_timeline: no built-in data file 'nope.csv'",
+            ),
+            (
+                "region_max_m = [10.0, 10.0, 2.0]",
+                "region_max_m = [10.0, 10.0, 2.0]\ninterface_height_m = 1.0",
+                "t.toml:24: field smoke.interface_height_m: not used by a uniform-layer field",
+            ),
+            ("name = \"t\"", "name = \"t", "t.toml:1:"),
+        ];
+        for (from, to, expected) in cases {
+            assert!(GOOD.contains(from), "{from}");
+            let text = GOOD.replacen(from, to, 1);
+            let e = load(&text).expect_err(to).to_string();
+            assert!(
+                e.contains(expected),
+                "for '{to}':\n  got      {e}\n  expected {expected}"
+            );
+        }
+    }
+}

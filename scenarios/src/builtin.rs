@@ -1,0 +1,74 @@
+//! The scenarios and data files compiled into smokebench.
+
+/// A built-in scenario.
+#[derive(Clone, Copy, Debug)]
+pub struct BuiltinScenario {
+    /// Its name on the command line.
+    pub name: &'static str,
+    /// The TOML text.
+    pub toml: &'static str,
+}
+
+const SCENARIOS: &[BuiltinScenario] = &[
+    BuiltinScenario {
+        name: "hallway-large-scale",
+        toml: include_str!("../data/hallway-large-scale.toml"),
+    },
+    BuiltinScenario {
+        name: "small-scale-apparatus",
+        toml: include_str!("../data/small-scale-apparatus.toml"),
+    },
+    BuiltinScenario {
+        name: "saffir-compartment",
+        toml: include_str!("../data/saffir-compartment.toml"),
+    },
+];
+
+/// Data files referenced by built-in scenarios and experiments, by path relative to
+/// `scenarios/data/`.
+const DATA: &[(&str, &str)] = &[
+    (
+        "timelines/hallway_latex_visibility.csv",
+        include_str!("../data/timelines/hallway_latex_visibility.csv"),
+    ),
+    (
+        "timelines/small_scale_latex_visibility.csv",
+        include_str!("../data/timelines/small_scale_latex_visibility.csv"),
+    ),
+    (
+        "timelines/small_scale_latex_temperature.csv",
+        include_str!("../data/timelines/small_scale_latex_temperature.csv"),
+    ),
+    (
+        "timelines/appA_latex_mass_concentration.csv",
+        include_str!("../data/timelines/appA_latex_mass_concentration.csv"),
+    ),
+    (
+        "timelines/appA_propane_mass_concentration.csv",
+        include_str!("../data/timelines/appA_propane_mass_concentration.csv"),
+    ),
+    (
+        "timelines/appA_wood_mass_concentration.csv",
+        include_str!("../data/timelines/appA_wood_mass_concentration.csv"),
+    ),
+    (
+        "experiments/appA-smoke.toml",
+        include_str!("../data/experiments/appA-smoke.toml"),
+    ),
+];
+
+/// Every built-in scenario.
+pub fn builtin_scenarios() -> &'static [BuiltinScenario] {
+    SCENARIOS
+}
+
+/// Names of the built-in scenarios.
+pub fn builtin_names() -> Vec<&'static str> {
+    SCENARIOS.iter().map(|s| s.name).collect()
+}
+
+/// A built-in data file by its path relative to `scenarios/data/`.
+pub fn builtin_data(relative: &str) -> Option<&'static str> {
+    let relative = relative.trim_start_matches("./");
+    DATA.iter().find(|(p, _)| *p == relative).map(|(_, t)| *t)
+}

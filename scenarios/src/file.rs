@@ -1,0 +1,206 @@
+//! The TOML schema of scenario files (serde). Units are in the field names: `_m`, `_mm`, `_um`,
+//! `_c` (Celsius), `_s`, `_mg_m3`, `_deg`.
+
+use serde::{Deserialize, Serialize};
+
+/// A whole scenario file.
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct ScenarioFile {
+    /// Scenario name.
+    pub name: String,
+    /// One-line description.
+    pub description: String,
+    /// Ambient air temperature, Celsius.
+    pub ambient_temperature_c: f64,
+    /// Materials referenced by objects.
+    #[serde(default)]
+    pub materials: Vec<MaterialFile>,
+    /// Scene objects.
+    #[serde(default)]
+    pub objects: Vec<ObjectFile>,
+    /// The smoke field (none when absent).
+    pub smoke: Option<SmokeFile>,
+    /// Single cameras.
+    #[serde(default)]
+    pub cameras: Vec<CameraFile>,
+    /// Stereo pairs.
+    #[serde(default)]
+    pub stereo: Vec<StereoFile>,
+    /// Name of the main camera (default: the first).
+    pub main_camera: Option<String>,
+    /// Laser extinction instruments.
+    #[serde(default)]
+    pub laser_extinction: Vec<LaserFile>,
+}
+
+/// A material.
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct MaterialFile {
+    /// Name referenced by objects.
+    pub name: String,
+    /// LWIR emissivity, 0..1.
+    pub emissivity: f64,
+    /// Constant surface temperature, Celsius (default: ambient).
+    pub temperature_c: Option<f64>,
+    /// Surface temperature history: a CSV `t_s,temperature_c` (overrides `temperature_c`).
+    pub temperature_timeline: Option<String>,
+    /// 905 nm reflectivity, 0..1.
+    pub reflectivity_905: f64,
+    /// Visible albedo, 0..1.
+    pub albedo: f64,
+    /// Soot deposit on the upper part of the surface.
+    pub soot: Option<SootFile>,
+}
+
+/// A soot deposit.
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct SootFile {
+    /// Height above which the surface is soot-covered, m.
+    pub above_z_m: f64,
+    /// 905 nm reflectivity there.
+    pub reflectivity_905: f64,
+    /// Visible albedo there.
+    pub albedo: f64,
+}
+
+/// A scene object.
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct ObjectFile {
+    /// Unique name.
+    pub name: String,
+    /// Material name.
+    pub material: String,
+    /// `cuboid`, `cylinder`, `ball` or `mesh`.
+    pub shape: String,
+    /// Cuboid edge lengths, m.
+    pub size_m: Option<[f64; 3]>,
+    /// Cylinder or ball radius, m.
+    pub radius_m: Option<f64>,
+    /// Cylinder height (along the object's z), m.
+    pub height_m: Option<f64>,
+    /// Mesh vertices in the object frame, m.
+    pub vertices_m: Option<Vec<[f64; 3]>>,
+    /// Mesh triangles as vertex indices.
+    pub triangles: Option<Vec<[u32; 3]>>,
+    /// Centre of the object in the world, m.
+    pub center_m: [f64; 3],
+    /// Roll, pitch, yaw about the object's x, y, z, degrees.
+    #[serde(default)]
+    pub rotation_deg: [f64; 3],
+}
+
+/// The smoke of a scenario.
+#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct SmokeFile {
+    /// Fuel: `latex`, `propane` or `wood` (sets the default optics).
+    pub kind: String,
+    /// Field type: `none`, `uniform-layer`, `two-zone` or `grid`.
+    pub field: String,
+    /// Override of the 632.8 nm mass-specific extinction, m^2/g.
+    pub sigma_s_m2_per_g: Option<f64>,
+    /// Override of the Angstrom exponent.
+    pub angstrom_exponent: Option<f64>,
+    /// Jin's constant used to convert a visibility timeline (default 3, appendix A).
+    pub visibility_constant: Option<f64>,
+    /// Constant mass concentration, mg/m^3.
+    pub concentration_mg_m3: Option<f64>,
+    /// Mass concentration history: CSV `t_s,mass_concentration_mg_m3`.
+    pub concentration_timeline: Option<String>,
+    /// Visibility history at 632.8 nm: CSV `t_s,visibility_m`.
+    pub visibility_timeline: Option<String>,
+    /// Minimum corner of the region the smoke can fill, m.
+    pub region_min_m: Option<[f64; 3]>,
+    /// Maximum corner of that region, m.
+    pub region_max_m: Option<[f64; 3]>,
+    /// Uniform layer: gas temperature, Celsius.
+    pub temperature_c: Option<f64>,
+    /// Uniform layer: gas temperature history, CSV `t_s,temperature_c`.
+    pub temperature_timeline: Option<String>,
+    /// Two-zone: height of the layer bottom, m.
+    pub interface_height_m: Option<f64>,
+    /// Two-zone: history of the layer bottom, CSV `t_s,interface_height_m`.
+    pub interface_timeline: Option<String>,
+    /// Two-zone: lower-layer concentration as a fraction of the upper, 0..1.
+    pub lower_layer_fraction: Option<f64>,
+    /// Two-zone: x where smoke enters, m.
+    pub front_source_x_m: Option<f64>,
+    /// Two-zone: front speed, m/s.
+    pub front_speed_m_s: Option<f64>,
+    /// Two-zone: time the front leaves the source, s.
+    pub front_start_time_s: Option<f64>,
+    /// Two-zone: ceiling gas temperature at the source end, Celsius.
+    pub ceiling_temperature_source_c: Option<f64>,
+    /// Two-zone: its history, CSV `t_s,temperature_c`.
+    pub ceiling_temperature_source_timeline: Option<String>,
+    /// Two-zone: ceiling gas temperature at the far end, Celsius.
+    pub ceiling_temperature_far_c: Option<f64>,
+    /// Two-zone: its history, CSV `t_s,temperature_c`.
+    pub ceiling_temperature_far_timeline: Option<String>,
+    /// Grid: corner of voxel (0, 0, 0), m.
+    pub origin_m: Option<[f64; 3]>,
+    /// Grid: voxel edge lengths, m.
+    pub voxel_size_m: Option<[f64; 3]>,
+    /// Grid: voxels along x, y, z.
+    pub dims: Option<[i64; 3]>,
+    /// Grid: the voxel file, CSV `ix,iy,iz,mass_concentration_mg_m3,temperature_c`.
+    pub file: Option<String>,
+    /// Grid: concentration multiplier history, CSV `t_s,scale`.
+    pub scale_timeline: Option<String>,
+}
+
+/// Intrinsics and pose of a camera.
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct CameraFile {
+    /// Unique name (single cameras only; stereo cameras are named after their rig).
+    pub name: Option<String>,
+    /// Device model, e.g. `tau324`, `a35`, `sc655`, `webcam`.
+    pub model: String,
+    /// Columns.
+    pub width: i64,
+    /// Rows.
+    pub height: i64,
+    /// Lens focal length, mm (with `pixel_pitch_um`).
+    pub focal_length_mm: Option<f64>,
+    /// Pixel pitch, um.
+    pub pixel_pitch_um: Option<f64>,
+    /// Focal length in pixels (instead of lens and pitch).
+    pub focal_length_px: Option<f64>,
+    /// Optical centre, m.
+    pub position_m: [f64; 3],
+    /// A point the optical axis passes through, m.
+    pub look_at_m: Option<[f64; 3]>,
+    /// Yaw (from +x toward +y), pitch (up positive), roll, degrees (instead of `look_at_m`).
+    pub yaw_pitch_roll_deg: Option<[f64; 3]>,
+}
+
+/// A stereo pair.
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct StereoFile {
+    /// Rig name; its cameras are `<name>_left` and `<name>_right`.
+    pub name: String,
+    /// Baseline, m.
+    pub baseline_m: f64,
+    /// The left camera.
+    pub camera: CameraFile,
+}
+
+/// A laser extinction instrument.
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct LaserFile {
+    /// Name.
+    pub name: String,
+    /// Laser aperture, m.
+    pub from_m: [f64; 3],
+    /// Photodiode, m.
+    pub to_m: [f64; 3],
+    /// Standard deviation of the photodiode's I/I0 reading.
+    pub noise_std: f64,
+}
