@@ -3,6 +3,7 @@
 use crate::EvalError;
 use glam::DVec3;
 use rayon::prelude::*;
+use sim::geometry::Viewpoint;
 use sim::smoke::wavelengths;
 use std::time::Instant;
 
@@ -19,14 +20,19 @@ pub struct BenchFigure {
     pub detail: String,
 }
 
-/// Times `f` over `repeats` runs after a warm-up and returns the median seconds per run.
-fn median_seconds(repeats: usize, mut f: impl FnMut() -> f64) -> f64 {
+/// Seconds per call of `f`: after a warm-up, `trials` trials each repeat `f` for at least
+/// `trial_seconds`; the median trial's time per call.
+fn median_seconds(trials: usize, trial_seconds: f64, mut f: impl FnMut() -> f64) -> f64 {
     std::hint::black_box(f());
-    let mut times: Vec<f64> = (0..repeats.max(1))
+    let mut times: Vec<f64> = (0..trials.max(1))
         .map(|_| {
             let start = Instant::now();
-            std::hint::black_box(f());
-            start.elapsed().as_secs_f64()
+            let mut calls = 0usize;
+            while calls == 0 || start.elapsed().as_secs_f64() < trial_seconds {
+                std::hint::black_box(f());
+                calls += 1;
+            }
+            start.elapsed().as_secs_f64() / calls as f64
         })
         .collect();
     times.sort_by(f64::total_cmp);
@@ -35,7 +41,7 @@ fn median_seconds(repeats: usize, mut f: impl FnMut() -> f64) -> f64 {
 
 /// Runs every benchmark (fewer repeats with `quick`).
 pub fn run(quick: bool) -> Result<Vec<BenchFigure>, EvalError> {
-    let repeats = if quick { 5 } else { 31 };
+    let (trials, trial_seconds) = if quick { (3, 0.1) } else { (9, 0.3) };
     let scenario = scenarios::load("hallway-large-scale")?;
     let Some(mount) = scenario.rig.main() else {
         return Err(EvalError::Usage("hallway-large-scale has no main camera".into()));
@@ -55,11 +61,11 @@ pub fn run(quick: bool) -> Result<Vec<BenchFigure>, EvalError> {
     let geometry = &scenario.world.geometry;
     let threads = rayon::current_num_threads();
     let per_frame = format!(
-        "{}x{} primary rays of {} in hallway-large-scale, rayon over rows, {threads} threads, median of {repeats}",
+        "{}x{} primary rays of {} in hallway-large-scale, rayon over rows, {threads} threads, median of {trials} trials",
         camera.width, camera.height, mount.name
     );
 
-    let hit = median_seconds(repeats, || {
+    let hit = median_seconds(trials, trial_seconds, || {
         rays.par_chunks(width)
             .map(|row| {
                 row.iter()
@@ -72,49 +78,102 @@ pub fn run(quick: bool) -> Result<Vec<BenchFigure>, EvalError> {
             })
             .sum()
     });
-    let distance = median_seconds(repeats, || {
+    // The light buffer path cameras use, built anew for every frame (its build is timed).
+    let view_hit = median_seconds(trials, trial_seconds, || {
+        let view = Viewpoint::new(geometry, origin);
         rays.par_chunks(width)
             .map(|row| {
                 row.iter()
-                    .map(|d| geometry.closest_distance(origin, *d, 100.0).unwrap_or(0.0))
+                    .map(|d| {
+                        view.closest_hit(*d, 100.0)
+                            .map_or(0.0, |h| h.distance + h.normal_in_world.x)
+                    })
                     .sum::<f64>()
             })
             .sum()
     });
-    // Dense smoke: 5 minutes into the latex test, the layer is at its thickest.
-    let world = scenario.world.at(300.0);
-    let with_smoke = median_seconds(repeats, || {
+    let view = Viewpoint::new(geometry, origin);
+    let view_reused = median_seconds(trials, trial_seconds, || {
         rays.par_chunks(width)
             .map(|row| {
                 row.iter()
-                    .map(|d| match geometry.closest_hit(origin, *d, 100.0) {
-                        Some(h) => world
-                            .smoke
-                            .optical_depth(origin, h.point_in_world, wavelengths::LWIR_UM),
+                    .map(|d| {
+                        view.closest_hit(*d, 100.0)
+                            .map_or(0.0, |h| h.distance + h.normal_in_world.x)
+                    })
+                    .sum::<f64>()
+            })
+            .sum()
+    });
+    let build = median_seconds(trials, trial_seconds, || {
+        Viewpoint::new(geometry, origin).origin().x
+    });
+    // Dense smoke: 5 minutes into the latex test, the layer is at its thickest.
+    let world = scenario.world.at(300.0);
+    let k_lwir = world.smoke.optics.mass_extinction(wavelengths::LWIR_UM);
+    let with_smoke = median_seconds(trials, trial_seconds, || {
+        let view = Viewpoint::new(geometry, origin);
+        rays.par_chunks(width)
+            .map(|row| {
+                row.iter()
+                    .map(|d| match view.closest_hit(*d, 100.0) {
+                        Some(h) => k_lwir * world.smoke.state.mass_path(origin, h.point_in_world),
                         None => 0.0,
                     })
                     .sum::<f64>()
             })
             .sum()
     });
+    let bvh_smoke = median_seconds(trials, trial_seconds, || {
+        rays.par_chunks(width)
+            .map(|row| {
+                row.iter()
+                    .map(|d| match geometry.closest_hit(origin, *d, 100.0) {
+                        Some(h) => k_lwir * world.smoke.state.mass_path(origin, h.point_in_world),
+                        None => 0.0,
+                    })
+                    .sum::<f64>()
+            })
+            .sum()
+    });
+    let smoke_detail =
+        format!("{per_frame}; plus the exact two-zone optical depth camera-to-hit at 11 um, t = 300 s");
     Ok(vec![
         BenchFigure {
-            name: "closest hit with normal".into(),
+            name: "closest hit, light buffer (cameras)".into(),
+            value: n / view_hit / 1e6,
+            unit: "Mrays/s".into(),
+            detail: format!("{per_frame}; Viewpoint built per frame, included"),
+        },
+        BenchFigure {
+            name: "closest hit, light buffer reused".into(),
+            value: n / view_reused / 1e6,
+            unit: "Mrays/s".into(),
+            detail: format!("{per_frame}; one Viewpoint for every frame of a fixed camera"),
+        },
+        BenchFigure {
+            name: "closest hit + optical depth, light buffer".into(),
+            value: n / with_smoke / 1e6,
+            unit: "Mrays/s".into(),
+            detail: smoke_detail.clone(),
+        },
+        BenchFigure {
+            name: "closest hit, BVH (any origin)".into(),
             value: n / hit / 1e6,
             unit: "Mrays/s".into(),
             detail: per_frame.clone(),
         },
         BenchFigure {
-            name: "closest distance only".into(),
-            value: n / distance / 1e6,
+            name: "closest hit + optical depth, BVH".into(),
+            value: n / bvh_smoke / 1e6,
             unit: "Mrays/s".into(),
-            detail: per_frame.clone(),
+            detail: smoke_detail,
         },
         BenchFigure {
-            name: "closest hit + two-zone optical depth".into(),
-            value: n / with_smoke / 1e6,
-            unit: "Mrays/s".into(),
-            detail: format!("{per_frame}; exact optical depth camera-to-hit at 11 um, t = 300 s"),
+            name: "light buffer build".into(),
+            value: build * 1e3,
+            unit: "ms".into(),
+            detail: "one Viewpoint of hallway-large-scale from the camera, single thread".into(),
         },
     ])
 }

@@ -2,9 +2,12 @@
 //! BVH, point containment and voxel-surface tests for ground truth.
 
 mod hit;
+mod leaf;
 mod scene;
 mod shape;
+mod viewpoint;
 
 pub use hit::Hit;
 pub use scene::{Geometry, ObjectId, ObjectSpec, SceneObject};
 pub use shape::ShapeKind;
+pub use viewpoint::Viewpoint;

@@ -1,10 +1,10 @@
 //! A scene's objects and the BVH that answers ray and containment queries on them.
 
 use super::Hit;
-use super::shape::{ShapeKind, parry_cylinder_rotation, ray_ball, ray_cuboid};
+use super::leaf::{Leaf, LeafKind, ball, cuboid_faces, ray_ball, ray_quad, ray_triangle, triangle};
+use super::shape::{ShapeKind, parry_cylinder_rotation};
 use crate::{RigidTransform, SimError};
-use glam::{DVec3, Quat, Vec3, Vec3A};
-use obvhs::Boundable;
+use glam::{DVec3, Vec3, Vec3A};
 use obvhs::aabb::Aabb as BvhAabb;
 use obvhs::bvh2::Bvh2;
 use obvhs::ray::{Ray as BvhRay, RayHit};
@@ -58,30 +58,6 @@ impl SceneObject {
     }
 }
 
-#[derive(Clone, Copy, Debug)]
-enum LeafKind {
-    Cuboid(Vec3),
-    Ball(f32),
-    Parry,
-}
-
-/// A BVH primitive: one object with its world-to-local transform precomputed in f32.
-#[derive(Clone, Copy, Debug)]
-struct Leaf {
-    kind: LeafKind,
-    object: u32,
-    parry_from_world_rotation: Quat,
-    parry_origin_in_world: Vec3,
-    rotated: bool,
-    aabb: BvhAabb,
-}
-
-impl Boundable for Leaf {
-    fn aabb(&self) -> BvhAabb {
-        self.aabb
-    }
-}
-
 /// The geometry of a scene: objects, their BVH, and the queries sensors and ground truth need.
 #[derive(Clone)]
 pub struct Geometry {
@@ -117,19 +93,36 @@ impl Geometry {
             // Pad the box by a relative epsilon so f32 rounding never culls a grazing hit.
             let pad = Vec3::splat(1e-5) + (aabb.maxs - aabb.mins).abs() * 1e-6;
             let (mins, maxs) = (aabb.mins - pad, aabb.maxs + pad);
-            let kind = match &spec.shape {
-                ShapeKind::Cuboid { half_extents } => LeafKind::Cuboid(half_extents.as_vec3()),
-                ShapeKind::Ball { radius } => LeafKind::Ball(*radius as f32),
-                _ => LeafKind::Parry,
-            };
-            leaves.push(Leaf {
-                kind,
-                object: k as u32,
-                parry_from_world_rotation: rotation.inverse(),
-                parry_origin_in_world: translation,
-                rotated: rotation.angle_between(Quat::IDENTITY) > 1e-7,
-                aabb: BvhAabb::new(Vec3A::from(mins), Vec3A::from(maxs)),
-            });
+            let id = k as u32;
+            match &spec.shape {
+                ShapeKind::Cuboid { half_extents } => leaves.extend(cuboid_faces(
+                    id,
+                    translation,
+                    rotation,
+                    half_extents.as_vec3(),
+                    f32::INFINITY,
+                )),
+                ShapeKind::Ball { radius } => leaves.push(ball(id, translation, *radius as f32)),
+                ShapeKind::TriMesh { vertices, indices } => {
+                    let world: Vec<Vec3> = vertices
+                        .iter()
+                        .map(|v| spec.world_from_object.transform_point(*v).as_vec3())
+                        .collect();
+                    for t in indices {
+                        leaves.push(triangle(
+                            id,
+                            world[t[0] as usize],
+                            world[t[1] as usize],
+                            world[t[2] as usize],
+                        ));
+                    }
+                }
+                ShapeKind::Cylinder { .. } => leaves.push(Leaf {
+                    kind: LeafKind::Parry,
+                    object: id,
+                    aabb: BvhAabb::new(Vec3A::from(mins), Vec3A::from(maxs)),
+                }),
+            }
             objects.push(SceneObject {
                 id: k as ObjectId,
                 aabb_min: mins.as_dvec3(),
@@ -184,23 +177,27 @@ impl Geometry {
         self.objects.iter().find(|o| o.spec.name == name).map(|o| o.id)
     }
 
+    /// Distance along a unit ray to one leaf, or infinity.
     #[inline(always)]
-    fn leaf_distance(&self, leaf: &Leaf, origin: Vec3A, dir: Vec3A, t_max: f32) -> f32 {
-        let (o, d) = if leaf.rotated {
-            (
-                leaf.parry_from_world_rotation * (Vec3::from(origin) - leaf.parry_origin_in_world),
-                leaf.parry_from_world_rotation * Vec3::from(dir),
-            )
-        } else {
-            (Vec3::from(origin) - leaf.parry_origin_in_world, Vec3::from(dir))
-        };
+    pub(crate) fn leaf_distance(&self, leaf: &Leaf, o: Vec3, d: Vec3, t_max: f32) -> f32 {
         match leaf.kind {
-            LeafKind::Cuboid(half) => ray_cuboid(o, d.recip(), half, t_max),
-            LeafKind::Ball(r) => ray_ball(o, d, r, t_max),
-            LeafKind::Parry => self.objects[leaf.object as usize]
-                .parry
-                .cast_local_ray(&Ray::new(o, d), t_max, true)
-                .unwrap_or(f32::INFINITY),
+            LeafKind::Quad {
+                center,
+                normal,
+                axis_u,
+                axis_v,
+                half_u,
+                half_v,
+            } => ray_quad(o, d, t_max, center, normal, axis_u, axis_v, half_u, half_v),
+            LeafKind::Triangle { v0, e1, e2 } => ray_triangle(o, d, t_max, v0, e1, e2),
+            LeafKind::Ball { center, radius } => ray_ball(o, d, t_max, center, radius),
+            LeafKind::Parry => {
+                let object = &self.objects[leaf.object as usize];
+                object
+                    .parry
+                    .cast_ray(&object.world_from_parry, &Ray::new(o, d), t_max, true)
+                    .unwrap_or(f32::INFINITY)
+            }
         }
     }
 
@@ -208,24 +205,42 @@ impl Geometry {
     /// its normal. `dir` must be a unit vector. A ray starting inside a solid hits it at 0.
     pub fn closest_hit(&self, origin: DVec3, dir: DVec3, max_distance: f64) -> Option<Hit> {
         let (leaf_index, t) = self.closest_leaf(origin, dir, max_distance)?;
-        let leaf = &self.leaves[leaf_index];
+        Some(self.hit_on_leaf(&self.leaves[leaf_index], origin, dir, t))
+    }
+
+    /// The hit record of a ray that meets `leaf` at distance `t`.
+    pub(crate) fn hit_on_leaf(&self, leaf: &Leaf, origin: DVec3, dir: DVec3, t: f32) -> Hit {
         let object = &self.objects[leaf.object as usize];
-        let ray = Ray::new(origin.as_vec3(), dir.as_vec3());
-        let normal = object
-            .parry
-            .cast_ray_and_get_normal(&object.world_from_parry, &ray, t * 1.001 + 1e-4, true)
-            .map(|i| i.normal.as_dvec3())
-            .filter(|n| n.is_finite() && n.length_squared() > 0.5)
-            .unwrap_or(-dir);
-        let normal = if normal.dot(dir) > 0.0 { -normal } else { normal };
         let distance = f64::from(t);
-        Some(Hit {
+        let point_in_world = origin + dir * distance;
+        // Unit normals: quads store one; the others are normalised here.
+        let normal = match leaf.kind {
+            LeafKind::Quad { normal, .. } => normal.as_dvec3(),
+            LeafKind::Triangle { e1, e2, .. } => e1.cross(e2).as_dvec3().normalize_or(-dir),
+            LeafKind::Ball { center, .. } => (point_in_world - center.as_dvec3()).normalize_or(-dir),
+            LeafKind::Parry => {
+                let ray = Ray::new(origin.as_vec3(), dir.as_vec3());
+                object
+                    .parry
+                    .cast_ray_and_get_normal(&object.world_from_parry, &ray, t * 1.001 + 1e-4, true)
+                    .map(|i| i.normal.as_dvec3())
+                    .filter(|n| n.is_finite() && n.length_squared() > 0.5)
+                    .map_or(-dir, |n| n.normalize())
+            }
+        };
+        let normal = if normal.dot(dir) > 0.0 { -normal } else { normal };
+        Hit {
             distance,
-            point_in_world: origin + dir * distance,
-            normal_in_world: normal.normalize(),
+            point_in_world,
+            normal_in_world: normal,
             object: object.id,
             material: object.spec.material,
-        })
+        }
+    }
+
+    /// The BVH primitives (in BVH order).
+    pub(crate) fn leaves(&self) -> &[Leaf] {
+        &self.leaves
     }
 
     /// Distance to the closest surface along a unit ray, without the normal; `None` on a miss.
@@ -240,7 +255,12 @@ impl Geometry {
         let ray = BvhRay::new(origin.as_vec3a(), dir.as_vec3a(), 0.0, max_distance as f32);
         let mut hit = RayHit::none();
         if bvh.ray_traverse(ray, &mut hit, |r, id| {
-            self.leaf_distance(&self.leaves[id], r.origin, r.direction, r.tmax)
+            self.leaf_distance(
+                &self.leaves[id],
+                Vec3::from(r.origin),
+                Vec3::from(r.direction),
+                r.tmax,
+            )
         }) {
             Some((hit.primitive_id as usize, hit.t))
         } else {

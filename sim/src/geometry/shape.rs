@@ -122,36 +122,3 @@ impl ShapeKind {
         !matches!(self, ShapeKind::TriMesh { .. })
     }
 }
-
-/// Ray against an origin-centred box in its local frame; solid semantics (a ray starting
-/// inside hits at 0). Returns the distance or infinity.
-#[inline(always)]
-pub(crate) fn ray_cuboid(origin: Vec3, inv_dir: Vec3, half: Vec3, t_max: f32) -> f32 {
-    let t1 = (-half - origin) * inv_dir;
-    let t2 = (half - origin) * inv_dir;
-    let t_near = t1.min(t2).max_element();
-    let t_far = t1.max(t2).min_element();
-    if t_near <= t_far && t_far >= 0.0 {
-        let t = t_near.max(0.0);
-        if t < t_max {
-            return t;
-        }
-    }
-    f32::INFINITY
-}
-
-/// Ray against an origin-centred sphere in its local frame; solid semantics.
-#[inline(always)]
-pub(crate) fn ray_ball(origin: Vec3, dir: Vec3, radius: f32, t_max: f32) -> f32 {
-    let b = origin.dot(dir);
-    let c = origin.length_squared() - radius * radius;
-    if c <= 0.0 {
-        return 0.0;
-    }
-    let disc = b * b - c;
-    if disc < 0.0 || b > 0.0 {
-        return f32::INFINITY;
-    }
-    let t = -b - disc.sqrt();
-    if t < t_max { t.max(0.0) } else { f32::INFINITY }
-}

@@ -1,5 +1,6 @@
 //! Truth depth and disparity images of pinhole cameras.
 
+use crate::geometry::Viewpoint;
 use crate::{CameraMount, Geometry};
 use glam::DVec3;
 use pipeline::Image;
@@ -10,6 +11,7 @@ use rayon::prelude::*;
 pub fn depth_image(geometry: &Geometry, mount: &CameraMount, max_range_m: f64) -> Image<f32> {
     let camera = &mount.camera;
     let origin = mount.origin_in_world();
+    let view = Viewpoint::new(geometry, origin);
     let mut depth = Image::filled(camera.width, camera.height, f32::INFINITY);
     let width = camera.width;
     depth
@@ -21,7 +23,7 @@ pub fn depth_image(geometry: &Geometry, mount: &CameraMount, max_range_m: f64) -
                 let ray_in_camera = DVec3::from(camera.ray_in_camera(u as f64, v as f64));
                 let norm = ray_in_camera.length();
                 let ray_in_world = mount.world_from_camera.transform_vector(ray_in_camera / norm);
-                if let Some(d) = geometry.closest_distance(origin, ray_in_world, max_range_m) {
+                if let Some(d) = view.closest_distance(ray_in_world, max_range_m) {
                     // Along the unit ray, depth is distance times cos(angle to the axis).
                     *out = (d / norm) as f32;
                 }

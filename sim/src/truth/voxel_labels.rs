@@ -1,6 +1,7 @@
 //! Truth labels of a voxel grid: occupied, free or unknown, exact from the geometry.
 
 use crate::Geometry;
+use crate::geometry::Viewpoint;
 use glam::DVec3;
 use pipeline::GridSpec;
 use rayon::prelude::*;
@@ -37,6 +38,7 @@ pub struct LabelOptions {
 /// occupied, its centre lies in no solid, within range, and the straight line from the sensor
 /// to the centre meets no surface. Unknown: everything else.
 pub fn voxel_labels(geometry: &Geometry, grid: &GridSpec, options: &LabelOptions) -> Vec<VoxelLabel> {
+    let view = Viewpoint::new(geometry, options.sensor_origin);
     (0..grid.len())
         .into_par_iter()
         .map(|li| {
@@ -49,15 +51,12 @@ pub fn voxel_labels(geometry: &Geometry, grid: &GridSpec, options: &LabelOptions
                 if !options.occupied_requires_view {
                     return VoxelLabel::Occupied;
                 }
-                if in_range && surface_seen_in_box(geometry, options.sensor_origin, lo, hi) {
+                if in_range && surface_seen_in_box(&view, lo, hi) {
                     return VoxelLabel::Occupied;
                 }
                 return VoxelLabel::Unknown;
             }
-            if in_range
-                && geometry.solid_containing(centre).is_none()
-                && geometry.is_visible(options.sensor_origin, centre)
-            {
+            if in_range && geometry.solid_containing(centre).is_none() && visible(&view, centre) {
                 VoxelLabel::Free
             } else {
                 VoxelLabel::Unknown
@@ -66,7 +65,17 @@ pub fn voxel_labels(geometry: &Geometry, grid: &GridSpec, options: &LabelOptions
         .collect()
 }
 
-fn surface_seen_in_box(geometry: &Geometry, origin: DVec3, lo: DVec3, hi: DVec3) -> bool {
+/// True when nothing blocks the line from the viewpoint to `target` (as
+/// [`Geometry::is_visible`]).
+fn visible(view: &Viewpoint, target: DVec3) -> bool {
+    let delta = target - view.origin();
+    let distance = delta.length();
+    let limit = distance * (1.0 - 1e-6) - 1e-6;
+    limit <= 0.0 || view.closest_distance(delta / distance, limit).is_none()
+}
+
+fn surface_seen_in_box(view: &Viewpoint, lo: DVec3, hi: DVec3) -> bool {
+    let origin = view.origin();
     let pad = DVec3::splat(1e-3);
     let (elo, ehi) = (lo - pad, hi + pad);
     for k in 0..27 {
@@ -79,7 +88,7 @@ fn surface_seen_in_box(geometry: &Geometry, origin: DVec3, lo: DVec3, hi: DVec3)
         }
         let dir = delta / distance;
         let reach = distance + (hi - lo).length();
-        if let Some(d) = geometry.closest_distance(origin, dir, reach) {
+        if let Some(d) = view.closest_distance(dir, reach) {
             let p = origin + dir * d;
             if p.cmpge(elo).all() && p.cmple(ehi).all() {
                 return true;
