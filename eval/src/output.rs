@@ -4,6 +4,18 @@
 use crate::{EvalError, Summary};
 use pipeline::Image;
 use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicU64, Ordering};
+
+/// Distinguishes temporary names of concurrent writers in one process.
+static UNIQUE: AtomicU64 = AtomicU64::new(0);
+
+fn unique_suffix() -> String {
+    format!(
+        "{}-{}",
+        std::process::id(),
+        UNIQUE.fetch_add(1, Ordering::Relaxed)
+    )
+}
 
 /// Writes `path` by calling `write` on a temporary sibling, then renaming it over `path`.
 pub fn atomic_write(
@@ -17,8 +29,8 @@ pub fn atomic_write(
     let ext = path.extension().map(|e| e.to_string_lossy().to_string());
     let tmp_name = match ext {
         // Keep the extension: some encoders choose the format from it.
-        Some(ext) => format!(".{name}.tmp-{}.{ext}", std::process::id()),
-        None => format!(".{name}.tmp-{}", std::process::id()),
+        Some(ext) => format!(".{name}.tmp-{}.{ext}", unique_suffix()),
+        None => format!(".{name}.tmp-{}", unique_suffix()),
     };
     let tmp = path.with_file_name(tmp_name);
     match write(&tmp) {
@@ -45,7 +57,7 @@ impl ExperimentOutput {
     /// Starts the output of experiment `id` under `out_dir` (creating it).
     pub fn begin(out_dir: &Path, id: &str) -> Result<Self, EvalError> {
         std::fs::create_dir_all(out_dir).map_err(|e| EvalError::io(out_dir, e))?;
-        let staging = out_dir.join(format!(".{id}.partial-{}", std::process::id()));
+        let staging = out_dir.join(format!(".{id}.partial-{}", unique_suffix()));
         if staging.exists() {
             std::fs::remove_dir_all(&staging).map_err(|e| EvalError::io(&staging, e))?;
         }
@@ -122,7 +134,7 @@ impl ExperimentOutput {
         }
         let old = self
             .final_dir
-            .with_file_name(format!(".{}.old-{}", self.id, std::process::id()));
+            .with_file_name(format!(".{}.old-{}", self.id, unique_suffix()));
         if self.final_dir.exists() {
             std::fs::rename(&self.final_dir, &old).map_err(|e| EvalError::io(&self.final_dir, e))?;
         }

@@ -63,6 +63,32 @@ impl SmokeRun {
     }
 }
 
+/// The known reason for a difference from the seed, by metric.
+fn difference_reason(metric: &str) -> Option<&'static str> {
+    const PROPANE: &str = "our propane history follows the seed's DRX (50-54 mg/m^3) with the true sigma_s of 6.5 m^2/g, \
+        which gives I/I0 0.59; the seed's laser (0.71) implies about 35 mg/m^3 at 6.5 m^2/g. The seed's three instruments \
+        disagree for propane (section A.5.2); one simulated smoke cannot match all of them";
+    const FILTER: &str = "our filter is ideal, so it reads the time-averaged true concentration; the seed's 1-um filters \
+        read 24 mg/m^3 where its DRX read 54, which it attributes to sub-micron soot passing the filters (section A.5.1)";
+    const WOOD: &str = "our wood history follows the seed's DRX, which rose to 40 mg/m^3 by 750 s; the seed's laser \
+        stayed near 0.78, so its laser and DRX disagree late in the test (its DRX +/- is 0.30)";
+    const STEADY: &str = "our propane history is steady between two short rises; the seed's laser wandered between \
+        0.64 and 0.81, fire fluctuations that the input history does not contain";
+    match metric {
+        "propane.laser.two_sigma" => Some(STEADY),
+        m if m.starts_with("propane.laser.") || m.starts_with("propane.min_visibility") => Some(PROPANE),
+        m if m.starts_with("propane.gravimetric.") || m.starts_with("propane.sigma6_5.gravimetric") => {
+            Some(FILTER)
+        }
+        m if m.starts_with("wood.laser.") => Some(WOOD),
+        "latex.laser.intensity_ratio" => Some(
+            "the mean over the 5-minute flow includes the first 30 s after arrival, while the layer thickens; \
+             the seed quotes the noise-floor reading of the dense period",
+        ),
+        _ => None,
+    }
+}
+
 fn moving_average(x: &[f64], window: usize) -> Vec<f64> {
     let half = window / 2;
     let mut prefix = vec![0.0; x.len() + 1];
@@ -684,6 +710,15 @@ fn write_outputs(runs: &[SmokeRun], exp: &AppASmoke, out: &mut ExperimentOutput)
 
     for (metric, ours, seed, unit, note) in summary_rows {
         out.summary.push(&metric, ours, seed, unit, &note);
+    }
+    // Why ours differs from the seed's, where it does.
+    for row in &mut out.summary.rows {
+        if crate::report::differs(row).is_none() {
+            continue;
+        }
+        if let Some(reason) = difference_reason(&row.metric) {
+            row.note = format!("{}. Differs: {reason}", row.note);
+        }
     }
 
     out.note(&format!(

@@ -1,0 +1,258 @@
+//! The command line end to end: listings, runs, renders, and every kind of bad input giving
+//! one clear line, a non-zero exit and no result files.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn smokebench(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_smokebench"))
+        .args(args)
+        .output()
+        .expect("the smokebench binary runs")
+}
+
+fn temp_dir(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("smokebench-cli-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).to_string()
+}
+
+/// Every file under `dir`, recursively.
+fn files_under(dir: &Path) -> Vec<PathBuf> {
+    let mut out = Vec::new();
+    if let Ok(entries) = std::fs::read_dir(dir) {
+        for e in entries.flatten() {
+            let p = e.path();
+            if p.is_dir() {
+                out.extend(files_under(&p));
+            } else {
+                out.push(p);
+            }
+        }
+    }
+    out
+}
+
+/// Asserts a failure: non-zero exit, exactly one line on stderr containing `expected`.
+fn assert_one_line_error(o: &Output, expected: &str) {
+    assert!(!o.status.success(), "expected failure, got success");
+    let err = stderr(o);
+    let lines: Vec<&str> = err.lines().filter(|l| !l.trim().is_empty()).collect();
+    assert_eq!(lines.len(), 1, "expected one line, got:\n{err}");
+    assert!(err.contains(expected), "expected '{expected}' in:\n{err}");
+    assert!(!err.contains("panicked"), "{err}");
+}
+
+#[test]
+fn list_prints_id_tab_description() {
+    let o = smokebench(&["list"]);
+    assert!(o.status.success());
+    let out = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        out.lines()
+            .all(|l| l.split('\t').count() == 2 && !l.split('\t').nth(1).unwrap_or("").is_empty())
+    );
+    assert!(out.lines().any(|l| l.starts_with("appA-smoke\t")));
+    let o = smokebench(&["list", "--scenarios"]);
+    let out = String::from_utf8_lossy(&o.stdout);
+    for name in [
+        "hallway-large-scale",
+        "small-scale-apparatus",
+        "saffir-compartment",
+    ] {
+        assert!(out.lines().any(|l| l.starts_with(&format!("{name}\t"))), "{out}");
+    }
+}
+
+#[test]
+fn unknown_experiment_and_scenario_fail_cleanly() {
+    let dir = temp_dir("unknown");
+    let o = smokebench(&["run", "no-such-experiment", "--out", dir.to_str().unwrap()]);
+    assert_one_line_error(&o, "unknown experiment 'no-such-experiment'");
+    assert_eq!(o.status.code(), Some(1));
+    let o = smokebench(&["render", "no-such-scenario", "--out", dir.to_str().unwrap()]);
+    assert_one_line_error(&o, "unknown scenario");
+    assert!(files_under(&dir).is_empty());
+}
+
+#[test]
+fn bad_arguments_give_one_line() {
+    let o = smokebench(&["run", "appA-smoke", "--seed", "abc"]);
+    assert_one_line_error(&o, "--seed");
+    assert_eq!(o.status.code(), Some(2));
+    let o = smokebench(&["--threads", "0", "list"]);
+    assert_one_line_error(&o, "--threads");
+    let o = smokebench(&["run", "appA-smoke", "--shard", "5/3"]);
+    assert_one_line_error(&o, "K/N");
+    let o = smokebench(&["frobnicate"]);
+    assert_one_line_error(&o, "frobnicate");
+    let o = smokebench(&["render", "hallway-large-scale", "--time", "NaN"]);
+    assert_one_line_error(&o, "--time");
+}
+
+/// A valid scenario file to corrupt one field at a time.
+const SCENARIO: &str = r#"name = "box"
+description = "a camera in front of a box"
+ambient_temperature_c = 20.0
+
+[[materials]]
+name = "m"
+emissivity = 0.9
+reflectivity_905 = 0.5
+albedo = 0.5
+
+[[objects]]
+name = "wall"
+material = "m"
+shape = "cuboid"
+size_m = [0.2, 4.0, 4.0]
+center_m = [3.1, 0.0, 0.0]
+
+[smoke]
+kind = "latex"
+field = "uniform-layer"
+concentration_mg_m3 = 100.0
+region_min_m = [-10.0, -10.0, -10.0]
+region_max_m = [10.0, 10.0, 10.0]
+
+[[cameras]]
+name = "cam"
+model = "tau320"
+width = 33
+height = 25
+focal_length_px = 40.0
+position_m = [0.0, 0.0, 0.0]
+look_at_m = [1.0, 0.0, 0.0]
+"#;
+
+#[test]
+fn render_writes_truth_depth_of_a_scenario_file() {
+    let dir = temp_dir("render");
+    let file = dir.join("box.toml");
+    std::fs::write(&file, SCENARIO).unwrap();
+    let out = dir.join("out");
+    let o = smokebench(&["render", file.to_str().unwrap(), "--out", out.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let png = out.join("cam_truth_depth_mm.png");
+    let depth = pipeline::io::read_gray(&png).unwrap();
+    // The centre pixel looks straight at the wall's face 3.0 m away.
+    assert_eq!(depth.get(12, 16), 3000.0);
+    let csv = std::fs::read_to_string(out.join("cam_truth_depth_m.csv")).unwrap();
+    assert_eq!(csv.lines().count(), 25);
+    let centre: f64 = csv
+        .lines()
+        .nth(12)
+        .unwrap()
+        .split(',')
+        .nth(16)
+        .unwrap()
+        .parse()
+        .unwrap();
+    assert!((centre - 3.0).abs() < 1e-4);
+    assert!(
+        !files_under(&out)
+            .iter()
+            .any(|p| p.to_string_lossy().contains(".tmp-"))
+    );
+}
+
+#[test]
+fn malformed_scenario_files_name_file_line_and_field() {
+    let cases: &[(&str, &str, &str)] = &[
+        (
+            "size_m = [0.2, 4.0, 4.0]",
+            "size_m = [0.2, -4.0, 4.0]",
+            "bad.toml:15: field objects[0].size_m[1]: -4 must be a finite number > 0",
+        ),
+        (
+            "concentration_mg_m3 = 100.0",
+            "concentration_mg_m3 = -5.0",
+            "bad.toml:21: field smoke.concentration_mg_m3: -5",
+        ),
+        (
+            "concentration_mg_m3 = 100.0",
+            "concentration_mg_m3 = nan",
+            "bad.toml:21: field smoke.concentration_mg_m3: NaN",
+        ),
+        (
+            "width = 33",
+            "width = 0",
+            "bad.toml:28: field cameras[0].width: 0 must be a positive number",
+        ),
+        (
+            "height = 25",
+            "height = -2",
+            "bad.toml:29: field cameras[0].height: -2",
+        ),
+        (
+            "albedo = 0.5\n",
+            "albedo = 0.5\nalbedoo = 1\n",
+            "bad.toml:10: field albedoo: unknown field `albedoo`",
+        ),
+        ("name = \"box\"", "name = \"box", "bad.toml:1:"),
+        (
+            "focal_length_px = 40.0",
+            "focal_length_px = 0.0",
+            "bad.toml:30: field cameras[0].focal_length_px: 0",
+        ),
+    ];
+    for (from, to, expected) in cases {
+        let dir = temp_dir("bad");
+        let file = dir.join("bad.toml");
+        std::fs::write(&file, SCENARIO.replacen(from, to, 1)).unwrap();
+        let out = dir.join("out");
+        let o = smokebench(&["render", file.to_str().unwrap(), "--out", out.to_str().unwrap()]);
+        assert_one_line_error(&o, expected);
+        assert!(files_under(&out).is_empty(), "partial output for {to}");
+    }
+}
+
+#[test]
+fn run_is_deterministic_for_any_thread_count_and_atomic() {
+    let dir = temp_dir("run");
+    let a = dir.join("a");
+    let b = dir.join("b");
+    let o = smokebench(&["run", "appA-smoke", "--seed", "7", "--out", a.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let o = smokebench(&[
+        "--threads",
+        "1",
+        "run",
+        "appA-smoke",
+        "--seed",
+        "7",
+        "--out",
+        b.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let sa = std::fs::read_to_string(a.join("appA-smoke/summary.csv")).unwrap();
+    let sb = std::fs::read_to_string(b.join("appA-smoke/summary.csv")).unwrap();
+    assert!(sa.starts_with("metric,ours,seed,unit,note\n"));
+    assert_eq!(sa, sb, "same seed, different thread count, different results");
+    let fa = std::fs::read_to_string(a.join("appA-smoke/figure88_intensity_ratio.csv")).unwrap();
+    let fb = std::fs::read_to_string(b.join("appA-smoke/figure88_intensity_ratio.csv")).unwrap();
+    assert_eq!(fa, fb);
+    // A different seed changes the photodiode noise.
+    let o = smokebench(&["run", "appA-smoke", "--seed", "8", "--out", b.to_str().unwrap()]);
+    assert!(o.status.success());
+    let fc = std::fs::read_to_string(b.join("appA-smoke/figure88_intensity_ratio.csv")).unwrap();
+    assert_ne!(fa, fc);
+    // No staging folders are left behind.
+    assert!(
+        std::fs::read_dir(&a)
+            .unwrap()
+            .flatten()
+            .all(|e| !e.file_name().to_string_lossy().starts_with('.'))
+    );
+    // An output path that cannot be a folder fails without a partial result.
+    let blocked = dir.join("blocked");
+    std::fs::write(&blocked, "a file").unwrap();
+    let o = smokebench(&["run", "appA-smoke", "--out", blocked.to_str().unwrap()]);
+    assert!(!o.status.success());
+    assert_eq!(stderr(&o).lines().count(), 1, "{}", stderr(&o));
+}
