@@ -101,18 +101,25 @@ fn experiment_section(out_dir: &Path, id: &str) -> Result<String, EvalError> {
                 .count()
         );
         for (r, rel) in differing {
+            let change = if rel.is_finite() {
+                format!(
+                    " ({:+.0}%)",
+                    100.0 * rel * if r.ours < r.seed { -1.0 } else { 1.0 }
+                )
+            } else {
+                String::new()
+            };
+            let reason = if r.note.is_empty() {
+                "No reason recorded."
+            } else {
+                r.note.as_str()
+            };
             let _ = writeln!(
                 s,
-                "- `{}`: ours {} vs the seed's {} ({:+.0}%). {}",
+                "- `{}`: ours {} vs the seed's {}{change}. {reason}",
                 r.metric,
                 r.ours.map(format_number).unwrap_or_default(),
                 r.seed.map(format_number).unwrap_or_default(),
-                100.0 * rel * if r.ours < r.seed { -1.0 } else { 1.0 },
-                if r.note.is_empty() {
-                    "No reason recorded."
-                } else {
-                    &r.note
-                }
             );
         }
     }
