@@ -3,6 +3,7 @@
 use crate::EvalError;
 use glam::DVec3;
 use rayon::prelude::*;
+use sim::camera::{CameraKind, CameraRenderer, Microbolometer};
 use sim::geometry::Viewpoint;
 use sim::smoke::wavelengths;
 use std::time::Instant;
@@ -136,6 +137,36 @@ pub fn run(quick: bool) -> Result<Vec<BenchFigure>, EvalError> {
             })
             .sum()
     });
+    // An A35 stereo pair of the hallway in dense smoke, noise and distortion included: the
+    // cameras and their light buffers are prepared once (fixed mount), each pair renders both
+    // radiance images (with lens blur) and exposes both microbolometers.
+    let Some(pair) = scenario.rig.stereo.iter().find(|s| s.name == "a35") else {
+        return Err(EvalError::Usage("hallway-large-scale has no a35 pair".into()));
+    };
+    let left = CameraRenderer::new(geometry, &pair.left);
+    let right = CameraRenderer::new(geometry, &pair.right);
+    let bolometer = |m: &sim::CameraMount| match m.params.kind {
+        CameraKind::Lwir(p) => Ok(Microbolometer::new(
+            p,
+            &m.name,
+            m.camera.width,
+            m.camera.height,
+            1,
+        )),
+        CameraKind::Visual(_) => Err(EvalError::Usage("the a35 pair is not LWIR".into())),
+    };
+    let (bl, br) = (bolometer(&pair.left)?, bolometer(&pair.right)?);
+    let mut frame = 0u64;
+    let pair_seconds = median_seconds(trials, trial_seconds, || {
+        frame += 1;
+        let (ll, rr) = rayon::join(|| left.lwir_radiance(&world), || right.lwir_radiance(&world));
+        let (Some(ll), Some(rr)) = (ll, rr) else {
+            return 0.0;
+        };
+        let a = bl.expose(&ll, 300.0, frame, true);
+        let b = br.expose(&rr, 300.0, frame, true);
+        f64::from(a.counts.get(0, 0)) + f64::from(b.counts.get(0, 0))
+    });
     let smoke_detail =
         format!("{per_frame}; plus the exact two-zone optical depth camera-to-hit at 11 um, t = 300 s");
     Ok(vec![
@@ -168,6 +199,14 @@ pub fn run(quick: bool) -> Result<Vec<BenchFigure>, EvalError> {
             value: n / bvh_smoke / 1e6,
             unit: "Mrays/s".into(),
             detail: smoke_detail,
+        },
+        BenchFigure {
+            name: "A35 stereo pair, dense smoke".into(),
+            value: 1.0 / pair_seconds,
+            unit: "pairs/s".into(),
+            detail: format!(
+                "hallway-large-scale a35 pair at t = 300 s: LWIR transfer with path emission, distortion, blur, FPN, NETD noise, 14-bit; {threads} threads, median of {trials} trials"
+            ),
         },
         BenchFigure {
             name: "light buffer build".into(),

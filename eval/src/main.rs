@@ -71,6 +71,9 @@ enum Command {
         /// Output folder.
         #[arg(long, default_value = "render")]
         out: PathBuf,
+        /// Seed of the sensor noise.
+        #[arg(long, default_value_t = 1)]
+        seed: u64,
     },
     /// Rewrite DIR/REPORT.md from the experiment folders in DIR.
     Report {
@@ -227,8 +230,13 @@ fn run(cli: Cli) -> Result<()> {
             )?;
             eprintln!("wrote {}", out.join("REPORT.md").display());
         }
-        Command::Render { scenario, time, out } => {
-            let files = eval::render::render(&scenario, time, &out)?;
+        Command::Render {
+            scenario,
+            time,
+            out,
+            seed,
+        } => {
+            let files = eval::render::render(&scenario, time, seed, &out)?;
             for f in files {
                 println!("{}", f.display());
             }

@@ -3,15 +3,20 @@
 use crate::EvalError;
 use crate::output::atomic_write;
 use pipeline::Image;
+use sim::camera::{CameraKind, CameraRenderer, LwirFrame, Microbolometer, VisualSensor};
 use sim::smoke::visibility;
 use std::path::{Path, PathBuf};
 
 /// Farthest range of truth rays, m.
 const MAX_RANGE_M: f64 = 200.0;
 
-/// Renders `scenario` (a built-in name or a file) at time `t` into `out_dir`; returns the files
-/// written, the main camera's first.
-pub fn render(scenario: &str, t: f64, out_dir: &Path) -> Result<Vec<PathBuf>, EvalError> {
+/// Renders `scenario` (a built-in name or a file) at time `t` into `out_dir`: every camera's
+/// sensor output (LWIR raw counts as 16-bit PNG and, in the camera's raw convention, PFM;
+/// an 8-bit display image scaled with the same limits for both images of a stereo pair;
+/// visual 8-bit PNG), the exact truth depth of every camera and truth disparity of every
+/// stereo pair (in the undistorted pinhole geometry), and the laser extinction readings.
+/// Noise is drawn from `seed` (frame 0). Returns the files written, the main camera's first.
+pub fn render(scenario: &str, t: f64, seed: u64, out_dir: &Path) -> Result<Vec<PathBuf>, EvalError> {
     if !t.is_finite() {
         return Err(EvalError::Usage(format!(
             "--time {t}: must be a finite number of seconds"
@@ -26,9 +31,72 @@ pub fn render(scenario: &str, t: f64, out_dir: &Path) -> Result<Vec<PathBuf>, Ev
     if let Some(main) = scenario.rig.main() {
         cameras.sort_by_key(|c| c.name != main.name);
     }
+    let mut lwir_frames: Vec<(String, LwirFrame)> = Vec::new();
     for camera in cameras {
         let depth = sim::truth::depth_image(world.geometry, camera, MAX_RANGE_M);
         written.extend(write_depth(out_dir, &camera.name, &depth)?);
+        let renderer = CameraRenderer::new(world.geometry, camera);
+        let (w, h) = (camera.camera.width, camera.camera.height);
+        match camera.params.kind {
+            CameraKind::Lwir(p) => {
+                let Some(radiance) = renderer.lwir_radiance(&world) else {
+                    continue;
+                };
+                let frame = Microbolometer::new(p, &camera.name, w, h, seed).expose(&radiance, t, 0, true);
+                let png = out_dir.join(format!("{}_lwir_raw.png", camera.name));
+                atomic_write(&png, |f| {
+                    pipeline::io::write_gray16(f, &frame.counts).map_err(EvalError::from)
+                })?;
+                let pfm = out_dir.join(format!("{}_lwir_raw.pfm", camera.name));
+                atomic_write(&pfm, |f| {
+                    pipeline::io::write_pfm(f, &frame.values()).map_err(EvalError::from)
+                })?;
+                written.push(png);
+                written.push(pfm);
+                lwir_frames.push((camera.name.clone(), frame));
+            }
+            CameraKind::Visual(p) => {
+                let Some(radiance) = renderer.visual_radiance(&world) else {
+                    continue;
+                };
+                let image = VisualSensor::new(p, &camera.name, seed).expose(&radiance, 0, true);
+                let png = out_dir.join(format!("{}_visual.png", camera.name));
+                atomic_write(&png, |f| {
+                    pipeline::io::write_gray8(f, &image).map_err(EvalError::from)
+                })?;
+                written.push(png);
+            }
+        }
+    }
+    // Display images: both cameras of a pair share their limits, as the seed displays them.
+    let pair_of = |name: &str| {
+        scenario
+            .rig
+            .stereo
+            .iter()
+            .find(|s| s.left.name == name || s.right.name == name)
+            .map(|s| (s.left.name.clone(), s.right.name.clone()))
+    };
+    for (name, frame) in &lwir_frames {
+        let group: Vec<&LwirFrame> = match pair_of(name) {
+            Some((l, r)) => lwir_frames
+                .iter()
+                .filter(|(n, _)| *n == l || *n == r)
+                .map(|(_, f)| f)
+                .collect(),
+            None => vec![frame],
+        };
+        let (lo, hi) = display_limits(&group);
+        let display: Image<u8> = frame.counts.map(|c| {
+            ((f64::from(c) - lo) / (hi - lo).max(1.0) * 255.0)
+                .round()
+                .clamp(0.0, 255.0) as u8
+        });
+        let png = out_dir.join(format!("{name}_lwir_display.png"));
+        atomic_write(&png, |f| {
+            pipeline::io::write_gray8(f, &display).map_err(EvalError::from)
+        })?;
+        written.push(png);
     }
     for rig in &scenario.rig.stereo {
         let depth = sim::truth::depth_image(world.geometry, &rig.left, MAX_RANGE_M);
@@ -93,6 +161,20 @@ pub fn render(scenario: &str, t: f64, out_dir: &Path) -> Result<Vec<PathBuf>, Ev
         written.push(path);
     }
     Ok(written)
+}
+
+/// The 0.5 and 99.5 percentiles of the counts of a group of frames.
+fn display_limits(frames: &[&LwirFrame]) -> (f64, f64) {
+    let mut all: Vec<u16> = frames
+        .iter()
+        .flat_map(|f| f.counts.as_slice().iter().copied())
+        .collect();
+    if all.is_empty() {
+        return (0.0, 16383.0);
+    }
+    all.sort_unstable();
+    let at = |q: f64| f64::from(all[((all.len() - 1) as f64 * q).round() as usize]);
+    (at(0.005), at(0.995))
 }
 
 fn write_depth(out_dir: &Path, name: &str, depth: &Image<f32>) -> Result<Vec<PathBuf>, EvalError> {

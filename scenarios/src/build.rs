@@ -5,6 +5,7 @@ use crate::file::{CameraFile, LaserFile, MaterialFile, ObjectFile, ScenarioFile,
 use crate::{DataSource, ScenarioError, line_of, locate::line_at};
 use glam::{DQuat, DVec3};
 use pipeline::{GridSpec, PinholeCamera};
+use sim::camera::{CameraKind, CameraParams, RawConvention, model_names, preset};
 use sim::instruments::LaserExtinction;
 use sim::smoke::{
     AxisBox, NoSmoke, Smoke, SmokeKind, SmokeOptics, TwoZoneLayer, UniformLayer, VoxelGridSmoke,
@@ -224,8 +225,32 @@ fn build(raw: ScenarioFile, ctx: &Ctx) -> Result<Scenario, ScenarioError> {
         }
         let baseline = ctx.positive(&format!("{field}.baseline_m"), s.baseline_m)?;
         let left = camera(&s.camera, &s.name, &format!("{field}.camera"), ctx)?;
-        rig.stereo
-            .push(StereoRig::new(&s.name, left, baseline).map_err(|e| sim_error(ctx.file, e))?);
+        let mut pair = StereoRig::new(&s.name, left, baseline).map_err(|e| sim_error(ctx.file, e))?;
+        let right_given = s.right_gain_ratio.is_some()
+            || s.right_offset_counts.is_some()
+            || s.right_drift_counts_per_min.is_some();
+        match &mut pair.right.params.kind {
+            CameraKind::Lwir(p) => {
+                if let Some(v) = s.right_gain_ratio {
+                    p.gain_ratio *= ctx.positive(&format!("{field}.right_gain_ratio"), v)?;
+                }
+                if let Some(v) = s.right_offset_counts {
+                    p.offset_counts += ctx.finite(&format!("{field}.right_offset_counts"), v)?;
+                }
+                if let Some(v) = s.right_drift_counts_per_min {
+                    p.drift_counts_per_s =
+                        ctx.finite(&format!("{field}.right_drift_counts_per_min"), v)? / 60.0;
+                }
+            }
+            CameraKind::Visual(_) if right_given => {
+                return Err(ctx.err(
+                    &format!("{field}.right_gain_ratio"),
+                    "right-camera counts apply to LWIR pairs only",
+                ));
+            }
+            CameraKind::Visual(_) => {}
+        }
+        rig.stereo.push(pair);
     }
     let mut names = std::collections::HashSet::new();
     for c in rig.all_cameras() {
@@ -465,7 +490,123 @@ fn camera(c: &CameraFile, name: &str, field: &str, ctx: &Ctx) -> Result<CameraMo
         model: c.model.clone(),
         camera,
         world_from_camera,
+        params: camera_params(c, field, ctx)?,
     })
+}
+
+/// The model's preset with the file's overrides.
+fn camera_params(c: &CameraFile, field: &str, ctx: &Ctx) -> Result<CameraParams, ScenarioError> {
+    let f = |n: &str| format!("{field}.{n}");
+    let Some(mut params) = preset(&c.model) else {
+        return Err(ctx.err(
+            &f("model"),
+            format!(
+                "unknown camera model '{}' ({})",
+                c.model,
+                model_names().join(", ")
+            ),
+        ));
+    };
+    if let Some(k1) = c.k1 {
+        params.lens.k1 = ctx.finite(&f("k1"), k1)?;
+    }
+    if let Some(k2) = c.k2 {
+        params.lens.k2 = ctx.finite(&f("k2"), k2)?;
+    }
+    if let Some(b) = c.blur_px {
+        params.lens.blur_px = ctx.non_negative(&f("blur_px"), b)?;
+    }
+    let lwir_fields = [
+        ("netd_mk", c.netd_mk.is_some()),
+        ("gain_ratio", c.gain_ratio.is_some()),
+        ("offset_counts", c.offset_counts.is_some()),
+        ("drift_counts_per_min", c.drift_counts_per_min.is_some()),
+        ("nuc_interval_s", c.nuc_interval_s.is_some()),
+        ("nuc_step_counts", c.nuc_step_counts.is_some()),
+        ("fpn_gain_std", c.fpn_gain_std.is_some()),
+        ("fpn_offset_counts", c.fpn_offset_counts.is_some()),
+        ("scene_min_c", c.scene_min_c.is_some()),
+        ("scene_max_c", c.scene_max_c.is_some()),
+        ("raw_convention", c.raw_convention.is_some()),
+    ];
+    let visual_fields = [
+        ("auto_exposure", c.auto_exposure.is_some()),
+        ("ambient_radiance", c.ambient_radiance.is_some()),
+        ("read_noise_e", c.read_noise_e.is_some()),
+    ];
+    match &mut params.kind {
+        CameraKind::Lwir(p) => {
+            if let Some((name, _)) = visual_fields.iter().find(|(_, given)| *given) {
+                return Err(ctx.err(
+                    &f(name),
+                    format!("not used by the LWIR camera model '{}'", c.model),
+                ));
+            }
+            if let Some(v) = c.netd_mk {
+                p.netd_k = ctx.non_negative(&f("netd_mk"), v)? / 1000.0;
+            }
+            if let Some(v) = c.gain_ratio {
+                p.gain_ratio = ctx.positive(&f("gain_ratio"), v)?;
+            }
+            if let Some(v) = c.offset_counts {
+                p.offset_counts = ctx.finite(&f("offset_counts"), v)?;
+            }
+            if let Some(v) = c.drift_counts_per_min {
+                p.drift_counts_per_s = ctx.finite(&f("drift_counts_per_min"), v)? / 60.0;
+            }
+            if let Some(v) = c.nuc_interval_s {
+                p.nuc_interval_s = ctx.non_negative(&f("nuc_interval_s"), v)?;
+            }
+            if let Some(v) = c.nuc_step_counts {
+                p.nuc_step_counts = ctx.non_negative(&f("nuc_step_counts"), v)?;
+            }
+            if let Some(v) = c.fpn_gain_std {
+                p.fpn_gain_std = ctx.non_negative(&f("fpn_gain_std"), v)?;
+            }
+            if let Some(v) = c.fpn_offset_counts {
+                p.fpn_offset_counts = ctx.non_negative(&f("fpn_offset_counts"), v)?;
+            }
+            if let Some(v) = c.scene_min_c {
+                p.scene_min_k = ctx.celsius(&f("scene_min_c"), v)?;
+            }
+            if let Some(v) = c.scene_max_c {
+                p.scene_max_k = ctx.celsius(&f("scene_max_c"), v)?;
+            }
+            if p.scene_max_k <= p.scene_min_k {
+                return Err(ctx.err(&f("scene_max_c"), "must exceed scene_min_c"));
+            }
+            if let Some(conv) = &c.raw_convention {
+                p.raw_convention = match conv.as_str() {
+                    "unsigned" => RawConvention::Unsigned,
+                    "seed" => RawConvention::Seed,
+                    other => {
+                        return Err(ctx.err(
+                            &f("raw_convention"),
+                            format!("unknown convention '{other}' (unsigned, seed)"),
+                        ));
+                    }
+                };
+            }
+        }
+        CameraKind::Visual(p) => {
+            if let Some((name, _)) = lwir_fields.iter().find(|(_, given)| *given) {
+                return Err(ctx.err(
+                    &f(name),
+                    format!("not used by the visual camera model '{}'", c.model),
+                ));
+            }
+            if let Some(v) = c.auto_exposure {
+                p.auto_exposure = v;
+            }
+            if let Some(v) = c.ambient_radiance {
+                p.ambient_radiance = ctx.positive(&f("ambient_radiance"), v)?;
+            }
+            if let Some(v) = c.read_noise_e {
+                p.read_noise_e = ctx.non_negative(&f("read_noise_e"), v)?;
+            }
+        }
+    }
+    Ok(params)
 }
 
 fn laser(l: &LaserFile, k: usize, ctx: &Ctx) -> Result<LaserExtinction, ScenarioError> {

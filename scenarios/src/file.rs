@@ -177,6 +177,40 @@ pub struct CameraFile {
     pub look_at_m: Option<[f64; 3]>,
     /// Yaw (from +x toward +y), pitch (up positive), roll, degrees (instead of `look_at_m`).
     pub yaw_pitch_roll_deg: Option<[f64; 3]>,
+    /// Lens: radial distortion coefficient of r^2 (default: the model's).
+    pub k1: Option<f64>,
+    /// Lens: radial distortion coefficient of r^4.
+    pub k2: Option<f64>,
+    /// Lens: Gaussian blur, pixels.
+    pub blur_px: Option<f64>,
+    /// LWIR: NETD, mK.
+    pub netd_mk: Option<f64>,
+    /// LWIR: gain relative to the model's nominal.
+    pub gain_ratio: Option<f64>,
+    /// LWIR: offset relative to the model's nominal, counts.
+    pub offset_counts: Option<f64>,
+    /// LWIR: offset drift between NUCs, counts per minute.
+    pub drift_counts_per_min: Option<f64>,
+    /// LWIR: time between NUCs, s (0 = none).
+    pub nuc_interval_s: Option<f64>,
+    /// LWIR: standard deviation of the NUC offset step, counts.
+    pub nuc_step_counts: Option<f64>,
+    /// LWIR: fixed-pattern gain non-uniformity (relative).
+    pub fpn_gain_std: Option<f64>,
+    /// LWIR: fixed-pattern offset non-uniformity, counts.
+    pub fpn_offset_counts: Option<f64>,
+    /// LWIR: scene temperature at count 0, Celsius.
+    pub scene_min_c: Option<f64>,
+    /// LWIR: scene temperature at count 16383, Celsius.
+    pub scene_max_c: Option<f64>,
+    /// LWIR: `unsigned` (0..16383) or `seed` (-16384..-1).
+    pub raw_convention: Option<String>,
+    /// Visual: re-expose every frame (webcam AGC).
+    pub auto_exposure: Option<bool>,
+    /// Visual: radiance of a white surface under the room lighting (relative).
+    pub ambient_radiance: Option<f64>,
+    /// Visual: read noise, electrons.
+    pub read_noise_e: Option<f64>,
 }
 
 /// A stereo pair.
@@ -187,6 +221,12 @@ pub struct StereoFile {
     pub name: String,
     /// Baseline, m.
     pub baseline_m: f64,
+    /// LWIR: the right camera's gain relative to the left's (default 1).
+    pub right_gain_ratio: Option<f64>,
+    /// LWIR: the right camera's offset relative to the left's, counts (default 0).
+    pub right_offset_counts: Option<f64>,
+    /// LWIR: the right camera's offset drift, counts per minute (default: the left's).
+    pub right_drift_counts_per_min: Option<f64>,
     /// The left camera.
     pub camera: CameraFile,
 }

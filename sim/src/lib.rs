@@ -7,10 +7,12 @@
 //! for every field (closed form for layers, per-voxel sums by 3D DDA for grids), never
 //! fixed-step marching. Sensors produce the sensor-data types of `pipeline`.
 
+pub mod camera;
 pub mod error;
 pub mod geometry;
 pub mod instruments;
 pub mod material;
+pub mod radiometry;
 pub mod rig;
 pub mod rng;
 pub mod smoke;

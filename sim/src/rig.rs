@@ -1,5 +1,6 @@
 //! Sensor rigs: where each camera sits and looks, and stereo pairs.
 
+use crate::camera::CameraParams;
 use crate::{RigidTransform, SimError};
 use glam::DVec3;
 use pipeline::PinholeCamera;
@@ -15,6 +16,8 @@ pub struct CameraMount {
     pub camera: PinholeCamera,
     /// Pose of the camera's optical frame (z forward, x right, y down) in the world.
     pub world_from_camera: RigidTransform,
+    /// Sensor and lens.
+    pub params: CameraParams,
 }
 
 impl CameraMount {

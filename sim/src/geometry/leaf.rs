@@ -7,8 +7,10 @@ use glam::{Quat, Vec3, Vec3A};
 use obvhs::Boundable;
 use obvhs::aabb::Aabb;
 
-/// Relative tolerance of the in-face tests, so edges shared by two faces or triangles never
-/// let a ray slip between them.
+/// Tolerance of the in-face tests, m (absolute, so a face and its tiles accept the same
+/// points): edges shared by two faces never let a ray slip between them.
+pub(crate) const EDGE_TOLERANCE_M: f32 = 2e-5;
+/// Tolerance of the barycentric test of triangles.
 const EDGE_EPS: f32 = 1e-5;
 
 #[derive(Clone, Copy, Debug)]
@@ -44,8 +46,10 @@ impl Boundable for Leaf {
     }
 }
 
+/// A leaf's box, padded beyond the edge tolerance so the BVH never culls a point the leaf
+/// test accepts.
 fn padded(lo: Vec3, hi: Vec3) -> Aabb {
-    let pad = Vec3::splat(1e-5) + (hi - lo).abs() * 1e-6;
+    let pad = Vec3::splat(2.0 * EDGE_TOLERANCE_M) + (hi - lo).abs() * 1e-6;
     Aabb::new(Vec3A::from(lo - pad), Vec3A::from(hi + pad))
 }
 
@@ -120,7 +124,7 @@ pub(crate) fn ball(object: u32, center: Vec3, radius: f32) -> Leaf {
     }
 }
 
-/// Ray against a rectangle (either side); the distance or infinity.
+/// Ray against the outward side of a box face; the distance or infinity.
 #[inline(always)]
 pub(crate) fn ray_quad(
     origin: Vec3,
@@ -133,8 +137,9 @@ pub(crate) fn ray_quad(
     half_u: f32,
     half_v: f32,
 ) -> f32 {
+    // Box faces are one-sided: a ray counts a face only when it enters the box through it.
     let denom = dir.dot(normal);
-    if denom == 0.0 {
+    if denom >= 0.0 {
         return f32::INFINITY;
     }
     let t = (center - origin).dot(normal) / denom;
@@ -142,9 +147,7 @@ pub(crate) fn ray_quad(
         return f32::INFINITY;
     }
     let p = origin + dir * t - center;
-    if p.dot(axis_u).abs() <= half_u * (1.0 + EDGE_EPS) + EDGE_EPS
-        && p.dot(axis_v).abs() <= half_v * (1.0 + EDGE_EPS) + EDGE_EPS
-    {
+    if p.dot(axis_u).abs() <= half_u + EDGE_TOLERANCE_M && p.dot(axis_v).abs() <= half_v + EDGE_TOLERANCE_M {
         t
     } else {
         f32::INFINITY

@@ -202,7 +202,8 @@ impl Geometry {
     }
 
     /// The closest surface hit by the ray `origin + s * dir`, `0 <= s <= max_distance`, with
-    /// its normal. `dir` must be a unit vector. A ray starting inside a solid hits it at 0.
+    /// its normal. `dir` must be a unit vector. Box faces are one-sided: a ray starting inside
+    /// a box passes out through it (sensors are required to sit in air).
     pub fn closest_hit(&self, origin: DVec3, dir: DVec3, max_distance: f64) -> Option<Hit> {
         let (leaf_index, t) = self.closest_leaf(origin, dir, max_distance)?;
         Some(self.hit_on_leaf(&self.leaves[leaf_index], origin, dir, t))

@@ -5,11 +5,11 @@
 //! can be seen from the origin is listed in the cells its angular footprint covers
 //! (conservatively), sorted by its distance from the origin; a ray tests its cell's pieces in
 //! that order and stops as soon as the next one lies beyond the closest hit found. Back faces
-//! of solid boxes are dropped (from outside a convex solid a back face is never the first
-//! hit), and large faces are cut into tiles so the distance ordering is tight. Answers equal
+//! of boxes are dropped (box faces are one-sided, so they can never be hit from behind), and
+//! large faces are cut into tiles so the distance ordering is tight. Answers equal
 //! those of [`Geometry::closest_hit`], with the same leaf tests.
 
-use super::leaf::{Leaf, LeafKind, cuboid_faces};
+use super::leaf::{EDGE_TOLERANCE_M, Leaf, LeafKind, cuboid_faces};
 use super::{Geometry, Hit};
 use crate::geometry::ShapeKind;
 use glam::{DVec3, Vec3};
@@ -25,8 +25,6 @@ struct Entry {
 const RESOLUTION: usize = 64;
 /// Largest tile side of a box face, m.
 const MAX_TILE_M: f32 = 1.0;
-/// Relative tolerance of the in-face test (as in the BVH leaves).
-const EDGE_EPS: f32 = 1e-5;
 
 /// A face tile prepared for rays from the origin: with `p(t) = origin + t d`, the ray meets
 /// the tile's plane at `t = plane / (d . n)` and the tile when its in-plane coordinates
@@ -205,14 +203,12 @@ impl<'g> Viewpoint<'g> {
     /// Builds the light buffer of `geometry` around `origin`.
     pub fn new(geometry: &'g Geometry, origin: DVec3) -> Self {
         let o = origin.as_vec3();
-        let inside = geometry.solid_containing(origin);
-        // Pieces: box faces tiled and back-face culled (unless the origin is inside the box),
+        // Pieces: box faces tiled and back-face culled (faces are one-sided, as in the BVH),
         // every other leaf as it is in the BVH.
         let mut leaves: Vec<Leaf> = Vec::new();
         for object in geometry.objects() {
             if let ShapeKind::Cuboid { half_extents } = object.spec.shape {
                 let pose = object.spec.world_from_object;
-                let keep_back_faces = inside == Some(object.id);
                 for leaf in cuboid_faces(
                     object.id,
                     pose.translation.as_vec3(),
@@ -221,7 +217,6 @@ impl<'g> Viewpoint<'g> {
                     MAX_TILE_M,
                 ) {
                     if let LeafKind::Quad { center, normal, .. } = leaf.kind
-                        && !keep_back_faces
                         && (o - center).dot(normal) <= 0.0
                     {
                         continue;
@@ -273,8 +268,8 @@ impl<'g> Viewpoint<'g> {
                         plane: (center - o).dot(normal),
                         ou: rel.dot(axis_u),
                         ov: rel.dot(axis_v),
-                        hu: half_u * (1.0 + EDGE_EPS) + EDGE_EPS,
-                        hv: half_v * (1.0 + EDGE_EPS) + EDGE_EPS,
+                        hu: half_u + EDGE_TOLERANCE_M,
+                        hv: half_v + EDGE_TOLERANCE_M,
                     }));
                 }
                 LeafKind::Triangle { v0, e1, e2 } => {

@@ -13,6 +13,9 @@ pub struct MediumSegment {
     pub s_end: f64,
     /// Mass concentration over the piece, g/m^3.
     pub mass_concentration: f64,
+    /// The gas temperature over the piece, K, when it is constant there; `None` when it
+    /// varies (sample it with [`SmokeState::gas_temperature`]).
+    pub temperature_k: Option<f64>,
 }
 
 /// A smoke field frozen at one time.

@@ -114,10 +114,11 @@ impl SmokeState for TwoZoneState {
 
     fn for_each_segment(&self, from: DVec3, to: DVec3, visit: &mut dyn FnMut(MediumSegment)) {
         let mut pieces: [Option<MediumSegment>; 2] = [None, None];
-        for (k, (zone, mass)) in [(self.upper, self.mass_upper), (self.lower, self.mass_lower)]
-            .into_iter()
-            .enumerate()
-        {
+        let zones = [
+            (self.upper, self.mass_upper, None),
+            (self.lower, self.mass_lower, Some(self.ambient_k)),
+        ];
+        for (k, (zone, mass, temperature_k)) in zones.into_iter().enumerate() {
             if mass > 0.0
                 && let Some((s0, s1)) = zone.chord(from, to)
             {
@@ -125,13 +126,21 @@ impl SmokeState for TwoZoneState {
                     s_start: s0,
                     s_end: s1,
                     mass_concentration: mass,
+                    temperature_k,
                 });
             }
         }
-        let mut found: Vec<MediumSegment> = pieces.into_iter().flatten().collect();
-        found.sort_by(|a, b| a.s_start.total_cmp(&b.s_start));
-        for piece in found {
-            visit(piece);
+        // At most two pieces: visit them in order along the segment, allocating nothing.
+        match pieces {
+            [Some(a), Some(b)] if b.s_start < a.s_start => {
+                visit(b);
+                visit(a);
+            }
+            [a, b] => {
+                for piece in [a, b].into_iter().flatten() {
+                    visit(piece);
+                }
+            }
         }
     }
 }

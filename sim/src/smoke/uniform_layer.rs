@@ -57,6 +57,7 @@ impl SmokeState for UniformLayerState {
                 s_start: s0,
                 s_end: s1,
                 mass_concentration: self.mass,
+                temperature_k: Some(self.temperature_k),
             });
         }
     }

@@ -154,6 +154,7 @@ impl SmokeState for VoxelGridState<'_> {
                     s_start: s0,
                     s_end: s1,
                     mass_concentration: m,
+                    temperature_k: Some(self.field.temperature[self.field.grid.linear(i)]),
                 });
             }
         });

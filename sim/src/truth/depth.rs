@@ -66,8 +66,9 @@ mod tests {
         let camera = PinholeCamera::from_lens(32, 24, 9e-3, 25e-6).unwrap();
         let mount = CameraMount {
             name: "cam".into(),
-            model: "test".into(),
+            model: "tau320".into(),
             camera,
+            params: crate::camera::preset("tau320").unwrap(),
             world_from_camera: RigidTransform::looking_at(
                 DVec3::new(0.0, 0.0, 1.0),
                 DVec3::new(1.0, 0.0, 1.0),

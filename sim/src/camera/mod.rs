@@ -1,0 +1,23 @@
+//! Simulated cameras: LWIR microbolometers (radiometric rendering through smoke: surface
+//! emission, reflected surroundings, smoke path emission) and visual cameras (illumination,
+//! albedo, Koschmieder airlight), with their lenses and sensor noise.
+//!
+//! A [`CameraRenderer`] holds what does not change between frames of a fixed camera (the ray
+//! of every pixel through its distorting lens, the light buffer of the scene around the
+//! optical centre); [`CameraRenderer::lwir_radiance`] and [`CameraRenderer::visual_radiance`]
+//! render the scene radiance at one time; [`Microbolometer`] and [`VisualSensor`] turn it into
+//! raw output with the sensor's noise, drift and quantisation.
+
+mod distortion;
+mod microbolometer;
+mod params;
+mod renderer;
+mod transfer;
+mod visual_sensor;
+
+pub use distortion::RadialDistortion;
+pub use microbolometer::{LwirFrame, Microbolometer, RawConvention};
+pub use params::{CameraKind, CameraParams, LensParams, LwirParams, VisualParams, model_names, preset};
+pub use renderer::{CameraRenderer, gaussian_blur};
+pub use transfer::{lwir_radiance_along, visual_radiance_along};
+pub use visual_sensor::VisualSensor;

@@ -1,0 +1,234 @@
+//! Radiative transfer along one camera ray: what a pixel sees through the smoke.
+
+use crate::WorldAt;
+use crate::geometry::Viewpoint;
+use crate::radiometry::{Band, BandTable};
+use glam::DVec3;
+
+/// Gauss-Legendre nodes and weights on [-1, 1], 4 points (exact for polynomials of degree 7).
+const GL4: [(f64, f64); 4] = [
+    (-0.861_136_311_594_052_6, 0.347_854_845_137_453_9),
+    (-0.339_981_043_584_856_3, 0.652_145_154_862_546_1),
+    (0.339_981_043_584_856_3, 0.652_145_154_862_546_1),
+    (0.861_136_311_594_052_6, 0.347_854_845_137_453_9),
+];
+
+/// Largest optical depth and length of one quadrature panel where the gas temperature varies
+/// along a smoke piece; 4-point Gauss-Legendre on such panels keeps the relative error of the
+/// path emission below 1e-6 (tested).
+const PANEL_TAU: f64 = 0.5;
+const PANEL_M: f64 = 1.0;
+
+/// The LWIR band radiance (W / (m^2 sr)) reaching the viewpoint's origin along the unit
+/// direction `dir`:
+///
+/// `L = tau * (eps Lb(T_s) + (1 - eps) Lb(T_surr)) + integral of kappa Lb(T_gas) tau(0, s) ds`
+///
+/// where `tau` is the transmittance to the first surface (Beer-Lambert, eq. 25, with the
+/// smoke's extinction at the band's effective wavelength), `kappa` the absorption part of
+/// that extinction (eq. 26), `Lb` the band radiance of eq. 24 and the integral the smoke's
+/// own emission. Over a smoke piece of constant concentration and temperature the emission
+/// integral is exact, `kappa Lb (1 - e^(-beta L)) / beta`; where the temperature varies it is
+/// integrated by 4-point Gauss-Legendre panels of optical depth at most 0.5. A ray meeting
+/// nothing sees the surroundings at `surroundings_k` through the smoke.
+#[allow(clippy::too_many_arguments)]
+#[inline]
+pub fn lwir_radiance_along(
+    world: &WorldAt,
+    view: &Viewpoint,
+    table: &BandTable,
+    dir: DVec3,
+    max_range_m: f64,
+    mass_extinction: f64,
+    mass_absorption: f64,
+    surroundings_k: f64,
+) -> f64 {
+    let origin = view.origin();
+    let surroundings = table.radiance(surroundings_k);
+    let (end, surface) = match view.closest_hit(dir, max_range_m) {
+        Some(hit) => {
+            let s = world.surface(&hit);
+            (
+                hit.distance,
+                s.emissivity * table.radiance(s.temperature_k) + (1.0 - s.emissivity) * surroundings,
+            )
+        }
+        None => (max_range_m, surroundings),
+    };
+    let state = &world.smoke.state;
+    let mut tau = 0.0_f64;
+    let mut path = 0.0;
+    state.for_each_segment(origin, origin + dir * end, &mut |piece| {
+        let beta = mass_extinction * piece.mass_concentration;
+        let kappa = mass_absorption * piece.mass_concentration;
+        let length = piece.s_end - piece.s_start;
+        let before = (-tau).exp();
+        match piece.temperature_k {
+            Some(t) => {
+                let optical = beta * length;
+                let factor = if optical > 1e-9 {
+                    -(-optical).exp_m1() / beta
+                } else {
+                    length * (1.0 - 0.5 * optical)
+                };
+                path += kappa * table.radiance(t) * before * factor;
+            }
+            None => {
+                let panels = ((beta * length / PANEL_TAU).max(length / PANEL_M).ceil() as usize).max(1);
+                let h = length / panels as f64;
+                for p in 0..panels {
+                    let a = p as f64 * h;
+                    for (x, w) in GL4 {
+                        let s = a + 0.5 * h * (x + 1.0);
+                        let point = origin + dir * (piece.s_start + s);
+                        path += 0.5
+                            * h
+                            * w
+                            * kappa
+                            * table.radiance(state.gas_temperature(point))
+                            * before
+                            * (-beta * s).exp();
+                    }
+                }
+            }
+        }
+        tau += beta * length;
+    });
+    surface * (-tau).exp() + path
+}
+
+/// The visible band used for the incandescence of hot surfaces.
+pub const VISIBLE_BAND: Band = Band {
+    lo_um: 0.4,
+    hi_um: 0.7,
+};
+/// Visible band radiance, W / (m^2 sr), of a white surface under the assumed room lighting
+/// (about 500 lux): the unit of relative visual radiance.
+pub const WHITE_SURFACE_W_M2_SR: f64 = 0.23;
+
+/// The visible radiance (relative: a white Lambertian surface under the room lighting is
+/// `ambient`) reaching the origin along `dir`, by Koschmieder's law generalised to a varying
+/// medium: `L = tau (albedo ambient + incandescence) + integral of sigma_s ambient tau(0, s) ds`,
+/// where the in-scattered term (airlight) takes the smoke as lit by the same ambient light,
+/// scattering isotropically with its single-scattering albedo. Over each smoke piece the
+/// airlight is exact, `omega ambient (1 - e^(-beta L))` attenuated by what lies before it.
+/// Surfaces hotter than 700 K add their Planck incandescence (flames).
+pub fn visual_radiance_along(
+    world: &WorldAt,
+    view: &Viewpoint,
+    dir: DVec3,
+    max_range_m: f64,
+    mass_extinction: f64,
+    albedo: f64,
+    ambient: f64,
+    background: f64,
+) -> f64 {
+    let origin = view.origin();
+    let (end, surface) = match view.closest_hit(dir, max_range_m) {
+        Some(hit) => {
+            let s = world.surface(&hit);
+            let glow = if s.temperature_k > 700.0 {
+                s.emissivity * VISIBLE_BAND.radiance(s.temperature_k) / WHITE_SURFACE_W_M2_SR
+            } else {
+                0.0
+            };
+            (hit.distance, s.albedo * ambient + glow)
+        }
+        None => (max_range_m, background),
+    };
+    let mut tau = 0.0_f64;
+    let mut airlight = 0.0;
+    world
+        .smoke
+        .state
+        .for_each_segment(origin, origin + dir * end, &mut |piece| {
+            let optical = mass_extinction * piece.mass_concentration * (piece.s_end - piece.s_start);
+            airlight += albedo * ambient * (-tau).exp() * -(-optical).exp_m1();
+            tau += optical;
+        });
+    surface * (-tau).exp() + airlight
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::smoke::{AxisBox, Smoke, SmokeKind, SmokeOptics, TwoZoneLayer};
+    use crate::{Geometry, Material, ObjectSpec, RigidTransform, ShapeKind, Temperature, Timeline, World};
+
+    fn wall_world(temperature_k: f64, smoke: Smoke) -> World {
+        World {
+            geometry: Geometry::new(vec![ObjectSpec {
+                name: "wall".into(),
+                shape: ShapeKind::Cuboid {
+                    half_extents: DVec3::new(0.1, 10.0, 10.0),
+                },
+                world_from_object: RigidTransform::from_translation(DVec3::new(6.1, 0.0, 1.0)),
+                material: 0,
+            }])
+            .unwrap(),
+            materials: vec![Material {
+                name: "black".into(),
+                emissivity: 1.0,
+                temperature: Temperature::Constant(temperature_k),
+                reflectivity_905: 0.1,
+                albedo: 0.5,
+                soot: None,
+            }],
+            smoke,
+            ambient_k: 293.15,
+        }
+    }
+
+    /// Property: the path emission through a two-zone layer (temperature varying along the
+    /// ray) matches a fine numerical integral of `kappa Lb(T(s)) tau(0, s)` to 1e-6, and the
+    /// transmitted surface term is exact.
+    #[test]
+    fn path_emission_matches_fine_integral() {
+        let smoke = Smoke {
+            field: Box::new(TwoZoneLayer {
+                region: AxisBox::new(DVec3::new(0.0, -5.0, 0.0), DVec3::new(6.0, 5.0, 2.44)),
+                interface_height: Timeline::constant(1.0),
+                concentration: Timeline::constant(0.47),
+                lower_layer_fraction: 0.0,
+                front_source_x: 6.0,
+                front_speed_m_s: 1.0,
+                front_start_time_s: -100.0,
+                ambient_k: 293.15,
+                ceiling_temperature_source: Timeline::constant(400.0),
+                ceiling_temperature_far: Timeline::constant(330.0),
+            }),
+            optics: SmokeOptics::for_kind(SmokeKind::Latex),
+        };
+        let world = wall_world(310.0, smoke);
+        let at = world.at(0.0);
+        let origin = DVec3::new(0.0, 0.0, 0.8);
+        let view = Viewpoint::new(&world.geometry, origin);
+        let table = BandTable::new(Band::TAU_A35);
+        let lambda = Band::TAU_A35.effective_wavelength_um();
+        let (k_ext, k_abs) = (
+            at.smoke.optics.mass_extinction(lambda),
+            at.smoke.optics.mass_absorption(lambda),
+        );
+        let dir = DVec3::new(6.0, 0.3, 1.5).normalize();
+        let got = lwir_radiance_along(&at, &view, &table, dir, 100.0, k_ext, k_abs, 293.15);
+        // Fine midpoint integration along the ray to the wall.
+        let hit = view.closest_hit(dir, 100.0).unwrap();
+        let n = 200_000;
+        let h = hit.distance / n as f64;
+        let (mut tau, mut path) = (0.0, 0.0);
+        for k in 0..n {
+            let p = origin + dir * ((k as f64 + 0.5) * h);
+            let m = at.smoke.state.mass_concentration(p);
+            let beta = k_ext * m;
+            path += k_abs
+                * m
+                * Band::TAU_A35.radiance(at.smoke.state.gas_temperature(p))
+                * (-(tau + 0.5 * beta * h)).exp()
+                * h;
+            tau += beta * h;
+        }
+        let expected = Band::TAU_A35.radiance(310.0) * (-tau).exp() + path;
+        assert!(path > 0.05 * expected, "the test must exercise the emission term");
+        assert!((got / expected - 1.0).abs() < 1e-6, "{got} vs {expected}");
+    }
+}
