@@ -160,3 +160,25 @@ fn render_writes_every_camera() {
     assert!(raw.as_slice().iter().all(|&x| x <= 16383.0));
     std::fs::remove_dir_all(&dir).ok();
 }
+
+/// Property: a stereo frame of the chapter 2 pair carries both raw images and the left truth,
+/// whose disparity is B f / Z; the same seed and frame give the same images.
+#[test]
+fn stereo_frame_with_truth() {
+    use sim::camera::{CameraImage, StereoRenderer};
+    let s = scenarios::load("hallway-large-scale").unwrap();
+    let rig = s.rig.stereo.iter().find(|r| r.name == "ir").unwrap();
+    let renderer = StereoRenderer::new(&s.world.geometry, rig, 5);
+    let world = s.world.at(300.0);
+    let a = renderer.render(&world, 3, true);
+    let b = renderer.render(&world, 3, true);
+    assert_eq!(a, b);
+    let (CameraImage::Lwir(l), CameraImage::Lwir(r)) = (&a.left, &a.right) else {
+        panic!("LWIR pair")
+    };
+    assert_ne!(l.counts, r.counts);
+    let (u, v) = (100, 160);
+    let z = f64::from(a.truth_depth.get(u, v));
+    let d = f64::from(a.truth_disparity.get(u, v));
+    assert!((d - 0.15 * rig.left.camera.fx / z).abs() < 1e-3);
+}

@@ -12,12 +12,14 @@ mod distortion;
 mod microbolometer;
 mod params;
 mod renderer;
+mod stereo;
 mod transfer;
 mod visual_sensor;
 
 pub use distortion::RadialDistortion;
 pub use microbolometer::{LwirFrame, Microbolometer, RawConvention};
 pub use params::{CameraKind, CameraParams, LensParams, LwirParams, VisualParams, model_names, preset};
-pub use renderer::{CameraRenderer, gaussian_blur};
+pub use renderer::{CameraRenderer, MAX_RANGE_M, gaussian_blur};
+pub use stereo::{CameraImage, StereoFrame, StereoRenderer};
 pub use transfer::{lwir_radiance_along, visual_radiance_along};
 pub use visual_sensor::VisualSensor;
