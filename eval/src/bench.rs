@@ -153,7 +153,9 @@ pub fn run(quick: bool) -> Result<Vec<BenchFigure>, EvalError> {
             m.camera.height,
             1,
         )),
-        CameraKind::Visual(_) => Err(EvalError::Usage("the a35 pair is not LWIR".into())),
+        CameraKind::Visual(_) | CameraKind::Depth(_) => {
+            Err(EvalError::Usage("the a35 pair is not LWIR".into()))
+        }
     };
     let (bl, br) = (bolometer(&pair.left)?, bolometer(&pair.right)?);
     let mut frame = 0u64;
@@ -166,6 +168,16 @@ pub fn run(quick: bool) -> Result<Vec<BenchFigure>, EvalError> {
         let a = bl.expose(&ll, 300.0, frame, true);
         let b = br.expose(&rr, 300.0, frame, true);
         f64::from(a.counts.get(0, 0)) + f64::from(b.counts.get(0, 0))
+    });
+    // One 5-s cloud of the spinning UTM-30LX-EW in dense smoke, waveforms and echoes included.
+    let Some(lidar) = scenario.rig.lidars.iter().find(|l| l.name == "lidar_spin") else {
+        return Err(EvalError::Usage("hallway-large-scale has no lidar_spin".into()));
+    };
+    let mut beams = 0usize;
+    let cloud_seconds = median_seconds(trials.min(5), trial_seconds, || {
+        let cloud = lidar.cloud(&scenario.world, 300.0, 5.0, 0, 1);
+        beams = (5.0 * lidar.model.scan_hz) as usize * lidar.model.azimuths().len();
+        cloud.points.len() as f64
     });
     let smoke_detail =
         format!("{per_frame}; plus the exact two-zone optical depth camera-to-hit at 11 um, t = 300 s");
@@ -206,6 +218,15 @@ pub fn run(quick: bool) -> Result<Vec<BenchFigure>, EvalError> {
             unit: "pairs/s".into(),
             detail: format!(
                 "hallway-large-scale a35 pair at t = 300 s: LWIR transfer with path emission, distortion, blur, FPN, NETD noise, 14-bit; {threads} threads, median of {trials} trials"
+            ),
+        },
+        BenchFigure {
+            name: "spinning LIDAR 5-s cloud, dense smoke".into(),
+            value: cloud_seconds,
+            unit: "s".into(),
+            detail: format!(
+                "{beams} beams ({:.2} M beams/s): waveform with smoke backscatter, up to 3 echoes, noise; hallway-large-scale t = 300 s, {threads} threads",
+                beams as f64 / cloud_seconds / 1e6
             ),
         },
         BenchFigure {

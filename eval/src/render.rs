@@ -66,7 +66,80 @@ pub fn render(scenario: &str, t: f64, seed: u64, out_dir: &Path) -> Result<Vec<P
                 })?;
                 written.push(png);
             }
+            CameraKind::Depth(_) => {
+                let Some(depth) = renderer.structured_light_depth(&world, seed, 0) else {
+                    continue;
+                };
+                let png = out_dir.join(format!("{}_depth_mm.png", camera.name));
+                atomic_write(&png, |f| {
+                    pipeline::io::write_gray16(f, &depth).map_err(EvalError::from)
+                })?;
+                written.push(png);
+            }
         }
+    }
+    // LIDARs: a spinning mount's 5-s cloud from `t`; a fixed LIDAR's single scan at `t`.
+    for lidar in &scenario.rig.lidars {
+        let duration = if lidar.spin.is_some() {
+            5.0
+        } else {
+            1.0 / lidar.model.scan_hz
+        };
+        let cloud = lidar.cloud(&scenario.world, t, duration, 0, seed);
+        let ply = out_dir.join(format!("{}_lidar.ply", lidar.name));
+        atomic_write(&ply, |f| {
+            pipeline::io::write_lidar_ply(f, &cloud).map_err(EvalError::from)
+        })?;
+        written.push(ply);
+    }
+    if !scenario.rig.radars.is_empty() || !scenario.rig.sonars.is_empty() {
+        let path = out_dir.join("rangefinders.csv");
+        let mut rows: Vec<[String; 6]> = Vec::new();
+        let f = crate::summary::format_number;
+        for (k, radar) in scenario.rig.radars.iter().enumerate() {
+            let view = sim::geometry::Viewpoint::new(world.geometry, radar.world_from_radar.translation);
+            let mut rng = sim::rng::stream(seed, k as u64, &format!("radar/{}", radar.name));
+            let reading = radar.measure(&world, &view, &mut rng);
+            rows.push([
+                radar.name.clone(),
+                "radar".into(),
+                reading.map(|r| f(r.range_m)).unwrap_or_default(),
+                String::new(),
+                reading.map(|r| f(r.true_range_m)).unwrap_or_default(),
+                String::new(),
+            ]);
+        }
+        for sonar in &scenario.rig.sonars {
+            let view = sim::geometry::Viewpoint::new(world.geometry, sonar.world_from_sonar.translation);
+            let reading = sonar.measure(&world, &view);
+            rows.push([
+                sonar.name.clone(),
+                "sonar".into(),
+                reading.map(|r| f(r.range_m)).unwrap_or_default(),
+                reading.map(|r| f(r.corrected_range_m)).unwrap_or_default(),
+                reading.map(|r| f(r.true_range_m)).unwrap_or_default(),
+                reading
+                    .map(|r| f(r.mean_temperature_k - sim::ZERO_CELSIUS_K))
+                    .unwrap_or_default(),
+            ]);
+        }
+        atomic_write(&path, |p| {
+            let mut w = csv::Writer::from_path(p).map_err(|e| EvalError::io(&path, e))?;
+            w.write_record([
+                "name",
+                "kind",
+                "range_m",
+                "corrected_range_m",
+                "true_range_m",
+                "mean_gas_temperature_c",
+            ])
+            .map_err(|e| EvalError::io(&path, e))?;
+            for r in &rows {
+                w.write_record(r).map_err(|e| EvalError::io(&path, e))?;
+            }
+            w.flush().map_err(|e| EvalError::io(&path, e))
+        })?;
+        written.push(path);
     }
     // Display images: both cameras of a pair share their limits, as the seed displays them.
     let pair_of = |name: &str| {

@@ -9,8 +9,10 @@ pub mod error;
 pub mod grid;
 pub mod image;
 pub mod io;
+pub mod lidar;
 
 pub use camera::PinholeCamera;
 pub use error::PipelineError;
 pub use grid::{GridSpec, VoxelIndex, traverse_segment};
 pub use image::Image;
+pub use lidar::{LidarPoint, PointCloud, ReturnLabel};

@@ -1,7 +1,9 @@
 //! Turning a parsed scenario file into a simulated world and sensor rig, validating every
 //! value on the way.
 
-use crate::file::{CameraFile, LaserFile, MaterialFile, ObjectFile, ScenarioFile, SmokeFile};
+use crate::file::{
+    CameraFile, LaserFile, MaterialFile, ObjectFile, RangefinderFile, ScenarioFile, SmokeFile,
+};
 use crate::{DataSource, ScenarioError, line_of, locate::line_at};
 use glam::{DQuat, DVec3};
 use pipeline::{GridSpec, PinholeCamera};
@@ -242,13 +244,13 @@ fn build(raw: ScenarioFile, ctx: &Ctx) -> Result<Scenario, ScenarioError> {
                         ctx.finite(&format!("{field}.right_drift_counts_per_min"), v)? / 60.0;
                 }
             }
-            CameraKind::Visual(_) if right_given => {
+            CameraKind::Visual(_) | CameraKind::Depth(_) if right_given => {
                 return Err(ctx.err(
                     &format!("{field}.right_gain_ratio"),
                     "right-camera counts apply to LWIR pairs only",
                 ));
             }
-            CameraKind::Visual(_) => {}
+            CameraKind::Visual(_) | CameraKind::Depth(_) => {}
         }
         rig.stereo.push(pair);
     }
@@ -280,6 +282,81 @@ fn build(raw: ScenarioFile, ctx: &Ctx) -> Result<Scenario, ScenarioError> {
     let mut lasers = Vec::new();
     for (k, l) in raw.laser_extinction.iter().enumerate() {
         lasers.push(laser(l, k, ctx)?);
+    }
+    let mut rangefinder_names = std::collections::HashSet::new();
+    for (list, field) in [
+        (&raw.lidars, "lidars"),
+        (&raw.radars, "radars"),
+        (&raw.sonars, "sonars"),
+    ] {
+        for (k, r) in list.iter().enumerate() {
+            let f = format!("{field}[{k}]");
+            if !rangefinder_names.insert(r.name.clone()) {
+                return Err(ctx.err(
+                    &format!("{f}.name"),
+                    format!("sensor name '{}' is used twice", r.name),
+                ));
+            }
+            let pose = forward_pose(r, &f, ctx)?;
+            if let Some(id) = geometry.solid_containing(pose.translation) {
+                return Err(ctx.err(
+                    &format!("{f}.position_m"),
+                    format!(
+                        "sensor '{}' sits inside object '{}'",
+                        r.name,
+                        geometry.object(id).spec.name
+                    ),
+                ));
+            }
+            if field != "lidars" && r.spin_rev_per_s.is_some() {
+                return Err(ctx.err(&format!("{f}.spin_rev_per_s"), "only LIDARs spin"));
+            }
+            match field {
+                "lidars" => {
+                    let Some(model) = sim::lidar::LidarModel::preset(&r.model) else {
+                        return Err(ctx.err(
+                            &format!("{f}.model"),
+                            format!(
+                                "unknown LIDAR '{}' ({})",
+                                r.model,
+                                sim::lidar::LidarModel::preset_names().join(", ")
+                            ),
+                        ));
+                    };
+                    let spin = match r.spin_rev_per_s {
+                        Some(v) => Some(sim::lidar::Spin {
+                            axis_in_lidar: DVec3::X,
+                            rev_per_s: ctx.positive(&format!("{f}.spin_rev_per_s"), v)?,
+                        }),
+                        None => None,
+                    };
+                    rig.lidars.push(sim::lidar::Lidar {
+                        name: r.name.clone(),
+                        model,
+                        world_from_lidar: pose,
+                        spin,
+                    });
+                }
+                "radars" => {
+                    let Some(radar) = sim::rangefinder::Radar::preset(&r.model, &r.name, pose) else {
+                        return Err(ctx.err(
+                            &format!("{f}.model"),
+                            format!("unknown radar '{}' (micropilot_m, fmcw_24ghz)", r.model),
+                        ));
+                    };
+                    rig.radars.push(radar);
+                }
+                _ => {
+                    let Some(sonar) = sim::rangefinder::Sonar::preset(&r.model, &r.name, pose) else {
+                        return Err(ctx.err(
+                            &format!("{f}.model"),
+                            format!("unknown sonar '{}' (maxbotix_7092, senscomp_6500)", r.model),
+                        ));
+                    };
+                    rig.sonars.push(sonar);
+                }
+            }
+        }
     }
     Ok(Scenario {
         name: raw.name.clone(),
@@ -329,6 +406,10 @@ fn material(m: &MaterialFile, k: usize, ambient_k: f64, ctx: &Ctx) -> Result<Mat
         temperature,
         reflectivity_905: ctx.unit(&f("reflectivity_905"), m.reflectivity_905)?,
         albedo: ctx.unit(&f("albedo"), m.albedo)?,
+        radar_reflectivity: match m.radar_reflectivity {
+            Some(r) => ctx.unit(&f("radar_reflectivity"), r)?,
+            None => 0.3,
+        },
         soot,
     })
 }
@@ -605,8 +686,45 @@ fn camera_params(c: &CameraFile, field: &str, ctx: &Ctx) -> Result<CameraParams,
                 p.read_noise_e = ctx.non_negative(&f("read_noise_e"), v)?;
             }
         }
+        CameraKind::Depth(_) => {
+            if let Some((name, _)) = lwir_fields
+                .iter()
+                .chain(visual_fields.iter())
+                .find(|(_, given)| *given)
+            {
+                return Err(ctx.err(
+                    &f(name),
+                    format!("not used by the depth camera model '{}'", c.model),
+                ));
+            }
+        }
     }
     Ok(params)
+}
+
+/// The pose of an x-forward, y-left, z-up sensor frame.
+fn forward_pose(r: &RangefinderFile, field: &str, ctx: &Ctx) -> Result<RigidTransform, ScenarioError> {
+    let f = |n: &str| format!("{field}.{n}");
+    let eye = ctx.vec3(&f("position_m"), r.position_m)?;
+    let (yaw, pitch, roll) = match (r.look_at_m, r.yaw_pitch_roll_deg) {
+        (Some(target), None) => {
+            let d = ctx.vec3(&f("look_at_m"), target)? - eye;
+            if d.length() < 1e-9 {
+                return Err(ctx.err(&f("look_at_m"), "must differ from position_m"));
+            }
+            let d = d.normalize();
+            (d.y.atan2(d.x), d.z.clamp(-1.0, 1.0).asin(), 0.0)
+        }
+        (None, Some(ypr)) => {
+            let v = ctx.vec3(&f("yaw_pitch_roll_deg"), ypr)?;
+            (v.x.to_radians(), v.y.to_radians(), v.z.to_radians())
+        }
+        _ => return Err(ctx.err(field, "give either look_at_m or yaw_pitch_roll_deg")),
+    };
+    Ok(RigidTransform::new(
+        DQuat::from_euler(glam::EulerRot::ZYX, yaw, -pitch, roll),
+        eye,
+    ))
 }
 
 fn laser(l: &LaserFile, k: usize, ctx: &Ctx) -> Result<LaserExtinction, ScenarioError> {

@@ -32,6 +32,35 @@ pub struct ScenarioFile {
     /// Laser extinction instruments.
     #[serde(default)]
     pub laser_extinction: Vec<LaserFile>,
+    /// LIDARs.
+    #[serde(default)]
+    pub lidars: Vec<RangefinderFile>,
+    /// Radars.
+    #[serde(default)]
+    pub radars: Vec<RangefinderFile>,
+    /// Sonars.
+    #[serde(default)]
+    pub sonars: Vec<RangefinderFile>,
+}
+
+/// A LIDAR, radar or sonar. Its frame has x forward (the beam axis, or the centre of a LIDAR's
+/// scan), y left, z up.
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct RangefinderFile {
+    /// Unique name.
+    pub name: String,
+    /// Device: `utm30lx`, `utm30lx_ew`, `ibeo_lux`; `micropilot_m`, `fmcw_24ghz`;
+    /// `maxbotix_7092`, `senscomp_6500`.
+    pub model: String,
+    /// Emitter position, m.
+    pub position_m: [f64; 3],
+    /// A point on the forward axis, m.
+    pub look_at_m: Option<[f64; 3]>,
+    /// Yaw (from +x toward +y), pitch (up positive), roll about the forward axis, degrees.
+    pub yaw_pitch_roll_deg: Option<[f64; 3]>,
+    /// LIDAR only: spin about the forward axis, revolutions per second (chapter 4: 0.5).
+    pub spin_rev_per_s: Option<f64>,
 }
 
 /// A material.
@@ -50,6 +79,8 @@ pub struct MaterialFile {
     pub reflectivity_905: f64,
     /// Visible albedo, 0..1.
     pub albedo: f64,
+    /// Radar reflectivity, 0..1 (default 0.3).
+    pub radar_reflectivity: Option<f64>,
     /// Soot deposit on the upper part of the surface.
     pub soot: Option<SootFile>,
 }

@@ -9,10 +9,13 @@
 
 pub mod camera;
 pub mod error;
+pub mod flames;
 pub mod geometry;
 pub mod instruments;
+pub mod lidar;
 pub mod material;
 pub mod radiometry;
+pub mod rangefinder;
 pub mod rig;
 pub mod rng;
 pub mod smoke;

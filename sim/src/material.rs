@@ -48,6 +48,8 @@ pub struct Material {
     pub reflectivity_905: f64,
     /// Visible-band albedo, 0..1.
     pub albedo: f64,
+    /// Radar (24-26 GHz) reflectivity, 0..1 (metal about 1, gypsum board about 0.2).
+    pub radar_reflectivity: f64,
     /// Optional soot-darkened region.
     pub soot: Option<SootDeposit>,
 }
@@ -63,6 +65,8 @@ pub struct SurfaceProperties {
     pub reflectivity_905: f64,
     /// Visible albedo.
     pub albedo: f64,
+    /// Radar reflectivity.
+    pub radar_reflectivity: f64,
 }
 
 impl Material {
@@ -77,6 +81,7 @@ impl Material {
             temperature_k: self.temperature.at(t),
             reflectivity_905,
             albedo,
+            radar_reflectivity: self.radar_reflectivity,
         }
     }
 }

@@ -60,11 +60,17 @@ impl StereoRig {
     }
 }
 
-/// Every sensor of a scenario that exists so far (later issues add LIDAR, radar, sonar).
+/// Every sensor of a scenario.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct Rig {
-    /// Single cameras.
+    /// Single cameras (LWIR, visual, night vision, structured-light depth).
     pub cameras: Vec<CameraMount>,
+    /// LIDARs.
+    pub lidars: Vec<crate::lidar::Lidar>,
+    /// Radars.
+    pub radars: Vec<crate::rangefinder::Radar>,
+    /// Sonars.
+    pub sonars: Vec<crate::rangefinder::Sonar>,
     /// Stereo pairs.
     pub stereo: Vec<StereoRig>,
     /// Name of the camera whose truth depth `render` writes first (a single camera or a

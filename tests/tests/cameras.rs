@@ -152,12 +152,26 @@ fn render_writes_every_camera() {
         "bumblebee2_left_visual.png",
         "ir_truth_disparity.pfm",
         "ir_left_truth_depth_mm.png",
+        "lidar_spin_lidar.ply",
+        "hokuyo_lidar.ply",
+        "rangefinders.csv",
     ] {
         assert!(names.iter().any(|x| x == n), "{n} missing");
     }
     let raw = pipeline::io::read_gray(&dir.join("ir_left_lwir_raw.png")).unwrap();
     assert_eq!((raw.width(), raw.height()), (320, 256));
     assert!(raw.as_slice().iter().all(|&x| x <= 16383.0));
+    let cloud = pipeline::io::read_lidar_ply(&dir.join("lidar_spin_lidar.ply")).unwrap();
+    assert!(cloud.points.len() > 100_000);
+    assert!(
+        cloud
+            .points
+            .iter()
+            .any(|p| p.label == pipeline::ReturnLabel::Smoke)
+    );
+    assert!((cloud.origin[2] - 0.48).abs() < 1e-9);
+    let csv = std::fs::read_to_string(dir.join("rangefinders.csv")).unwrap();
+    assert!(csv.starts_with("name,kind,range_m"));
     std::fs::remove_dir_all(&dir).ok();
 }
 

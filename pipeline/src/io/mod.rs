@@ -1,7 +1,9 @@
-//! Reading and writing sensor data: PNG (8/16-bit grayscale) and PFM float images.
+//! Reading and writing sensor data: PNG (8/16-bit grayscale), PFM float images, PLY clouds.
 
 mod pfm;
+mod ply;
 mod png;
 
 pub use pfm::{read_pfm, write_pfm};
+pub use ply::{PlyTable, read_lidar_ply, read_ply, write_lidar_ply};
 pub use png::{read_gray, write_gray8, write_gray16};

@@ -18,7 +18,9 @@ mod visual_sensor;
 
 pub use distortion::RadialDistortion;
 pub use microbolometer::{LwirFrame, Microbolometer, RawConvention};
-pub use params::{CameraKind, CameraParams, LensParams, LwirParams, VisualParams, model_names, preset};
+pub use params::{
+    CameraKind, CameraParams, DepthParams, LensParams, LwirParams, VisualParams, model_names, preset,
+};
 pub use renderer::{CameraRenderer, MAX_RANGE_M, gaussian_blur};
 pub use stereo::{CameraImage, StereoFrame, StereoRenderer};
 pub use transfer::{lwir_radiance_along, visual_radiance_along};

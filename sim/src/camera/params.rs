@@ -50,6 +50,8 @@ pub struct LwirParams {
 /// A visual camera: ambient illumination, exposure and sensor noise.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct VisualParams {
+    /// Spectral band (smoke extinction at its centre; incandescence and flame light in it).
+    pub band: Band,
     /// Radiance of a white (albedo 1) Lambertian surface under the room lighting (relative).
     pub ambient_radiance: f64,
     /// Radiance where a ray meets nothing (relative).
@@ -66,13 +68,40 @@ pub struct VisualParams {
     pub auto_exposure: bool,
 }
 
+/// A structured-light depth sensor (Kinect, 830 nm): the projected dot pattern is decoded
+/// where its returned signal is strong enough and stands out against smoke backscatter of the
+/// pattern and ambient near-infrared light (flames).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct DepthParams {
+    /// Projector wavelength band (for flame light), um.
+    pub band: Band,
+    /// Smallest decodable pattern signal, relative (a reflectivity-1 surface at 1 m gives
+    /// 1 / pi); 0.01 puts the range limit of a 0.5-reflectivity wall near 4 m.
+    pub min_signal: f64,
+    /// Pattern signal needed over backscatter plus ambient light.
+    pub min_contrast: f64,
+    /// Near-infrared radiance (W / (m^2 sr)) equal in the camera to a signal of 1.
+    pub ambient_unit_w_m2_sr: f64,
+    /// Depth noise coefficient: sigma = this x Z^2 (m), 1.43e-3 / m (Khoshelham and Elberink
+    /// 2012).
+    pub noise_per_m: f64,
+    /// Nearest and farthest depths reported, m.
+    pub min_depth_m: f64,
+    /// Farthest depth reported, m.
+    pub max_depth_m: f64,
+    /// Smoke phase function at 180 degrees, 1/sr (as the LIDAR's).
+    pub backscatter_phase_sr: f64,
+}
+
 /// What kind of camera, with its sensor parameters.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum CameraKind {
     /// A thermal microbolometer.
     Lwir(LwirParams),
-    /// A visible-band camera.
+    /// A visible-band (or image-intensifier) camera.
     Visual(VisualParams),
+    /// A structured-light depth sensor.
+    Depth(DepthParams),
 }
 
 /// Everything about a camera but its pose and pinhole intrinsics.
@@ -113,6 +142,10 @@ fn flir_core(band: Band, netd_k: f64) -> LwirParams {
 /// A webcam-class CMOS sensor: 10000 e- full well, 5 e- read noise, gamma 2.2.
 fn cmos(auto_exposure: bool) -> VisualParams {
     VisualParams {
+        band: Band {
+            lo_um: 0.4,
+            hi_um: 0.7,
+        },
         ambient_radiance: 1.0,
         background_radiance: 0.3,
         full_well_e: 10_000.0,
@@ -133,12 +166,15 @@ pub fn model_names() -> &'static [&'static str] {
         "webcam",
         "kinect_rgb",
         "bumblebee2",
+        "atn_night_vision",
+        "kinect_depth",
     ]
 }
 
 /// The preset parameters of a camera model: `tau324` (chapter 2 stereo), `tau320`, `a35`
 /// (chapter 3-4 stereo), `sc655` (7.5-13.5 um, 30 mK), `webcam` (HP webcam, auto exposure),
-/// `kinect_rgb`, `bumblebee2` (visual stereo, fixed exposure). Lens distortion of the 9 mm
+/// `kinect_rgb`, `bumblebee2` (visual stereo, fixed exposure), `atn_night_vision`,
+/// `kinect_depth` (830 nm structured light). Lens distortion of the 9 mm
 /// LWIR lenses: a mild barrel (k1 = -0.08, k2 = 0.01); blur of 0.5 px.
 pub fn preset(model: &str) -> Option<CameraParams> {
     let lwir_lens = LensParams {
@@ -174,6 +210,48 @@ pub fn preset(model: &str) -> Option<CameraParams> {
         "kinect_rgb" | "bumblebee2" => CameraParams {
             kind: CameraKind::Visual(cmos(false)),
             lens: visual_lens,
+        },
+        // ATN Gen 1 night vision: an image intensifier sensitive from 0.4 to 0.84 um, with a
+        // fixed gain (Gen 1 tubes have no automatic brightness control, so bright light
+        // saturates them), set for a darkened laboratory (ambient 5% of room light), noisier
+        // than a CMOS sensor (scintillation).
+        "atn_night_vision" => CameraParams {
+            kind: CameraKind::Visual(VisualParams {
+                band: Band {
+                    lo_um: 0.4,
+                    hi_um: 0.84,
+                },
+                ambient_radiance: 0.05,
+                background_radiance: 0.01,
+                read_noise_e: 40.0,
+                full_well_e: 4000.0,
+                ..cmos(false)
+            }),
+            lens: LensParams {
+                k1: -0.1,
+                k2: 0.0,
+                blur_px: 1.5,
+            },
+        },
+        "kinect_depth" => CameraParams {
+            kind: CameraKind::Depth(DepthParams {
+                band: Band {
+                    lo_um: 0.8,
+                    hi_um: 0.86,
+                },
+                min_signal: 0.01,
+                min_contrast: 1.0,
+                ambient_unit_w_m2_sr: 1.0,
+                noise_per_m: 1.43e-3,
+                min_depth_m: 0.5,
+                max_depth_m: 4.5,
+                backscatter_phase_sr: 1.0 / (80.0 * 0.15),
+            }),
+            lens: LensParams {
+                k1: 0.0,
+                k2: 0.0,
+                blur_px: 0.0,
+            },
         },
         _ => return None,
     })

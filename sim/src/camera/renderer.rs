@@ -1,12 +1,15 @@
 //! Rendering a fixed camera's scene radiance, frame after frame.
 
+use super::transfer::structured_light_range;
 use super::{CameraKind, RadialDistortion, lwir_radiance_along, visual_radiance_along};
+use crate::flames::hot_sources;
 use crate::geometry::Viewpoint;
 use crate::radiometry::BandTable;
-use crate::smoke::wavelengths;
+use crate::rng::stream;
 use crate::{CameraMount, Geometry, WorldAt};
 use glam::DVec3;
 use pipeline::Image;
+use rand_distr::{Distribution, StandardNormal};
 use rayon::prelude::*;
 use std::sync::Arc;
 
@@ -44,7 +47,7 @@ impl<'g> CameraRenderer<'g> {
         }
         let table = match mount.params.kind {
             CameraKind::Lwir(p) => Some(BandTable::shared(p.band)),
-            CameraKind::Visual(_) => None,
+            CameraKind::Visual(_) | CameraKind::Depth(_) => None,
         };
         Self {
             mount: mount.clone(),
@@ -114,11 +117,12 @@ impl<'g> CameraRenderer<'g> {
         let CameraKind::Visual(p) = self.mount.params.kind else {
             return None;
         };
-        let lambda = wavelengths::VISIBLE_UM;
+        let lambda = p.band.effective_wavelength_um();
         let (k_ext, albedo) = (
             world.smoke.optics.mass_extinction(lambda),
             world.smoke.optics.albedo(lambda),
         );
+        let sources = hot_sources(world);
         Some(self.render(|dir| {
             visual_radiance_along(
                 world,
@@ -129,8 +133,50 @@ impl<'g> CameraRenderer<'g> {
                 albedo,
                 p.ambient_radiance,
                 p.background_radiance,
+                p.band,
+                &sources,
             )
         }))
+    }
+
+    /// A structured-light depth image (16-bit, mm of depth Z, 0 where nothing is decoded)
+    /// with the sensor's depth noise drawn from (`seed`, `frame`); `None` unless this is a
+    /// depth camera.
+    pub fn structured_light_depth(&self, world: &WorldAt, seed: u64, frame: u64) -> Option<Image<u16>> {
+        let CameraKind::Depth(p) = self.mount.params.kind else {
+            return None;
+        };
+        let lambda = p.band.effective_wavelength_um();
+        let (k_ext, k_sca) = (
+            world.smoke.optics.mass_extinction(lambda),
+            world.smoke.optics.mass_scattering(lambda),
+        );
+        let sources = hot_sources(world);
+        let (w, h) = (self.mount.camera.width, self.mount.camera.height);
+        let axis = self.mount.world_from_camera.transform_vector(DVec3::Z);
+        let mut image = Image::filled(w, h, 0_u16);
+        image
+            .as_mut_slice()
+            .par_chunks_mut(w)
+            .zip(self.rays_in_world.par_chunks(w))
+            .enumerate()
+            .for_each(|(u, (row, rays))| {
+                let mut rng = stream(seed, frame, &format!("depth/{}/{u}", self.mount.name));
+                for (out, dir) in row.iter_mut().zip(rays) {
+                    let Some(range) =
+                        structured_light_range(world, &self.view, *dir, &p, k_ext, k_sca, &sources)
+                    else {
+                        continue;
+                    };
+                    let z = range * dir.dot(axis);
+                    let noise: f64 = StandardNormal.sample(&mut rng);
+                    let z = z + noise * p.noise_per_m * z * z;
+                    if z >= p.min_depth_m && z <= p.max_depth_m {
+                        *out = (z * 1000.0).round().clamp(1.0, 65535.0) as u16;
+                    }
+                }
+            });
+        Some(image)
     }
 }
 
@@ -217,6 +263,7 @@ mod tests {
                 temperature: Temperature::Constant(temperature_k),
                 reflectivity_905: 0.0,
                 albedo: 0.0,
+                radar_reflectivity: 0.3,
                 soot: None,
             }],
             smoke: Smoke {

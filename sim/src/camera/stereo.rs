@@ -12,6 +12,8 @@ pub enum CameraImage {
     Lwir(LwirFrame),
     /// 8-bit visual image.
     Visual(Image<u8>),
+    /// 16-bit depth in mm (0 = no depth).
+    Depth(Image<u16>),
 }
 
 /// One frame of a stereo rig.
@@ -41,6 +43,7 @@ pub struct StereoRenderer<'g> {
 enum Sensor {
     Lwir(Microbolometer),
     Visual(VisualSensor),
+    Depth(u64),
 }
 
 impl Sensor {
@@ -54,6 +57,7 @@ impl Sensor {
                 seed,
             )),
             CameraKind::Visual(p) => Sensor::Visual(VisualSensor::new(p, &mount.name, seed)),
+            CameraKind::Depth(_) => Sensor::Depth(seed),
         }
     }
 }
@@ -93,6 +97,11 @@ impl<'g> StereoRenderer<'g> {
                     .unwrap_or_else(|| Image::filled(1, 1, 0.0));
                 CameraImage::Visual(v.expose(&radiance, frame, noise))
             }
+            Sensor::Depth(seed) => CameraImage::Depth(
+                renderer
+                    .structured_light_depth(world, *seed, frame)
+                    .unwrap_or_else(|| Image::filled(1, 1, 0)),
+            ),
         };
         let (left, right) = rayon::join(
             || shoot(&self.left, &self.sensors[0]),

@@ -1,6 +1,8 @@
 //! Radiative transfer along one camera ray: what a pixel sees through the smoke.
 
+use super::DepthParams;
 use crate::WorldAt;
+use crate::flames::{GLOW_THRESHOLD_K, HotSource, illumination};
 use crate::geometry::Viewpoint;
 use crate::radiometry::{Band, BandTable};
 use glam::DVec3;
@@ -97,11 +99,6 @@ pub fn lwir_radiance_along(
     surface * (-tau).exp() + path
 }
 
-/// The visible band used for the incandescence of hot surfaces.
-pub const VISIBLE_BAND: Band = Band {
-    lo_um: 0.4,
-    hi_um: 0.7,
-};
 /// Visible band radiance, W / (m^2 sr), of a white surface under the assumed room lighting
 /// (about 500 lux): the unit of relative visual radiance.
 pub const WHITE_SURFACE_W_M2_SR: f64 = 0.23;
@@ -112,7 +109,9 @@ pub const WHITE_SURFACE_W_M2_SR: f64 = 0.23;
 /// where the in-scattered term (airlight) takes the smoke as lit by the same ambient light,
 /// scattering isotropically with its single-scattering albedo. Over each smoke piece the
 /// airlight is exact, `omega ambient (1 - e^(-beta L))` attenuated by what lies before it.
-/// Surfaces hotter than 700 K add their Planck incandescence (flames).
+/// Surfaces hotter than 700 K add their Planck incandescence in `band`, and hot sources light
+/// every surface (flame light, [`crate::flames::illumination`]).
+#[allow(clippy::too_many_arguments)]
 pub fn visual_radiance_along(
     world: &WorldAt,
     view: &Viewpoint,
@@ -122,17 +121,24 @@ pub fn visual_radiance_along(
     albedo: f64,
     ambient: f64,
     background: f64,
+    band: Band,
+    sources: &[HotSource],
 ) -> f64 {
     let origin = view.origin();
     let (end, surface) = match view.closest_hit(dir, max_range_m) {
         Some(hit) => {
             let s = world.surface(&hit);
-            let glow = if s.temperature_k > 700.0 {
-                s.emissivity * VISIBLE_BAND.radiance(s.temperature_k) / WHITE_SURFACE_W_M2_SR
+            let glow = if s.temperature_k > GLOW_THRESHOLD_K {
+                s.emissivity * band.radiance(s.temperature_k) / WHITE_SURFACE_W_M2_SR
             } else {
                 0.0
             };
-            (hit.distance, s.albedo * ambient + glow)
+            let flame_light = if sources.is_empty() {
+                0.0
+            } else {
+                illumination(sources, hit.point_in_world, band) / WHITE_SURFACE_W_M2_SR
+            };
+            (hit.distance, s.albedo * (ambient + flame_light) + glow)
         }
         None => (max_range_m, background),
     };
@@ -147,6 +153,92 @@ pub fn visual_radiance_along(
             tau += optical;
         });
     surface * (-tau).exp() + airlight
+}
+
+/// What a structured-light pixel sees: the depth it decodes, if any.
+///
+/// Pattern signal `S = rho cos T^2 / (pi R^2)` (the projector beside the camera, two-way
+/// transmittance at the projector's wavelength); smoke backscatter of the pattern
+/// `B = integral of beta_pi T^2 / r^2 dr` (midpoint panels of optical depth and length at most
+/// 0.25 over each smoke piece); ambient near-infrared `A` (the surface's own incandescence and
+/// the flame light it reflects, in units of `ambient_unit_w_m2_sr`). The surface's depth is
+/// decoded when `S >= min_signal` and `S >= min_contrast (B + A)`; a dense smoke layer is
+/// decoded instead when its backscatter wins the same way, at the range where the two-way
+/// transmittance has fallen to a quarter. Returns the range along the ray, m.
+#[allow(clippy::too_many_arguments)]
+pub fn structured_light_range(
+    world: &WorldAt,
+    view: &Viewpoint,
+    dir: DVec3,
+    p: &DepthParams,
+    mass_extinction: f64,
+    mass_scattering: f64,
+    sources: &[HotSource],
+) -> Option<f64> {
+    let origin = view.origin();
+    let hit = view.closest_hit(dir, p.max_depth_m * 2.0);
+    let end = hit.map_or(p.max_depth_m * 2.0, |h| h.distance);
+    let mut pieces: [(f64, f64, f64); 4] = [(0.0, 0.0, 0.0); 4];
+    let mut n = 0;
+    world
+        .smoke
+        .state
+        .for_each_segment(origin, origin + dir * end, &mut |s| {
+            if n < pieces.len() {
+                pieces[n] = (s.s_start.max(0.05), s.s_end, s.mass_concentration);
+                n += 1;
+            }
+        });
+    let mut tau = 0.0_f64;
+    let mut backscatter = 0.0_f64;
+    let mut quarter_range = None;
+    for &(a, b, m) in &pieces[..n] {
+        if b <= a {
+            continue;
+        }
+        let alpha = mass_extinction * m;
+        let beta_pi = mass_scattering * m * p.backscatter_phase_sr;
+        let panels = ((alpha * (b - a) / 0.25).max((b - a) / 0.25).ceil() as usize).clamp(1, 200);
+        let h = (b - a) / panels as f64;
+        for k in 0..panels {
+            let r = a + (k as f64 + 0.5) * h;
+            let t2 = (-2.0 * (tau + alpha * (r - a))).exp();
+            backscatter += beta_pi * t2 / (r * r) * h;
+            if quarter_range.is_none() && t2 < 0.25 {
+                quarter_range = Some(r);
+            }
+        }
+        tau += alpha * (b - a);
+    }
+    let (signal, ambient) = match hit {
+        Some(h) => {
+            let s = world.surface(&h);
+            let cos = h.normal_in_world.dot(-dir).clamp(0.0, 1.0);
+            let t2 = (-2.0 * tau).exp();
+            let glow = if s.temperature_k > GLOW_THRESHOLD_K {
+                s.emissivity * p.band.radiance(s.temperature_k)
+            } else {
+                0.0
+            };
+            let reflected = if sources.is_empty() {
+                0.0
+            } else {
+                s.reflectivity_905 * illumination(sources, h.point_in_world, p.band)
+            };
+            (
+                s.reflectivity_905 * cos * t2 / (std::f64::consts::PI * h.distance * h.distance),
+                (glow + reflected) * t2.sqrt() / p.ambient_unit_w_m2_sr,
+            )
+        }
+        None => (0.0, 0.0),
+    };
+    if signal >= p.min_signal && signal >= p.min_contrast * (backscatter + ambient) {
+        return hit.map(|h| h.distance);
+    }
+    if backscatter >= p.min_signal && backscatter >= p.min_contrast * (signal + ambient) {
+        return quarter_range;
+    }
+    None
 }
 
 #[cfg(test)]
@@ -172,6 +264,7 @@ mod tests {
                 temperature: Temperature::Constant(temperature_k),
                 reflectivity_905: 0.1,
                 albedo: 0.5,
+                radar_reflectivity: 0.3,
                 soot: None,
             }],
             smoke,

@@ -1,0 +1,271 @@
+//! Point clouds as PLY files (binary little-endian written; ASCII and binary little-endian
+//! read).
+
+use crate::PipelineError;
+use crate::lidar::{LidarPoint, PointCloud, ReturnLabel};
+use std::io::Write;
+use std::path::Path;
+
+/// Writes a LIDAR cloud as binary PLY with the vertex properties `x y z` (float),
+/// `intensity` (float), `echo` (uchar) and `truth` (int: object id, -1 smoke, -2 unknown).
+/// The emitter origin is recorded in a `comment origin x y z` line.
+pub fn write_lidar_ply(path: &Path, cloud: &PointCloud) -> Result<(), PipelineError> {
+    let mut bytes: Vec<u8> = Vec::with_capacity(64 + cloud.points.len() * 21);
+    let o = cloud.origin;
+    write!(
+        bytes,
+        "ply\nformat binary_little_endian 1.0\ncomment smokebench LIDAR cloud\ncomment origin {} {} {}\n\
+         element vertex {}\nproperty float x\nproperty float y\nproperty float z\nproperty float intensity\n\
+         property uchar echo\nproperty int truth\nend_header\n",
+        o[0],
+        o[1],
+        o[2],
+        cloud.points.len()
+    )
+    .map_err(|e| PipelineError::file(path, e))?;
+    for p in &cloud.points {
+        for c in p.position {
+            bytes.extend_from_slice(&(c as f32).to_le_bytes());
+        }
+        bytes.extend_from_slice(&p.intensity.to_le_bytes());
+        bytes.push(p.echo);
+        bytes.extend_from_slice(&p.label.code().to_le_bytes());
+    }
+    std::fs::write(path, bytes).map_err(|e| PipelineError::file(path, e))
+}
+
+/// A vertex table read from a PLY file: property names and one row of values per vertex.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PlyTable {
+    /// Property names in file order.
+    pub names: Vec<String>,
+    /// Values, one row per vertex.
+    pub rows: Vec<Vec<f64>>,
+    /// `comment` lines of the header.
+    pub comments: Vec<String>,
+}
+
+impl PlyTable {
+    /// The column of property `name`, or an error naming the file and the property.
+    pub fn column(&self, path: &Path, name: &str) -> Result<usize, PipelineError> {
+        self.names.iter().position(|n| n == name).ok_or_else(|| {
+            PipelineError::file(
+                path,
+                format!(
+                    "PLY has no vertex property '{name}' (has: {})",
+                    self.names.join(", ")
+                ),
+            )
+        })
+    }
+}
+
+/// Reads the vertex element of an ASCII or binary little-endian PLY file.
+pub fn read_ply(path: &Path) -> Result<PlyTable, PipelineError> {
+    let bytes = std::fs::read(path).map_err(|e| PipelineError::file(path, e))?;
+    let err = |m: String| PipelineError::file(path, m);
+    let end = bytes
+        .windows(11)
+        .position(|w| w == b"end_header\n")
+        .ok_or_else(|| err("no 'end_header' line: not a PLY file".into()))?;
+    let header = String::from_utf8_lossy(&bytes[..end]).to_string();
+    let mut lines = header.lines();
+    if lines.next().map(str::trim) != Some("ply") {
+        return Err(err("missing 'ply' magic".into()));
+    }
+    let (mut format, mut count, mut in_vertex, mut seen_vertex) = (String::new(), 0usize, false, false);
+    let mut props: Vec<(String, String)> = Vec::new();
+    let mut comments = Vec::new();
+    for line in lines {
+        let f: Vec<&str> = line.split_whitespace().collect();
+        match f.as_slice() {
+            ["format", fmt, ..] => format = fmt.to_string(),
+            ["comment", rest @ ..] => comments.push(rest.join(" ")),
+            ["element", name, n] => {
+                in_vertex = *name == "vertex";
+                if in_vertex {
+                    if seen_vertex {
+                        return Err(err("two vertex elements".into()));
+                    }
+                    seen_vertex = true;
+                    count = n
+                        .parse()
+                        .map_err(|_| err(format!("element vertex count '{n}' is not a number")))?;
+                } else if seen_vertex {
+                    // Elements after the vertices do not affect reading them.
+                    in_vertex = false;
+                } else {
+                    return Err(err(format!(
+                        "element '{name}' before the vertices is not supported"
+                    )));
+                }
+            }
+            ["property", "list", ..] if in_vertex => {
+                return Err(err("list properties on vertices are not supported".into()));
+            }
+            ["property", ty, name] if in_vertex => props.push((ty.to_string(), name.to_string())),
+            _ => {}
+        }
+    }
+    if !seen_vertex {
+        return Err(err("no vertex element".into()));
+    }
+    let body = &bytes[end + 11..];
+    let mut rows = Vec::with_capacity(count);
+    match format.as_str() {
+        "ascii" => {
+            let text = String::from_utf8_lossy(body);
+            let mut tokens = text.split_whitespace();
+            for k in 0..count {
+                let mut row = Vec::with_capacity(props.len());
+                for (_, name) in &props {
+                    let t = tokens
+                        .next()
+                        .ok_or_else(|| err(format!("vertex {k}: missing value of '{name}'")))?;
+                    row.push(
+                        t.parse()
+                            .map_err(|_| err(format!("vertex {k}: '{t}' for '{name}' is not a number")))?,
+                    );
+                }
+                rows.push(row);
+            }
+        }
+        "binary_little_endian" => {
+            let size = |ty: &str| -> Result<usize, PipelineError> {
+                Ok(match ty {
+                    "char" | "uchar" | "int8" | "uint8" => 1,
+                    "short" | "ushort" | "int16" | "uint16" => 2,
+                    "int" | "uint" | "float" | "int32" | "uint32" | "float32" => 4,
+                    "double" | "float64" => 8,
+                    other => return Err(err(format!("unknown PLY type '{other}'"))),
+                })
+            };
+            let sizes: Vec<usize> = props.iter().map(|(t, _)| size(t)).collect::<Result<_, _>>()?;
+            let stride: usize = sizes.iter().sum();
+            if body.len() < stride * count {
+                return Err(err(format!(
+                    "binary body has {} bytes, {count} vertices need {}",
+                    body.len(),
+                    stride * count
+                )));
+            }
+            for k in 0..count {
+                let mut at = k * stride;
+                let mut row = Vec::with_capacity(props.len());
+                for ((ty, _), s) in props.iter().zip(&sizes) {
+                    let b = &body[at..at + s];
+                    row.push(match ty.as_str() {
+                        "char" | "int8" => f64::from(b[0] as i8),
+                        "uchar" | "uint8" => f64::from(b[0]),
+                        "short" | "int16" => f64::from(i16::from_le_bytes([b[0], b[1]])),
+                        "ushort" | "uint16" => f64::from(u16::from_le_bytes([b[0], b[1]])),
+                        "int" | "int32" => f64::from(i32::from_le_bytes([b[0], b[1], b[2], b[3]])),
+                        "uint" | "uint32" => f64::from(u32::from_le_bytes([b[0], b[1], b[2], b[3]])),
+                        "float" | "float32" => f64::from(f32::from_le_bytes([b[0], b[1], b[2], b[3]])),
+                        _ => f64::from_le_bytes([b[0], b[1], b[2], b[3], b[4], b[5], b[6], b[7]]),
+                    });
+                    at += s;
+                }
+                rows.push(row);
+            }
+        }
+        other => {
+            return Err(err(format!(
+                "PLY format '{other}' is not supported (ascii, binary_little_endian)"
+            )));
+        }
+    }
+    Ok(PlyTable {
+        names: props.into_iter().map(|(_, n)| n).collect(),
+        rows,
+        comments,
+    })
+}
+
+/// Reads a LIDAR cloud written by [`write_lidar_ply`] (or any PLY with `x y z intensity`;
+/// `echo` and `truth` are optional).
+pub fn read_lidar_ply(path: &Path) -> Result<PointCloud, PipelineError> {
+    let t = read_ply(path)?;
+    let (x, y, z, i) = (
+        t.column(path, "x")?,
+        t.column(path, "y")?,
+        t.column(path, "z")?,
+        t.column(path, "intensity")?,
+    );
+    let echo = t.names.iter().position(|n| n == "echo");
+    let truth = t.names.iter().position(|n| n == "truth");
+    let origin = t
+        .comments
+        .iter()
+        .find_map(|c| {
+            let f: Vec<f64> = c
+                .strip_prefix("origin ")?
+                .split_whitespace()
+                .filter_map(|v| v.parse().ok())
+                .collect();
+            (f.len() == 3).then(|| [f[0], f[1], f[2]])
+        })
+        .unwrap_or([0.0; 3]);
+    let points = t
+        .rows
+        .iter()
+        .map(|r| {
+            let position = [r[x], r[y], r[z]];
+            let d: f64 = (0..3)
+                .map(|a| (position[a] - origin[a]).powi(2))
+                .sum::<f64>()
+                .sqrt();
+            LidarPoint {
+                position,
+                range_m: d,
+                intensity: r[i] as f32,
+                echo: echo.map_or(0, |e| r[e] as u8),
+                scan: 0,
+                beam: 0,
+                label: truth.map_or(ReturnLabel::Unknown, |c| ReturnLabel::from_code(r[c] as i32)),
+            }
+        })
+        .collect();
+    Ok(PointCloud { points, origin })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Property: a cloud survives a binary write and read (to f32 precision); ASCII files read;
+    /// a missing property is named.
+    #[test]
+    fn ply_round_trip_and_errors() {
+        let dir = std::env::temp_dir().join(format!("pipeline-ply-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let cloud = PointCloud {
+            points: vec![LidarPoint {
+                position: [1.0, 2.5, -0.25],
+                range_m: 2.7,
+                intensity: 812.0,
+                echo: 2,
+                scan: 0,
+                beam: 0,
+                label: ReturnLabel::Smoke,
+            }],
+            origin: [0.5, 0.0, 0.48],
+        };
+        let p = dir.join("c.ply");
+        write_lidar_ply(&p, &cloud).unwrap();
+        let back = read_lidar_ply(&p).unwrap();
+        assert_eq!(back.origin, cloud.origin);
+        assert_eq!(back.points[0].position, cloud.points[0].position);
+        assert_eq!(back.points[0].echo, 2);
+        assert_eq!(back.points[0].label, ReturnLabel::Smoke);
+        let a = dir.join("a.ply");
+        std::fs::write(&a, "ply\nformat ascii 1.0\nelement vertex 2\nproperty float x\nproperty float y\nproperty float z\nend_header\n1 2 3\n4 5 6\n").unwrap();
+        let t = read_ply(&a).unwrap();
+        assert_eq!(t.rows[1], vec![4.0, 5.0, 6.0]);
+        let e = read_lidar_ply(&a).unwrap_err().to_string();
+        assert!(e.contains("no vertex property 'intensity'"), "{e}");
+        std::fs::write(&a, "not a ply").unwrap();
+        assert!(read_ply(&a).is_err());
+        std::fs::remove_dir_all(&dir).ok();
+    }
+}

@@ -1,0 +1,131 @@
+//! LIDAR device parameters and presets.
+
+/// Which echoes a device reports per beam.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum EchoSelection {
+    /// The strongest echo only (single-echo devices).
+    Strongest,
+    /// Up to `max_echoes`, nearest first.
+    Nearest,
+}
+
+/// A LIDAR's optics, receiver and scan pattern.
+///
+/// Receiver model: the waveform is in relative power units in which a Lambertian target of
+/// reflectivity 1 at 1 m, normal incidence, peaks at `1 / pi`. Echoes are local maxima above
+/// `detection_threshold` (a multiple of the receiver noise, `noise_std`). Intensity in sensor
+/// units is `intensity_scale * (P / P_ref)^intensity_exponent` with `P_ref` that reference
+/// target (a compressive receiver gain stage; the exponent below 1 reproduces the narrow span
+/// of intensities a hallway gives, appendix G), clipped at `intensity_max`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct LidarModel {
+    /// Device name.
+    pub name: String,
+    /// Horizontal field of view, degrees (centred on the device's +x).
+    pub fov_deg: f64,
+    /// Angular step between beams, degrees.
+    pub step_deg: f64,
+    /// Elevations of the scan layers, degrees.
+    pub layers_deg: Vec<f64>,
+    /// Scans per second.
+    pub scan_hz: f64,
+    /// Echoes reported per beam at most.
+    pub max_echoes: usize,
+    /// Which echoes are reported.
+    pub selection: EchoSelection,
+    /// Largest range reported, m.
+    pub max_range_m: f64,
+    /// Half-power width of the laser pulse, s (the pulse is `sin^2` over twice this).
+    pub pulse_half_width_s: f64,
+    /// Below this range the receiver does not see the beam (bistatic overlap 0), m.
+    pub blind_range_m: f64,
+    /// Range from which the overlap is complete, m.
+    pub full_overlap_m: f64,
+    /// Receiver noise (standard deviation of the waveform), relative power.
+    pub noise_std: f64,
+    /// Detection threshold as a multiple of `noise_std`.
+    pub threshold_sigmas: f64,
+    /// Standard deviation of the range noise, m (8.8 mm, section 4.2.4.3.1).
+    pub range_noise_m: f64,
+    /// Intensity of the reference target, sensor units.
+    pub intensity_scale: f64,
+    /// Exponent of the receiver's compressive gain.
+    pub intensity_exponent: f64,
+    /// Largest intensity reported.
+    pub intensity_max: f64,
+    /// Relative standard deviation of intensity (speckle).
+    pub intensity_noise: f64,
+    /// Phase function of smoke at 180 degrees, 1/sr: backscatter = scattering x this. 0.083
+    /// gives a lidar ratio of 80 sr at the 0.15 albedo of soot at 905 nm (literature lidar
+    /// ratios of smoke: 50-150 sr).
+    pub backscatter_phase_sr: f64,
+}
+
+impl LidarModel {
+    /// The receiver's detection threshold, relative power.
+    pub fn threshold(&self) -> f64 {
+        self.noise_std * self.threshold_sigmas
+    }
+
+    /// Beam azimuths of one scan, radians, from `-fov/2` to `+fov/2`.
+    pub fn azimuths(&self) -> Vec<f64> {
+        let n = (self.fov_deg / self.step_deg).round() as usize + 1;
+        (0..n)
+            .map(|k| (-0.5 * self.fov_deg + k as f64 * self.step_deg).to_radians())
+            .collect()
+    }
+
+    /// A preset by name: `utm30lx` (Hokuyo UTM-30LX: 270 deg, 0.25 deg, 40 Hz, single echo,
+    /// 30 m), `utm30lx_ew` (the multi-echo UTM-30LX-EW, up to 3 echoes), `ibeo_lux` (IBEO Lux:
+    /// 110 deg at 0.25 deg, 4 layers 0.8 deg apart, 12.5 Hz, 3 echoes, 200 m). Pulse half-power
+    /// width 3 ns (0.45 m FWHM in range); receiver noise set so a white target (0.9) is
+    /// detected to 30 m and a 10% one to about 10 m (the UTM-30LX range specifications).
+    pub fn preset(name: &str) -> Option<Self> {
+        let hokuyo = LidarModel {
+            name: name.to_string(),
+            fov_deg: 270.0,
+            step_deg: 0.25,
+            layers_deg: vec![0.0],
+            scan_hz: 40.0,
+            max_echoes: 1,
+            selection: EchoSelection::Strongest,
+            max_range_m: 30.0,
+            pulse_half_width_s: 3.0e-9,
+            blind_range_m: 0.05,
+            full_overlap_m: 0.5,
+            noise_std: 6.0e-5,
+            threshold_sigmas: 5.0,
+            range_noise_m: 0.0088,
+            intensity_scale: 3000.0,
+            intensity_exponent: 0.5,
+            intensity_max: 10000.0,
+            intensity_noise: 0.03,
+            backscatter_phase_sr: 1.0 / (80.0 * 0.15),
+        };
+        Some(match name {
+            "utm30lx" => hokuyo,
+            "utm30lx_ew" => LidarModel {
+                max_echoes: 3,
+                selection: EchoSelection::Nearest,
+                ..hokuyo
+            },
+            "ibeo_lux" => LidarModel {
+                fov_deg: 110.0,
+                layers_deg: vec![-1.2, -0.4, 0.4, 1.2],
+                scan_hz: 12.5,
+                max_echoes: 3,
+                selection: EchoSelection::Nearest,
+                max_range_m: 200.0,
+                noise_std: 1.0e-5,
+                full_overlap_m: 1.0,
+                ..hokuyo
+            },
+            _ => return None,
+        })
+    }
+
+    /// Names of the presets.
+    pub fn preset_names() -> &'static [&'static str] {
+        &["utm30lx", "utm30lx_ew", "ibeo_lux"]
+    }
+}

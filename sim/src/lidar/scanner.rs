@@ -1,0 +1,154 @@
+//! A LIDAR in the world: scans, the spinning mount, point clouds.
+
+use super::waveform::{BeamEcho, EchoSource, WaveformScratch, beam_echoes};
+use super::{EchoSelection, LidarModel};
+use crate::geometry::Viewpoint;
+use crate::rng::stream;
+use crate::smoke::wavelengths;
+use crate::{RigidTransform, World};
+use glam::{DQuat, DVec3};
+use pipeline::{LidarPoint, PointCloud, ReturnLabel};
+use rand_distr::{Distribution, StandardNormal};
+use rayon::prelude::*;
+
+/// A motor turning the scanner about an axis through its emitter.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Spin {
+    /// Rotation axis in the LIDAR frame (unit).
+    pub axis_in_lidar: DVec3,
+    /// Revolutions per second (0.5 in chapter 4).
+    pub rev_per_s: f64,
+}
+
+/// A LIDAR mounted in the world. The LIDAR frame has x forward (the centre of the scan), y
+/// left, z up; beams sweep the x-y plane from -fov/2 to +fov/2 (azimuth toward +y).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Lidar {
+    /// Name (noise streams are named after it).
+    pub name: String,
+    /// The device.
+    pub model: LidarModel,
+    /// Pose of the LIDAR frame at spin angle 0.
+    pub world_from_lidar: RigidTransform,
+    /// The spinning mount, if any.
+    pub spin: Option<Spin>,
+}
+
+impl Lidar {
+    /// The emitter's position in the world.
+    pub fn origin_in_world(&self) -> DVec3 {
+        self.world_from_lidar.translation
+    }
+
+    /// World direction of the beam at `azimuth`, `elevation` (radians) fired at time `t`.
+    pub fn beam_direction(&self, azimuth: f64, elevation: f64, t: f64) -> DVec3 {
+        let d = DVec3::new(
+            elevation.cos() * azimuth.cos(),
+            elevation.cos() * azimuth.sin(),
+            elevation.sin(),
+        );
+        let d = match self.spin {
+            Some(s) => DQuat::from_axis_angle(s.axis_in_lidar, std::f64::consts::TAU * s.rev_per_s * t) * d,
+            None => d,
+        };
+        self.world_from_lidar.transform_vector(d)
+    }
+
+    /// The returns of scan number `scan` starting at `t_start`: every beam of every layer, the
+    /// device's echo selection, range noise of `range_noise_m`, intensity in sensor units with
+    /// speckle, detection decided against the threshold with the receiver noise drawn per
+    /// echo. The smoke is frozen at the scan's start; the spin advances beam by beam.
+    pub fn scan(
+        &self,
+        world: &World,
+        view: &Viewpoint,
+        t_start: f64,
+        scan: u32,
+        seed: u64,
+    ) -> Vec<LidarPoint> {
+        let m = &self.model;
+        let at = world.at(t_start);
+        let (k_ext, k_sca) = (
+            at.smoke.optics.mass_extinction(wavelengths::LIDAR_UM),
+            at.smoke.optics.mass_scattering(wavelengths::LIDAR_UM),
+        );
+        let mut rng = stream(seed, u64::from(scan), &format!("lidar/{}", self.name));
+        let azimuths = m.azimuths();
+        let sweep_s = (m.fov_deg / 360.0) / m.scan_hz;
+        let mut scratch = WaveformScratch::default();
+        let mut echoes: Vec<BeamEcho> = Vec::with_capacity(8);
+        let mut points = Vec::with_capacity(azimuths.len() * m.layers_deg.len());
+        let p_ref = 1.0 / std::f64::consts::PI;
+        let origin = self.origin_in_world();
+        for (layer, elevation) in m.layers_deg.iter().enumerate() {
+            for (k, az) in azimuths.iter().enumerate() {
+                let t = t_start + sweep_s * k as f64 / azimuths.len().max(1) as f64;
+                let dir = self.beam_direction(*az, elevation.to_radians(), t);
+                beam_echoes(&at, view, dir, m, k_ext, k_sca, &mut scratch, &mut echoes);
+                // Detection against the receiver noise.
+                echoes.retain(|e| {
+                    let z: f64 = StandardNormal.sample(&mut rng);
+                    e.amplitude + z * m.noise_std >= m.threshold()
+                });
+                if m.selection == EchoSelection::Strongest && echoes.len() > 1 {
+                    let best = echoes
+                        .iter()
+                        .copied()
+                        .fold(echoes[0], |a, b| if b.amplitude > a.amplitude { b } else { a });
+                    echoes.clear();
+                    echoes.push(best);
+                }
+                echoes.truncate(m.max_echoes);
+                for (e, echo) in echoes.iter().enumerate() {
+                    let z: f64 = StandardNormal.sample(&mut rng);
+                    let range = (echo.range_m + z * m.range_noise_m).max(0.0);
+                    if range > m.max_range_m {
+                        continue;
+                    }
+                    let z: f64 = StandardNormal.sample(&mut rng);
+                    let intensity = (m.intensity_scale
+                        * (echo.amplitude / p_ref).powf(m.intensity_exponent)
+                        * (1.0 + m.intensity_noise * z))
+                        .clamp(0.0, m.intensity_max);
+                    points.push(LidarPoint {
+                        position: (origin + dir * range).to_array(),
+                        range_m: range,
+                        intensity: intensity as f32,
+                        echo: e as u8,
+                        scan,
+                        beam: (layer * azimuths.len() + k) as u32,
+                        label: match echo.source {
+                            EchoSource::Surface(id) => ReturnLabel::Surface(id),
+                            EchoSource::Smoke => ReturnLabel::Smoke,
+                        },
+                    });
+                }
+            }
+        }
+        points
+    }
+
+    /// Every scan that starts in `[t0, t0 + duration)` (scans every `1 / scan_hz`), merged
+    /// into one cloud in the world frame, scans in parallel; the same seed gives the same
+    /// cloud for any number of threads. Scan numbers count from `first_scan`.
+    pub fn cloud(&self, world: &World, t0: f64, duration: f64, first_scan: u32, seed: u64) -> PointCloud {
+        let view = Viewpoint::new(&world.geometry, self.origin_in_world());
+        let n = (duration * self.model.scan_hz).round().max(1.0) as u32;
+        let scans: Vec<Vec<LidarPoint>> = (0..n)
+            .into_par_iter()
+            .map(|k| {
+                self.scan(
+                    world,
+                    &view,
+                    t0 + f64::from(k) / self.model.scan_hz,
+                    first_scan + k,
+                    seed,
+                )
+            })
+            .collect();
+        PointCloud {
+            points: scans.into_iter().flatten().collect(),
+            origin: self.origin_in_world().to_array(),
+        }
+    }
+}

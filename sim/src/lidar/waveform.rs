@@ -1,0 +1,259 @@
+//! The received waveform of one LIDAR beam and its echoes.
+//!
+//! Linear-system model of Rasshofer, Spies and Spies (2011, "Influences of weather phenomena
+//! on automotive laser radar systems", Adv. Radio Sci. 9), as used by Hahner et al.'s fog
+//! simulation, implemented from the equations: the received power is the transmitted pulse
+//! convolved with the channel's spatial impulse response,
+//!
+//! `P_R(R) = C integral of P_T(t) H(R - c t / 2) dt`,
+//! `H(r) = T^2(r) xi(r) / r^2 * (rho cos(theta) / pi delta(r - R0) + beta_pi(r))`,
+//!
+//! with the two-way transmittance `T^2 = exp(-2 tau)`, the bistatic overlap `xi`, the hard
+//! target of reflectivity `rho` at `R0` (Lambertian, incidence `theta`) and the smoke's volume
+//! backscatter `beta_pi = sigma_scattering * p(pi)`. The pulse is `sin^2` over twice its
+//! half-power width. In range units, with `L = c tau_H` the pulse's extent, a hard target
+//! contributes `A p(R - R0)` with `A = rho cos / pi T^2 xi / R0^2` and `p(x) = sin^2(pi x / L)`
+//! on `[0, L]`; the reported range of a peak at `R` is `R - L / 2`.
+
+use super::LidarModel;
+use crate::WorldAt;
+use crate::geometry::Viewpoint;
+use glam::DVec3;
+
+/// Speed of light, m/s.
+const C: f64 = 299_792_458.0;
+
+/// What produced an echo.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum EchoSource {
+    /// The hard target, with its object id.
+    Surface(u32),
+    /// Smoke volume backscatter.
+    Smoke,
+}
+
+/// One detected echo.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct BeamEcho {
+    /// Range (before range noise), m.
+    pub range_m: f64,
+    /// Peak received power, relative (a reflectivity-1 target at 1 m gives 1/pi).
+    pub amplitude: f64,
+    /// What it came from.
+    pub source: EchoSource,
+}
+
+/// Reusable buffers of [`beam_echoes`], so the per-beam work allocates nothing.
+#[derive(Clone, Debug, Default)]
+pub struct WaveformScratch {
+    pieces: Vec<(f64, f64, f64, f64)>,
+    weights: Vec<f64>,
+    wave: Vec<f64>,
+    target: Vec<f64>,
+}
+
+/// Bistatic overlap: 0 in the blind zone, a smooth step to 1 at full overlap.
+#[inline]
+fn overlap(model: &LidarModel, r: f64) -> f64 {
+    if r <= model.blind_range_m {
+        return 0.0;
+    }
+    if r >= model.full_overlap_m {
+        return 1.0;
+    }
+    let x = (r - model.blind_range_m) / (model.full_overlap_m - model.blind_range_m);
+    x * x * (3.0 - 2.0 * x)
+}
+
+#[inline]
+fn pulse(x: f64, extent: f64) -> f64 {
+    if x <= 0.0 || x >= extent {
+        0.0
+    } else {
+        let s = (std::f64::consts::PI * x / extent).sin();
+        s * s
+    }
+}
+
+/// The echoes of the beam from the viewpoint's origin along unit `dir`, nearest first, before
+/// the device's selection and noise: the waveform of the module docs sampled at 1/40 of the
+/// pulse extent where smoke contributes, the hard target alone analytically otherwise.
+/// `mass_extinction` and `mass_scattering` are the smoke's at 905 nm (m^2/g).
+#[allow(clippy::too_many_arguments)]
+pub fn beam_echoes(
+    world: &WorldAt,
+    view: &Viewpoint,
+    dir: DVec3,
+    model: &LidarModel,
+    mass_extinction: f64,
+    mass_scattering: f64,
+    scratch: &mut WaveformScratch,
+    out: &mut Vec<BeamEcho>,
+) {
+    out.clear();
+    let origin = view.origin();
+    let extent = C * model.pulse_half_width_s;
+    let threshold = model.threshold();
+    let hit = view.closest_hit(dir, model.max_range_m);
+    let end = hit.map_or(model.max_range_m, |h| h.distance);
+
+    // Smoke pieces along the beam: (start, end, extinction, backscatter).
+    scratch.pieces.clear();
+    let pieces = &mut scratch.pieces;
+    world
+        .smoke
+        .state
+        .for_each_segment(origin, origin + dir * end, &mut |p| {
+            let alpha = mass_extinction * p.mass_concentration;
+            let beta_pi = mass_scattering * p.mass_concentration * model.backscatter_phase_sr;
+            pieces.push((p.s_start, p.s_end, alpha, beta_pi));
+        });
+    let optical_depth_to = |r: f64, pieces: &[(f64, f64, f64, f64)]| -> f64 {
+        pieces
+            .iter()
+            .map(|&(a, b, alpha, _)| alpha * (r.min(b) - a).max(0.0))
+            .sum()
+    };
+
+    // The hard target's peak amplitude.
+    let target = hit.map(|h| {
+        let s = world.surface(&h);
+        let cos = h.normal_in_world.dot(-dir).clamp(0.0, 1.0);
+        let t2 = (-2.0 * optical_depth_to(h.distance, &scratch.pieces)).exp();
+        let r = h.distance.max(1e-6);
+        (
+            h.distance,
+            s.reflectivity_905 * cos / std::f64::consts::PI * t2 * overlap(model, r) / (r * r),
+            h.object,
+        )
+    });
+
+    // Can the smoke be seen at all? Bound its echo by its backscatter over half a pulse at the
+    // nearest point of each piece, with no attenuation.
+    let volume_bound = scratch
+        .pieces
+        .iter()
+        .map(|&(a, _, _, beta_pi)| {
+            let r = a.max(model.blind_range_m).max(1e-3);
+            beta_pi * 0.5 * extent / (r * r)
+        })
+        .fold(0.0, f64::max);
+    let beta_pi_max = scratch.pieces.iter().map(|p| p.3).fold(0.0, f64::max);
+    if volume_bound < 0.05 * threshold {
+        if let Some((r0, amplitude, id)) = target
+            && amplitude >= threshold
+        {
+            out.push(BeamEcho {
+                range_m: r0,
+                amplitude,
+                source: EchoSource::Surface(id),
+            });
+        }
+        return;
+    }
+
+    // Sample the waveform from the first smoke to where nothing more can be seen.
+    let h = extent / 40.0;
+    let r_lo = scratch
+        .pieces
+        .first()
+        .map_or(0.0, |p| p.0)
+        .max(model.blind_range_m);
+    scratch.weights.clear();
+    let mut tau = optical_depth_to(r_lo, &scratch.pieces);
+    let mut r = r_lo;
+    let mut piece = 0;
+    while r < end {
+        let mid = r + 0.5 * h;
+        while piece < scratch.pieces.len() && scratch.pieces[piece].1 <= mid {
+            piece += 1;
+        }
+        let (alpha, beta_pi) = match scratch.pieces.get(piece) {
+            Some(&(a, _, alpha, beta_pi)) if a <= mid => (alpha, beta_pi),
+            _ => (0.0, 0.0),
+        };
+        let step = h.min(end - r);
+        let tau_mid = tau + alpha * 0.5 * step;
+        let t2 = (-2.0 * tau_mid).exp();
+        scratch
+            .weights
+            .push(beta_pi * t2 * overlap(model, mid) / (mid * mid) * step);
+        tau += alpha * step;
+        r += h;
+        // Stop where what remains of the smoke can no longer show: neither an echo of its own
+        // nor a measurable change to the target's.
+        if beta_pi_max * 0.5 * extent * (-2.0 * tau).exp() / (r * r) < 0.02 * threshold {
+            break;
+        }
+    }
+    let n_out = scratch.weights.len() + 41;
+    scratch.wave.clear();
+    scratch.wave.resize(n_out, 0.0);
+    scratch.target.clear();
+    scratch.target.resize(n_out, 0.0);
+    for (k, w) in scratch.weights.iter().enumerate() {
+        if *w == 0.0 {
+            continue;
+        }
+        // Sample k sits at r_lo + (k + 0.5) h; output j at r_lo + j h.
+        for tap in 1..=40 {
+            let j = k + tap;
+            scratch.wave[j] += w * pulse((tap as f64 - 0.5) * h, extent);
+        }
+    }
+    let sampled_to = r_lo + (n_out - 1) as f64 * h;
+    let target_in_wave = target.is_some_and(|(r0, _, _)| r0 + extent <= sampled_to);
+    if let Some((r0, amplitude, _)) = target
+        && target_in_wave
+    {
+        for j in 0..n_out {
+            let rj = r_lo + j as f64 * h;
+            let p = amplitude * pulse(rj - r0, extent);
+            scratch.target[j] = p;
+            scratch.wave[j] += p;
+        }
+    }
+    // Peaks above threshold, refined by a parabola, merged within half a pulse.
+    let w = &scratch.wave;
+    for j in 1..n_out.saturating_sub(1) {
+        if !(w[j] >= threshold && w[j] >= w[j - 1] && w[j] > w[j + 1]) {
+            continue;
+        }
+        let denom = w[j - 1] - 2.0 * w[j] + w[j + 1];
+        let shift = if denom < 0.0 {
+            0.5 * (w[j - 1] - w[j + 1]) / denom
+        } else {
+            0.0
+        };
+        let r_peak = r_lo + (j as f64 + shift) * h;
+        let amplitude = w[j] - 0.25 * (w[j - 1] - w[j + 1]) * shift;
+        let source = match target {
+            Some((_, _, id)) if scratch.target[j] > 0.5 * w[j] => EchoSource::Surface(id),
+            _ => EchoSource::Smoke,
+        };
+        let echo = BeamEcho {
+            range_m: r_peak - 0.5 * extent,
+            amplitude,
+            source,
+        };
+        match out.last_mut() {
+            Some(last) if echo.range_m - last.range_m < 0.5 * extent => {
+                if echo.amplitude > last.amplitude {
+                    *last = echo;
+                }
+            }
+            _ => out.push(echo),
+        }
+    }
+    // A target beyond the sampled stretch is still seen if strong enough.
+    if let Some((r0, amplitude, id)) = target
+        && !target_in_wave
+        && amplitude >= threshold
+    {
+        out.push(BeamEcho {
+            range_m: r0,
+            amplitude,
+            source: EchoSource::Surface(id),
+        });
+    }
+}
