@@ -6,6 +6,7 @@
 
 pub mod camera;
 pub mod error;
+pub mod filter;
 pub mod grid;
 pub mod image;
 pub mod io;
@@ -13,6 +14,7 @@ pub mod lidar;
 
 pub use camera::PinholeCamera;
 pub use error::PipelineError;
+pub use filter::StereoFilter;
 pub use grid::{GridSpec, VoxelIndex, traverse_segment};
 pub use image::Image;
 pub use lidar::{LidarPoint, PointCloud, ReturnLabel};

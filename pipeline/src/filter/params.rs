@@ -1,0 +1,198 @@
+//! Parsing and validating filter parameters given as `key=value` text.
+
+use crate::PipelineError;
+
+/// A parameter of a filter, as `smokebench filter --list` shows it.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ParamInfo {
+    /// Key: the snake_case of the seed's table 6 name.
+    pub key: &'static str,
+    /// The values of table 6 (text).
+    pub table6: &'static str,
+    /// The default (the seed's top overall setting, table 17 or 19, where it gives one).
+    pub default: &'static str,
+}
+
+/// A filter's name, description and parameters.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FilterInfo {
+    /// The seed's function name, e.g. `StereoWienF`.
+    pub name: &'static str,
+    /// One line.
+    pub description: &'static str,
+    /// Parameters.
+    pub params: &'static [ParamInfo],
+    /// Frames of history used (1 for spatial filters).
+    pub temporal: bool,
+}
+
+/// `key=value` parameters being read by a filter's constructor; keys not read are reported
+/// as unknown by [`Params::finish`].
+#[derive(Clone, Debug)]
+pub struct Params {
+    filter: &'static str,
+    entries: Vec<(String, String, bool)>,
+    known: Vec<&'static str>,
+}
+
+impl Params {
+    /// The parameters of `filter`.
+    pub fn new(filter: &'static str, pairs: &[(String, String)]) -> Self {
+        Self {
+            filter,
+            entries: pairs.iter().map(|(k, v)| (k.trim().to_string(), v.trim().to_string(), false)).collect(),
+            known: Vec::new(),
+        }
+    }
+
+    fn raw(&mut self, key: &'static str) -> Option<String> {
+        self.known.push(key);
+        let mut found = None;
+        for e in self.entries.iter_mut().filter(|e| e.0 == key) {
+            e.2 = true;
+            found = Some(e.1.clone());
+        }
+        found
+    }
+
+    fn invalid(&self, key: &str, value: &str, reason: &str) -> PipelineError {
+        PipelineError::invalid(&format!("{}.{key}", self.filter), value, reason)
+    }
+
+    /// A number.
+    pub fn f64(&mut self, key: &'static str, default: f64) -> Result<f64, PipelineError> {
+        match self.raw(key) {
+            None => Ok(default),
+            Some(v) => v
+                .parse::<f64>()
+                .ok()
+                .filter(|x| x.is_finite())
+                .ok_or_else(|| self.invalid(key, &v, "is not a finite number")),
+        }
+    }
+
+    /// A number in `[lo, hi]`.
+    pub fn f64_in(&mut self, key: &'static str, default: f64, lo: f64, hi: f64) -> Result<f64, PipelineError> {
+        let x = self.f64(key, default)?;
+        if x < lo || x > hi {
+            return Err(self.invalid(key, &x.to_string(), &format!("must lie in [{lo}, {hi}]")));
+        }
+        Ok(x)
+    }
+
+    /// A whole number `>= min`.
+    pub fn usize_min(&mut self, key: &'static str, default: usize, min: usize) -> Result<usize, PipelineError> {
+        let x = match self.raw(key) {
+            None => default,
+            Some(v) => v
+                .parse::<usize>()
+                .map_err(|_| self.invalid(key, &v, "is not a whole number"))?,
+        };
+        if x < min {
+            return Err(self.invalid(key, &x.to_string(), &format!("must be at least {min}")));
+        }
+        Ok(x)
+    }
+
+    /// An odd whole number `>= min` (a symmetric window).
+    pub fn odd(&mut self, key: &'static str, default: usize, min: usize) -> Result<usize, PipelineError> {
+        let x = self.usize_min(key, default, min)?;
+        if x % 2 == 0 {
+            return Err(self.invalid(key, &x.to_string(), "must be odd (a symmetric window)"));
+        }
+        Ok(x)
+    }
+
+    /// One of `options` (case-insensitive); returns the option as spelled in `options`.
+    pub fn choice(&mut self, key: &'static str, default: &'static str, options: &[&'static str]) -> Result<&'static str, PipelineError> {
+        match self.raw(key) {
+            None => Ok(default),
+            Some(v) => options
+                .iter()
+                .find(|o| o.eq_ignore_ascii_case(&v))
+                .copied()
+                .ok_or_else(|| self.invalid(key, &v, &format!("must be one of {}", options.join(", ")))),
+        }
+    }
+
+    /// A flag: 0/1, false/true, off/on.
+    pub fn flag(&mut self, key: &'static str, default: bool) -> Result<bool, PipelineError> {
+        match self.raw(key) {
+            None => Ok(default),
+            Some(v) => match v.to_ascii_lowercase().as_str() {
+                "1" | "true" | "on" => Ok(true),
+                "0" | "false" | "off" => Ok(false),
+                _ => Err(self.invalid(key, &v, "must be 0 or 1")),
+            },
+        }
+    }
+
+    /// Fails on any key the filter did not read.
+    pub fn finish(self) -> Result<(), PipelineError> {
+        if let Some(e) = self.entries.iter().find(|e| !e.2) {
+            return Err(PipelineError::invalid(
+                &format!("{}.{}", self.filter, e.0),
+                &e.1,
+                &format!("unknown parameter (known: {})", self.known.join(", ")),
+            ));
+        }
+        Ok(())
+    }
+}
+
+/// The averaging statistic of the seed's mean/median/mode filters.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Method {
+    /// Arithmetic mean.
+    Mean,
+    /// Median (the lower middle value for an even count).
+    Median,
+    /// Most frequent value (the smallest of the most frequent, as MATLAB's `mode`).
+    Mode,
+}
+
+impl Method {
+    /// Reads parameter `method` (mean, median, mode).
+    pub fn read(p: &mut Params, default: &'static str) -> Result<Self, PipelineError> {
+        Ok(match p.choice("method", default, &["mean", "median", "mode"])? {
+            "mean" => Method::Mean,
+            "median" => Method::Median,
+            _ => Method::Mode,
+        })
+    }
+
+    /// The statistic of `values` (reordered in place; not empty).
+    pub fn of(self, values: &mut [f32]) -> f32 {
+        match self {
+            Method::Mean => (values.iter().map(|&x| f64::from(x)).sum::<f64>() / values.len() as f64) as f32,
+            Method::Median => {
+                let mid = (values.len() - 1) / 2;
+                let odd = values.len() % 2 == 1;
+                let (_, m, above) = values.select_nth_unstable_by(mid, f32::total_cmp);
+                if odd {
+                    *m
+                } else {
+                    // MATLAB's median averages the two middle values.
+                    let upper = above.iter().copied().fold(f32::INFINITY, f32::min);
+                    0.5 * (*m + upper)
+                }
+            }
+            Method::Mode => {
+                values.sort_unstable_by(f32::total_cmp);
+                let (mut best, mut best_n, mut k) = (values[0], 0usize, 0usize);
+                while k < values.len() {
+                    let mut j = k;
+                    while j < values.len() && values[j] == values[k] {
+                        j += 1;
+                    }
+                    if j - k > best_n {
+                        best_n = j - k;
+                        best = values[k];
+                    }
+                    k = j;
+                }
+                best
+            }
+        }
+    }
+}
