@@ -179,6 +179,119 @@ pub fn run(quick: bool) -> Result<Vec<BenchFigure>, EvalError> {
         beams = (5.0 * lidar.model.scan_hz) as usize * lidar.model.azimuths().len();
         cloud.points.len() as f64
     });
+    // The LWIR pipeline on that pair (raw 14-bit frames of the A35 pair in dense smoke).
+    let (ll, rr) = (left.lwir_radiance(&world), right.lwir_radiance(&world));
+    let (Some(ll), Some(rr)) = (ll, rr) else {
+        return Err(EvalError::Usage("the a35 pair is not LWIR".into()));
+    };
+    let (raw_l, raw_r) = (
+        bl.expose(&ll, 300.0, 1, true).values(),
+        br.expose(&rr, 300.0, 1, true).values(),
+    );
+    let sad = pipeline::stereo::BiSad {
+        box_size: 5,
+        min_disparity: 0,
+        max_disparity: 64,
+        match_quality_cutoff: 20.0,
+        lr_tolerance: 1,
+    };
+    let (gl, gr) = (
+        pipeline::stereo::sobel_magnitude(&raw_l),
+        pipeline::stereo::sobel_magnitude(&raw_r),
+    );
+    let sad_ms = 1e3
+        * median_seconds(trials, trial_seconds, || {
+            sad.compute(&gl, &gr).map_or(0.0, |d| d.valid_count() as f64)
+        });
+    let sad11_ms = 1e3
+        * median_seconds(trials, trial_seconds, || {
+            pipeline::stereo::BiSad { box_size: 11, ..sad }
+                .compute(&gl, &gr)
+                .map_or(0.0, |d| d.valid_count() as f64)
+        });
+    let wiener = pipeline::filter::build(
+        "StereoWienF",
+        &[
+            ("box_size".into(), "3".into()),
+            ("noise_level".into(), "256".into()),
+        ],
+    )?;
+    let wiener_ms = 1e3
+        * median_seconds(trials, trial_seconds, || {
+            wiener.apply(&[&raw_l]).map_or(0.0, |i| f64::from(i.get(0, 0)))
+        });
+    let wfc = pipeline::filter::build(
+        "StereoWienFC",
+        &[
+            ("box_size".into(), "3".into()),
+            ("noise_level".into(), "256".into()),
+            ("number_of_consecutive_applications".into(), "9".into()),
+        ],
+    )?;
+    let wfc_ms = 1e3
+        * median_seconds(trials, trial_seconds, || {
+            wfc.apply(&[&raw_l]).map_or(0.0, |i| f64::from(i.get(0, 0)))
+        });
+    let nlm = pipeline::filter::build(
+        "StereoNLMeans",
+        &[
+            ("box_size".into(), "3".into()),
+            ("search_area_box_size".into(), "5".into()),
+            ("h_parameter".into(), "11".into()),
+        ],
+    )?;
+    let nlm_ms = 1e3
+        * median_seconds(trials.min(5), trial_seconds, || {
+            nlm.apply(&[&raw_l]).map_or(0.0, |i| f64::from(i.get(0, 0)))
+        });
+    // Chapter 4 LWIR preprocessing: align, undistort, WienerFC (boundary settings of table 19:
+    // box 3, noise 32, 5 passes), Sobel, bi-SAD, fill-in, cloud.
+    let model = |m: &sim::CameraMount| pipeline::calibration::CameraModel {
+        camera: m.camera,
+        distortion: pipeline::calibration::RadialDistortion {
+            k1: m.params.lens.k1,
+            k2: m.params.lens.k2,
+        },
+    };
+    let (map_l, map_r) = (
+        pipeline::calibration::undistort_map(&model(&pair.left)),
+        pipeline::calibration::undistort_map(&model(&pair.right)),
+    );
+    let ch4_filter = pipeline::filter::build(
+        "StereoWienFC",
+        &[
+            ("box_size".into(), "3".into()),
+            ("noise_level".into(), "32".into()),
+            ("number_of_consecutive_applications".into(), "5".into()),
+        ],
+    )?;
+    let preprocess_s = median_seconds(trials, trial_seconds, || {
+        let run = || -> Result<usize, pipeline::PipelineError> {
+            let aligned = pipeline::alignment::align(
+                &raw_l,
+                &raw_r,
+                pipeline::alignment::AlignMethod::Offset,
+                &Default::default(),
+            )?;
+            let (ul, ur) = rayon::join(|| map_l.apply(&raw_l, 0.0), || map_r.apply(&aligned.right, 0.0));
+            let (fl, fr, _) = pipeline::filter::apply_to_pair(ch4_filter.as_ref(), &[&ul], &[&ur])?;
+            let (sl, sr) = rayon::join(
+                || pipeline::stereo::sobel_magnitude(&fl),
+                || pipeline::stereo::sobel_magnitude(&fr),
+            );
+            let d = sad.compute(&sl, &sr)?;
+            let filled = pipeline::stereo::fill_in_diamond(&d.disparity, 2, 0.5)?;
+            let cloud = pipeline::stereo::disparity_to_cloud(
+                &filled,
+                &d.cost,
+                &pair.left.camera,
+                pair.baseline_m,
+                &nalgebra::Isometry3::identity(),
+            );
+            Ok(cloud.points.len())
+        };
+        run().map_or(0.0, |n| n as f64)
+    });
     let smoke_detail =
         format!("{per_frame}; plus the exact two-zone optical depth camera-to-hit at 11 um, t = 300 s");
     Ok(vec![
@@ -228,6 +341,36 @@ pub fn run(quick: bool) -> Result<Vec<BenchFigure>, EvalError> {
                 "{beams} beams ({:.2} M beams/s): waveform with smoke backscatter, up to 3 echoes, noise; hallway-large-scale t = 300 s, {threads} threads",
                 beams as f64 / cloud_seconds / 1e6
             ),
+        },
+        BenchFigure {
+            name: "bi-directional SAD, box 5".into(),
+            value: sad_ms,
+            unit: "ms".into(),
+            detail: format!("320x256 Sobel pair of the A35 frames, disparities 0-64, both directions, cutoff and consistency; box 11: {sad11_ms:.2} ms; {threads} threads"),
+        },
+        BenchFigure {
+            name: "StereoWienF (3, 256)".into(),
+            value: wiener_ms,
+            unit: "ms".into(),
+            detail: "one 320x256 image".into(),
+        },
+        BenchFigure {
+            name: "StereoWienFC (3, 256, 9 passes)".into(),
+            value: wfc_ms,
+            unit: "ms".into(),
+            detail: "one 320x256 image".into(),
+        },
+        BenchFigure {
+            name: "StereoNLMeans (3, 5, 11)".into(),
+            value: nlm_ms,
+            unit: "ms".into(),
+            detail: "one 320x256 image".into(),
+        },
+        BenchFigure {
+            name: "chapter 4 LWIR preprocessing".into(),
+            value: 1.0 / preprocess_s,
+            unit: "pairs/s".into(),
+            detail: "align, undistort, WienerFC (3, 32, 5), Sobel, bi-SAD (5, 0-64), fill-in, cloud of the A35 pair".into(),
         },
         BenchFigure {
             name: "light buffer build".into(),

@@ -12,6 +12,7 @@ pub mod error;
 pub mod experiments;
 pub mod figures;
 pub mod output;
+pub mod pipeline_cli;
 pub mod progress;
 pub mod render;
 pub mod report;

@@ -81,6 +81,78 @@ enum Command {
         #[arg(long, default_value = "results")]
         out: PathBuf,
     },
+    /// Run the LWIR stereo pipeline on a recorded (rectified) pair.
+    Stereo {
+        /// Left image (PNG 8/16-bit or PFM).
+        #[arg(long)]
+        left: PathBuf,
+        /// Right image.
+        #[arg(long)]
+        right: PathBuf,
+        /// Smallest disparity searched.
+        #[arg(long, default_value_t = 0)]
+        min_disparity: usize,
+        /// Largest disparity searched.
+        #[arg(long)]
+        max_disparity: usize,
+        /// SAD window size (odd).
+        #[arg(long = "box")]
+        box_size: usize,
+        /// Match quality cutoff between best and second-best cost.
+        #[arg(long)]
+        cutoff: f32,
+        /// Left-right consistency tolerance, px.
+        #[arg(long, default_value_t = 1)]
+        lr_tolerance: u32,
+        /// Filter to apply to both images (seed name, e.g. StereoWienFC).
+        #[arg(long)]
+        filter: Option<String>,
+        /// Filter parameter key=value (repeatable).
+        #[arg(long = "param", value_parser = eval::pipeline_cli::parse_param)]
+        params: Vec<(String, String)>,
+        /// Intensity alignment of the right image.
+        #[arg(long, default_value = "offset", value_parser = ["none", "offset", "linear", "auto"])]
+        align: String,
+        /// Match on intensity or on the Sobel gradient magnitude.
+        #[arg(long = "match", default_value = "sobel", value_parser = ["intensity", "sobel"])]
+        match_on: String,
+        /// Fill holes by diamond morphology.
+        #[arg(long)]
+        fill_in: bool,
+        /// Diamond radius of the fill-in.
+        #[arg(long, default_value_t = 2)]
+        fill_radius: usize,
+        /// Fraction of the diamond that must agree.
+        #[arg(long, default_value_t = 0.5)]
+        fill_threshold: f64,
+        /// Baseline, m (with --focal, writes cloud.ply).
+        #[arg(long)]
+        baseline: Option<f64>,
+        /// Focal length, px.
+        #[arg(long)]
+        focal: Option<f64>,
+        /// Output folder.
+        #[arg(long)]
+        out: PathBuf,
+    },
+    /// Run one filter on one image (or list the filters with --list).
+    Filter {
+        /// List every filter with its parameters.
+        #[arg(long)]
+        list: bool,
+        /// Filter name (seed spelling).
+        #[arg(long, required_unless_present = "list")]
+        name: Option<String>,
+        /// Parameter key=value (repeatable).
+        #[arg(long = "param", value_parser = eval::pipeline_cli::parse_param)]
+        params: Vec<(String, String)>,
+        /// Input image (PNG or PFM).
+        #[arg(long = "in", required_unless_present = "list")]
+        input: Option<PathBuf>,
+        /// Output PFM.
+        #[arg(long, required_unless_present = "list")]
+        out: Option<PathBuf>,
+    },
     /// Measure the speed of the hot paths on this machine.
     Bench {
         /// Fewer repetitions.
@@ -247,6 +319,66 @@ fn run(cli: Cli) -> Result<()> {
                 "Written by `smokebench report` from the experiment folders here.",
             )?;
             eprintln!("wrote {}", out.join("REPORT.md").display());
+        }
+        Command::Stereo {
+            left,
+            right,
+            min_disparity,
+            max_disparity,
+            box_size,
+            cutoff,
+            lr_tolerance,
+            filter,
+            params,
+            align,
+            match_on,
+            fill_in,
+            fill_radius,
+            fill_threshold,
+            baseline,
+            focal,
+            out,
+        } => {
+            if filter.is_none() && !params.is_empty() {
+                anyhow::bail!("--param needs --filter");
+            }
+            let geometry = match (baseline, focal) {
+                (Some(b), Some(f)) if b > 0.0 && f > 0.0 && b.is_finite() && f.is_finite() => Some((b, f)),
+                (None, None) => None,
+                _ => anyhow::bail!("--baseline and --focal go together and must be positive"),
+            };
+            let args = eval::pipeline_cli::StereoArgs {
+                left,
+                right,
+                min_disparity,
+                max_disparity,
+                box_size,
+                cutoff,
+                lr_tolerance,
+                filter: filter.map(|f| (f, params)),
+                align: pipeline::alignment::AlignMethod::parse(&align)?,
+                sobel: match_on == "sobel",
+                fill_in: fill_in.then_some((fill_radius, fill_threshold)),
+                geometry,
+                out,
+            };
+            for f in eval::pipeline_cli::run_stereo(&args)? {
+                println!("{}", f.display());
+            }
+        }
+        Command::Filter { list: true, .. } => print!("{}", eval::pipeline_cli::filter_list()),
+        Command::Filter {
+            name,
+            params,
+            input,
+            out,
+            ..
+        } => {
+            let (Some(name), Some(input), Some(out)) = (name, input, out) else {
+                anyhow::bail!("filter needs --name, --in and --out (or --list)");
+            };
+            eval::pipeline_cli::run_filter(&name, &params, &input, &out)?;
+            println!("{}", out.display());
         }
         Command::Bench { quick } => {
             for f in eval::bench::run(quick)? {

@@ -4,13 +4,17 @@
 //! clouds are defined here, and the simulator (`sim`) produces exactly these types, as a sensor
 //! driver would. The same code therefore runs on recorded camera and LIDAR data.
 
+pub mod alignment;
+pub mod calibration;
 pub mod camera;
 pub mod error;
+pub mod feature;
 pub mod filter;
 pub mod grid;
 pub mod image;
 pub mod io;
 pub mod lidar;
+pub mod stereo;
 
 pub use camera::PinholeCamera;
 pub use error::PipelineError;

@@ -31,7 +31,12 @@ impl SummedArea {
                 sum_sq[i] = sum_sq[i - (w + 1)] + row_sq;
             }
         }
-        Self { width: w, height: h, sum, sum_sq }
+        Self {
+            width: w,
+            height: h,
+            sum,
+            sum_sq,
+        }
     }
 
     /// Sum and sum of squares over rows `u0..u1`, columns `v0..v1` (half-open, clipped).
@@ -46,7 +51,8 @@ impl SummedArea {
         let w = self.width + 1;
         let at = |t: &[f64], u: usize, v: usize| t[u * w + v];
         let s = at(&self.sum, u1, v1) - at(&self.sum, u0, v1) - at(&self.sum, u1, v0) + at(&self.sum, u0, v0);
-        let q = at(&self.sum_sq, u1, v1) - at(&self.sum_sq, u0, v1) - at(&self.sum_sq, u1, v0) + at(&self.sum_sq, u0, v0);
+        let q = at(&self.sum_sq, u1, v1) - at(&self.sum_sq, u0, v1) - at(&self.sum_sq, u1, v0)
+            + at(&self.sum_sq, u0, v0);
         (s, q, (u1 - u0) * (v1 - v0))
     }
 }
@@ -63,7 +69,12 @@ pub fn local_mean_var_zero_padded(image: &Image<f32>, box_size: usize) -> (Image
     let mut var = Image::filled(w, h, 0.0_f32);
     for u in 0..h {
         for v in 0..w {
-            let (s, q, _) = table.rect(u as isize - a, u as isize + a + 1, v as isize - a, v as isize + a + 1);
+            let (s, q, _) = table.rect(
+                u as isize - a,
+                u as isize + a + 1,
+                v as isize - a,
+                v as isize + a + 1,
+            );
             let m = s / n;
             mean.set(u, v, m as f32);
             var.set(u, v, (q / n - m * m).max(0.0) as f32);
@@ -81,7 +92,12 @@ pub fn local_mean_clipped(image: &Image<f32>, box_size: usize) -> Image<f32> {
     let mut mean = Image::filled(w, h, 0.0_f32);
     for u in 0..h {
         for v in 0..w {
-            let (s, _, n) = table.rect(u as isize - a, u as isize + a + 1, v as isize - a, v as isize + a + 1);
+            let (s, _, n) = table.rect(
+                u as isize - a,
+                u as isize + a + 1,
+                v as isize - a,
+                v as isize + a + 1,
+            );
             mean.set(u, v, (s / n.max(1) as f64) as f32);
         }
     }

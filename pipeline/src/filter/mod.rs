@@ -48,16 +48,30 @@ pub trait StereoFilter: Send + Sync + std::fmt::Debug {
 /// Checks a frame history: not empty, equal sizes; returns the current frame.
 pub fn current<'a>(frames: &[&'a Image<f32>]) -> Result<&'a Image<f32>, PipelineError> {
     let Some(last) = frames.last() else {
-        return Err(PipelineError::invalid("frames", "[]", "a filter needs at least one frame"));
+        return Err(PipelineError::invalid(
+            "frames",
+            "[]",
+            "a filter needs at least one frame",
+        ));
     };
-    if frames.iter().any(|f| f.width() != last.width() || f.height() != last.height()) {
-        return Err(PipelineError::SizeMismatch("frames of a stream differ in size".into()));
+    if frames
+        .iter()
+        .any(|f| f.width() != last.width() || f.height() != last.height())
+    {
+        return Err(PipelineError::SizeMismatch(
+            "frames of a stream differ in size".into(),
+        ));
     }
     Ok(last)
 }
 
 /// Fails when a window of `box_size` does not fit in the image.
-pub fn check_window(filter: &str, key: &str, box_size: usize, image: &Image<f32>) -> Result<(), PipelineError> {
+pub fn check_window(
+    filter: &str,
+    key: &str,
+    box_size: usize,
+    image: &Image<f32>,
+) -> Result<(), PipelineError> {
     if box_size > image.width() || box_size > image.height() {
         return Err(PipelineError::invalid(
             &format!("{filter}.{key}"),
@@ -101,13 +115,23 @@ pub fn filter_infos() -> Vec<FilterInfo> {
 
 /// The filter `name` with `key=value` parameters (unset ones take their defaults).
 pub fn build(name: &str, params: &[(String, String)]) -> Result<Box<dyn StereoFilter>, PipelineError> {
-    for family in [average::build, frequency::build, noise_variance::build, wavelet::build, special::build] {
+    for family in [
+        average::build,
+        frequency::build,
+        noise_variance::build,
+        wavelet::build,
+        special::build,
+    ] {
         if let Some(f) = family(name, params) {
             return f;
         }
     }
     let names: Vec<&str> = filter_infos().iter().map(|i| i.name).collect();
-    Err(PipelineError::invalid("filter", name, &format!("unknown filter (filters: {})", names.join(", "))))
+    Err(PipelineError::invalid(
+        "filter",
+        name,
+        &format!("unknown filter (filters: {})", names.join(", ")),
+    ))
 }
 
 /// Filters both images of a pair (each with its own history) and returns the results and the

@@ -14,29 +14,32 @@ fn box_sums_zero_padded(image: &Image<f32>, box_size: usize) -> (Vec<f64>, Vec<f
     // Horizontal pass.
     let mut hs = vec![0.0_f64; w * h];
     let mut hq = vec![0.0_f64; w * h];
-    hs.par_chunks_mut(w).zip(hq.par_chunks_mut(w)).enumerate().for_each(|(u, (rs, rq))| {
-        let src = image.row(u);
-        let (mut s, mut q) = (0.0_f64, 0.0_f64);
-        for x in src.iter().take(a.min(w)) {
-            let x = f64::from(*x);
-            s += x;
-            q += x * x;
-        }
-        for v in 0..w {
-            if v + a < w {
-                let x = f64::from(src[v + a]);
+    hs.par_chunks_mut(w)
+        .zip(hq.par_chunks_mut(w))
+        .enumerate()
+        .for_each(|(u, (rs, rq))| {
+            let src = image.row(u);
+            let (mut s, mut q) = (0.0_f64, 0.0_f64);
+            for x in src.iter().take(a.min(w)) {
+                let x = f64::from(*x);
                 s += x;
                 q += x * x;
             }
-            if v > a {
-                let x = f64::from(src[v - a - 1]);
-                s -= x;
-                q -= x * x;
+            for v in 0..w {
+                if v + a < w {
+                    let x = f64::from(src[v + a]);
+                    s += x;
+                    q += x * x;
+                }
+                if v > a {
+                    let x = f64::from(src[v - a - 1]);
+                    s -= x;
+                    q -= x * x;
+                }
+                rs[v] = s;
+                rq[v] = q;
             }
-            rs[v] = s;
-            rq[v] = q;
-        }
-    });
+        });
     // Vertical pass, row by row with a running row of sums.
     let mut sum = vec![0.0_f64; w * h];
     let mut sum_sq = vec![0.0_f64; w * h];
@@ -81,17 +84,20 @@ pub fn wiener2(image: &Image<f32>, box_size: usize, noise: Option<f64>) -> Image
     };
     let noise = noise.unwrap_or_else(|| (0..sum.len()).map(var).sum::<f64>() / sum.len().max(1) as f64);
     let mut out = Image::filled(w, image.height(), 0.0_f32);
-    out.as_mut_slice().par_chunks_mut(w).enumerate().for_each(|(u, row)| {
-        let src = image.row(u);
-        for (v, o) in row.iter_mut().enumerate() {
-            let i = u * w + v;
-            let m = sum[i] / n;
-            let s2 = var(i);
-            let gain = (s2 - noise).max(0.0) / s2.max(noise);
-            let gain = if gain.is_finite() { gain } else { 0.0 };
-            *o = (m + (f64::from(src[v]) - m) * gain) as f32;
-        }
-    });
+    out.as_mut_slice()
+        .par_chunks_mut(w)
+        .enumerate()
+        .for_each(|(u, row)| {
+            let src = image.row(u);
+            for (v, o) in row.iter_mut().enumerate() {
+                let i = u * w + v;
+                let m = sum[i] / n;
+                let s2 = var(i);
+                let gain = (s2 - noise).max(0.0) / s2.max(noise);
+                let gain = if gain.is_finite() { gain } else { 0.0 };
+                *o = (m + (f64::from(src[v]) - m) * gain) as f32;
+            }
+        });
     out
 }
 
@@ -190,7 +196,10 @@ pub fn build(name: &str, pairs: &[(String, String)]) -> Option<Result<Box<dyn St
         let f: Box<dyn StereoFilter> = match info.name {
             "StereoLLMMSE" => {
                 let noise_level = p.f64_in("noise_level", 16.0, 0.0, f64::MAX)?;
-                Box::new(Llmmse { box_size, noise_level })
+                Box::new(Llmmse {
+                    box_size,
+                    noise_level,
+                })
             }
             "StereoWienF" => {
                 let given = pairs.iter().any(|(k, _)| k.trim() == "noise_level");
@@ -254,18 +263,21 @@ impl StereoFilter for Llmmse {
         let a = (self.box_size / 2) as isize;
         let w = img.width();
         let mut out = Image::filled(w, img.height(), 0.0_f32);
-        out.as_mut_slice().par_chunks_mut(w).enumerate().for_each(|(u, row)| {
-            for (v, o) in row.iter_mut().enumerate() {
-                let (ui, vi) = (u as isize, v as isize);
-                let (s, q, n) = table.rect(ui - a, ui + a + 1, vi - a, vi + a + 1);
-                let n = n as f64;
-                let m = s / n;
-                let s2 = (q / n - m * m).max(0.0);
-                let gain = s2 / (s2 + self.noise_level);
-                let gain = if gain.is_finite() { gain } else { 0.0 };
-                *o = (m + (f64::from(img.get(u, v)) - m) * gain) as f32;
-            }
-        });
+        out.as_mut_slice()
+            .par_chunks_mut(w)
+            .enumerate()
+            .for_each(|(u, row)| {
+                for (v, o) in row.iter_mut().enumerate() {
+                    let (ui, vi) = (u as isize, v as isize);
+                    let (s, q, n) = table.rect(ui - a, ui + a + 1, vi - a, vi + a + 1);
+                    let n = n as f64;
+                    let m = s / n;
+                    let s2 = (q / n - m * m).max(0.0);
+                    let gain = s2 / (s2 + self.noise_level);
+                    let gain = if gain.is_finite() { gain } else { 0.0 };
+                    *o = (m + (f64::from(img.get(u, v)) - m) * gain) as f32;
+                }
+            });
         Ok(out)
     }
 }
@@ -286,7 +298,11 @@ mod tests {
         let m: f64 = 12.0 / 9.0;
         let s2: f64 = 46.0 / 9.0 - m * m;
         let expected = m + (1.0 - m) * (s2 - 2.0).max(0.0) / s2.max(2.0);
-        assert!((f64::from(out.get(0, 0)) - expected).abs() < 1e-5, "{} vs {expected}", out.get(0, 0));
+        assert!(
+            (f64::from(out.get(0, 0)) - expected).abs() < 1e-5,
+            "{} vs {expected}",
+            out.get(0, 0)
+        );
         // Default noise: the mean local variance.
         let default = wiener2(&img, 3, None);
         let (sum, sq) = box_sums_zero_padded(&img, 3);
@@ -301,7 +317,12 @@ mod tests {
         let flat = Image::filled(20, 12, 500.0_f32);
         for f in [
             build("StereoWienF", &[]).unwrap().unwrap(),
-            build("StereoWienFC", &[("number_of_consecutive_applications".into(), "3".into())]).unwrap().unwrap(),
+            build(
+                "StereoWienFC",
+                &[("number_of_consecutive_applications".into(), "3".into())],
+            )
+            .unwrap()
+            .unwrap(),
             build("StereoLLMMSE", &[]).unwrap().unwrap(),
         ] {
             let out = f.apply(&[&flat]).unwrap();
@@ -312,7 +333,11 @@ mod tests {
             }
         }
         // LLMMSE clips its window: borders stay too.
-        let out = build("StereoLLMMSE", &[]).unwrap().unwrap().apply(&[&flat]).unwrap();
+        let out = build("StereoLLMMSE", &[])
+            .unwrap()
+            .unwrap()
+            .apply(&[&flat])
+            .unwrap();
         assert!((out.get(0, 0) - 500.0).abs() < 1e-3);
         let mut state = 1u64;
         let noisy = Image::from_vec(
@@ -320,20 +345,28 @@ mod tests {
             30,
             (0..1200)
                 .map(|_| {
-                    state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+                    state = state
+                        .wrapping_mul(6364136223846793005)
+                        .wrapping_add(1442695040888963407);
                     1000.0 + ((state >> 40) as f32 / (1u64 << 24) as f32 - 0.5) * 40.0
                 })
                 .collect(),
         )
         .unwrap();
         let std = |img: &Image<f32>| {
-            let vals: Vec<f64> = (5..25).flat_map(|u| (5..35).map(move |v| (u, v))).map(|(u, v)| f64::from(img.get(u, v))).collect();
+            let vals: Vec<f64> = (5..25)
+                .flat_map(|u| (5..35).map(move |v| (u, v)))
+                .map(|(u, v)| f64::from(img.get(u, v)))
+                .collect();
             let m = vals.iter().sum::<f64>() / vals.len() as f64;
             (vals.iter().map(|x| (x - m).powi(2)).sum::<f64>() / vals.len() as f64).sqrt()
         };
         let one = wiener2(&noisy, 3, Some(256.0));
         let three = WienerConsecutive {
-            pass: Wiener { box_size: 3, noise_level: Some(256.0) },
+            pass: Wiener {
+                box_size: 3,
+                noise_level: Some(256.0),
+            },
             number_of_consecutive_applications: 3,
         }
         .apply(&[&noisy])
@@ -344,12 +377,25 @@ mod tests {
     /// Property: bad parameters are refused with the parameter named.
     #[test]
     fn bad_parameters() {
-        let e = build("StereoWienF", &[("box_size".into(), "4".into())]).unwrap().unwrap_err().to_string();
+        let e = build("StereoWienF", &[("box_size".into(), "4".into())])
+            .unwrap()
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("StereoWienF.box_size") && e.contains("odd"), "{e}");
-        let e = build("StereoWienF", &[("boxsize".into(), "3".into())]).unwrap().unwrap_err().to_string();
+        let e = build("StereoWienF", &[("boxsize".into(), "3".into())])
+            .unwrap()
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("unknown parameter"), "{e}");
-        let f = build("StereoWienF", &[("box_size".into(), "11".into())]).unwrap().unwrap();
+        let f = build("StereoWienF", &[("box_size".into(), "11".into())])
+            .unwrap()
+            .unwrap();
         let small = Image::filled(8, 8, 0.0_f32);
-        assert!(f.apply(&[&small]).unwrap_err().to_string().contains("larger than"));
+        assert!(
+            f.apply(&[&small])
+                .unwrap_err()
+                .to_string()
+                .contains("larger than")
+        );
     }
 }

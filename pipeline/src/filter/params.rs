@@ -40,7 +40,10 @@ impl Params {
     pub fn new(filter: &'static str, pairs: &[(String, String)]) -> Self {
         Self {
             filter,
-            entries: pairs.iter().map(|(k, v)| (k.trim().to_string(), v.trim().to_string(), false)).collect(),
+            entries: pairs
+                .iter()
+                .map(|(k, v)| (k.trim().to_string(), v.trim().to_string(), false))
+                .collect(),
             known: Vec::new(),
         }
     }
@@ -72,7 +75,13 @@ impl Params {
     }
 
     /// A number in `[lo, hi]`.
-    pub fn f64_in(&mut self, key: &'static str, default: f64, lo: f64, hi: f64) -> Result<f64, PipelineError> {
+    pub fn f64_in(
+        &mut self,
+        key: &'static str,
+        default: f64,
+        lo: f64,
+        hi: f64,
+    ) -> Result<f64, PipelineError> {
         let x = self.f64(key, default)?;
         if x < lo || x > hi {
             return Err(self.invalid(key, &x.to_string(), &format!("must lie in [{lo}, {hi}]")));
@@ -81,7 +90,12 @@ impl Params {
     }
 
     /// A whole number `>= min`.
-    pub fn usize_min(&mut self, key: &'static str, default: usize, min: usize) -> Result<usize, PipelineError> {
+    pub fn usize_min(
+        &mut self,
+        key: &'static str,
+        default: usize,
+        min: usize,
+    ) -> Result<usize, PipelineError> {
         let x = match self.raw(key) {
             None => default,
             Some(v) => v
@@ -104,7 +118,12 @@ impl Params {
     }
 
     /// One of `options` (case-insensitive); returns the option as spelled in `options`.
-    pub fn choice(&mut self, key: &'static str, default: &'static str, options: &[&'static str]) -> Result<&'static str, PipelineError> {
+    pub fn choice(
+        &mut self,
+        key: &'static str,
+        default: &'static str,
+        options: &[&'static str],
+    ) -> Result<&'static str, PipelineError> {
         match self.raw(key) {
             None => Ok(default),
             Some(v) => options

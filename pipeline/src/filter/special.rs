@@ -148,19 +148,50 @@ impl StereoFilter for AnisotropicDiffusion {
         let g = self.gamma as f32;
         for _ in 0..self.iterations {
             let src = &a;
-            b.as_mut_slice().par_chunks_mut(w).enumerate().for_each(|(u, row)| {
-                for (v, out) in row.iter_mut().enumerate() {
-                    let x = src.get(u, v);
-                    let dn = if u > 0 { src.get(u - 1, v) - x } else { 0.0 };
-                    let ds = if u + 1 < h { src.get(u + 1, v) - x } else { 0.0 };
-                    let dw = if v > 0 { src.get(u, v - 1) - x } else { 0.0 };
-                    let de = if v + 1 < w { src.get(u, v + 1) - x } else { 0.0 };
-                    *out = x + g * (c(dn) * dn + c(de) * de + c(dw) * dw + c(ds) * ds);
-                }
-            });
+            b.as_mut_slice()
+                .par_chunks_mut(w)
+                .enumerate()
+                .for_each(|(u, row)| {
+                    for (v, out) in row.iter_mut().enumerate() {
+                        let x = src.get(u, v);
+                        let dn = if u > 0 { src.get(u - 1, v) - x } else { 0.0 };
+                        let ds = if u + 1 < h { src.get(u + 1, v) - x } else { 0.0 };
+                        let dw = if v > 0 { src.get(u, v - 1) - x } else { 0.0 };
+                        let de = if v + 1 < w { src.get(u, v + 1) - x } else { 0.0 };
+                        *out = x + g * (c(dn) * dn + c(de) * de + c(dw) * dw + c(ds) * ds);
+                    }
+                });
             std::mem::swap(&mut a, &mut b);
         }
         Ok(a)
+    }
+}
+
+/// `exp(-x)` for `x >= 0` by a table with linear interpolation (absolute error below 1e-5;
+/// 0 beyond x = 20), so the weights of NL-means cost no transcendental call.
+struct ExpTable {
+    step: f64,
+    values: Vec<f32>,
+}
+
+impl ExpTable {
+    fn new() -> Self {
+        let step = 1.0 / 256.0;
+        let values = (0..=(20.0 / step) as usize + 1)
+            .map(|k| (-(k as f64) * step).exp() as f32)
+            .collect();
+        Self { step, values }
+    }
+
+    #[inline(always)]
+    fn exp_neg(&self, x: f64) -> f32 {
+        let f = x / self.step;
+        let i = f as usize;
+        if i + 1 >= self.values.len() {
+            return 0.0;
+        }
+        let t = (f - i as f64) as f32;
+        self.values[i] + (self.values[i + 1] - self.values[i]) * t
     }
 }
 
@@ -171,55 +202,104 @@ impl StereoFilter for NlMeans {
     fn apply(&self, frames: &[&Image<f32>]) -> Result<Image<f32>, PipelineError> {
         let img = current(frames)?;
         check_window(self.name(), "box_size", self.box_size, img)?;
-        let (w, h) = (img.width() as isize, img.height() as isize);
+        let (w, h) = (img.width(), img.height());
         let s = self.search_area_box_size as isize;
-        let r = (self.box_size / 2) as isize;
+        let r = self.box_size / 2;
         let inv_h2 = 1.0 / (self.h_parameter * self.h_parameter);
-        // Per offset, the squared-difference image is box-summed with a summed-area table, so
-        // every patch distance costs O(1).
-        let n = (w * h) as usize;
-        let mut num = vec![0.0_f64; n];
-        let mut den = vec![0.0_f64; n];
-        let mut diff = Image::filled(w as usize, h as usize, 0.0_f32);
-        for dy in -s..=s {
-            for dx in -s..=s {
-                for u in 0..h {
-                    for v in 0..w {
-                        let (uu, vv) = (u + dy, v + dx);
-                        let d = if uu >= 0 && uu < h && vv >= 0 && vv < w {
-                            img.get(u as usize, v as usize) - img.get(uu as usize, vv as usize)
-                        } else {
-                            0.0
-                        };
-                        diff.set(u as usize, v as usize, d * d);
+        let table = ExpTable::new();
+        let mut out = Image::filled(w, h, 0.0_f32);
+        // Bands of rows in parallel; per band and search offset, the squared differences of
+        // the band's rows (plus the patch margin) are box-summed by running sums, so every
+        // patch distance costs O(1). Pixels whose partner or patch partner falls outside the
+        // image are left out (the count of valid patch pixels is a rectangle's area).
+        let band = 16usize;
+        out.as_mut_slice()
+            .par_chunks_mut(band * w)
+            .enumerate()
+            .for_each(|(b, out_rows)| {
+                let u0 = b * band;
+                let u1 = (u0 + band).min(h);
+                let (lo, hi) = (u0.saturating_sub(r), (u1 + r).min(h));
+                let rows = hi - lo;
+                let mut num = vec![0.0_f64; (u1 - u0) * w];
+                let mut den = vec![0.0_f64; (u1 - u0) * w];
+                let mut diff = vec![0.0_f32; rows * w];
+                let mut hsum = vec![0.0_f32; rows * w];
+                for dy in -s..=s {
+                    for dx in -s..=s {
+                        // Squared differences to the partner at (u + dy, v + dx); 0 where absent.
+                        for (k, u) in (lo..hi).enumerate() {
+                            let uu = u as isize + dy;
+                            let row = &mut diff[k * w..(k + 1) * w];
+                            if uu < 0 || uu >= h as isize {
+                                row.fill(0.0);
+                                continue;
+                            }
+                            let (a, p) = (img.row(u), img.row(uu as usize));
+                            for v in 0..w {
+                                let vv = v as isize + dx;
+                                row[v] = if vv >= 0 && vv < w as isize {
+                                    let d = a[v] - p[vv as usize];
+                                    d * d
+                                } else {
+                                    0.0
+                                };
+                            }
+                        }
+                        // Horizontal running sums over the patch width.
+                        for k in 0..rows {
+                            let src = &diff[k * w..(k + 1) * w];
+                            let dst = &mut hsum[k * w..(k + 1) * w];
+                            let mut acc: f32 = src[..r.min(w)].iter().sum();
+                            for v in 0..w {
+                                if v + r < w {
+                                    acc += src[v + r];
+                                }
+                                if v > r {
+                                    acc -= src[v - r - 1];
+                                }
+                                dst[v] = acc;
+                            }
+                        }
+                        for u in u0..u1 {
+                            let uu = u as isize + dy;
+                            if uu < 0 || uu >= h as isize {
+                                continue;
+                            }
+                            // Patch rows valid for both pixels.
+                            let pu0 = (u as isize - r as isize).max(0).max(-dy) as usize;
+                            let pu1 = ((u + r + 1) as isize).min(h as isize).min(h as isize - dy) as usize;
+                            let partner = img.row(uu as usize);
+                            let (nr, dr) = (
+                                &mut num[(u - u0) * w..(u - u0 + 1) * w],
+                                &mut den[(u - u0) * w..(u - u0 + 1) * w],
+                            );
+                            for v in 0..w {
+                                let vv = v as isize + dx;
+                                if vv < 0 || vv >= w as isize {
+                                    continue;
+                                }
+                                let mut sum = 0.0_f32;
+                                for pu in pu0..pu1 {
+                                    sum += hsum[(pu - lo) * w + v];
+                                }
+                                let pv0 = (v as isize - r as isize).max(0).max(-dx);
+                                let pv1 = ((v + r + 1) as isize).min(w as isize).min(w as isize - dx);
+                                // The horizontal sum ran over the full patch width clipped to the
+                                // image; partner-less columns contributed 0 already.
+                                let count = ((pu1 - pu0) as isize * (pv1 - pv0).max(1)).max(1) as f64;
+                                let weight = f64::from(table.exp_neg(f64::from(sum) / count * inv_h2));
+                                nr[v] += weight * f64::from(partner[vv as usize]);
+                                dr[v] += weight;
+                            }
+                        }
                     }
                 }
-                let table = super::box_stats::SummedArea::new(&diff);
-                let num_rows = num.par_chunks_mut(w as usize);
-                num_rows.zip(den.par_chunks_mut(w as usize)).enumerate().for_each(|(u, (nr, dr))| {
-                    let u = u as isize;
-                    let uu = u + dy;
-                    if uu < 0 || uu >= h {
-                        return;
-                    }
-                    for v in 0..w {
-                        let vv = v + dx;
-                        if vv < 0 || vv >= w {
-                            continue;
-                        }
-                        // Patch pixels whose partner falls outside the image are not counted.
-                        let (pu0, pu1) = ((u - r).max(0).max(-dy), (u + r + 1).min(h).min(h - dy));
-                        let (pv0, pv1) = ((v - r).max(0).max(-dx), (v + r + 1).min(w).min(w - dx));
-                        let (sum, _, count) = table.rect(pu0, pu1, pv0, pv1);
-                        let d2 = sum / count.max(1) as f64;
-                        let weight = (-d2 * inv_h2).exp();
-                        nr[v as usize] += weight * f64::from(img.get(uu as usize, vv as usize));
-                        dr[v as usize] += weight;
-                    }
-                });
-            }
-        }
-        Image::from_vec(w as usize, h as usize, num.iter().zip(&den).map(|(a, b)| (a / b) as f32).collect())
+                for (o, (n, d)) in out_rows.iter_mut().zip(num.iter().zip(&den)) {
+                    *o = (n / d) as f32;
+                }
+            });
+        Ok(out)
     }
 }
 
@@ -250,7 +330,12 @@ mod tests {
         let big = f.apply(&[&step(16, 6, 0.0, 100.0)]).unwrap();
         assert!((big.get(3, 7) - 0.0).abs() < 1e-3 && (big.get(3, 8) - 100.0).abs() < 1e-3);
         let small = f.apply(&[&step(16, 6, 0.0, 1.0)]).unwrap();
-        assert!(small.get(3, 7) > 0.2 && small.get(3, 8) < 0.8, "{} {}", small.get(3, 7), small.get(3, 8));
+        assert!(
+            small.get(3, 7) > 0.2 && small.get(3, 8) < 0.8,
+            "{} {}",
+            small.get(3, 7),
+            small.get(3, 8)
+        );
         let flat = Image::filled(9, 9, 3.0_f32);
         assert_eq!(f.apply(&[&flat]).unwrap(), flat);
     }
@@ -265,7 +350,9 @@ mod tests {
             10,
             (0..120)
                 .map(|_| {
-                    state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+                    state = state
+                        .wrapping_mul(6364136223846793005)
+                        .wrapping_add(1442695040888963407);
                     ((state >> 40) % 1000) as f32
                 })
                 .collect(),
@@ -281,9 +368,19 @@ mod tests {
             assert!((a - b).abs() < 1e-3);
         }
         let flat = Image::filled(8, 8, 7.0_f32);
-        let out = NlMeans { h_parameter: 5.0, ..tiny }.apply(&[&flat]).unwrap();
+        let out = NlMeans {
+            h_parameter: 5.0,
+            ..tiny
+        }
+        .apply(&[&flat])
+        .unwrap();
         assert!(out.as_slice().iter().all(|&x| (x - 7.0).abs() < 1e-5));
-        let smooth = NlMeans { h_parameter: 1e4, ..tiny }.apply(&[&img]).unwrap();
+        let smooth = NlMeans {
+            h_parameter: 1e4,
+            ..tiny
+        }
+        .apply(&[&img])
+        .unwrap();
         let var = |i: &Image<f32>| {
             let m = i.as_slice().iter().sum::<f32>() / 120.0;
             i.as_slice().iter().map(|x| (x - m).powi(2)).sum::<f32>()

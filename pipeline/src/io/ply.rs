@@ -34,6 +34,32 @@ pub fn write_lidar_ply(path: &Path, cloud: &PointCloud) -> Result<(), PipelineEr
     std::fs::write(path, bytes).map_err(|e| PipelineError::file(path, e))
 }
 
+/// Writes a stereo cloud as binary PLY with `x y z disparity cost` (float) and the camera
+/// origin in a `comment origin x y z` line.
+pub fn write_stereo_ply(path: &Path, cloud: &crate::stereo::StereoCloud) -> Result<(), PipelineError> {
+    let mut bytes: Vec<u8> = Vec::with_capacity(64 + cloud.points.len() * 20);
+    let o = cloud.origin;
+    write!(
+        bytes,
+        "ply\nformat binary_little_endian 1.0\ncomment smokebench LWIR stereo cloud\ncomment origin {} {} {}\n\
+         element vertex {}\nproperty float x\nproperty float y\nproperty float z\nproperty float disparity\n\
+         property float cost\nend_header\n",
+        o[0],
+        o[1],
+        o[2],
+        cloud.points.len()
+    )
+    .map_err(|e| PipelineError::file(path, e))?;
+    for p in &cloud.points {
+        for c in p.position {
+            bytes.extend_from_slice(&(c as f32).to_le_bytes());
+        }
+        bytes.extend_from_slice(&p.disparity.to_le_bytes());
+        bytes.extend_from_slice(&p.cost.to_le_bytes());
+    }
+    std::fs::write(path, bytes).map_err(|e| PipelineError::file(path, e))
+}
+
 /// A vertex table read from a PLY file: property names and one row of values per vertex.
 #[derive(Clone, Debug, PartialEq)]
 pub struct PlyTable {

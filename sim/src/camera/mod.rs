@@ -8,7 +8,6 @@
 //! render the scene radiance at one time; [`Microbolometer`] and [`VisualSensor`] turn it into
 //! raw output with the sensor's noise, drift and quantisation.
 
-mod distortion;
 mod microbolometer;
 mod params;
 mod renderer;
@@ -16,11 +15,11 @@ mod stereo;
 mod transfer;
 mod visual_sensor;
 
-pub use distortion::RadialDistortion;
 pub use microbolometer::{LwirFrame, Microbolometer, RawConvention};
 pub use params::{
     CameraKind, CameraParams, DepthParams, LensParams, LwirParams, VisualParams, model_names, preset,
 };
+pub use pipeline::calibration::RadialDistortion;
 pub use renderer::{CameraRenderer, MAX_RANGE_M, gaussian_blur};
 pub use stereo::{CameraImage, StereoFrame, StereoRenderer};
 pub use transfer::{lwir_radiance_along, visual_radiance_along};

@@ -4,7 +4,7 @@
 /// `r`, images at `(x, y) (1 + k1 r^2 + k2 r^4)`.
 ///
 /// ```
-/// use sim::camera::RadialDistortion;
+/// use pipeline::calibration::RadialDistortion;
 /// let d = RadialDistortion { k1: -0.08, k2: 0.01 };
 /// let (xd, yd) = d.distort(0.4, -0.3);
 /// let (x, y) = d.undistort(xd, yd);
