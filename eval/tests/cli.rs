@@ -256,3 +256,210 @@ fn run_is_deterministic_for_any_thread_count_and_atomic() {
     assert!(!o.status.success());
     assert_eq!(stderr(&o).lines().count(), 1, "{}", stderr(&o));
 }
+
+/// Writes a 16-bit PNG pair: a random texture and the same shifted by `shift` columns.
+fn write_pair(dir: &Path, shift: usize) -> (PathBuf, PathBuf) {
+    let (w, h) = (96, 48);
+    let mut s = 5u64;
+    let left: Vec<u16> = (0..w * h)
+        .map(|_| {
+            s = s
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            7000 + ((s >> 40) % 2000) as u16
+        })
+        .collect();
+    let mut right = left.clone();
+    for u in 0..h {
+        for v in 0..w - shift {
+            right[u * w + v] = left[u * w + v + shift];
+        }
+    }
+    let (l, r) = (dir.join("left.png"), dir.join("right.png"));
+    pipeline::io::write_gray16(&l, &pipeline::Image::from_vec(w, h, left).unwrap()).unwrap();
+    pipeline::io::write_gray16(&r, &pipeline::Image::from_vec(w, h, right).unwrap()).unwrap();
+    (l, r)
+}
+
+#[test]
+fn stereo_command_on_recorded_pngs() {
+    let dir = temp_dir("stereo");
+    let (l, r) = write_pair(&dir, 6);
+    let out = dir.join("out");
+    let o = smokebench(&[
+        "stereo",
+        "--left",
+        l.to_str().unwrap(),
+        "--right",
+        r.to_str().unwrap(),
+        "--max-disparity",
+        "16",
+        "--box",
+        "5",
+        "--cutoff",
+        "20",
+        "--filter",
+        "StereoWienFC",
+        "--param",
+        "box_size=3",
+        "--param",
+        "noise_level=32",
+        "--param",
+        "number_of_consecutive_applications=3",
+        "--fill-in",
+        "--baseline",
+        "0.168",
+        "--focal",
+        "360",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let d = pipeline::io::read_pfm(&out.join("disparity.pfm")).unwrap();
+    let right_ones = (5..43)
+        .flat_map(|u| (20..90).map(move |v| (u, v)))
+        .filter(|&(u, v)| d.get(u, v) == 6.0)
+        .count();
+    assert!(
+        right_ones > 38 * 70 * 8 / 10,
+        "{right_ones} pixels at the true disparity"
+    );
+    assert!(pipeline::io::read_pfm(&out.join("cost.pfm")).is_ok());
+    let cloud = pipeline::io::read_ply(&out.join("cloud.ply")).unwrap();
+    assert_eq!(cloud.names, ["x", "y", "z", "disparity", "cost"]);
+    let z = cloud
+        .rows
+        .iter()
+        .find(|row| row[3] == 6.0)
+        .map(|row| row[2])
+        .unwrap();
+    assert!((z - 0.168 * 360.0 / 6.0).abs() < 1e-4);
+    // Bad input: an even box, a disparity range as wide as the image, mismatched sizes,
+    // an unknown filter or parameter.
+    let base = [
+        "stereo",
+        "--left",
+        l.to_str().unwrap(),
+        "--right",
+        r.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--cutoff",
+        "20",
+    ];
+    let run = |extra: &[&str]| {
+        let mut a: Vec<&str> = base.to_vec();
+        a.extend_from_slice(extra);
+        smokebench(&a)
+    };
+    assert_one_line_error(&run(&["--max-disparity", "16", "--box", "4"]), "box_size");
+    assert_one_line_error(&run(&["--max-disparity", "96", "--box", "5"]), "max_disparity");
+    assert_one_line_error(
+        &run(&["--max-disparity", "16", "--box", "5", "--filter", "StereoBlur"]),
+        "unknown filter",
+    );
+    assert_one_line_error(
+        &run(&[
+            "--max-disparity",
+            "16",
+            "--box",
+            "5",
+            "--filter",
+            "StereoWienF",
+            "--param",
+            "boxsize=3",
+        ]),
+        "unknown parameter",
+    );
+    let small = dir.join("small.png");
+    pipeline::io::write_gray16(&small, &pipeline::Image::filled(40, 20, 7000_u16)).unwrap();
+    let o = smokebench(&[
+        "stereo",
+        "--left",
+        l.to_str().unwrap(),
+        "--right",
+        small.to_str().unwrap(),
+        "--max-disparity",
+        "8",
+        "--box",
+        "5",
+        "--cutoff",
+        "0",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_one_line_error(&o, "40x20");
+}
+
+#[test]
+fn filter_command_and_list() {
+    let o = smokebench(&["filter", "--list"]);
+    assert!(o.status.success());
+    let text = String::from_utf8_lossy(&o.stdout);
+    for name in [
+        "StereoAvgS",
+        "StereoMeanShift",
+        "StereoAvgT",
+        "StereoWMeanT",
+        "StereoAvgST",
+        "StereoWMeanST",
+        "StereoFrS",
+        "StereoFrT",
+        "StereoLLMMSE",
+        "StereoWienF",
+        "StereoWienFWv",
+        "StereoAvgWv",
+        "StereoWMeanWv",
+        "StereoAniDif",
+        "StereoWienFC",
+        "StereoNLMeans",
+        "RowMeanShift",
+    ] {
+        assert!(
+            text.lines().any(|l| l.starts_with(&format!("{name}\t"))),
+            "{name} missing from --list"
+        );
+    }
+    assert!(text.contains("  noise_level\t"));
+    let dir = temp_dir("filter");
+    let (l, _) = write_pair(&dir, 1);
+    let out = dir.join("f.pfm");
+    let o = smokebench(&[
+        "filter",
+        "--name",
+        "StereoWienF",
+        "--param",
+        "box_size=3",
+        "--in",
+        l.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let f = pipeline::io::read_pfm(&out).unwrap();
+    let input = pipeline::io::read_gray(&l).unwrap();
+    // In the image's own units: the interior keeps the 7000-9000 range of the raw counts.
+    assert!((f.get(20, 40) - input.get(20, 40)).abs() < 2000.0 && f.get(20, 40) > 6000.0);
+    let o = smokebench(&[
+        "filter",
+        "--name",
+        "StereoWienF",
+        "--param",
+        "box_size=2",
+        "--in",
+        l.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_one_line_error(&o, "odd");
+    let o = smokebench(&[
+        "filter",
+        "--name",
+        "StereoWienF",
+        "--in",
+        dir.join("missing.png").to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_one_line_error(&o, "missing.png");
+}

@@ -6,12 +6,9 @@ use super::{StereoFilter, check_window, current};
 use crate::{Image, PipelineError};
 use rayon::prelude::*;
 
-/// Zero-padded box sums of `x` and `x^2` over a `box_size` window, by separable running sums
-/// (f64, cost independent of the window size).
-fn box_sums_zero_padded(image: &Image<f32>, box_size: usize) -> (Vec<f64>, Vec<f64>) {
+/// Horizontal zero-padded running sums of `x` and `x^2` of every row (f64).
+fn horizontal_sums(image: &Image<f32>, a: usize) -> (Vec<f64>, Vec<f64>) {
     let (w, h) = (image.width(), image.height());
-    let a = box_size / 2;
-    // Horizontal pass.
     let mut hs = vec![0.0_f64; w * h];
     let mut hq = vec![0.0_f64; w * h];
     hs.par_chunks_mut(w)
@@ -40,65 +37,105 @@ fn box_sums_zero_padded(image: &Image<f32>, box_size: usize) -> (Vec<f64>, Vec<f
                 rq[v] = q;
             }
         });
-    // Vertical pass, row by row with a running row of sums.
-    let mut sum = vec![0.0_f64; w * h];
-    let mut sum_sq = vec![0.0_f64; w * h];
-    let (mut s, mut q) = (vec![0.0_f64; w], vec![0.0_f64; w]);
-    for u in 0..a.min(h) {
-        for v in 0..w {
-            s[v] += hs[u * w + v];
-            q[v] += hq[u * w + v];
-        }
-    }
-    for u in 0..h {
-        if u + a < h {
-            let r = (u + a) * w;
+    (hs, hq)
+}
+
+/// Calls `row(u, sums, sums_of_squares)` with the zero-padded window sums of every row, in
+/// parallel bands of rows, each band running its vertical sums from its first row.
+fn for_each_window_row(
+    image: &Image<f32>,
+    box_size: usize,
+    hs: &[f64],
+    hq: &[f64],
+    row: impl Fn(usize, &[f64], &[f64]) + Sync,
+) {
+    let (w, h) = (image.width(), image.height());
+    let a = box_size / 2;
+    let band = 32usize;
+    (0..h.div_ceil(band)).into_par_iter().for_each(|b| {
+        let (u0, u1) = (b * band, ((b + 1) * band).min(h));
+        let (mut s, mut q) = (vec![0.0_f64; w], vec![0.0_f64; w]);
+        for r in u0.saturating_sub(a)..(u0 + a).min(h) {
             for v in 0..w {
-                s[v] += hs[r + v];
-                q[v] += hq[r + v];
+                s[v] += hs[r * w + v];
+                q[v] += hq[r * w + v];
             }
         }
-        if u > a {
-            let r = (u - a - 1) * w;
-            for v in 0..w {
-                s[v] -= hs[r + v];
-                q[v] -= hq[r + v];
+        for u in u0..u1 {
+            if u + a < h {
+                let r = (u + a) * w;
+                for v in 0..w {
+                    s[v] += hs[r + v];
+                    q[v] += hq[r + v];
+                }
             }
+            if u > a && u - a - 1 >= u0.saturating_sub(a) {
+                let r = (u - a - 1) * w;
+                for v in 0..w {
+                    s[v] -= hs[r + v];
+                    q[v] -= hq[r + v];
+                }
+            }
+            row(u, &s, &q);
         }
-        sum[u * w..(u + 1) * w].copy_from_slice(&s);
-        sum_sq[u * w..(u + 1) * w].copy_from_slice(&q);
-    }
-    (sum, sum_sq)
+    });
+}
+
+/// Zero-padded box sums of `x` and `x^2` over a `box_size` window, by separable running sums
+/// (f64, cost independent of the window size).
+#[cfg(test)]
+fn box_sums_zero_padded(image: &Image<f32>, box_size: usize) -> (Vec<f64>, Vec<f64>) {
+    let w = image.width();
+    let (hs, hq) = horizontal_sums(image, box_size / 2);
+    let sum = std::sync::Mutex::new(vec![0.0_f64; hs.len()]);
+    let sum_sq = std::sync::Mutex::new(vec![0.0_f64; hs.len()]);
+    for_each_window_row(image, box_size, &hs, &hq, |u, s, q| {
+        if let (Ok(mut a), Ok(mut b)) = (sum.lock(), sum_sq.lock()) {
+            a[u * w..(u + 1) * w].copy_from_slice(s);
+            b[u * w..(u + 1) * w].copy_from_slice(q);
+        }
+    });
+    (
+        sum.into_inner().unwrap_or_default(),
+        sum_sq.into_inner().unwrap_or_default(),
+    )
 }
 
 /// MATLAB's `wiener2(L, [box box], noise)`: with zero-padded local mean `m` and variance `s2`
 /// over the window, `out = m + (L - m) max(0, s2 - noise) / max(s2, noise)` (seed appendix C,
-/// StereoWienF). Without a noise level, the noise is the mean of the local variances.
+/// StereoWienF). Without a noise level, the noise is the mean of the local variances. Window
+/// sums are separable running sums in f64 (independent of the box size), the output is formed
+/// in the same pass as the vertical sums, in parallel bands of rows.
 pub fn wiener2(image: &Image<f32>, box_size: usize, noise: Option<f64>) -> Image<f32> {
-    let (sum, sum_sq) = box_sums_zero_padded(image, box_size);
+    let (w, h) = (image.width(), image.height());
+    let (hs, hq) = horizontal_sums(image, box_size / 2);
     let n = (box_size * box_size) as f64;
-    let w = image.width();
-    let var = |i: usize| {
-        let m = sum[i] / n;
-        sum_sq[i] / n - m * m
-    };
-    let noise = noise.unwrap_or_else(|| (0..sum.len()).map(var).sum::<f64>() / sum.len().max(1) as f64);
-    let mut out = Image::filled(w, image.height(), 0.0_f32);
-    out.as_mut_slice()
-        .par_chunks_mut(w)
-        .enumerate()
-        .for_each(|(u, row)| {
-            let src = image.row(u);
-            for (v, o) in row.iter_mut().enumerate() {
-                let i = u * w + v;
-                let m = sum[i] / n;
-                let s2 = var(i);
-                let gain = (s2 - noise).max(0.0) / s2.max(noise);
-                let gain = if gain.is_finite() { gain } else { 0.0 };
-                *o = (m + (f64::from(src[v]) - m) * gain) as f32;
+    let noise = noise.unwrap_or_else(|| {
+        let total = std::sync::Mutex::new(0.0_f64);
+        for_each_window_row(image, box_size, &hs, &hq, |_, s, q| {
+            let part: f64 = s.iter().zip(q).map(|(s, q)| q / n - (s / n) * (s / n)).sum();
+            if let Ok(mut t) = total.lock() {
+                *t += part;
             }
         });
-    out
+        total.into_inner().unwrap_or(0.0) / (w * h).max(1) as f64
+    });
+    let out = std::sync::Mutex::new(Image::filled(w, h, 0.0_f32));
+    for_each_window_row(image, box_size, &hs, &hq, |u, s, q| {
+        let src = image.row(u);
+        let mut row = vec![0.0_f32; w];
+        for v in 0..w {
+            let m = s[v] / n;
+            let s2 = q[v] / n - m * m;
+            let gain = (s2 - noise).max(0.0) / s2.max(noise);
+            let gain = if gain.is_finite() { gain } else { 0.0 };
+            row[v] = (m + (f64::from(src[v]) - m) * gain) as f32;
+        }
+        if let Ok(mut o) = out.lock() {
+            o.row_mut(u).copy_from_slice(&row);
+        }
+    });
+    out.into_inner().unwrap_or_else(|e| e.into_inner())
 }
 
 /// StereoWienF: one pass of [`wiener2`].

@@ -170,7 +170,7 @@ impl StereoFilter for AnisotropicDiffusion {
 /// `exp(-x)` for `x >= 0` by a table with linear interpolation (absolute error below 1e-5;
 /// 0 beyond x = 20), so the weights of NL-means cost no transcendental call.
 struct ExpTable {
-    step: f64,
+    inv_step: f32,
     values: Vec<f32>,
 }
 
@@ -180,18 +180,173 @@ impl ExpTable {
         let values = (0..=(20.0 / step) as usize + 1)
             .map(|k| (-(k as f64) * step).exp() as f32)
             .collect();
-        Self { step, values }
+        Self {
+            inv_step: (1.0 / step) as f32,
+            values,
+        }
     }
 
     #[inline(always)]
-    fn exp_neg(&self, x: f64) -> f32 {
-        let f = x / self.step;
+    fn exp_neg(&self, x: f32) -> f32 {
+        let last = (self.values.len() - 2) as f32;
+        let f = (x * self.inv_step).min(last);
         let i = f as usize;
-        if i + 1 >= self.values.len() {
-            return 0.0;
+        let t = f - i as f32;
+        let v = self.values[i] + (self.values[i + 1] - self.values[i]) * t;
+        if f >= last { 0.0 } else { v }
+    }
+}
+
+impl NlMeans {
+    /// Rows `u0 .. u0 + band` of the output (see [`StereoFilter::apply`]).
+    #[inline(always)]
+    fn band_generic(
+        &self,
+        img: &Image<f32>,
+        u0: usize,
+        band: usize,
+        out_rows: &mut [f32],
+        table: &ExpTable,
+        inv_h2: f32,
+    ) {
+        let (w, h) = (img.width(), img.height());
+        let s = self.search_area_box_size as isize;
+        let r = self.box_size / 2;
+
+        let u1 = (u0 + band).min(h);
+        let (lo, hi) = (u0.saturating_sub(r), (u1 + r).min(h));
+        let rows = hi - lo;
+        let mut num = vec![0.0_f32; (u1 - u0) * w];
+        let mut den = vec![0.0_f32; (u1 - u0) * w];
+        let mut diff = vec![0.0_f32; rows * w];
+        let mut hsum = vec![0.0_f32; rows * w];
+        let mut vsum = vec![0.0_f32; w];
+        let mut col_count = vec![0.0_f32; w];
+        for dy in -s..=s {
+            for dx in -s..=s {
+                // Squared differences to the partner at (u + dy, v + dx); 0 where absent.
+                for (k, u) in (lo..hi).enumerate() {
+                    let uu = u as isize + dy;
+                    let row = &mut diff[k * w..(k + 1) * w];
+                    row.fill(0.0);
+                    if uu < 0 || uu >= h as isize {
+                        continue;
+                    }
+                    let (v0, v1) = ((-dx).max(0) as usize, (w as isize - dx.max(0)).max(0) as usize);
+                    if v0 >= v1 {
+                        continue;
+                    }
+                    let a = &img.row(u)[v0..v1];
+                    let p = &img.row(uu as usize)[(v0 as isize + dx) as usize..(v1 as isize + dx) as usize];
+                    for ((o, &x), &y) in row[v0..v1].iter_mut().zip(a).zip(p) {
+                        let d = x - y;
+                        *o = d * d;
+                    }
+                }
+                // Horizontal running sums over the patch width.
+                for k in 0..rows {
+                    let src = &diff[k * w..(k + 1) * w];
+                    let dst = &mut hsum[k * w..(k + 1) * w];
+                    let mut acc: f32 = src[..r.min(w)].iter().sum();
+                    for v in 0..w {
+                        if v + r < w {
+                            acc += src[v + r];
+                        }
+                        if v > r {
+                            acc -= src[v - r - 1];
+                        }
+                        dst[v] = acc;
+                    }
+                }
+                // Patch columns valid for both pixels.
+                for (v, c) in col_count.iter_mut().enumerate() {
+                    let lo_v = (v as isize - r as isize).max(0).max(-dx);
+                    let hi_v = ((v + r + 1) as isize).min(w as isize).min(w as isize - dx);
+                    *c = (hi_v - lo_v).max(1) as f32;
+                }
+                // Vertical running sums over the patch height.
+                vsum.fill(0.0);
+                for pu in u0.saturating_sub(r)..(u0 + r).min(hi) {
+                    for (a, b) in vsum.iter_mut().zip(&hsum[(pu - lo) * w..(pu - lo + 1) * w]) {
+                        *a += b;
+                    }
+                }
+                for u in u0..u1 {
+                    if u + r < hi {
+                        for (a, b) in vsum.iter_mut().zip(&hsum[(u + r - lo) * w..(u + r - lo + 1) * w]) {
+                            *a += b;
+                        }
+                    }
+                    if u > r && u - r - 1 >= lo {
+                        for (a, b) in vsum.iter_mut().zip(&hsum[(u - r - 1 - lo) * w..(u - r - lo) * w]) {
+                            *a -= b;
+                        }
+                    }
+                    let uu = u as isize + dy;
+                    if uu < 0 || uu >= h as isize {
+                        continue;
+                    }
+                    let pu0 = (u as isize - r as isize).max(0).max(-dy);
+                    let pu1 = ((u + r + 1) as isize).min(h as isize).min(h as isize - dy);
+                    let rows_valid = (pu1 - pu0).max(1) as f32;
+                    let (v0, v1) = ((-dx).max(0) as usize, (w as isize - dx.max(0)).max(0) as usize);
+                    if v0 >= v1 {
+                        continue;
+                    }
+                    let partner =
+                        &img.row(uu as usize)[(v0 as isize + dx) as usize..(v1 as isize + dx) as usize];
+                    let base = (u - u0) * w;
+                    let (nr, dr) = (&mut num[base + v0..base + v1], &mut den[base + v0..base + v1]);
+                    for ((((n, d), &sum), &cols), &p) in nr
+                        .iter_mut()
+                        .zip(dr.iter_mut())
+                        .zip(&vsum[v0..v1])
+                        .zip(&col_count[v0..v1])
+                        .zip(partner)
+                    {
+                        let d2 = sum / (rows_valid * cols);
+                        let weight = table.exp_neg(d2 * inv_h2);
+                        *n += weight * p;
+                        *d += weight;
+                    }
+                }
+            }
         }
-        let t = (f - i as f64) as f32;
-        self.values[i] + (self.values[i + 1] - self.values[i]) * t
+        for (o, (n, d)) in out_rows.iter_mut().zip(num.iter().zip(&den)) {
+            *o = n / d;
+        }
+    }
+
+    /// [`NlMeans::band_generic`] compiled for AVX2 and FMA.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2,fma")]
+    fn band_avx2(
+        &self,
+        img: &Image<f32>,
+        u0: usize,
+        band: usize,
+        out_rows: &mut [f32],
+        table: &ExpTable,
+        inv_h2: f32,
+    ) {
+        self.band_generic(img, u0, band, out_rows, table, inv_h2)
+    }
+
+    fn band(
+        &self,
+        img: &Image<f32>,
+        u0: usize,
+        band: usize,
+        out_rows: &mut [f32],
+        table: &ExpTable,
+        inv_h2: f32,
+    ) {
+        #[cfg(target_arch = "x86_64")]
+        if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma") {
+            // SAFETY: the CPU supports the features `band_avx2` is compiled for.
+            return unsafe { self.band_avx2(img, u0, band, out_rows, table, inv_h2) };
+        }
+        self.band_generic(img, u0, band, out_rows, table, inv_h2)
     }
 }
 
@@ -203,101 +358,20 @@ impl StereoFilter for NlMeans {
         let img = current(frames)?;
         check_window(self.name(), "box_size", self.box_size, img)?;
         let (w, h) = (img.width(), img.height());
-        let s = self.search_area_box_size as isize;
-        let r = self.box_size / 2;
-        let inv_h2 = 1.0 / (self.h_parameter * self.h_parameter);
+        let inv_h2 = (1.0 / (self.h_parameter * self.h_parameter)) as f32;
         let table = ExpTable::new();
         let mut out = Image::filled(w, h, 0.0_f32);
         // Bands of rows in parallel; per band and search offset, the squared differences of
-        // the band's rows (plus the patch margin) are box-summed by running sums, so every
-        // patch distance costs O(1). Pixels whose partner or patch partner falls outside the
-        // image are left out (the count of valid patch pixels is a rectangle's area).
+        // the band's rows (plus the patch margin) are box-summed by running sums (horizontal,
+        // then vertical), so every patch distance costs O(1). Pixels whose partner or patch
+        // partner falls outside the image are left out; the count of valid patch pixels is the
+        // product of the valid rows and columns.
         let band = 16usize;
         out.as_mut_slice()
             .par_chunks_mut(band * w)
             .enumerate()
             .for_each(|(b, out_rows)| {
-                let u0 = b * band;
-                let u1 = (u0 + band).min(h);
-                let (lo, hi) = (u0.saturating_sub(r), (u1 + r).min(h));
-                let rows = hi - lo;
-                let mut num = vec![0.0_f64; (u1 - u0) * w];
-                let mut den = vec![0.0_f64; (u1 - u0) * w];
-                let mut diff = vec![0.0_f32; rows * w];
-                let mut hsum = vec![0.0_f32; rows * w];
-                for dy in -s..=s {
-                    for dx in -s..=s {
-                        // Squared differences to the partner at (u + dy, v + dx); 0 where absent.
-                        for (k, u) in (lo..hi).enumerate() {
-                            let uu = u as isize + dy;
-                            let row = &mut diff[k * w..(k + 1) * w];
-                            if uu < 0 || uu >= h as isize {
-                                row.fill(0.0);
-                                continue;
-                            }
-                            let (a, p) = (img.row(u), img.row(uu as usize));
-                            for v in 0..w {
-                                let vv = v as isize + dx;
-                                row[v] = if vv >= 0 && vv < w as isize {
-                                    let d = a[v] - p[vv as usize];
-                                    d * d
-                                } else {
-                                    0.0
-                                };
-                            }
-                        }
-                        // Horizontal running sums over the patch width.
-                        for k in 0..rows {
-                            let src = &diff[k * w..(k + 1) * w];
-                            let dst = &mut hsum[k * w..(k + 1) * w];
-                            let mut acc: f32 = src[..r.min(w)].iter().sum();
-                            for v in 0..w {
-                                if v + r < w {
-                                    acc += src[v + r];
-                                }
-                                if v > r {
-                                    acc -= src[v - r - 1];
-                                }
-                                dst[v] = acc;
-                            }
-                        }
-                        for u in u0..u1 {
-                            let uu = u as isize + dy;
-                            if uu < 0 || uu >= h as isize {
-                                continue;
-                            }
-                            // Patch rows valid for both pixels.
-                            let pu0 = (u as isize - r as isize).max(0).max(-dy) as usize;
-                            let pu1 = ((u + r + 1) as isize).min(h as isize).min(h as isize - dy) as usize;
-                            let partner = img.row(uu as usize);
-                            let (nr, dr) = (
-                                &mut num[(u - u0) * w..(u - u0 + 1) * w],
-                                &mut den[(u - u0) * w..(u - u0 + 1) * w],
-                            );
-                            for v in 0..w {
-                                let vv = v as isize + dx;
-                                if vv < 0 || vv >= w as isize {
-                                    continue;
-                                }
-                                let mut sum = 0.0_f32;
-                                for pu in pu0..pu1 {
-                                    sum += hsum[(pu - lo) * w + v];
-                                }
-                                let pv0 = (v as isize - r as isize).max(0).max(-dx);
-                                let pv1 = ((v + r + 1) as isize).min(w as isize).min(w as isize - dx);
-                                // The horizontal sum ran over the full patch width clipped to the
-                                // image; partner-less columns contributed 0 already.
-                                let count = ((pu1 - pu0) as isize * (pv1 - pv0).max(1)).max(1) as f64;
-                                let weight = f64::from(table.exp_neg(f64::from(sum) / count * inv_h2));
-                                nr[v] += weight * f64::from(partner[vv as usize]);
-                                dr[v] += weight;
-                            }
-                        }
-                    }
-                }
-                for (o, (n, d)) in out_rows.iter_mut().zip(num.iter().zip(&den)) {
-                    *o = (n / d) as f32;
-                }
+                self.band(img, b * band, band, out_rows, &table, inv_h2);
             });
         Ok(out)
     }

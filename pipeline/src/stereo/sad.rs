@@ -231,59 +231,89 @@ impl BiSad {
             right_in_left,
             prefix,
         } = scratch;
+        best.fill(f32::INFINITY);
+        best_k.fill(u32::MAX);
+        right_best.fill(f32::INFINITY);
+        right_k.fill(u32::MAX);
         for k in 0..nd {
             let d = self.min_disparity + k;
             let cs = &colsum[k * w..(k + 1) * w];
             let out = &mut costs[k * w..(k + 1) * w];
-            out.fill(f32::INFINITY);
             let first = d + a;
             if first + a >= w {
+                out.fill(f32::INFINITY);
                 continue;
             }
+            out[..first].fill(f32::INFINITY);
+            out[w - a..].fill(f32::INFINITY);
             // prefix[j] = sum of cs[d .. d + j), in four interleaved chains (a single running
-            // sum is a serial dependency), then the chains' offsets added.
+            // sum is a serial dependency), then each chain's offset added.
             prefix[0] = 0.0;
             let src = &cs[d..];
             let m = src.len();
-            let chunk = m.div_ceil(4);
-            let mut acc = [0.0_f32; 4];
-            for i in 0..chunk {
-                for (c, acc_c) in acc.iter_mut().enumerate() {
-                    let j = c * chunk + i;
-                    if j < m {
-                        *acc_c += src[j];
-                        prefix[j + 1] = *acc_c;
-                    }
+            let chunk = m / 4;
+            {
+                let (p0, rest) = prefix[1..=m].split_at_mut(chunk);
+                let (p1, rest) = rest.split_at_mut(chunk);
+                let (p2, p3) = rest.split_at_mut(chunk);
+                let (s0, srest) = src.split_at(chunk);
+                let (s1, srest) = srest.split_at(chunk);
+                let (s2, s3) = srest.split_at(chunk);
+                let mut acc = [0.0_f32; 4];
+                for i in 0..chunk {
+                    acc[0] += s0[i];
+                    acc[1] += s1[i];
+                    acc[2] += s2[i];
+                    acc[3] += s3[i];
+                    p0[i] = acc[0];
+                    p1[i] = acc[1];
+                    p2[i] = acc[2];
+                    p3[i] = acc[3];
+                }
+                for i in chunk..s3.len() {
+                    acc[3] += s3[i];
+                    p3[i] = acc[3];
                 }
             }
             for c in 1..4 {
-                let (start, end) = ((c * chunk).min(m), ((c + 1) * chunk).min(m));
+                let (start, end) = (c * chunk, if c == 3 { m } else { (c + 1) * chunk });
                 // prefix[start] is already global (the previous chunk is fixed).
                 let base = prefix[start];
                 for p in &mut prefix[start + 1..=end] {
                     *p += base;
                 }
             }
-            // out[v] = sum cs[v - a ..= v + a] = prefix[v + a + 1 - d] - prefix[v - a - d].
+            // out[v] = sum cs[v - a ..= v + a] = prefix[v + a + 1 - d] - prefix[v - a - d],
+            // and the winners of both directions updated in the same pass: left pixel v, and
+            // the right pixel v - d it pairs with.
             let n = w - a - first;
             let hi = &prefix[first + a + 1 - d..first + a + 1 - d + n];
             let lo = &prefix[first - a - d..first - a - d + n];
-            for ((o, &x), &y) in out[first..first + n].iter_mut().zip(hi).zip(lo) {
-                *o = x - y;
-            }
-        }
-        // Left to right: best, then second best more than one disparity away.
-        best.fill(f32::INFINITY);
-        best_k.fill(u32::MAX);
-        for k in 0..nd {
-            let c = &costs[k * w..(k + 1) * w];
             let kk = k as u32;
-            for ((b, bk), &x) in best.iter_mut().zip(best_k.iter_mut()).zip(c) {
-                let better = x < *b;
-                *b = if better { x } else { *b };
+            let left = best[first..first + n]
+                .iter_mut()
+                .zip(best_k[first..first + n].iter_mut());
+            let right = right_best[first - d..first - d + n]
+                .iter_mut()
+                .zip(right_k[first - d..first - d + n].iter_mut());
+            for ((((o, &x), &y), (b, bk)), (rb, rk)) in out[first..first + n]
+                .iter_mut()
+                .zip(hi)
+                .zip(lo)
+                .zip(left)
+                .zip(right)
+            {
+                let c = x - y;
+                *o = c;
+                let better = c < *b;
+                *b = if better { c } else { *b };
                 *bk = if better { kk } else { *bk };
+                let better = c < *rb;
+                *rb = if better { c } else { *rb };
+                *rk = if better { kk } else { *rk };
             }
         }
+        // Second best of the left match, more than one disparity away from the best.
         second.fill(f32::INFINITY);
         for k in 0..nd {
             let c = &costs[k * w..(k + 1) * w];
@@ -292,22 +322,6 @@ impl BiSad {
                 // k within one of the best: k - bk + 1 in {0, 1, 2} (wrapping).
                 let near = kk.wrapping_sub(bk).wrapping_add(1) <= 2;
                 *s2 = if near { *s2 } else { s2.min(x) };
-            }
-        }
-        // Right to left: the right pixel vr matches left vr + d with cost C(d, vr + d).
-        right_best.fill(f32::INFINITY);
-        right_k.fill(u32::MAX);
-        for k in 0..nd {
-            let d = self.min_disparity + k;
-            if d >= w {
-                break;
-            }
-            let c = &costs[k * w + d..(k + 1) * w];
-            let kk = k as u32;
-            for ((b, bk), &x) in right_best.iter_mut().zip(right_k.iter_mut()).zip(c) {
-                let better = x < *b;
-                *b = if better { x } else { *b };
-                *bk = if better { kk } else { *bk };
             }
         }
         right_in_left.fill(u32::MAX);
