@@ -14,6 +14,7 @@ pub mod grid;
 pub mod image;
 pub mod io;
 pub mod lidar;
+mod simd;
 pub mod stereo;
 
 pub use camera::PinholeCamera;

@@ -3,6 +3,7 @@
 
 use super::params::{FilterInfo, ParamInfo, Params};
 use super::{StereoFilter, check_window, current};
+use crate::simd::Backend;
 use crate::{Image, PipelineError};
 use rayon::prelude::*;
 
@@ -167,104 +168,87 @@ impl StereoFilter for AnisotropicDiffusion {
     }
 }
 
-/// `exp(-x)` for `x >= 0` by a table with linear interpolation (absolute error below 1e-5;
-/// 0 beyond x = 20), so the weights of NL-means cost no transcendental call.
-struct ExpTable {
-    inv_step: f32,
-    values: Vec<f32>,
-}
-
-impl ExpTable {
-    fn new() -> Self {
-        let step = 1.0 / 256.0;
-        let values = (0..=(20.0 / step) as usize + 1)
-            .map(|k| (-(k as f64) * step).exp() as f32)
-            .collect();
-        Self {
-            inv_step: (1.0 / step) as f32,
-            values,
-        }
-    }
-
-    #[inline(always)]
-    fn exp_neg(&self, x: f32) -> f32 {
-        let last = (self.values.len() - 2) as f32;
-        let f = (x * self.inv_step).min(last);
-        let i = f as usize;
-        let t = f - i as f32;
-        let v = self.values[i] + (self.values[i + 1] - self.values[i]) * t;
-        if f >= last { 0.0 } else { v }
-    }
+/// `exp(-x)` for `x >= 0` without a library call, so the weight loop of NL-means vectorises:
+/// `2^-t` with `t = x log2(e)` split into its integer part (the float exponent) and fraction
+/// (a degree-7 Taylor polynomial of `exp` on `(-ln 2, 0]`, error below 2e-6). Zero for
+/// `t >= 126`.
+#[inline(always)]
+fn exp_neg(x: f32) -> f32 {
+    let t = (x * std::f32::consts::LOG2_E).clamp(0.0, 126.0);
+    let i = t as i32; // floor, t >= 0
+    let y = -(t - i as f32) * std::f32::consts::LN_2;
+    let mut p = 1.0 / 5040.0;
+    p = p * y + 1.0 / 720.0;
+    p = p * y + 1.0 / 120.0;
+    p = p * y + 1.0 / 24.0;
+    p = p * y + 1.0 / 6.0;
+    p = p * y + 0.5;
+    p = p * y + 1.0;
+    p = p * y + 1.0;
+    let scale = f32::from_bits(((127 - i) as u32) << 23);
+    if t >= 126.0 { 0.0 } else { p * scale }
 }
 
 impl NlMeans {
     /// Rows `u0 .. u0 + band` of the output (see [`StereoFilter::apply`]).
     #[inline(always)]
-    fn band_generic(
-        &self,
-        img: &Image<f32>,
-        u0: usize,
-        band: usize,
-        out_rows: &mut [f32],
-        table: &ExpTable,
-        inv_h2: f32,
-    ) {
+    fn band_generic(&self, img: &Image<f32>, u0: usize, band: usize, out_rows: &mut [f32], inv_h2: f32) {
         let (w, h) = (img.width(), img.height());
         let s = self.search_area_box_size as isize;
-        let r = self.box_size / 2;
-
+        let b = self.box_size;
+        let r = b / 2;
         let u1 = (u0 + band).min(h);
         let (lo, hi) = (u0.saturating_sub(r), (u1 + r).min(h));
         let rows = hi - lo;
+        // Rows of squared differences padded by r zeros on both sides.
+        let pw = w + 2 * r;
         let mut num = vec![0.0_f32; (u1 - u0) * w];
         let mut den = vec![0.0_f32; (u1 - u0) * w];
-        let mut diff = vec![0.0_f32; rows * w];
+        let mut diff = vec![0.0_f32; rows * pw];
         let mut hsum = vec![0.0_f32; rows * w];
         let mut vsum = vec![0.0_f32; w];
-        let mut col_count = vec![0.0_f32; w];
+        let mut inv_cols = vec![0.0_f32; w];
+        let mut weight = vec![0.0_f32; w];
         for dy in -s..=s {
             for dx in -s..=s {
                 // Squared differences to the partner at (u + dy, v + dx); 0 where absent.
+                let (v0, v1) = ((-dx).max(0) as usize, (w as isize - dx.max(0)).max(0) as usize);
+                if v0 >= v1 {
+                    continue;
+                }
                 for (k, u) in (lo..hi).enumerate() {
                     let uu = u as isize + dy;
-                    let row = &mut diff[k * w..(k + 1) * w];
+                    let row = &mut diff[k * pw..(k + 1) * pw];
                     row.fill(0.0);
                     if uu < 0 || uu >= h as isize {
                         continue;
                     }
-                    let (v0, v1) = ((-dx).max(0) as usize, (w as isize - dx.max(0)).max(0) as usize);
-                    if v0 >= v1 {
-                        continue;
-                    }
                     let a = &img.row(u)[v0..v1];
                     let p = &img.row(uu as usize)[(v0 as isize + dx) as usize..(v1 as isize + dx) as usize];
-                    for ((o, &x), &y) in row[v0..v1].iter_mut().zip(a).zip(p) {
+                    for ((o, &x), &y) in row[r + v0..r + v1].iter_mut().zip(a).zip(p) {
                         let d = x - y;
                         *o = d * d;
                     }
                 }
-                // Horizontal running sums over the patch width.
+                // Horizontal patch sums: b shifted adds of the padded row (vectorised, exact;
+                // no running-sum drift).
                 for k in 0..rows {
-                    let src = &diff[k * w..(k + 1) * w];
+                    let src = &diff[k * pw..(k + 1) * pw];
                     let dst = &mut hsum[k * w..(k + 1) * w];
-                    let mut acc: f32 = src[..r.min(w)].iter().sum();
-                    for v in 0..w {
-                        if v + r < w {
-                            acc += src[v + r];
+                    dst.copy_from_slice(&src[..w]);
+                    for j in 1..b {
+                        for (d, &x) in dst.iter_mut().zip(&src[j..j + w]) {
+                            *d += x;
                         }
-                        if v > r {
-                            acc -= src[v - r - 1];
-                        }
-                        dst[v] = acc;
                     }
                 }
                 // Patch columns valid for both pixels.
-                for (v, c) in col_count.iter_mut().enumerate() {
+                for (v, c) in inv_cols.iter_mut().enumerate() {
                     let lo_v = (v as isize - r as isize).max(0).max(-dx);
                     let hi_v = ((v + r + 1) as isize).min(w as isize).min(w as isize - dx);
-                    *c = (hi_v - lo_v).max(1) as f32;
+                    *c = 1.0 / (hi_v - lo_v).max(1) as f32;
                 }
-                // Vertical running sums over the patch height.
+                // Vertical running sums over the patch height (at most band + 2r steps).
                 vsum.fill(0.0);
                 for pu in u0.saturating_sub(r)..(u0 + r).min(hi) {
                     for (a, b) in vsum.iter_mut().zip(&hsum[(pu - lo) * w..(pu - lo + 1) * w]) {
@@ -288,26 +272,19 @@ impl NlMeans {
                     }
                     let pu0 = (u as isize - r as isize).max(0).max(-dy);
                     let pu1 = ((u + r + 1) as isize).min(h as isize).min(h as isize - dy);
-                    let rows_valid = (pu1 - pu0).max(1) as f32;
-                    let (v0, v1) = ((-dx).max(0) as usize, (w as isize - dx.max(0)).max(0) as usize);
-                    if v0 >= v1 {
-                        continue;
-                    }
+                    let scale = inv_h2 / (pu1 - pu0).max(1) as f32;
                     let partner =
                         &img.row(uu as usize)[(v0 as isize + dx) as usize..(v1 as isize + dx) as usize];
                     let base = (u - u0) * w;
                     let (nr, dr) = (&mut num[base + v0..base + v1], &mut den[base + v0..base + v1]);
-                    for ((((n, d), &sum), &cols), &p) in nr
-                        .iter_mut()
-                        .zip(dr.iter_mut())
-                        .zip(&vsum[v0..v1])
-                        .zip(&col_count[v0..v1])
-                        .zip(partner)
-                    {
-                        let d2 = sum / (rows_valid * cols);
-                        let weight = table.exp_neg(d2 * inv_h2);
-                        *n += weight * p;
-                        *d += weight;
+                    // Weights first (a pure vectorisable map), then the sums.
+                    let wt = &mut weight[v0..v1];
+                    for ((o, &sum), &ic) in wt.iter_mut().zip(&vsum[v0..v1]).zip(&inv_cols[v0..v1]) {
+                        *o = exp_neg(sum * ic * scale);
+                    }
+                    for (((n, d), &p), &wg) in nr.iter_mut().zip(dr.iter_mut()).zip(partner).zip(wt.iter()) {
+                        *n += wg * p;
+                        *d += wg;
                     }
                 }
             }
@@ -320,16 +297,15 @@ impl NlMeans {
     /// [`NlMeans::band_generic`] compiled for AVX2 and FMA.
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2,fma")]
-    fn band_avx2(
-        &self,
-        img: &Image<f32>,
-        u0: usize,
-        band: usize,
-        out_rows: &mut [f32],
-        table: &ExpTable,
-        inv_h2: f32,
-    ) {
-        self.band_generic(img, u0, band, out_rows, table, inv_h2)
+    fn band_avx2(&self, img: &Image<f32>, u0: usize, band: usize, out_rows: &mut [f32], inv_h2: f32) {
+        self.band_generic(img, u0, band, out_rows, inv_h2)
+    }
+
+    /// [`NlMeans::band_generic`] compiled for AVX-512 (F, VL).
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2,fma,avx512f,avx512vl")]
+    fn band_avx512(&self, img: &Image<f32>, u0: usize, band: usize, out_rows: &mut [f32], inv_h2: f32) {
+        self.band_generic(img, u0, band, out_rows, inv_h2)
     }
 
     fn band(
@@ -338,15 +314,22 @@ impl NlMeans {
         u0: usize,
         band: usize,
         out_rows: &mut [f32],
-        table: &ExpTable,
         inv_h2: f32,
+        backend: Backend,
     ) {
-        #[cfg(target_arch = "x86_64")]
-        if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma") {
-            // SAFETY: the CPU supports the features `band_avx2` is compiled for.
-            return unsafe { self.band_avx2(img, u0, band, out_rows, table, inv_h2) };
+        match backend {
+            // SAFETY: `Backend` values other than Portable are only made for CPUs that have
+            // their features (AVX2 implies FMA on every CPU that has both detected below).
+            #[cfg(target_arch = "x86_64")]
+            Backend::Avx512 if std::arch::is_x86_feature_detected!("fma") => unsafe {
+                self.band_avx512(img, u0, band, out_rows, inv_h2)
+            },
+            #[cfg(target_arch = "x86_64")]
+            Backend::Avx2 | Backend::Avx512 if std::arch::is_x86_feature_detected!("fma") => unsafe {
+                self.band_avx2(img, u0, band, out_rows, inv_h2)
+            },
+            _ => self.band_generic(img, u0, band, out_rows, inv_h2),
         }
-        self.band_generic(img, u0, band, out_rows, table, inv_h2)
     }
 }
 
@@ -359,11 +342,11 @@ impl StereoFilter for NlMeans {
         check_window(self.name(), "box_size", self.box_size, img)?;
         let (w, h) = (img.width(), img.height());
         let inv_h2 = (1.0 / (self.h_parameter * self.h_parameter)) as f32;
-        let table = ExpTable::new();
         let mut out = Image::filled(w, h, 0.0_f32);
+        let backend = Backend::best();
         // Bands of rows in parallel; per band and search offset, the squared differences of
-        // the band's rows (plus the patch margin) are box-summed by running sums (horizontal,
-        // then vertical), so every patch distance costs O(1). Pixels whose partner or patch
+        // the band's rows (plus the patch margin) are box-summed (horizontally by shifted adds,
+        // vertically by running sums), so a patch distance costs a few vector operations. Pixels whose partner or patch
         // partner falls outside the image are left out; the count of valid patch pixels is the
         // product of the valid rows and columns.
         let band = 16usize;
@@ -371,7 +354,7 @@ impl StereoFilter for NlMeans {
             .par_chunks_mut(band * w)
             .enumerate()
             .for_each(|(b, out_rows)| {
-                self.band(img, b * band, band, out_rows, &table, inv_h2);
+                self.band(img, b * band, band, out_rows, inv_h2, backend);
             });
         Ok(out)
     }
@@ -460,5 +443,112 @@ mod tests {
             i.as_slice().iter().map(|x| (x - m).powi(2)).sum::<f32>()
         };
         assert!(var(&smooth) < 0.5 * var(&img));
+    }
+
+    /// StereoNLMeans evaluated literally, in f64: every search offset, every patch pixel.
+    fn nl_means_brute(f: &NlMeans, img: &Image<f32>) -> Image<f32> {
+        let (w, h) = (img.width() as isize, img.height() as isize);
+        let (s, r) = (f.search_area_box_size as isize, (f.box_size / 2) as isize);
+        let at = |u: isize, v: isize| f64::from(img.get(u as usize, v as usize));
+        let inside = |u: isize, v: isize| u >= 0 && u < h && v >= 0 && v < w;
+        let mut out = Image::filled(img.width(), img.height(), 0.0_f32);
+        for u in 0..h {
+            for v in 0..w {
+                let (mut num, mut den) = (0.0, 0.0);
+                for dy in -s..=s {
+                    for dx in -s..=s {
+                        if !inside(u + dy, v + dx) {
+                            continue;
+                        }
+                        let (mut sum, mut n) = (0.0, 0.0);
+                        for i in -r..=r {
+                            for j in -r..=r {
+                                if inside(u + i, v + j) && inside(u + dy + i, v + dx + j) {
+                                    sum += (at(u + i, v + j) - at(u + dy + i, v + dx + j)).powi(2);
+                                    n += 1.0;
+                                }
+                            }
+                        }
+                        let weight = (-(sum / n) / (f.h_parameter * f.h_parameter)).exp();
+                        num += weight * at(u + dy, v + dx);
+                        den += weight;
+                    }
+                }
+                out.set(u as usize, v as usize, (num / den) as f32);
+            }
+        }
+        out
+    }
+
+    /// Property: the running-sum NL-means equals the definition evaluated literally (patches
+    /// and search windows clipped at the borders), for several patch and search sizes.
+    #[test]
+    fn nl_means_equals_definition() {
+        let mut state = 21u64;
+        let (w, h) = (23, 19);
+        let img = Image::from_vec(
+            w,
+            h,
+            (0..w * h)
+                .map(|k| {
+                    state = state
+                        .wrapping_mul(6364136223846793005)
+                        .wrapping_add(1442695040888963407);
+                    (k % 7) as f32 * 3.0 + ((state >> 40) % 20) as f32
+                })
+                .collect(),
+        )
+        .unwrap();
+        for (box_size, search_area_box_size, h_parameter) in
+            [(3, 5, 11.0), (5, 3, 7.0), (1, 2, 5.0), (7, 4, 20.0)]
+        {
+            let f = NlMeans {
+                box_size,
+                search_area_box_size,
+                h_parameter,
+            };
+            let fast = f.apply(&[&img]).unwrap();
+            let slow = nl_means_brute(&f, &img);
+            for (k, (a, b)) in fast.as_slice().iter().zip(slow.as_slice()).enumerate() {
+                assert!(
+                    (a - b).abs() < 2e-3 * b.abs().max(1.0),
+                    "{f:?} pixel {k}: {a} vs {b}"
+                );
+            }
+        }
+    }
+
+    /// Property: the polynomial exp is within 2e-6 of exp(-x) over the range the weights use,
+    /// and exactly 0 far out.
+    #[test]
+    fn exp_neg_is_accurate() {
+        for k in 0..200_000 {
+            let x = k as f32 * 1e-3;
+            let e = (-f64::from(x)).exp();
+            assert!((f64::from(exp_neg(x)) - e).abs() < 2e-6, "x = {x}");
+        }
+        assert_eq!(exp_neg(1e6), 0.0);
+        assert_eq!(exp_neg(0.0), 1.0);
+    }
+
+    /// Property: every backend gives the same NL-means image, bit for bit.
+    #[test]
+    fn nl_means_backends_agree() {
+        let img = Image::from_vec(40, 33, (0..40 * 33).map(|k| ((k * 7919) % 251) as f32).collect()).unwrap();
+        let f = NlMeans {
+            box_size: 3,
+            search_area_box_size: 4,
+            h_parameter: 30.0,
+        };
+        let mut outs = Vec::new();
+        for backend in Backend::available() {
+            let mut out = Image::filled(40, 33, 0.0_f32);
+            let inv_h2 = (1.0 / (f.h_parameter * f.h_parameter)) as f32;
+            for (b, rows) in out.as_mut_slice().chunks_mut(16 * 40).enumerate() {
+                f.band(&img, b * 16, 16, rows, inv_h2, backend);
+            }
+            outs.push(out);
+        }
+        assert!(outs.windows(2).all(|p| p[0] == p[1]));
     }
 }
