@@ -10,6 +10,7 @@ pub mod camera;
 pub mod error;
 pub mod feature;
 pub mod filter;
+pub mod fusion;
 pub mod grid;
 pub mod image;
 pub mod io;

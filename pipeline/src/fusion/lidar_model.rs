@@ -1,0 +1,292 @@
+//! The LIDAR sensor model of section 4.2.4.3.1 (figure 53), applied as in Algorithm 1.
+
+use super::raycast::cast;
+use super::{EvidenceMap, FusionSpace, ModelReport};
+use rayon::prelude::*;
+
+/// The LIDAR sensor model (section 4.2.4.3.1, figure 53; Algorithm 1 of appendix H).
+///
+/// For a low-attenuation return at range `r` along its ray, a voxel whose ray interval is
+/// `[s0, s1)` receives occupied evidence equal to the probability mass of the return
+/// distribution `N(r, sigma_m)` over that interval, capped at `cap`; masses below
+/// `min_evidence` count as none ("along the ray before and after the bulk of the distribution
+/// [the evidence] has a value of 0"). Voxels before the return without occupied evidence
+/// receive free evidence `cap`; the voxel of the return and beyond receive no free evidence.
+/// A high-attenuation return gives the same free evidence and no occupied evidence (eq. 15).
+/// Over all points a voxel keeps the largest evidence of each kind, and its free evidence is
+/// set to 0 wherever any point gave it occupied evidence (Algorithm 1, line 22). The seed's
+/// halving before fusion is left to the caller ([`EvidenceMap::scale`]).
+///
+/// ```
+/// use pipeline::fusion::{FusionSpace, LevelSpec, LidarSensorModel};
+/// // A 1D row of 0.1 m voxels along x and a return at 2.002 m (figure 53).
+/// let space = FusionSpace::new(&[LevelSpec { voxel_size: 0.1, lo: [0.0, 0.0, 0.0], hi: [2.4, 0.1, 0.1] }]).unwrap();
+/// let (map, _) = LidarSensorModel::default().apply(&space, [0.0, 0.05, 0.05], &[[2.002, 0.05, 0.05]], &[]);
+/// let grid = &space.levels()[0];
+/// let voxel = |x: f64| grid.linear(grid.index_of([x, 0.05, 0.05]).unwrap());
+/// // The return straddles the face at 2.0 m: the mass splits over two voxels.
+/// assert!((map.occupied[0][voxel(2.05)] - 0.590).abs() < 0.005);
+/// assert!((map.occupied[0][voxel(1.95)] - 0.410).abs() < 0.005);
+/// assert_eq!(map.free[0][voxel(1.95)], 0.0);
+/// assert_eq!(map.free[0][voxel(1.55)], 0.99);
+/// assert_eq!(map.free[0][voxel(2.25)], 0.0);
+/// ```
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct LidarSensorModel {
+    /// Standard deviation of a return, m (8.8 mm, section 4.2.4.3.1).
+    pub sigma_m: f64,
+    /// Largest evidence of either kind (0.99).
+    pub cap: f32,
+    /// Occupied masses below this are no evidence.
+    pub min_evidence: f32,
+    /// How far past the return the ray is traced, in sigmas.
+    pub tail_sigmas: f64,
+}
+
+impl Default for LidarSensorModel {
+    fn default() -> Self {
+        Self {
+            sigma_m: 0.0088,
+            cap: 0.99,
+            min_evidence: 0.005,
+            tail_sigmas: 4.0,
+        }
+    }
+}
+
+/// Per-thread accumulation of Algorithm 1.
+struct Acc {
+    occupied: Vec<Vec<f32>>,
+    free: Vec<Vec<bool>>,
+    report: ModelReport,
+}
+
+impl LidarSensorModel {
+    /// Applies the model to one pair of low- and high-attenuation point clouds whose rays start
+    /// at `origin` (all in the fusion frame). Points that are not finite or sit on the origin
+    /// are skipped and counted; points outside every level still give free evidence along the
+    /// part of their ray inside the space, and are counted.
+    pub fn apply(
+        &self,
+        space: &FusionSpace,
+        origin: [f64; 3],
+        low: &[[f64; 3]],
+        high: &[[f64; 3]],
+    ) -> (EvidenceMap, ModelReport) {
+        let levels = space.levels();
+        let new_acc = || Acc {
+            occupied: levels.iter().map(|g| vec![0.0; g.len()]).collect(),
+            free: levels.iter().map(|g| vec![false; g.len()]).collect(),
+            report: ModelReport::default(),
+        };
+        let jobs: Vec<(&[[f64; 3]], bool)> = split(low, true).chain(split(high, false)).collect();
+        let accs: Vec<Acc> = jobs
+            .into_par_iter()
+            .map(|(points, is_low)| {
+                let mut acc = new_acc();
+                for &p in points {
+                    self.trace(space, origin, p, is_low, &mut acc);
+                }
+                acc
+            })
+            .collect();
+        // Merge (max and or: independent of the order and of the split).
+        let mut map = EvidenceMap::vacuous(space);
+        let mut report = ModelReport::default();
+        let mut any_occupied: Vec<Vec<bool>> = levels.iter().map(|g| vec![false; g.len()]).collect();
+        let mut free: Vec<Vec<bool>> = levels.iter().map(|g| vec![false; g.len()]).collect();
+        for acc in accs {
+            report.merge(&acc.report);
+            for k in 0..levels.len() {
+                for (li, &o) in acc.occupied[k].iter().enumerate() {
+                    if o > 0.0 {
+                        any_occupied[k][li] = true;
+                        map.occupied[k][li] = map.occupied[k][li].max(o);
+                    }
+                }
+                for (f, &x) in free[k].iter_mut().zip(&acc.free[k]) {
+                    *f |= x;
+                }
+            }
+        }
+        for k in 0..levels.len() {
+            for li in 0..levels[k].len() {
+                // Algorithm 1, line 22: no free evidence where there is occupied evidence.
+                map.free[k][li] = if free[k][li] && !any_occupied[k][li] {
+                    self.cap
+                } else {
+                    0.0
+                };
+            }
+        }
+        (map, report)
+    }
+
+    fn trace(&self, space: &FusionSpace, origin: [f64; 3], p: [f64; 3], is_low: bool, acc: &mut Acc) {
+        let d: [f64; 3] = std::array::from_fn(|a| p[a] - origin[a]);
+        let r = (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt();
+        if !(r.is_finite() && r > 1e-9) {
+            acc.report.skipped_invalid += 1;
+            return;
+        }
+        acc.report.used += 1;
+        let dir = d.map(|x| x / r);
+        let levels = space.levels();
+        if levels.iter().all(|g| g.index_of(p).is_none()) {
+            acc.report.outside += 1;
+        }
+        let sigma = self.sigma_m;
+        let reach = r + self.tail_sigmas * sigma;
+        let near = r - self.tail_sigmas * sigma;
+        for (k, grid) in levels.iter().enumerate() {
+            let (occ, free) = (&mut acc.occupied[k], &mut acc.free[k]);
+            cast(grid, origin, dir, reach, |li, s0, s1| {
+                let mass = if s1 > near {
+                    (normal_cdf((s1 - r) / sigma) - normal_cdf((s0 - r) / sigma)) as f32
+                } else {
+                    0.0
+                };
+                if mass >= self.min_evidence {
+                    if is_low {
+                        occ[li] = occ[li].max(mass.min(self.cap));
+                    }
+                } else if s0 < r {
+                    free[li] = true;
+                }
+            });
+        }
+    }
+}
+
+/// Slices of a cloud for the worker threads (a fixed split: the result does not depend on it).
+pub(crate) fn split<T>(points: &[T], flag: bool) -> impl Iterator<Item = (&[T], bool)> {
+    points
+        .chunks(points.len().div_ceil(8).max(1024))
+        .map(move |c| (c, flag))
+}
+
+/// The standard normal distribution function, from the complementary error function of
+/// Numerical Recipes (`erfcc`, fractional error below 1.2e-7).
+pub(crate) fn normal_cdf(x: f64) -> f64 {
+    let z = x.abs() / std::f64::consts::SQRT_2;
+    let t = 1.0 / (1.0 + 0.5 * z);
+    let poly = -z * z - 1.26551223
+        + t * (1.00002368
+            + t * (0.37409196
+                + t * (0.09678418
+                    + t * (-0.18628806
+                        + t * (0.27886807
+                            + t * (-1.13520398 + t * (1.48851587 + t * (-0.82215223 + t * 0.17087277))))))));
+    let erfc = t * poly.exp();
+    if x >= 0.0 { 1.0 - 0.5 * erfc } else { 0.5 * erfc }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::fusion::LevelSpec;
+
+    fn row() -> FusionSpace {
+        FusionSpace::new(&[LevelSpec {
+            voxel_size: 0.1,
+            lo: [0.0, 0.0, 0.0],
+            hi: [3.2, 0.1, 0.1],
+        }])
+        .unwrap()
+    }
+
+    /// Property: the normal distribution function is accurate.
+    #[test]
+    fn normal_cdf_values() {
+        for (x, p) in [
+            (0.0, 0.5),
+            (1.0, 0.841344746),
+            (-1.96, 0.024997895),
+            (3.0, 0.998650102),
+        ] {
+            assert!((normal_cdf(x) - p).abs() < 2e-7, "{x}");
+        }
+    }
+
+    /// Property: the profile of figure 53 for a return at 2.002 m (sensor at 0): occupied
+    /// evidence only in the two voxels around the return, summing to the whole mass; free
+    /// evidence 0.99 up to them and none from the return on; a high-attenuation return gives
+    /// the same free profile and no occupied evidence.
+    #[test]
+    fn figure_53_profile() {
+        let space = row();
+        let grid = &space.levels()[0];
+        let model = LidarSensorModel::default();
+        let (low, rep) = model.apply(&space, [0.0, 0.05, 0.05], &[[2.002, 0.05, 0.05]], &[]);
+        assert_eq!(rep.used, 1);
+        let (high, _) = model.apply(&space, [0.0, 0.05, 0.05], &[], &[[2.002, 0.05, 0.05]]);
+        for ix in 0..grid.dims[0] {
+            let li = grid.linear([ix, 0, 0]);
+            // The ray is traced to 4 sigma past the return.
+            let (s0, s1) = (ix as f64 * 0.1, ((ix + 1) as f64 * 0.1).min(2.002 + 4.0 * 0.0088));
+            let expect_occ = if ix == 19 || ix == 20 {
+                (normal_cdf((s1 - 2.002) / 0.0088) - normal_cdf((s0 - 2.002) / 0.0088)) as f32
+            } else {
+                0.0
+            };
+            assert!(
+                (low.occupied[0][li] - expect_occ).abs() < 1e-6,
+                "occupied at {ix}: {} vs {expect_occ}",
+                low.occupied[0][li]
+            );
+            let expect_free = if ix < 19 { 0.99 } else { 0.0 };
+            assert_eq!(low.free[0][li], expect_free, "free at {ix}");
+            assert_eq!(high.free[0][li], expect_free, "high free at {ix}");
+            assert_eq!(high.occupied[0][li], 0.0);
+        }
+        let total = low.occupied[0][grid.linear([19, 0, 0])] + low.occupied[0][grid.linear([20, 0, 0])];
+        assert!((total - 1.0).abs() < 1e-4);
+    }
+
+    /// Property: over several points a voxel keeps the largest evidence, and a voxel with
+    /// occupied evidence from one point loses the free evidence another gives it.
+    #[test]
+    fn maximum_and_occupied_precedence() {
+        let space = row();
+        let grid = &space.levels()[0];
+        let model = LidarSensorModel::default();
+        let (map, _) = model.apply(
+            &space,
+            [0.0, 0.05, 0.05],
+            &[[1.05, 0.05, 0.05], [2.55, 0.05, 0.05]],
+            &[],
+        );
+        let at = |x: f64| grid.linear(grid.index_of([x, 0.05, 0.05]).unwrap());
+        assert_eq!(map.occupied[0][at(1.05)], 0.99);
+        assert_eq!(map.free[0][at(1.05)], 0.0, "free removed where occupied");
+        assert_eq!(map.free[0][at(1.55)], 0.99);
+        assert_eq!(map.occupied[0][at(2.55)], 0.99);
+    }
+
+    /// Property: invalid points are skipped and counted, points outside the space counted, and
+    /// the result does not depend on how the cloud is split among threads.
+    #[test]
+    fn invalid_and_outside_points() {
+        let space = row();
+        let model = LidarSensorModel::default();
+        let pts = [
+            [f64::NAN, 0.05, 0.05],
+            [0.0, 0.05, 0.05],
+            [5.0, 0.05, 0.05],
+            [1.0, 0.05, 0.05],
+        ];
+        let (map, rep) = model.apply(&space, [0.0, 0.05, 0.05], &pts, &[]);
+        assert_eq!((rep.used, rep.skipped_invalid, rep.outside), (2, 2, 1));
+        // The outside point still clears the row up to the end of the space.
+        let grid = &space.levels()[0];
+        assert_eq!(map.free[0][grid.linear([30, 0, 0])], 0.99);
+        let many: Vec<[f64; 3]> = (0..5000)
+            .map(|k| [0.5 + (k % 250) as f64 * 0.01, 0.05, 0.05])
+            .collect();
+        let (a, _) = model.apply(&space, [0.0, 0.05, 0.05], &many, &[]);
+        let mut rev = many.clone();
+        rev.reverse();
+        let (b, _) = model.apply(&space, [0.0, 0.05, 0.05], &rev, &[]);
+        assert_eq!(a, b);
+    }
+}

@@ -1,0 +1,460 @@
+//! LIDAR pre-processing (section 4.2.4.1, figures 50-51): a spatial outlier filter and the
+//! intensity-distance threshold that splits low- from high-attenuation returns.
+
+use crate::{PipelineError, PointCloud};
+use rayon::prelude::*;
+use std::collections::HashMap;
+use std::path::Path;
+
+/// Radius outlier removal: a point is an outlier when fewer than `min_neighbors` other points
+/// lie within `radius_m` of it. Smoke returns are scattered through a volume, surfaces are
+/// sampled densely along each scan line, so isolated returns are mostly smoke (figure 50c).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct OutlierFilter {
+    /// Neighbourhood radius, m.
+    pub radius_m: f64,
+    /// Least number of neighbours to keep a point.
+    pub min_neighbors: usize,
+}
+
+impl Default for OutlierFilter {
+    fn default() -> Self {
+        Self {
+            radius_m: 0.1,
+            min_neighbors: 3,
+        }
+    }
+}
+
+impl OutlierFilter {
+    /// For each point, whether it is kept (not an outlier). Non-finite points are outliers.
+    pub fn keep(&self, points: &[[f64; 3]]) -> Vec<bool> {
+        let r = self.radius_m;
+        if !(r > 0.0 && r.is_finite()) || self.min_neighbors == 0 {
+            return points.iter().map(|p| p.iter().all(|x| x.is_finite())).collect();
+        }
+        let cell = |p: &[f64; 3]| -> [i64; 3] { std::array::from_fn(|a| (p[a] / r).floor() as i64) };
+        let mut grid: HashMap<[i64; 3], Vec<u32>> = HashMap::new();
+        for (i, p) in points.iter().enumerate() {
+            if p.iter().all(|x| x.is_finite()) {
+                grid.entry(cell(p)).or_default().push(i as u32);
+            }
+        }
+        let r2 = r * r;
+        points
+            .par_iter()
+            .enumerate()
+            .map(|(i, p)| {
+                if !p.iter().all(|x| x.is_finite()) {
+                    return false;
+                }
+                let c = cell(p);
+                let mut count = 0;
+                for dz in -1..=1 {
+                    for dy in -1..=1 {
+                        for dx in -1..=1 {
+                            let Some(list) = grid.get(&[c[0] + dx, c[1] + dy, c[2] + dz]) else {
+                                continue;
+                            };
+                            for &j in list {
+                                if j as usize == i {
+                                    continue;
+                                }
+                                let q = &points[j as usize];
+                                let d2 = (0..3).map(|a| (p[a] - q[a]).powi(2)).sum::<f64>();
+                                if d2 <= r2 {
+                                    count += 1;
+                                    if count >= self.min_neighbors {
+                                        return true;
+                                    }
+                                }
+                            }
+                        }
+                    }
+                }
+                false
+            })
+            .collect()
+    }
+}
+
+/// The intensity-distance threshold curve of figure 50: returns below it are
+/// high-attenuation. Fitted to the lower envelope of a clear-condition cloud: the distances are
+/// binned (equal widths in log distance), each bin's `quantile` of intensity taken, smoothed by
+/// a running median of three bins, scaled by `margin`, and joined piecewise-linearly in
+/// log-log coordinates (constant beyond the first and last knot). The seed leaves the curve's
+/// shape open; this one follows the data without assuming a law.
+///
+/// ```
+/// use pipeline::fusion::ThresholdCurve;
+/// let curve = ThresholdCurve::from_knots(vec![(1.0, 1000.0), (4.0, 100.0)]).unwrap();
+/// assert!((curve.threshold(2.0) - 316.2).abs() < 0.1);
+/// assert!(curve.is_low_attenuation(2.0, 400.0));
+/// assert!(!curve.is_low_attenuation(2.0, 200.0));
+/// ```
+#[derive(Clone, Debug, PartialEq)]
+pub struct ThresholdCurve {
+    /// (distance m, intensity) knots, distances increasing.
+    knots: Vec<(f64, f64)>,
+}
+
+/// Options of [`ThresholdCurve::fit`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct CurveFit {
+    /// Distance bins.
+    pub bins: usize,
+    /// Intensity quantile per bin taken as the envelope.
+    pub quantile: f64,
+    /// Factor applied to the envelope.
+    pub margin: f64,
+    /// Least points in a bin to make a knot.
+    pub min_points: usize,
+}
+
+impl Default for CurveFit {
+    fn default() -> Self {
+        Self {
+            bins: 24,
+            quantile: 0.005,
+            margin: 0.9,
+            min_points: 20,
+        }
+    }
+}
+
+impl ThresholdCurve {
+    /// A curve through the given knots (distances strictly increasing, both positive).
+    pub fn from_knots(knots: Vec<(f64, f64)>) -> Result<Self, PipelineError> {
+        if knots.is_empty() {
+            return Err(PipelineError::invalid(
+                "threshold curve",
+                "no knots",
+                "needs at least one knot",
+            ));
+        }
+        for (k, &(d, i)) in knots.iter().enumerate() {
+            if !(d.is_finite() && d > 0.0 && i.is_finite() && i > 0.0) {
+                return Err(PipelineError::invalid(
+                    &format!("threshold curve knot {k}"),
+                    format!("({d}, {i})"),
+                    "distance and intensity must be finite and > 0",
+                ));
+            }
+            if k > 0 && d <= knots[k - 1].0 {
+                return Err(PipelineError::invalid(
+                    &format!("threshold curve knot {k}"),
+                    d,
+                    "distances must increase",
+                ));
+            }
+        }
+        Ok(Self { knots })
+    }
+
+    /// Fits the curve to a clear-condition cloud (distances from its origin).
+    pub fn fit(cloud: &PointCloud, options: &CurveFit) -> Result<Self, PipelineError> {
+        let samples: Vec<(f64, f64)> = cloud
+            .points
+            .iter()
+            .filter_map(|p| {
+                let r = (0..3)
+                    .map(|a| (p.position[a] - cloud.origin[a]).powi(2))
+                    .sum::<f64>()
+                    .sqrt();
+                let i = f64::from(p.intensity);
+                (r.is_finite() && r > 0.0 && i.is_finite() && i > 0.0).then_some((r, i))
+            })
+            .collect();
+        if samples.len() < options.min_points.max(2) {
+            return Err(PipelineError::invalid(
+                "baseline cloud",
+                format!("{} usable points", samples.len()),
+                "too few returns with positive distance and intensity to fit the threshold curve",
+            ));
+        }
+        if !(options.bins >= 1 && (0.0..1.0).contains(&options.quantile) && options.margin > 0.0) {
+            return Err(PipelineError::invalid(
+                "curve fit",
+                format!("{options:?}"),
+                "needs bins >= 1, 0 <= quantile < 1, margin > 0",
+            ));
+        }
+        let (lo, hi) = samples
+            .iter()
+            .fold((f64::INFINITY, 0.0_f64), |(a, b), &(r, _)| (a.min(r), b.max(r)));
+        let (llo, lhi) = (lo.ln(), hi.ln() + 1e-9);
+        let width = ((lhi - llo) / options.bins as f64).max(1e-9);
+        let mut bins: Vec<Vec<(f64, f64)>> = vec![Vec::new(); options.bins];
+        for &(r, i) in &samples {
+            let b = (((r.ln() - llo) / width) as usize).min(options.bins - 1);
+            bins[b].push((r.ln(), i.ln()));
+        }
+        let mut raw: Vec<(f64, f64)> = Vec::new();
+        for mut bin in bins.into_iter().filter(|b| b.len() >= options.min_points) {
+            bin.sort_by(|a, b| a.1.total_cmp(&b.1));
+            let q = bin[((bin.len() - 1) as f64 * options.quantile).floor() as usize].1;
+            let centre = bin.iter().map(|x| x.0).sum::<f64>() / bin.len() as f64;
+            raw.push((centre, q));
+        }
+        if raw.is_empty() {
+            return Err(PipelineError::invalid(
+                "baseline cloud",
+                format!("{} points", samples.len()),
+                "no distance bin holds enough points to fit the threshold curve",
+            ));
+        }
+        let knots = (0..raw.len())
+            .map(|k| {
+                let mut w: Vec<f64> = raw[k.saturating_sub(1)..(k + 2).min(raw.len())]
+                    .iter()
+                    .map(|x| x.1)
+                    .collect();
+                w.sort_by(f64::total_cmp);
+                let median = w[w.len() / 2];
+                (raw[k].0.exp(), median.exp() * options.margin)
+            })
+            .collect();
+        Self::from_knots(knots)
+    }
+
+    /// The threshold intensity at a distance.
+    pub fn threshold(&self, distance_m: f64) -> f64 {
+        let k = &self.knots;
+        if distance_m <= k[0].0 {
+            return k[0].1;
+        }
+        if distance_m >= k[k.len() - 1].0 {
+            return k[k.len() - 1].1;
+        }
+        let j = k.partition_point(|x| x.0 <= distance_m);
+        let ((d0, i0), (d1, i1)) = (k[j - 1], k[j]);
+        let t = (distance_m.ln() - d0.ln()) / (d1.ln() - d0.ln());
+        (i0.ln() + t * (i1.ln() - i0.ln())).exp()
+    }
+
+    /// Whether a return is at or above the curve.
+    pub fn is_low_attenuation(&self, distance_m: f64, intensity: f64) -> bool {
+        intensity >= self.threshold(distance_m)
+    }
+
+    /// The knots.
+    pub fn knots(&self) -> &[(f64, f64)] {
+        &self.knots
+    }
+
+    /// Writes the curve as CSV `distance_m,intensity`.
+    pub fn save(&self, path: &Path) -> Result<(), PipelineError> {
+        let mut text = String::from("distance_m,intensity\n");
+        for (d, i) in &self.knots {
+            text.push_str(&format!("{d},{i}\n"));
+        }
+        let tmp = path.with_extension("csv.partial");
+        std::fs::write(&tmp, text).map_err(|e| PipelineError::file(&tmp, e))?;
+        std::fs::rename(&tmp, path).map_err(|e| PipelineError::file(path, e))
+    }
+
+    /// Reads a curve written by [`ThresholdCurve::save`].
+    pub fn load(path: &Path) -> Result<Self, PipelineError> {
+        let text = std::fs::read_to_string(path).map_err(|e| PipelineError::file(path, e))?;
+        let mut lines = text.lines().enumerate();
+        match lines.next() {
+            Some((_, h)) if h.trim() == "distance_m,intensity" => {}
+            _ => {
+                return Err(PipelineError::file(
+                    path,
+                    "line 1: expected the header distance_m,intensity",
+                ));
+            }
+        }
+        let mut knots = Vec::new();
+        for (n, line) in lines {
+            if line.trim().is_empty() {
+                continue;
+            }
+            let parse = |s: Option<&str>| s.and_then(|x| x.trim().parse::<f64>().ok());
+            let mut f = line.split(',');
+            match (parse(f.next()), parse(f.next()), f.next()) {
+                (Some(d), Some(i), None) => knots.push((d, i)),
+                _ => {
+                    return Err(PipelineError::file(
+                        path,
+                        format!("line {}: expected two numbers, got {line:?}", n + 1),
+                    ));
+                }
+            }
+        }
+        Self::from_knots(knots).map_err(|e| PipelineError::file(path, e))
+    }
+}
+
+/// The low- and high-attenuation clouds of figure 51.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Separation {
+    /// Per input point: in the low-attenuation cloud.
+    pub low: Vec<bool>,
+    /// Per input point: removed as a spatial outlier (then it is in neither cloud).
+    pub outlier: Vec<bool>,
+}
+
+impl Separation {
+    /// Positions of the low-attenuation points.
+    pub fn low_points(&self, cloud: &PointCloud) -> Vec<[f64; 3]> {
+        cloud
+            .points
+            .iter()
+            .zip(&self.low)
+            .filter(|&(_, &l)| l)
+            .map(|(p, _)| p.position)
+            .collect()
+    }
+
+    /// Positions of the high-attenuation points (below the curve, not outliers).
+    pub fn high_points(&self, cloud: &PointCloud) -> Vec<[f64; 3]> {
+        cloud
+            .points
+            .iter()
+            .zip(self.low.iter().zip(&self.outlier))
+            .filter(|&(_, (&l, &o))| !l && !o)
+            .map(|(p, _)| p.position)
+            .collect()
+    }
+}
+
+/// Figure 51: spatial outlier removal, then the threshold curve. Outliers are dropped from both
+/// clouds (they are neither trusted as surfaces nor used for free space).
+pub fn separate(cloud: &PointCloud, filter: &OutlierFilter, curve: &ThresholdCurve) -> Separation {
+    let positions: Vec<[f64; 3]> = cloud.points.iter().map(|p| p.position).collect();
+    let keep = filter.keep(&positions);
+    let low = cloud
+        .points
+        .iter()
+        .zip(&keep)
+        .map(|(p, &k)| {
+            let r = (0..3)
+                .map(|a| (p.position[a] - cloud.origin[a]).powi(2))
+                .sum::<f64>()
+                .sqrt();
+            k && curve.is_low_attenuation(r, f64::from(p.intensity))
+        })
+        .collect();
+    Separation {
+        low,
+        outlier: keep.iter().map(|k| !k).collect(),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::{LidarPoint, ReturnLabel};
+
+    fn point(position: [f64; 3], intensity: f32, label: ReturnLabel) -> LidarPoint {
+        LidarPoint {
+            position,
+            range_m: (position[0].powi(2) + position[1].powi(2) + position[2].powi(2)).sqrt(),
+            intensity,
+            echo: 0,
+            scan: 0,
+            beam: 0,
+            label,
+        }
+    }
+
+    /// A synthetic cloud: walls sampled densely with intensity ~ 3000 / r^2 (times a random
+    /// factor in [0.5, 1.5]), and smoke returns scattered near the sensor with weak
+    /// intensities.
+    fn synthetic(seed: u64, smoke: usize) -> PointCloud {
+        let mut s = seed;
+        let mut next = move || {
+            s = s
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (s >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let mut points = Vec::new();
+        for k in 0..20000 {
+            let r = 0.8 + 6.0 * (k as f64 / 20000.0);
+            let az = (k % 200) as f64 * 0.005 - 0.5;
+            let p = [r * az.cos(), r * az.sin(), 0.3 * ((k / 200) % 3) as f64];
+            let i = (3000.0 / (r * r) * (0.5 + next())) as f32;
+            points.push(point(p, i, ReturnLabel::Surface(1)));
+        }
+        for _ in 0..smoke {
+            let p = [0.5 + 2.0 * next(), 2.0 * next() - 1.0, 1.5 * next()];
+            points.push(point(p, (2.0 + 8.0 * next()) as f32, ReturnLabel::Smoke));
+        }
+        PointCloud {
+            points,
+            origin: [0.0; 3],
+        }
+    }
+
+    /// Property: fitted on a clear cloud, the curve keeps almost every wall return of a smoky
+    /// cloud and moves almost every smoke return to the high-attenuation cloud.
+    #[test]
+    fn threshold_curve_separates_known_labels() {
+        let clear = synthetic(1, 0);
+        let curve = ThresholdCurve::fit(&clear, &CurveFit::default()).unwrap();
+        let smoky = synthetic(2, 3000);
+        let sep = separate(&smoky, &OutlierFilter::default(), &curve);
+        let (mut walls_low, mut walls, mut smoke_low, mut smoke) = (0, 0, 0, 0);
+        for (p, &low) in smoky.points.iter().zip(&sep.low) {
+            match p.label {
+                ReturnLabel::Smoke => {
+                    smoke += 1;
+                    smoke_low += low as usize;
+                }
+                _ => {
+                    walls += 1;
+                    walls_low += low as usize;
+                }
+            }
+        }
+        assert!(
+            walls_low as f64 > 0.97 * walls as f64,
+            "{walls_low} of {walls} walls kept"
+        );
+        assert!(
+            (smoke_low as f64) < 0.01 * smoke as f64,
+            "{smoke_low} of {smoke} smoke kept"
+        );
+    }
+
+    /// Property: the curve round-trips through its file, and bad files and clouds give clear
+    /// errors.
+    #[test]
+    fn save_load_and_errors() {
+        let curve = ThresholdCurve::fit(&synthetic(3, 0), &CurveFit::default()).unwrap();
+        let dir = std::env::temp_dir().join(format!("smokebench-curve-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let path = dir.join("curve.csv");
+        curve.save(&path).unwrap();
+        let back = ThresholdCurve::load(&path).unwrap();
+        for (a, b) in curve.knots().iter().zip(back.knots()) {
+            assert!((a.0 - b.0).abs() < 1e-9 * a.0 && (a.1 - b.1).abs() < 1e-9 * a.1);
+        }
+        std::fs::write(&path, "distance_m,intensity\n1.0,abc\n").unwrap();
+        let e = ThresholdCurve::load(&path).unwrap_err().to_string();
+        assert!(e.contains("line 2") && e.contains("curve.csv"), "{e}");
+        let empty = PointCloud::default();
+        assert!(
+            ThresholdCurve::fit(&empty, &CurveFit::default())
+                .unwrap_err()
+                .to_string()
+                .contains("baseline")
+        );
+        std::fs::remove_dir_all(&dir).ok();
+    }
+
+    /// Property: isolated points are outliers, points on a dense line are not; NaN points are
+    /// outliers.
+    #[test]
+    fn outlier_filter() {
+        let mut pts: Vec<[f64; 3]> = (0..50).map(|k| [k as f64 * 0.02, 0.0, 0.0]).collect();
+        pts.push([5.0, 5.0, 5.0]);
+        pts.push([f64::NAN, 0.0, 0.0]);
+        let keep = OutlierFilter::default().keep(&pts);
+        assert!(keep[..50].iter().all(|&k| k));
+        assert!(!keep[50] && !keep[51]);
+    }
+}
