@@ -292,6 +292,69 @@ pub fn run(quick: bool) -> Result<Vec<BenchFigure>, EvalError> {
         };
         run().map_or(0.0, |n| n as f64)
     });
+    // One fusion frame (section 4.2): the dense-smoke 5-s cloud separated with a curve fitted
+    // to the clear cloud, the LWIR cloud of the preprocessing above, three levels, both sensor
+    // models, Dempster, thresholds, and the metrics against exact voxel truth.
+    let clear = lidar.cloud(&scenario.world, 0.0, 5.0, 0, 1);
+    let smoky = lidar.cloud(&scenario.world, 300.0, 5.0, 0, 1);
+    let curve = pipeline::fusion::ThresholdCurve::fit(&clear, &Default::default())?;
+    let stereo = {
+        let aligned = pipeline::alignment::align(
+            &raw_l,
+            &raw_r,
+            pipeline::alignment::AlignMethod::Offset,
+            &Default::default(),
+        )?;
+        let (ul, ur) = (map_l.apply(&raw_l, 0.0), map_r.apply(&aligned.right, 0.0));
+        let (fl, fr, _) = pipeline::filter::apply_to_pair(ch4_filter.as_ref(), &[&ul], &[&ur])?;
+        let d = sad.compute(
+            &pipeline::stereo::sobel_magnitude(&fl),
+            &pipeline::stereo::sobel_magnitude(&fr),
+        )?;
+        let filled = pipeline::stereo::fill_in_diamond(&d.disparity, 2, 0.5)?;
+        pipeline::stereo::disparity_to_cloud(
+            &filled,
+            &d.cost,
+            &pair.left.camera,
+            pair.baseline_m,
+            &pair.left.world_from_camera.to_isometry(),
+        )
+    };
+    let lidar_origin = smoky.origin;
+    let space = pipeline::fusion::FusionSpace::seed_levels(lidar_origin, Some((0.0, 2.44)))?;
+    let truth =
+        crate::fusion_metrics::truth_states(&scenario.world.geometry, &space, lidar_origin, 30.0, true);
+    let fusion = pipeline::fusion::Fusion::new(space);
+    let mut visits = 0u64;
+    let fusion_s = median_seconds(trials.min(5), trial_seconds, || {
+        let sep = pipeline::fusion::separate(&smoky, &Default::default(), &curve);
+        let frame = pipeline::fusion::Frame {
+            lidar_origin,
+            low: sep.low_points(&smoky),
+            high: sep.high_points(&smoky),
+            lwir: Some(stereo.clone()),
+        };
+        let ff = pipeline::fusion::FrameFusion::new(&fusion, &frame);
+        let Ok(fused) = ff.fuse(pipeline::fusion::Variant::Ds, &mut None) else {
+            return 0.0;
+        };
+        visits = ff.lidar().1.voxel_visits + ff.lwir().1.voxel_visits;
+        let mut acc = 0.0;
+        for state in [
+            pipeline::fusion::VoxelState::Occupied,
+            pipeline::fusion::VoxelState::Free,
+        ] {
+            acc += crate::fusion_metrics::score(
+                &fusion.space,
+                &fused.states,
+                &truth,
+                state,
+                crate::fusion_metrics::Region::Overall,
+            )
+            .accuracy;
+        }
+        acc
+    });
     let smoke_detail =
         format!("{per_frame}; plus the exact two-zone optical depth camera-to-hit at 11 um, t = 300 s");
     Ok(vec![
@@ -371,6 +434,18 @@ pub fn run(quick: bool) -> Result<Vec<BenchFigure>, EvalError> {
             value: 1.0 / preprocess_s,
             unit: "pairs/s".into(),
             detail: "align, undistort, WienerFC (3, 32, 5), Sobel, bi-SAD (5, 0-64), fill-in, cloud of the A35 pair".into(),
+        },
+        BenchFigure {
+            name: "fusion frame (ds)".into(),
+            value: fusion_s * 1e3,
+            unit: "ms".into(),
+            detail: format!(
+                "{} LIDAR points + {} LWIR points, 3 levels ({} voxels): separation, both sensor models, Dempster, thresholds, metrics; {:.0} M ray-voxel updates/s",
+                smoky.points.len(),
+                stereo.points.len(),
+                fusion.space.voxel_count(),
+                visits as f64 / fusion_s / 1e6
+            ),
         },
         BenchFigure {
             name: "light buffer build".into(),

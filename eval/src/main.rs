@@ -153,6 +153,41 @@ enum Command {
         #[arg(long, required_unless_present = "list")]
         out: Option<PathBuf>,
     },
+    /// Fuse a recorded LIDAR cloud (and an LWIR stereo cloud) into a multi-resolution voxel
+    /// map (section 4.2): writes voxels.csv and PNG slices.
+    Fuse {
+        /// LIDAR cloud: PLY with x y z intensity (ascii or binary).
+        #[arg(long)]
+        lidar: PathBuf,
+        /// Clear-condition LIDAR cloud to fit the separation curve from (writes curve.csv).
+        #[arg(long)]
+        baseline: Option<PathBuf>,
+        /// A separation curve written by an earlier run.
+        #[arg(long)]
+        curve: Option<PathBuf>,
+        /// LWIR stereo cloud: PLY with x y z disparity cost.
+        #[arg(long)]
+        lwir: Option<PathBuf>,
+        /// Fusion variant: lidar-only, lwir-only, ds, ds-no-separation, bayes, yager,
+        /// ds-accumulated.
+        #[arg(long, default_value = "ds")]
+        variant: String,
+        /// Fusion frame from LIDAR frame: 16 numbers, row-major 4x4.
+        #[arg(long, value_parser = eval::fuse_cli::parse_matrix, allow_hyphen_values = true)]
+        world_from_lidar: Option<[[f64; 4]; 4]>,
+        /// Fusion frame from left-camera frame: 16 numbers, row-major 4x4.
+        #[arg(long, value_parser = eval::fuse_cli::parse_matrix, allow_hyphen_values = true)]
+        world_from_camera: Option<[[f64; 4]; 4]>,
+        /// Height range of the voxel space, LO,HI in m (fusion frame).
+        #[arg(long, value_parser = eval::fuse_cli::parse_range, allow_hyphen_values = true)]
+        vertical: Option<(f64, f64)>,
+        /// Height of a PNG slice, m (repeatable; default the LIDAR's height).
+        #[arg(long, allow_negative_numbers = true)]
+        slice_z: Vec<f64>,
+        /// Output folder.
+        #[arg(long)]
+        out: PathBuf,
+    },
     /// Measure the speed of the hot paths on this machine.
     Bench {
         /// Fewer repetitions.
@@ -379,6 +414,34 @@ fn run(cli: Cli) -> Result<()> {
             };
             eval::pipeline_cli::run_filter(&name, &params, &input, &out)?;
             println!("{}", out.display());
+        }
+        Command::Fuse {
+            lidar,
+            baseline,
+            curve,
+            lwir,
+            variant,
+            world_from_lidar,
+            world_from_camera,
+            vertical,
+            slice_z,
+            out,
+        } => {
+            let args = eval::fuse_cli::FuseArgs {
+                lidar,
+                baseline,
+                curve,
+                lwir,
+                variant,
+                world_from_lidar,
+                world_from_camera,
+                vertical,
+                slice_z,
+                out,
+            };
+            for f in eval::fuse_cli::run_fuse(&args)? {
+                println!("{}", f.display());
+            }
         }
         Command::Bench { quick } => {
             for f in eval::bench::run(quick)? {

@@ -463,3 +463,114 @@ fn filter_command_and_list() {
     ]);
     assert_one_line_error(&o, "missing.png");
 }
+
+/// A rendered hallway LIDAR cloud (the spinning UTM-30LX-EW at t = 0), written by `render`.
+fn rendered_lidar(dir: &Path) -> PathBuf {
+    let o = smokebench(&[
+        "render",
+        "hallway-large-scale",
+        "--time",
+        "0",
+        "--out",
+        dir.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    dir.join("lidar_spin_lidar.ply")
+}
+
+#[test]
+fn fuse_command_on_recorded_clouds() {
+    let dir = temp_dir("fuse");
+    let lidar = rendered_lidar(&dir.join("render"));
+    let out = dir.join("out");
+    let o = smokebench(&[
+        "fuse",
+        "--lidar",
+        lidar.to_str().unwrap(),
+        "--baseline",
+        lidar.to_str().unwrap(),
+        "--vertical",
+        "0,2.44",
+        "--slice-z",
+        "0.3",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let csv = std::fs::read_to_string(out.join("voxels.csv")).unwrap();
+    let mut lines = csv.lines();
+    assert_eq!(
+        lines.next(),
+        Some("level,ix,iy,iz,x,y,z,size,occupied,free,state")
+    );
+    let rows: Vec<Vec<&str>> = lines.map(|l| l.split(',').collect()).collect();
+    let occupied = rows.iter().filter(|r| r[10] == "occupied").count();
+    let free = rows.iter().filter(|r| r[10] == "free").count();
+    assert!(occupied > 500 && free > 2000, "{occupied} occupied, {free} free");
+    assert!(rows.iter().all(|r| r.len() == 11 && r[10] != "unknown"));
+    assert!(out.join("slice_z0.30.png").exists() && out.join("curve.csv").exists());
+    // The stored curve is reused.
+    let again = dir.join("again");
+    let o = smokebench(&[
+        "fuse",
+        "--lidar",
+        lidar.to_str().unwrap(),
+        "--curve",
+        out.join("curve.csv").to_str().unwrap(),
+        "--variant",
+        "bayes",
+        "--out",
+        again.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    // Bad input: one line, non-zero exit.
+    let bad = dir.join("bad");
+    let o = smokebench(&[
+        "fuse",
+        "--lidar",
+        lidar.to_str().unwrap(),
+        "--out",
+        bad.to_str().unwrap(),
+    ]);
+    assert_one_line_error(&o, "--baseline");
+    let o = smokebench(&[
+        "fuse",
+        "--lidar",
+        lidar.to_str().unwrap(),
+        "--variant",
+        "dempster",
+        "--out",
+        bad.to_str().unwrap(),
+    ]);
+    assert_one_line_error(&o, "ds-no-separation");
+    let no_intensity = dir.join("xyz.ply");
+    std::fs::write(
+        &no_intensity,
+        "ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\nproperty float y\nproperty float z\nend_header\n1 2 3\n",
+    )
+    .unwrap();
+    let o = smokebench(&[
+        "fuse",
+        "--lidar",
+        no_intensity.to_str().unwrap(),
+        "--variant",
+        "ds-no-separation",
+        "--out",
+        bad.to_str().unwrap(),
+    ]);
+    assert_one_line_error(&o, "intensity");
+    let o = smokebench(&[
+        "fuse",
+        "--lidar",
+        lidar.to_str().unwrap(),
+        "--variant",
+        "ds-no-separation",
+        "--world-from-lidar",
+        "2,0,0,0,0,1,0,0,0,0,1,0,0,0,0,1",
+        "--out",
+        bad.to_str().unwrap(),
+    ]);
+    assert_one_line_error(&o, "rotation");
+    assert!(files_under(&bad).is_empty(), "{:?}", files_under(&bad));
+    std::fs::remove_dir_all(&dir).ok();
+}

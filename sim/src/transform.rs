@@ -46,6 +46,15 @@ impl RigidTransform {
         }
     }
 
+    /// The same transform as the pipeline's type (nalgebra), for handing poses to `pipeline`.
+    pub fn to_isometry(&self) -> nalgebra::Isometry3<f64> {
+        let q = self.rotation;
+        nalgebra::Isometry3::from_parts(
+            nalgebra::Translation3::new(self.translation.x, self.translation.y, self.translation.z),
+            nalgebra::UnitQuaternion::from_quaternion(nalgebra::Quaternion::new(q.w, q.x, q.y, q.z)),
+        )
+    }
+
     /// A pure translation.
     pub fn from_translation(translation: DVec3) -> Self {
         Self::new(DQuat::IDENTITY, translation)

@@ -1,6 +1,6 @@
 //! The LIDAR sensor model of section 4.2.4.3.1 (figure 53), applied as in Algorithm 1.
 
-use super::raycast::cast;
+use super::raycast::{cast_from, covered_until, inside};
 use super::{EvidenceMap, FusionSpace, ModelReport};
 use rayon::prelude::*;
 
@@ -132,20 +132,27 @@ impl LidarSensorModel {
         acc.report.used += 1;
         let dir = d.map(|x| x / r);
         let levels = space.levels();
-        if levels.iter().all(|g| g.index_of(p).is_none()) {
+        if !levels.iter().any(|g| inside(g, p)) {
             acc.report.outside += 1;
         }
         let sigma = self.sigma_m;
         let reach = r + self.tail_sigmas * sigma;
         let near = r - self.tail_sigmas * sigma;
+        let mut visits = 0u64;
+        let inv_dir = dir.map(|x| 1.0 / x);
         for (k, grid) in levels.iter().enumerate() {
             let (occ, free) = (&mut acc.occupied[k], &mut acc.free[k]);
-            cast(grid, origin, dir, reach, |li, s0, s1| {
-                let mass = if s1 > near {
-                    (normal_cdf((s1 - r) / sigma) - normal_cdf((s0 - r) / sigma)) as f32
-                } else {
-                    0.0
-                };
+            // Covered voxels (inside a finer level) are never shown or scored: skipped.
+            let start = covered_until(levels, k, origin, inv_dir);
+            cast_from(grid, origin, dir, start, reach, |li, s0, s1| {
+                visits += 1;
+                if s1 <= near {
+                    // Before the distribution: free (the common case, kept small so it
+                    // inlines into the traversal).
+                    free[li] = true;
+                    return;
+                }
+                let mass = self.mass(s0, s1, r);
                 if mass >= self.min_evidence {
                     if is_low {
                         occ[li] = occ[li].max(mass.min(self.cap));
@@ -155,6 +162,29 @@ impl LidarSensorModel {
                 }
             });
         }
+        acc.report.voxel_visits += visits;
+    }
+}
+
+impl LidarSensorModel {
+    /// The probability mass over `[s0, s1)` of `N(r, sigma)` truncated to `r +/- tail_sigmas`
+    /// sigma (the mass beyond, 6e-5 for 4 sigma, is left out): the distribution function is
+    /// evaluated only at boundaries inside the tails, and is 0 or 1 outside them.
+    #[inline(never)]
+    fn mass(&self, s0: f64, s1: f64, r: f64) -> f32 {
+        let t = self.tail_sigmas;
+        let cdf = |s: f64| {
+            let z = (s - r) / self.sigma_m;
+            // (The traced ray ends at exactly r + t sigma, up to rounding.)
+            if z >= t - 1e-9 {
+                1.0
+            } else if z <= -t {
+                0.0
+            } else {
+                normal_cdf(z)
+            }
+        };
+        (cdf(s1) - cdf(s0)) as f32
     }
 }
 
@@ -222,12 +252,12 @@ mod tests {
         let (high, _) = model.apply(&space, [0.0, 0.05, 0.05], &[], &[[2.002, 0.05, 0.05]]);
         for ix in 0..grid.dims[0] {
             let li = grid.linear([ix, 0, 0]);
-            // The ray is traced to 4 sigma past the return.
-            let (s0, s1) = (ix as f64 * 0.1, ((ix + 1) as f64 * 0.1).min(2.002 + 4.0 * 0.0088));
-            let expect_occ = if ix == 19 || ix == 20 {
-                (normal_cdf((s1 - 2.002) / 0.0088) - normal_cdf((s0 - 2.002) / 0.0088)) as f32
-            } else {
-                0.0
+            // The distribution is truncated at 4 sigma: the face at 2.0 m splits it.
+            let below = normal_cdf((2.0 - 2.002) / 0.0088) as f32;
+            let expect_occ = match ix {
+                19 => below,
+                20 => 1.0 - below,
+                _ => 0.0,
             };
             assert!(
                 (low.occupied[0][li] - expect_occ).abs() < 1e-6,
@@ -240,7 +270,7 @@ mod tests {
             assert_eq!(high.occupied[0][li], 0.0);
         }
         let total = low.occupied[0][grid.linear([19, 0, 0])] + low.occupied[0][grid.linear([20, 0, 0])];
-        assert!((total - 1.0).abs() < 1e-4);
+        assert!((total - 1.0).abs() < 1e-6);
     }
 
     /// Property: over several points a voxel keeps the largest evidence, and a voxel with
@@ -288,5 +318,46 @@ mod tests {
         rev.reverse();
         let (b, _) = model.apply(&space, [0.0, 0.05, 0.05], &rev, &[]);
         assert_eq!(a, b);
+    }
+
+    /// Property: skipping the covered part of a coarse level changes no uncovered voxel: the
+    /// coarse level of a two-level space equals that level alone wherever it is not covered.
+    #[test]
+    fn covered_skip_changes_nothing_visible() {
+        let fine = LevelSpec {
+            voxel_size: 0.1,
+            lo: [0.0, -0.8, -0.8],
+            hi: [1.6, 0.8, 0.8],
+        };
+        let coarse = LevelSpec {
+            voxel_size: 0.4,
+            lo: [0.0, -3.2, -3.2],
+            hi: [6.4, 3.2, 3.2],
+        };
+        let both = FusionSpace::new(&[fine, coarse]).unwrap();
+        let alone = FusionSpace::new(&[coarse]).unwrap();
+        let mut state = 3u64;
+        let mut next = move || {
+            state = state
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (state >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let pts: Vec<[f64; 3]> = (0..3000)
+            .map(|_| [0.5 + 5.5 * next(), 6.0 * next() - 3.0, 6.0 * next() - 3.0])
+            .collect();
+        let origin = [0.05, 0.01, 0.02];
+        let model = LidarSensorModel::default();
+        let (a, _) = model.apply(&both, origin, &pts[..2000], &pts[2000..]);
+        let (b, _) = model.apply(&alone, origin, &pts[..2000], &pts[2000..]);
+        let mut compared = 0;
+        for li in 0..both.levels()[1].len() {
+            if !both.is_covered(1, li) {
+                assert_eq!(a.occupied[1][li], b.occupied[0][li], "occupied {li}");
+                assert_eq!(a.free[1][li], b.free[0][li], "free {li}");
+                compared += (b.free[0][li] > 0.0) as usize;
+            }
+        }
+        assert!(compared > 100, "{compared}");
     }
 }

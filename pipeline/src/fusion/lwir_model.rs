@@ -2,7 +2,7 @@
 //! appendix H, and our Algorithm 3.
 
 use super::lidar_model::split;
-use super::raycast::cast;
+use super::raycast::{cast_from, covered_until, inside};
 use super::{EvidenceMap, FusionSpace, ModelReport};
 use crate::stereo::StereoCloud;
 use rayon::prelude::*;
@@ -159,7 +159,7 @@ impl LwirSensorModel {
         }
         acc.report.used += 1;
         let levels = space.levels();
-        if levels.iter().all(|g| g.index_of(p).is_none()) {
+        if !levels.iter().any(|g| inside(g, p)) {
             acc.report.outside += 1;
         }
         let dir = delta.map(|x| x / r);
@@ -170,6 +170,8 @@ impl LwirSensorModel {
             self.max_range_m
         };
         let cost = cost.max(0.0);
+        let mut visits = 0u64;
+        let inv_dir = dir.map(|x| 1.0 / x);
         for (k, grid) in levels.iter().enumerate() {
             let (c, dn, co, cf) = (
                 &mut acc.cost[k],
@@ -177,7 +179,9 @@ impl LwirSensorModel {
                 &mut acc.count_occupied[k],
                 &mut acc.count_free[k],
             );
-            cast(grid, origin, dir, far.max(near), |li, _s0, s1| {
+            let start = covered_until(levels, k, origin, inv_dir);
+            cast_from(grid, origin, dir, start, far.max(near), |li, _s0, s1| {
+                visits += 1;
                 if s1 > near {
                     c[li] = c[li].max(cost);
                     dn[li] = dn[li].max(disparity);
@@ -187,6 +191,7 @@ impl LwirSensorModel {
                 }
             });
         }
+        acc.report.voxel_visits += visits;
     }
 }
 

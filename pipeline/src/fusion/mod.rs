@@ -43,6 +43,8 @@ pub struct ModelReport {
     /// Traced points whose position lies outside every level (their rays still give free
     /// evidence inside).
     pub outside: usize,
+    /// Ray-voxel updates made (over all levels).
+    pub voxel_visits: u64,
 }
 
 impl ModelReport {
@@ -50,5 +52,6 @@ impl ModelReport {
         self.used += other.used;
         self.skipped_invalid += other.skipped_invalid;
         self.outside += other.outside;
+        self.voxel_visits += other.voxel_visits;
     }
 }

@@ -2,6 +2,45 @@
 
 use crate::GridSpec;
 
+/// `floor(x)` as an integer without a library call (x86-64's baseline has no rounding
+/// instruction); `x` is a finite voxel coordinate.
+#[inline(always)]
+pub(crate) fn floor_i64(x: f64) -> i64 {
+    let t = x as i64;
+    if (t as f64) > x { t - 1 } else { t }
+}
+
+/// Whether a point lies in a grid's box (no division, no rounding).
+#[inline(always)]
+pub(crate) fn inside(grid: &GridSpec, p: [f64; 3]) -> bool {
+    (0..3).all(|a| p[a] >= grid.origin[a] && p[a] < grid.origin[a] + grid.voxel_size[a] * grid.dims[a] as f64)
+}
+
+/// Where the ray `origin + s dir` leaves the boxes of the levels finer than `level` that
+/// contain its origin: before that distance every voxel of `level` it crosses is covered (a
+/// box is convex, so a ray from inside leaves it once and for all). 0 when no finer box holds
+/// the origin.
+#[inline]
+pub(crate) fn covered_until(levels: &[GridSpec], level: usize, origin: [f64; 3], inv_dir: [f64; 3]) -> f64 {
+    let mut until = 0.0_f64;
+    for finer in &levels[..level] {
+        if !inside(finer, origin) {
+            continue;
+        }
+        let hi = finer.max_corner();
+        let mut exit = f64::INFINITY;
+        for a in 0..3 {
+            if inv_dir[a].is_finite() {
+                let s_lo = (finer.origin[a] - origin[a]) * inv_dir[a];
+                let s_hi = (hi[a] - origin[a]) * inv_dir[a];
+                exit = exit.min(s_lo.max(s_hi));
+            }
+        }
+        until = until.max(exit);
+    }
+    until
+}
+
 /// Visits, in order, every voxel of `grid` that the ray `origin + s * dir` passes through for
 /// `0 <= s < s_max`, with its linear index ([`GridSpec::linear`]) and the ray interval
 /// `[s0, s1)` inside it. `dir` must be a unit vector. This is [`crate::traverse_segment`]
@@ -13,23 +52,36 @@ pub(crate) fn cast<F: FnMut(usize, f64, f64)>(
     origin: [f64; 3],
     dir: [f64; 3],
     s_max: f64,
+    visit: F,
+) {
+    cast_from(grid, origin, dir, 0.0, s_max, visit)
+}
+
+/// [`cast`] over `s_start <= s < s_max` only.
+#[inline]
+pub(crate) fn cast_from<F: FnMut(usize, f64, f64)>(
+    grid: &GridSpec,
+    origin: [f64; 3],
+    dir: [f64; 3],
+    s_start: f64,
+    s_max: f64,
     mut visit: F,
 ) {
     if !(s_max > 0.0 && s_max.is_finite()) {
         return;
     }
+    let inv: [f64; 3] = std::array::from_fn(|a| 1.0 / dir[a]);
     let hi = grid.max_corner();
     // Clip to the grid's box (slab method).
-    let (mut s_in, mut s_out) = (0.0_f64, s_max);
+    let (mut s_in, mut s_out) = (s_start.max(0.0), s_max);
     for a in 0..3 {
         if dir[a] == 0.0 {
             if origin[a] < grid.origin[a] || origin[a] >= hi[a] {
                 return;
             }
         } else {
-            let inv = 1.0 / dir[a];
-            let s_lo = (grid.origin[a] - origin[a]) * inv;
-            let s_hi = (hi[a] - origin[a]) * inv;
+            let s_lo = (grid.origin[a] - origin[a]) * inv[a];
+            let s_hi = (hi[a] - origin[a]) * inv[a];
             s_in = s_in.max(s_lo.min(s_hi));
             s_out = s_out.min(s_lo.max(s_hi));
         }
@@ -41,11 +93,12 @@ pub(crate) fn cast<F: FnMut(usize, f64, f64)>(
     let stride = [1_i64, dims[0], dims[0] * dims[1]];
     let mut index = [0_i64; 3];
     let mut step = [0_i64; 3];
-    let mut s_next = [f64::INFINITY; 3];
+    let mut next = [f64::INFINITY; 3];
+    let mut delta = [f64::INFINITY; 3];
     for a in 0..3 {
         let size = grid.voxel_size[a];
         let p = origin[a] + dir[a] * s_in;
-        let mut i = ((p - grid.origin[a]) / size).floor() as i64;
+        let mut i = floor_i64((p - grid.origin[a]) / size);
         // On a face, move into the voxel the ray enters.
         if dir[a] < 0.0 && p == grid.origin[a] + i as f64 * size {
             i -= 1;
@@ -53,43 +106,72 @@ pub(crate) fn cast<F: FnMut(usize, f64, f64)>(
         index[a] = i.clamp(0, dims[a] - 1);
         if dir[a] > 0.0 {
             step[a] = 1;
-            s_next[a] = (grid.origin[a] + (index[a] + 1) as f64 * size - origin[a]) / dir[a];
+            next[a] = (grid.origin[a] + (index[a] + 1) as f64 * size - origin[a]) * inv[a];
+            delta[a] = size * inv[a];
         } else if dir[a] < 0.0 {
             step[a] = -1;
-            s_next[a] = (grid.origin[a] + index[a] as f64 * size - origin[a]) / dir[a];
+            next[a] = (grid.origin[a] + index[a] as f64 * size - origin[a]) * inv[a];
+            delta[a] = -size * inv[a];
         }
     }
-    let mut linear = index[0] + index[1] * stride[1] + index[2] * stride[2];
+    // The stepping loop keeps every per-axis quantity in its own variable (registers, not an
+    // array indexed by the axis). Boundaries are accumulated in f64: the error stays below
+    // 1e-12 m over the few hundred steps a ray makes in one level.
+    let (mut tx, mut ty, mut tz) = (next[0], next[1], next[2]);
+    let (dtx, dty, dtz) = (delta[0], delta[1], delta[2]);
+    let (sx, sy, sz) = (step[0], step[1], step[2]);
+    let (mut ix, mut iy, mut iz) = (index[0], index[1], index[2]);
+    let (nx, ny, nz) = (dims[0], dims[1], dims[2]);
+    let (lx, ly, lz) = (sx, sy * stride[1], sz * stride[2]);
+    let mut linear = ix + iy * stride[1] + iz * stride[2];
     let mut s = s_in;
     loop {
-        let axis = if s_next[0] <= s_next[1] {
-            if s_next[0] <= s_next[2] { 0 } else { 2 }
-        } else if s_next[1] <= s_next[2] {
-            1
+        if tx <= ty && tx <= tz {
+            let end = if tx < s_out { tx } else { s_out };
+            if end > s {
+                visit(linear as usize, s, end);
+                s = end;
+            }
+            if tx >= s_out {
+                break;
+            }
+            ix += sx;
+            if ix < 0 || ix >= nx {
+                break;
+            }
+            linear += lx;
+            tx += dtx;
+        } else if ty <= tz {
+            let end = if ty < s_out { ty } else { s_out };
+            if end > s {
+                visit(linear as usize, s, end);
+                s = end;
+            }
+            if ty >= s_out {
+                break;
+            }
+            iy += sy;
+            if iy < 0 || iy >= ny {
+                break;
+            }
+            linear += ly;
+            ty += dty;
         } else {
-            2
-        };
-        let s_end = s_next[axis].min(s_out);
-        if s_end > s {
-            visit(linear as usize, s, s_end);
-            s = s_end;
+            let end = if tz < s_out { tz } else { s_out };
+            if end > s {
+                visit(linear as usize, s, end);
+                s = end;
+            }
+            if tz >= s_out {
+                break;
+            }
+            iz += sz;
+            if iz < 0 || iz >= nz {
+                break;
+            }
+            linear += lz;
+            tz += dtz;
         }
-        if s_next[axis] >= s_out {
-            break;
-        }
-        index[axis] += step[axis];
-        if index[axis] < 0 || index[axis] >= dims[axis] {
-            break;
-        }
-        linear += step[axis] * stride[axis];
-        // Boundaries from the index, not by accumulation: no drift along long rays.
-        let size = grid.voxel_size[axis];
-        let k = if step[axis] > 0 {
-            index[axis] + 1
-        } else {
-            index[axis]
-        };
-        s_next[axis] = (grid.origin[axis] + k as f64 * size - origin[axis]) / dir[axis];
     }
 }
 

@@ -1,6 +1,7 @@
 //! LIDAR pre-processing (section 4.2.4.1, figures 50-51): a spatial outlier filter and the
 //! intensity-distance threshold that splits low- from high-attenuation returns.
 
+use super::raycast::floor_i64;
 use crate::{PipelineError, PointCloud};
 use rayon::prelude::*;
 use std::collections::HashMap;
@@ -33,48 +34,116 @@ impl OutlierFilter {
         if !(r > 0.0 && r.is_finite()) || self.min_neighbors == 0 {
             return points.iter().map(|p| p.iter().all(|x| x.is_finite())).collect();
         }
-        let cell = |p: &[f64; 3]| -> [i64; 3] { std::array::from_fn(|a| (p[a] / r).floor() as i64) };
-        let mut grid: HashMap<[i64; 3], Vec<u32>> = HashMap::new();
-        for (i, p) in points.iter().enumerate() {
-            if p.iter().all(|x| x.is_finite()) {
-                grid.entry(cell(p)).or_default().push(i as u32);
+        // Cells of edge r, packed into sortable keys; points sorted by cell so each cell is a
+        // run of the sorted array, found through a hash map of runs.
+        let pack = |p: &[f64; 3]| -> u64 {
+            let c = |x: f64| (floor_i64(x / r).clamp(-(1 << 20), (1 << 20) - 1) + (1 << 20)) as u64;
+            (c(p[0]) << 42) | (c(p[1]) << 21) | c(p[2])
+        };
+        let finite = |p: &[f64; 3]| p.iter().all(|x| x.is_finite());
+        let mut order: Vec<(u64, u32)> = points
+            .iter()
+            .enumerate()
+            .filter(|(_, p)| finite(p))
+            .map(|(i, p)| (pack(p), i as u32))
+            .collect();
+        order.par_sort_unstable();
+        let mut runs: HashMap<u64, (u32, u32), BuildCellHasher> = HashMap::default();
+        let mut start = 0;
+        for k in 1..=order.len() {
+            if k == order.len() || order[k].0 != order[start].0 {
+                runs.insert(order[start].0, (start as u32, k as u32));
+                start = k;
             }
         }
+        let sorted: Vec<[f64; 3]> = order.iter().map(|&(_, i)| points[i as usize]).collect();
         let r2 = r * r;
-        points
-            .par_iter()
-            .enumerate()
-            .map(|(i, p)| {
-                if !p.iter().all(|x| x.is_finite()) {
-                    return false;
-                }
-                let c = cell(p);
+        let offset = |key: u64, (dx, dy, dz): (i64, i64, i64)| -> u64 {
+            let add = |v: u64, d: i64| (v as i64 + d) as u64;
+            (add(key >> 42, dx) << 42) | (add((key >> 21) & 0x1f_ffff, dy) << 21) | add(key & 0x1f_ffff, dz)
+        };
+        let keep_sorted: Vec<bool> = (0..order.len())
+            .into_par_iter()
+            .map(|k| {
+                let (key, _) = order[k];
+                let p = &sorted[k];
                 let mut count = 0;
-                for dz in -1..=1 {
-                    for dy in -1..=1 {
-                        for dx in -1..=1 {
-                            let Some(list) = grid.get(&[c[0] + dx, c[1] + dy, c[2] + dz]) else {
-                                continue;
-                            };
-                            for &j in list {
-                                if j as usize == i {
-                                    continue;
-                                }
-                                let q = &points[j as usize];
-                                let d2 = (0..3).map(|a| (p[a] - q[a]).powi(2)).sum::<f64>();
-                                if d2 <= r2 {
-                                    count += 1;
-                                    if count >= self.min_neighbors {
-                                        return true;
-                                    }
-                                }
+                // The point's own cell first: on a surface it usually holds enough neighbours.
+                for d in std::iter::once((0, 0, 0)).chain(NEIGHBOUR_CELLS) {
+                    let Some(&(a, b)) = runs.get(&offset(key, d)) else {
+                        continue;
+                    };
+                    for (j, q) in sorted[a as usize..b as usize].iter().enumerate() {
+                        if a as usize + j == k {
+                            continue;
+                        }
+                        let d2 = (p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2) + (p[2] - q[2]).powi(2);
+                        if d2 <= r2 {
+                            count += 1;
+                            if count >= self.min_neighbors {
+                                return true;
                             }
                         }
                     }
                 }
                 false
             })
-            .collect()
+            .collect();
+        let mut keep = vec![false; points.len()];
+        for (&(_, i), &k) in order.iter().zip(&keep_sorted) {
+            keep[i as usize] = k;
+        }
+        keep
+    }
+}
+
+/// The 26 cells around a cell.
+const NEIGHBOUR_CELLS: [(i64, i64, i64); 26] = {
+    let mut out = [(0, 0, 0); 26];
+    let mut n = 0;
+    let mut k = 0;
+    while k < 27 {
+        let (dx, dy, dz) = ((k % 3) as i64 - 1, ((k / 3) % 3) as i64 - 1, (k / 9) as i64 - 1);
+        if !(dx == 0 && dy == 0 && dz == 0) {
+            out[n] = (dx, dy, dz);
+            n += 1;
+        }
+        k += 1;
+    }
+    out
+};
+
+/// A fast multiplicative hash for integer cell keys (the standard SipHash is built to resist
+/// adversarial keys, which point clouds are not).
+#[derive(Clone, Copy, Default)]
+struct BuildCellHasher;
+
+impl std::hash::BuildHasher for BuildCellHasher {
+    type Hasher = CellHasher;
+    fn build_hasher(&self) -> CellHasher {
+        CellHasher(0)
+    }
+}
+
+struct CellHasher(u64);
+
+impl std::hash::Hasher for CellHasher {
+    fn finish(&self) -> u64 {
+        self.0
+    }
+    fn write(&mut self, bytes: &[u8]) {
+        for &b in bytes {
+            self.write_u64(u64::from(b));
+        }
+    }
+    fn write_i64(&mut self, x: i64) {
+        self.write_u64(x as u64);
+    }
+    fn write_u64(&mut self, x: u64) {
+        self.0 = (self.0.rotate_left(5) ^ x).wrapping_mul(0x517c_c1b7_2722_0a95);
+    }
+    fn write_usize(&mut self, x: usize) {
+        self.write_u64(x as u64);
     }
 }
 
@@ -96,7 +165,14 @@ impl OutlierFilter {
 pub struct ThresholdCurve {
     /// (distance m, intensity) knots, distances increasing.
     knots: Vec<(f64, f64)>,
+    /// The knots' logarithms.
+    log_knots: Vec<(f64, f64)>,
+    /// The curve every [`TABLE_STEP_M`] from the first knot.
+    table: Vec<f64>,
 }
+
+/// Spacing of the threshold table, m.
+pub const TABLE_STEP_M: f64 = 0.002;
 
 /// Options of [`ThresholdCurve::fit`].
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -148,7 +224,18 @@ impl ThresholdCurve {
                 ));
             }
         }
-        Ok(Self { knots })
+        let log_knots = knots.iter().map(|&(d, i)| (d.ln(), i.ln())).collect();
+        let mut curve = Self {
+            knots,
+            log_knots,
+            table: Vec::new(),
+        };
+        let (d0, d1) = (curve.knots[0].0, curve.knots[curve.knots.len() - 1].0);
+        let n = (((d1 - d0) / TABLE_STEP_M).ceil() as usize).clamp(1, 200_000);
+        curve.table = (0..=n)
+            .map(|k| curve.threshold(d0 + k as f64 * TABLE_STEP_M))
+            .collect();
+        Ok(curve)
     }
 
     /// Fits the curve to a clear-condition cloud (distances from its origin).
@@ -219,22 +306,38 @@ impl ThresholdCurve {
 
     /// The threshold intensity at a distance.
     pub fn threshold(&self, distance_m: f64) -> f64 {
-        let k = &self.knots;
-        if distance_m <= k[0].0 {
-            return k[0].1;
-        }
-        if distance_m >= k[k.len() - 1].0 {
-            return k[k.len() - 1].1;
-        }
-        let j = k.partition_point(|x| x.0 <= distance_m);
-        let ((d0, i0), (d1, i1)) = (k[j - 1], k[j]);
-        let t = (distance_m.ln() - d0.ln()) / (d1.ln() - d0.ln());
-        (i0.ln() + t * (i1.ln() - i0.ln())).exp()
+        self.log_threshold(distance_m.ln()).exp()
     }
 
-    /// Whether a return is at or above the curve.
+    /// `ln(threshold)` at `ln(distance)`: linear between the knots in log-log coordinates.
+    fn log_threshold(&self, ln_d: f64) -> f64 {
+        let k = &self.log_knots;
+        if ln_d <= k[0].0 {
+            return k[0].1;
+        }
+        if ln_d >= k[k.len() - 1].0 {
+            return k[k.len() - 1].1;
+        }
+        let j = k.partition_point(|x| x.0 <= ln_d);
+        let ((d0, i0), (d1, i1)) = (k[j - 1], k[j]);
+        i0 + (ln_d - d0) / (d1 - d0) * (i1 - i0)
+    }
+
+    /// Whether a return is at or above the curve (by a table of the curve every
+    /// [`TABLE_STEP_M`], interpolated linearly; between knots the curve is smooth, so the
+    /// difference from [`ThresholdCurve::threshold`] is below 1e-5 relative).
     pub fn is_low_attenuation(&self, distance_m: f64, intensity: f64) -> bool {
-        intensity >= self.threshold(distance_m)
+        let x = (distance_m - self.knots[0].0) / TABLE_STEP_M;
+        let thr = if x <= 0.0 {
+            self.table[0]
+        } else if x >= (self.table.len() - 1) as f64 {
+            self.table[self.table.len() - 1]
+        } else {
+            let i = x as usize;
+            let t = x - i as f64;
+            self.table[i] + t * (self.table[i + 1] - self.table[i])
+        };
+        intensity >= thr
     }
 
     /// The knots.
@@ -327,7 +430,7 @@ pub fn separate(cloud: &PointCloud, filter: &OutlierFilter, curve: &ThresholdCur
     let keep = filter.keep(&positions);
     let low = cloud
         .points
-        .iter()
+        .par_iter()
         .zip(&keep)
         .map(|(p, &k)| {
             let r = (0..3)

@@ -5,5 +5,5 @@ mod ply;
 mod png;
 
 pub use pfm::{read_pfm, write_pfm};
-pub use ply::{PlyTable, read_lidar_ply, read_ply, write_lidar_ply, write_stereo_ply};
+pub use ply::{PlyTable, read_lidar_ply, read_ply, read_stereo_ply, write_lidar_ply, write_stereo_ply};
 pub use png::{read_gray, write_gray8, write_gray16};

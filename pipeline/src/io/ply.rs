@@ -220,18 +220,7 @@ pub fn read_lidar_ply(path: &Path) -> Result<PointCloud, PipelineError> {
     );
     let echo = t.names.iter().position(|n| n == "echo");
     let truth = t.names.iter().position(|n| n == "truth");
-    let origin = t
-        .comments
-        .iter()
-        .find_map(|c| {
-            let f: Vec<f64> = c
-                .strip_prefix("origin ")?
-                .split_whitespace()
-                .filter_map(|v| v.parse().ok())
-                .collect();
-            (f.len() == 3).then(|| [f[0], f[1], f[2]])
-        })
-        .unwrap_or([0.0; 3]);
+    let origin = origin_comment(&t).unwrap_or([0.0; 3]);
     let points = t
         .rows
         .iter()
@@ -253,6 +242,47 @@ pub fn read_lidar_ply(path: &Path) -> Result<PointCloud, PipelineError> {
         })
         .collect();
     Ok(PointCloud { points, origin })
+}
+
+/// The `comment origin x y z` line of a PLY file, if any.
+fn origin_comment(t: &PlyTable) -> Option<[f64; 3]> {
+    t.comments.iter().find_map(|c| {
+        let f: Vec<f64> = c
+            .strip_prefix("origin ")?
+            .split_whitespace()
+            .filter_map(|v| v.parse().ok())
+            .collect();
+        (f.len() == 3).then(|| [f[0], f[1], f[2]])
+    })
+}
+
+/// Reads a stereo cloud written by [`write_stereo_ply`] (or any PLY with
+/// `x y z disparity cost`); the camera origin comes from a `comment origin x y z` line, else
+/// `[0, 0, 0]` (the camera frame).
+pub fn read_stereo_ply(path: &Path) -> Result<crate::stereo::StereoCloud, PipelineError> {
+    let t = read_ply(path)?;
+    let (x, y, z, d, c) = (
+        t.column(path, "x")?,
+        t.column(path, "y")?,
+        t.column(path, "z")?,
+        t.column(path, "disparity")?,
+        t.column(path, "cost")?,
+    );
+    let points = t
+        .rows
+        .iter()
+        .map(|r| crate::stereo::StereoPoint {
+            position: [r[x], r[y], r[z]],
+            disparity: r[d] as f32,
+            cost: r[c] as f32,
+            row: 0,
+            col: 0,
+        })
+        .collect();
+    Ok(crate::stereo::StereoCloud {
+        points,
+        origin: origin_comment(&t).unwrap_or([0.0; 3]),
+    })
 }
 
 #[cfg(test)]
@@ -290,6 +320,34 @@ mod tests {
         assert_eq!(t.rows[1], vec![4.0, 5.0, 6.0]);
         let e = read_lidar_ply(&a).unwrap_err().to_string();
         assert!(e.contains("no vertex property 'intensity'"), "{e}");
+        let s = dir.join("s.ply");
+        let stereo = crate::stereo::StereoCloud {
+            points: vec![crate::stereo::StereoPoint {
+                position: [0.5, -0.25, 3.0],
+                disparity: 12.0,
+                cost: 48.5,
+                row: 3,
+                col: 4,
+            }],
+            origin: [0.0, 0.1, 0.57],
+        };
+        write_stereo_ply(&s, &stereo).unwrap();
+        let back = read_stereo_ply(&s).unwrap();
+        assert_eq!(back.origin, stereo.origin);
+        assert_eq!(
+            (
+                back.points[0].position,
+                back.points[0].disparity,
+                back.points[0].cost
+            ),
+            ([0.5, -0.25, 3.0], 12.0, 48.5)
+        );
+        assert!(
+            read_stereo_ply(&a)
+                .unwrap_err()
+                .to_string()
+                .contains("'disparity'")
+        );
         std::fs::write(&a, "not a ply").unwrap();
         assert!(read_ply(&a).is_err());
         std::fs::remove_dir_all(&dir).ok();

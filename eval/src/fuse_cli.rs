@@ -1,0 +1,203 @@
+//! The fusion process on recorded data: `smokebench fuse`.
+
+use crate::EvalError;
+use crate::fusion_view::{slice_image, write_rgb};
+use crate::output::atomic_write;
+use pipeline::fusion::{
+    CurveFit, Frame, FrameFusion, Fusion, FusionSpace, OutlierFilter, ThresholdCurve, Variant, VoxelState,
+    isometry_from_matrix, separate, transform_lidar, transform_stereo,
+};
+use std::path::{Path, PathBuf};
+
+/// What `smokebench fuse` does.
+#[derive(Clone, Debug)]
+pub struct FuseArgs {
+    /// LIDAR cloud (PLY with x y z intensity).
+    pub lidar: PathBuf,
+    /// A clear-condition cloud to fit the separation curve from.
+    pub baseline: Option<PathBuf>,
+    /// A stored separation curve (CSV written by an earlier run).
+    pub curve: Option<PathBuf>,
+    /// LWIR stereo cloud (PLY with x y z disparity cost).
+    pub lwir: Option<PathBuf>,
+    /// Fusion variant name.
+    pub variant: String,
+    /// Fusion frame from LIDAR frame, 4x4 row-major.
+    pub world_from_lidar: Option<[[f64; 4]; 4]>,
+    /// Fusion frame from left-camera frame, 4x4 row-major.
+    pub world_from_camera: Option<[[f64; 4]; 4]>,
+    /// Height range of the voxel space.
+    pub vertical: Option<(f64, f64)>,
+    /// Heights of the PNG slices.
+    pub slice_z: Vec<f64>,
+    /// Output folder.
+    pub out: PathBuf,
+}
+
+/// Parses 16 numbers (comma or space separated) as a row-major 4x4 matrix.
+pub fn parse_matrix(s: &str) -> Result<[[f64; 4]; 4], String> {
+    let v: Vec<f64> = s
+        .split(|c: char| c == ',' || c.is_whitespace())
+        .filter(|t| !t.is_empty())
+        .map(|t| t.parse::<f64>().map_err(|_| format!("'{t}' is not a number")))
+        .collect::<Result<_, _>>()?;
+    if v.len() != 16 {
+        return Err(format!("a 4x4 matrix needs 16 numbers, got {}", v.len()));
+    }
+    Ok(std::array::from_fn(|r| std::array::from_fn(|c| v[4 * r + c])))
+}
+
+/// Parses `a,b` as a height range with a < b.
+pub fn parse_range(s: &str) -> Result<(f64, f64), String> {
+    let (a, b) = s.split_once(',').ok_or_else(|| format!("'{s}' is not LO,HI"))?;
+    let (a, b): (f64, f64) = (
+        a.trim().parse().map_err(|_| format!("'{a}' is not a number"))?,
+        b.trim().parse().map_err(|_| format!("'{b}' is not a number"))?,
+    );
+    if !(a.is_finite() && b.is_finite() && b > a) {
+        return Err(format!("'{s}' needs finite LO < HI"));
+    }
+    Ok((a, b))
+}
+
+/// Runs the fusion process of figure 49 on recorded clouds; writes `voxels.csv`, one PNG per
+/// slice height and, when the curve was fitted here, `curve.csv` (reuse it with `--curve`).
+pub fn run_fuse(args: &FuseArgs) -> Result<Vec<PathBuf>, EvalError> {
+    let variant = Variant::from_name(&args.variant)?;
+    let world_from_lidar = args.world_from_lidar.map(isometry_from_matrix).transpose()?;
+    let world_from_camera = args.world_from_camera.map(isometry_from_matrix).transpose()?;
+    let read_lidar = |path: &Path| -> Result<pipeline::PointCloud, EvalError> {
+        let cloud = pipeline::io::read_lidar_ply(path)?;
+        if cloud.points.is_empty() {
+            return Err(EvalError::Usage(format!(
+                "{}: the cloud has no points",
+                path.display()
+            )));
+        }
+        Ok(match &world_from_lidar {
+            Some(t) => transform_lidar(&cloud, t),
+            None => cloud,
+        })
+    };
+    let cloud = read_lidar(&args.lidar)?;
+    let mut written = Vec::new();
+    std::fs::create_dir_all(&args.out).map_err(|e| EvalError::io(&args.out, e))?;
+    let curve = match (&args.curve, &args.baseline) {
+        (Some(_), Some(_)) => return Err(EvalError::Usage("give --curve or --baseline, not both".into())),
+        (Some(path), None) => Some(ThresholdCurve::load(path)?),
+        (None, Some(path)) => {
+            let baseline = read_lidar(path)?;
+            let curve = ThresholdCurve::fit(&baseline, &CurveFit::default())
+                .map_err(|e| EvalError::Usage(format!("{}: {e}", path.display())))?;
+            let out = args.out.join("curve.csv");
+            curve.save(&out)?;
+            written.push(out);
+            Some(curve)
+        }
+        (None, None) => None,
+    };
+    let needs_curve = !matches!(variant, Variant::DsNoSeparation | Variant::LwirOnly);
+    let frame_points = match (&curve, needs_curve) {
+        (Some(curve), _) => {
+            let sep = separate(&cloud, &OutlierFilter::default(), curve);
+            (sep.low_points(&cloud), sep.high_points(&cloud))
+        }
+        (None, false) => (cloud.points.iter().map(|p| p.position).collect(), Vec::new()),
+        (None, true) => {
+            return Err(EvalError::Usage(format!(
+                "variant {} separates high-attenuation returns: give --baseline CLEAR.ply or --curve CURVE.csv \
+                 (or use --variant ds-no-separation)",
+                variant.name()
+            )));
+        }
+    };
+    let lwir = match &args.lwir {
+        Some(path) => {
+            let c = pipeline::io::read_stereo_ply(path)?;
+            Some(match &world_from_camera {
+                Some(t) => transform_stereo(&c, t),
+                None => c,
+            })
+        }
+        None => None,
+    };
+    if lwir.is_none() && variant == Variant::LwirOnly {
+        return Err(EvalError::Usage("variant lwir-only needs --lwir".into()));
+    }
+    let space = FusionSpace::seed_levels(cloud.origin, args.vertical)?;
+    let fusion = Fusion::new(space);
+    let frame = Frame {
+        lidar_origin: cloud.origin,
+        low: frame_points.0,
+        high: frame_points.1,
+        lwir,
+    };
+    let ff = FrameFusion::new(&fusion, &frame);
+    let fused = ff.fuse(variant, &mut None)?;
+    // voxels.csv: every place once (finest level covering it), unknown voxels omitted.
+    let path = args.out.join("voxels.csv");
+    atomic_write(&path, |p| {
+        let mut text = String::from("level,ix,iy,iz,x,y,z,size,occupied,free,state\n");
+        for (k, grid) in fusion.space.levels().iter().enumerate() {
+            for li in 0..grid.len() {
+                let state = fused.states.levels[k][li];
+                if state == VoxelState::Unknown || fusion.space.is_covered(k, li) {
+                    continue;
+                }
+                let i = grid.unlinear(li);
+                let c = grid.center(i);
+                let (o, f) = match &fused.evidence {
+                    Some(e) => (e.occupied[k][li], e.free[k][li]),
+                    None => (
+                        (state == VoxelState::Occupied) as u8 as f32,
+                        (state == VoxelState::Free) as u8 as f32,
+                    ),
+                };
+                text.push_str(&format!(
+                    "{k},{},{},{},{:.3},{:.3},{:.3},{},{o:.4},{f:.4},{}\n",
+                    i[0],
+                    i[1],
+                    i[2],
+                    c[0],
+                    c[1],
+                    c[2],
+                    grid.voxel_size[0],
+                    state.name()
+                ));
+            }
+        }
+        std::fs::write(p, text).map_err(|e| EvalError::io(p, e))
+    })?;
+    written.push(path);
+    let heights = if args.slice_z.is_empty() {
+        vec![cloud.origin[2]]
+    } else {
+        args.slice_z.clone()
+    };
+    for z in heights {
+        let path = args.out.join(format!("slice_z{z:.2}.png"));
+        write_rgb(&path, &slice_image(&fusion.space, &fused.states, z, 40.0))?;
+        written.push(path);
+    }
+    Ok(written)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Property: matrices and ranges parse, with clear messages for bad input.
+    #[test]
+    fn parsers() {
+        let m = parse_matrix("1,0,0,0.5 0,1,0,0 0,0,1,0.09 0,0,0,1").unwrap();
+        assert_eq!(m[0][3], 0.5);
+        assert!(parse_matrix("1,2,3").unwrap_err().contains("16 numbers"));
+        assert!(
+            parse_matrix("1,0,0,x,0,1,0,0,0,0,1,0,0,0,0,1")
+                .unwrap_err()
+                .contains("'x'")
+        );
+        assert_eq!(parse_range("0,2.44").unwrap(), (0.0, 2.44));
+        assert!(parse_range("2,1").is_err());
+    }
+}
