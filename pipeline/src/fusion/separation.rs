@@ -34,13 +34,38 @@ impl OutlierFilter {
         if !(r > 0.0 && r.is_finite()) || self.min_neighbors == 0 {
             return points.iter().map(|p| p.iter().all(|x| x.is_finite())).collect();
         }
+        let r2 = r * r;
+        let finite = |p: &[f64; 3]| p.iter().all(|x| x.is_finite());
+        // A quick exact proof first: a scanner's cloud keeps neighbouring beams next to each
+        // other, so most surface points already have enough neighbours among the points just
+        // before and after them in the input. Only the others need the cell search.
+        const WINDOW: usize = 4;
+        let proven: Vec<bool> = (0..points.len())
+            .into_par_iter()
+            .map(|i| {
+                let p = &points[i];
+                if !finite(p) {
+                    return false;
+                }
+                let mut count = 0;
+                for j in i.saturating_sub(WINDOW)..(i + WINDOW + 1).min(points.len()) {
+                    let q = &points[j];
+                    if j != i && (p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2) + (p[2] - q[2]).powi(2) <= r2 {
+                        count += 1;
+                    }
+                }
+                count >= self.min_neighbors
+            })
+            .collect();
+        if proven.iter().zip(points).all(|(&k, p)| k || !finite(p)) {
+            return proven;
+        }
         // Cells of edge r, packed into sortable keys; points sorted by cell so each cell is a
         // run of the sorted array, found through a hash map of runs.
         let pack = |p: &[f64; 3]| -> u64 {
             let c = |x: f64| (floor_i64(x / r).clamp(-(1 << 20), (1 << 20) - 1) + (1 << 20)) as u64;
             (c(p[0]) << 42) | (c(p[1]) << 21) | c(p[2])
         };
-        let finite = |p: &[f64; 3]| p.iter().all(|x| x.is_finite());
         let mut order: Vec<(u64, u32)> = points
             .iter()
             .enumerate()
@@ -57,7 +82,6 @@ impl OutlierFilter {
             }
         }
         let sorted: Vec<[f64; 3]> = order.iter().map(|&(_, i)| points[i as usize]).collect();
-        let r2 = r * r;
         let offset = |key: u64, (dx, dy, dz): (i64, i64, i64)| -> u64 {
             let add = |v: u64, d: i64| (v as i64 + d) as u64;
             (add(key >> 42, dx) << 42) | (add((key >> 21) & 0x1f_ffff, dy) << 21) | add(key & 0x1f_ffff, dz)
@@ -65,7 +89,10 @@ impl OutlierFilter {
         let keep_sorted: Vec<bool> = (0..order.len())
             .into_par_iter()
             .map(|k| {
-                let (key, _) = order[k];
+                let (key, index) = order[k];
+                if proven[index as usize] {
+                    return true;
+                }
                 let p = &sorted[k];
                 let mut count = 0;
                 // The point's own cell first: on a surface it usually holds enough neighbours.
