@@ -357,7 +357,36 @@ pub fn run(quick: bool) -> Result<Vec<BenchFigure>, EvalError> {
     });
     let smoke_detail =
         format!("{per_frame}; plus the exact two-zone optical depth camera-to-hit at 11 um, t = 300 s");
+    // The whole default ch4-hallway experiment (simulation, pipeline, scoring, figures), once:
+    // it takes tens of seconds. Its stage times go to stderr.
+    let (scale, scale_name) = if quick {
+        (crate::experiments::Scale::Quick, "--quick (30 frames)")
+    } else {
+        (
+            crate::experiments::Scale::Default,
+            "default (121 frames, 605 s of sensor time)",
+        )
+    };
+    let dir = std::env::temp_dir().join(format!("smokebench-bench-{}", std::process::id()));
+    let start = Instant::now();
+    let ran = crate::experiments::run_into(
+        &crate::experiments::Ch4HallwayExperiment,
+        &dir,
+        &crate::experiments::RunOptions {
+            scale,
+            ..Default::default()
+        },
+    );
+    let hallway_s = start.elapsed().as_secs_f64();
+    let _ = std::fs::remove_dir_all(&dir);
+    ran?;
     Ok(vec![
+        BenchFigure {
+            name: "ch4-hallway run".into(),
+            value: hallway_s,
+            unit: "s".into(),
+            detail: format!("{scale_name}, simulation included, figures and files written; one run, {threads} threads; stage times on stderr"),
+        },
         BenchFigure {
             name: "closest hit, light buffer (cameras)".into(),
             value: n / view_hit / 1e6,

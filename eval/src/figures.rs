@@ -6,6 +6,11 @@ use plotters::prelude::*;
 use std::path::Path;
 use std::sync::OnceLock;
 
+/// Registers the embedded font (for drawing text outside [`line_chart`]).
+pub fn register_font() -> Result<(), String> {
+    fonts()
+}
+
 /// Registers the embedded font once per process.
 fn fonts() -> Result<(), String> {
     static REGISTERED: OnceLock<Result<(), String>> = OnceLock::new();
@@ -40,7 +45,8 @@ pub struct Series {
     pub color: usize,
     /// Draw markers at the points instead of a line.
     pub markers: bool,
-    /// Thin line (for noisy raw data under a filtered curve).
+    /// Thin line (for noisy raw data under a filtered curve); small markers (for scatter plots
+    /// of many points).
     pub thin: bool,
 }
 
@@ -133,6 +139,7 @@ fn draw_panel(
     for s in &panel.series {
         let color = PALETTE[s.color % PALETTE.len()];
         let width = if s.thin { 1 } else { 2 };
+        let marker = if s.thin { 2 } else { 4 };
         // Split at non-finite points so gaps are gaps.
         let mut runs: Vec<Vec<(f64, f64)>> = vec![Vec::new()];
         for &(x, y) in &s.points {
@@ -148,7 +155,7 @@ fn draw_panel(
         for run in runs.into_iter().filter(|r| !r.is_empty()) {
             let drawn = if s.markers {
                 chart
-                    .draw_series(run.iter().map(|&p| Circle::new(p, 4, color.filled())))
+                    .draw_series(run.iter().map(|&p| Circle::new(p, marker, color.filled())))
                     .map_err(|e| e.to_string())?
             } else {
                 chart
@@ -173,5 +180,111 @@ fn draw_panel(
             .draw()
             .map_err(|e| e.to_string())?;
     }
+    Ok(())
+}
+
+/// One bar chart of a figure: groups of bars, one bar per series in each category.
+#[derive(Clone, Debug, Default)]
+pub struct BarPanel {
+    /// Caption.
+    pub title: String,
+    /// Y axis label.
+    pub y_label: String,
+    /// Category names along x.
+    pub categories: Vec<String>,
+    /// (legend, one value per category; `None` leaves a gap).
+    pub series: Vec<(String, Vec<Option<f64>>)>,
+    /// Fixed y range (default: 0 to the largest value, padded).
+    pub y_range: Option<(f64, f64)>,
+}
+
+/// Draws grouped bar charts on a `rows` x `cols` grid into a PNG of `size` pixels.
+pub fn bar_chart(
+    path: &Path,
+    panels: &[BarPanel],
+    rows: usize,
+    cols: usize,
+    size: (u32, u32),
+) -> Result<(), EvalError> {
+    let fail = |e: String| EvalError::Figure {
+        path: path.to_path_buf(),
+        message: e,
+    };
+    fonts().map_err(fail)?;
+    let root = BitMapBackend::new(path, size).into_drawing_area();
+    root.fill(&WHITE).map_err(|e| fail(e.to_string()))?;
+    let areas = root.split_evenly((rows, cols));
+    for (panel, area) in panels.iter().zip(areas.iter()) {
+        draw_bars(panel, area).map_err(fail)?;
+    }
+    root.present().map_err(|e| fail(e.to_string()))?;
+    Ok(())
+}
+
+fn draw_bars(
+    panel: &BarPanel,
+    area: &DrawingArea<BitMapBackend, plotters::coord::Shift>,
+) -> Result<(), String> {
+    let n = panel.categories.len().max(1);
+    let top = panel
+        .series
+        .iter()
+        .flat_map(|(_, v)| v.iter().flatten())
+        .fold(0.0f64, |m, &v| if v.is_finite() { m.max(v) } else { m });
+    // Headroom above the bars for the legend.
+    let (y0, y1) = panel
+        .y_range
+        .unwrap_or((0.0, if top > 0.0 { top * 1.4 } else { 1.0 }));
+    let categories = panel.categories.clone();
+    let mut chart = ChartBuilder::on(area)
+        .caption(&panel.title, ("sans-serif", 18))
+        .margin(12)
+        .x_label_area_size(40)
+        .y_label_area_size(60)
+        .build_cartesian_2d(-0.5..n as f64 - 0.5, y0..y1)
+        .map_err(|e| e.to_string())?;
+    chart
+        .configure_mesh()
+        .disable_x_mesh()
+        .x_labels(n)
+        .x_label_formatter(&|x: &f64| {
+            let i = x.round();
+            if i >= 0.0 && (x - i).abs() < 1e-6 {
+                categories.get(i as usize).cloned().unwrap_or_default()
+            } else {
+                String::new()
+            }
+        })
+        .y_desc(&panel.y_label)
+        .label_style(("sans-serif", 12))
+        .draw()
+        .map_err(|e| e.to_string())?;
+    let k = panel.series.len().max(1) as f64;
+    let width = 0.8 / k;
+    for (j, (name, values)) in panel.series.iter().enumerate() {
+        let color = PALETTE[j % PALETTE.len()];
+        let bars: Vec<Rectangle<(f64, f64)>> = values
+            .iter()
+            .enumerate()
+            .filter_map(|(i, v)| v.filter(|v| v.is_finite()).map(|v| (i, v)))
+            .map(|(i, v)| {
+                let x0 = i as f64 - 0.4 + j as f64 * width;
+                Rectangle::new([(x0, y0), (x0 + width * 0.9, v.clamp(y0, y1))], color.filled())
+            })
+            .collect();
+        chart
+            .draw_series(bars)
+            .map_err(|e| e.to_string())?
+            .label(name.clone())
+            .legend(move |(x, y)| Rectangle::new([(x, y - 5), (x + 12, y + 5)], color.filled()));
+    }
+    chart
+        .configure_series_labels()
+        .label_font(("sans-serif", 13))
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .position(SeriesLabelPosition::UpperRight)
+        .draw()
+        .map_err(|e| e.to_string())?;
     Ok(())
 }

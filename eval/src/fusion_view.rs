@@ -69,3 +69,177 @@ fn blend(a: [u8; 3], b: [u8; 3]) -> [u8; 3] {
 pub fn write_rgb(path: &Path, img: &image::RgbImage) -> Result<(), EvalError> {
     atomic_write(path, |p| img.save(p).map_err(|e| EvalError::io(p, e)))
 }
+
+/// A slice view comparing a map with truth for one state (the slice figures 66-70): voxels
+/// indicated and true in the state's strong colour, true but not indicated in its pale
+/// colour, indicated but not true in black, neither in light grey; outside the space white.
+pub fn slice_compare(
+    space: &FusionSpace,
+    indicated: &StateMap,
+    truth: &StateMap,
+    state: VoxelState,
+    z: f64,
+    px_per_m: f64,
+) -> image::RgbImage {
+    let (strong, pale) = match state {
+        VoxelState::Occupied => ([200, 30, 30], [245, 180, 180]),
+        _ => ([40, 150, 70], [180, 230, 190]),
+    };
+    let outer = &space.levels()[space.levels().len() - 1];
+    let hi = outer.max_corner();
+    let (w, h) = (
+        ((hi[0] - outer.origin[0]) * px_per_m).ceil().max(1.0) as u32,
+        ((hi[1] - outer.origin[1]) * px_per_m).ceil().max(1.0) as u32,
+    );
+    let mut img = image::RgbImage::from_pixel(w, h, image::Rgb(OUTSIDE));
+    for (k, grid) in space.levels().iter().enumerate().rev() {
+        let iz = ((z - grid.origin[2]) / grid.voxel_size[2]).floor();
+        if iz < 0.0 || iz >= grid.dims[2] as f64 {
+            continue;
+        }
+        let iz = iz as usize;
+        for iy in 0..grid.dims[1] {
+            for ix in 0..grid.dims[0] {
+                let li = grid.linear([ix, iy, iz]);
+                if space.is_covered(k, li) {
+                    continue;
+                }
+                let (i, t) = (indicated.levels[k][li] == state, truth.levels[k][li] == state);
+                let colour = match (i, t) {
+                    (true, true) => strong,
+                    (false, true) => pale,
+                    (true, false) => [0, 0, 0],
+                    (false, false) => UNKNOWN,
+                };
+                let (lo, vhi) = grid.voxel_bounds([ix, iy, iz]);
+                let px0 = ((lo[0] - outer.origin[0]) * px_per_m).round() as i64;
+                let px1 = ((vhi[0] - outer.origin[0]) * px_per_m).round() as i64;
+                let py0 = ((hi[1] - vhi[1]) * px_per_m).round() as i64;
+                let py1 = ((hi[1] - lo[1]) * px_per_m).round() as i64;
+                for py in py0.max(0)..py1.min(h as i64) {
+                    for px in px0.max(0)..px1.min(w as i64) {
+                        img.put_pixel(px as u32, py as u32, image::Rgb(colour));
+                    }
+                }
+            }
+        }
+    }
+    img
+}
+
+/// The occupied voxels seen from `eye` looking along +x (figures 63-65): a pinhole view of
+/// `width` x `height` pixels with horizontal field of view `hfov_deg`; each pixel shows the
+/// nearest occupied voxel on its ray (finest level where levels overlap), lighter when closer,
+/// on black.
+pub fn occupied_view(
+    space: &FusionSpace,
+    states: &StateMap,
+    eye: [f64; 3],
+    width: u32,
+    height: u32,
+    hfov_deg: f64,
+) -> image::RgbImage {
+    use rayon::prelude::*;
+    let f = (width as f64 / 2.0) / (hfov_deg.to_radians() / 2.0).tan();
+    let outer = &space.levels()[space.levels().len() - 1];
+    let reach = {
+        let hi = outer.max_corner();
+        (0..3)
+            .map(|a| (hi[a] - outer.origin[a]).powi(2))
+            .sum::<f64>()
+            .sqrt()
+            + 1.0
+    };
+    let rows: Vec<Vec<u8>> = (0..height)
+        .into_par_iter()
+        .map(|py| {
+            let mut row = vec![0u8; width as usize * 3];
+            for px in 0..width {
+                // Image right is world -y, image up is world +z.
+                let dx = 1.0;
+                let dy = -((px as f64 + 0.5) - width as f64 / 2.0) / f;
+                let dz = -((py as f64 + 0.5) - height as f64 / 2.0) / f;
+                let n = (dx * dx + dy * dy + dz * dz).sqrt();
+                let to = [
+                    eye[0] + dx / n * reach,
+                    eye[1] + dy / n * reach,
+                    eye[2] + dz / n * reach,
+                ];
+                let mut nearest = f64::INFINITY;
+                for (k, grid) in space.levels().iter().enumerate() {
+                    pipeline::traverse_segment(grid, eye, to, |index, s0, _| {
+                        if s0 < nearest {
+                            let li = grid.linear(index);
+                            if !space.is_covered(k, li) && states.levels[k][li] == VoxelState::Occupied {
+                                nearest = s0;
+                            }
+                        }
+                    });
+                }
+                if nearest.is_finite() {
+                    let shade = (255.0 * (1.0 - (nearest / 9.0).min(1.0)).powf(0.7)).clamp(40.0, 255.0) as u8;
+                    let i = px as usize * 3;
+                    row[i..i + 3].copy_from_slice(&[shade, shade, shade]);
+                }
+            }
+            row
+        })
+        .collect();
+    image::RgbImage::from_raw(width, height, rows.concat())
+        .unwrap_or_else(|| image::RgbImage::new(width, height))
+}
+
+/// Images on a grid with a caption above each and a title line on top.
+pub fn compose_grid(
+    title: &str,
+    cells: &[(String, image::RgbImage)],
+    cols: usize,
+) -> Result<image::RgbImage, EvalError> {
+    use plotters::prelude::*;
+    let cols = cols.max(1);
+    let (cw, ch) = cells.iter().fold((1u32, 1u32), |(w, h), (_, i)| {
+        (w.max(i.width()), h.max(i.height()))
+    });
+    let (label, pad, head) = (20u32, 6u32, 28u32);
+    let rows = cells.len().div_ceil(cols) as u32;
+    let (w, h) = (
+        cols as u32 * (cw + pad) + pad,
+        head + rows * (ch + label + pad) + pad,
+    );
+    let mut canvas = image::RgbImage::from_pixel(w, h, image::Rgb([255, 255, 255]));
+    for (n, (_, img)) in cells.iter().enumerate() {
+        let (c, r) = ((n % cols) as u32, (n / cols) as u32);
+        let (x0, y0) = (pad + c * (cw + pad), head + r * (ch + label + pad) + label);
+        image::imageops::overlay(&mut canvas, img, i64::from(x0), i64::from(y0));
+    }
+    crate::figures::register_font().map_err(|m| EvalError::Figure {
+        path: std::path::PathBuf::from(title),
+        message: m,
+    })?;
+    {
+        let backend = BitMapBackend::with_buffer(canvas.as_mut(), (w, h));
+        let root = backend.into_drawing_area();
+        let fail = |e: String| EvalError::Figure {
+            path: std::path::PathBuf::from(title),
+            message: e,
+        };
+        root.draw(&Text::new(
+            title.to_string(),
+            (pad as i32, 6),
+            ("sans-serif", 18).into_font().color(&BLACK),
+        ))
+        .map_err(|e| fail(e.to_string()))?;
+        for (n, (caption, _)) in cells.iter().enumerate() {
+            let (c, r) = ((n % cols) as u32, (n / cols) as u32);
+            let (x0, y0) = (pad + c * (cw + pad), head + r * (ch + label + pad) + 3);
+            root.draw(&Text::new(
+                caption.clone(),
+                (x0 as i32, y0 as i32),
+                ("sans-serif", 14).into_font().color(&BLACK),
+            ))
+            .map_err(|e| fail(e.to_string()))?;
+        }
+        root.present().map_err(|e| fail(e.to_string()))?;
+    }
+    Ok(canvas)
+}

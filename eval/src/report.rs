@@ -7,11 +7,18 @@ use crate::{EvalError, Summary, SummaryRow};
 use std::fmt::Write as _;
 use std::path::Path;
 
-/// True when ours and the seed's differ by more than 10% relative and 0.02 absolute.
+/// True when ours and the seed's differ by more than 10% relative and 0.02 absolute. A seed
+/// value that is a bound (the note says `seed: under X` or `seed: above X`) is met by any value
+/// on its side.
 pub fn differs(row: &SummaryRow) -> Option<f64> {
     let (Some(ours), Some(seed)) = (row.ours, row.seed) else {
         return None;
     };
+    if (row.note.contains("seed: under") && ours <= seed)
+        || (row.note.contains("seed: above") && ours >= seed)
+    {
+        return None;
+    }
     let abs = (ours - seed).abs();
     let rel = if seed != 0.0 {
         abs / seed.abs()
@@ -141,4 +148,30 @@ fn experiment_section(out_dir: &Path, id: &str) -> Result<String, EvalError> {
     }
     s.push('\n');
     Ok(s)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn row(ours: f64, seed: f64, note: &str) -> SummaryRow {
+        SummaryRow {
+            metric: "m".into(),
+            ours: Some(ours),
+            seed: Some(seed),
+            unit: String::new(),
+            note: note.into(),
+        }
+    }
+
+    /// Property: values differ beyond 10% and 0.02; a bound is met on its side only.
+    #[test]
+    fn differs_by_value_and_by_bound() {
+        assert!(differs(&row(1.0, 1.05, "")).is_none());
+        assert!(differs(&row(1.0, 1.5, "")).is_some());
+        assert!(differs(&row(0.05, 0.4, "seed: under 0.4%")).is_none());
+        assert!(differs(&row(0.9, 0.4, "seed: under 0.4%")).is_some());
+        assert!(differs(&row(0.5, 0.4, "seed: above 0.4")).is_none());
+        assert!(differs(&row(0.1, 0.4, "seed: above 0.4")).is_some());
+    }
 }

@@ -59,3 +59,34 @@ pub struct PointCloud {
     /// The emitter's origin in the cloud's frame (the rays start here), m.
     pub origin: [f64; 3],
 }
+
+impl PointCloud {
+    /// The cloud with one return per beam: the furthest (chapter 4 keeps "the furthest
+    /// distance return ... when multiple returns were present", section 4.3.1.1). A beam is a
+    /// run of consecutive points with the same scan and beam number.
+    ///
+    /// ```
+    /// use pipeline::{LidarPoint, PointCloud, ReturnLabel};
+    /// let p = |beam, range_m| LidarPoint { position: [range_m, 0.0, 0.0], range_m, intensity: 1.0, echo: 0, scan: 0, beam, label: ReturnLabel::Unknown };
+    /// let cloud = PointCloud { points: vec![p(0, 1.0), p(0, 3.0), p(1, 2.0)], origin: [0.0; 3] };
+    /// let f = cloud.furthest_per_beam();
+    /// assert_eq!(f.points.iter().map(|p| p.range_m).collect::<Vec<_>>(), vec![3.0, 2.0]);
+    /// ```
+    pub fn furthest_per_beam(&self) -> PointCloud {
+        let mut points: Vec<LidarPoint> = Vec::with_capacity(self.points.len());
+        for p in &self.points {
+            match points.last_mut() {
+                Some(last) if last.scan == p.scan && last.beam == p.beam => {
+                    if p.range_m > last.range_m {
+                        *last = *p;
+                    }
+                }
+                _ => points.push(*p),
+            }
+        }
+        PointCloud {
+            points,
+            origin: self.origin,
+        }
+    }
+}

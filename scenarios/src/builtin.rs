@@ -55,6 +55,18 @@ const DATA: &[(&str, &str)] = &[
         "experiments/appA-smoke.toml",
         include_str!("../data/experiments/appA-smoke.toml"),
     ),
+    (
+        "experiments/ch4.toml",
+        include_str!("../data/experiments/ch4.toml"),
+    ),
+    (
+        "timelines/ch4_hallway_visibility.csv",
+        include_str!("../data/timelines/ch4_hallway_visibility.csv"),
+    ),
+    (
+        "timelines/ch4_hallway_interface.csv",
+        include_str!("../data/timelines/ch4_hallway_interface.csv"),
+    ),
 ];
 
 /// Every built-in scenario.

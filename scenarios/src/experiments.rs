@@ -175,10 +175,359 @@ fn merge_smoke(base: &SmokeFile, overrides: &toml::Table) -> Result<SmokeFile, S
             table.remove(k);
         }
     }
+    // Fields that exclude each other: giving one replaces the other.
+    const EXCLUSIVE: [(&str, &str); 4] = [
+        ("interface_height_m", "interface_timeline"),
+        ("temperature_c", "temperature_timeline"),
+        (
+            "ceiling_temperature_source_c",
+            "ceiling_temperature_source_timeline",
+        ),
+        ("ceiling_temperature_far_c", "ceiling_temperature_far_timeline"),
+    ];
+    for (a, b) in EXCLUSIVE {
+        if overrides.contains_key(a) {
+            table.remove(b);
+        }
+        if overrides.contains_key(b) {
+            table.remove(a);
+        }
+    }
     for (k, v) in overrides {
         table.insert(k.clone(), v.clone());
     }
     toml::Value::Table(table)
         .try_into()
         .map_err(|e: toml::de::Error| e.message().to_string())
+}
+
+/// The chapter 4 experiments (`ch4-hallway`, `ch4-saffir`, `fusion-variants`).
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct Ch4File {
+    /// The hallway fire test.
+    pub hallway: Ch4HallwayFile,
+    /// The LWIR pre-processing.
+    pub lwir: Ch4LwirFile,
+    /// The fusion models.
+    pub fusion: Ch4FusionFile,
+    /// The SAFFiR demonstration.
+    pub saffir: Ch4SaffirFile,
+}
+
+/// The hallway test of section 4.3.2.
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct Ch4HallwayFile {
+    /// Built-in scenario.
+    pub scenario: String,
+    /// Its spinning LIDAR.
+    pub lidar: String,
+    /// Its LWIR stereo pair.
+    pub stereo: String,
+    /// LIDAR frames.
+    pub frames: usize,
+    /// Length of a frame, s.
+    pub frame_s: f64,
+    /// Fusion on every n-th frame.
+    pub fuse_every: usize,
+    /// Frames of a `--quick` run.
+    pub quick_frames: usize,
+    /// Frames the separation curve is fitted from (phase `clear`).
+    pub clear_frames: Vec<usize>,
+    /// First and last frame of phase `dense`.
+    pub dense_frames: [usize; 2],
+    /// Height of the upper slice, m.
+    pub upper_slice_z_m: f64,
+    /// Height of the lower slice, m.
+    pub lower_slice_z_m: f64,
+    /// Height range of the fusion space, m.
+    pub vertical_m: [f64; 2],
+    /// Truth free voxels within this distance of the LIDAR, m.
+    pub truth_max_range_m: f64,
+    /// Frames drawn as occupied views.
+    pub view_frames: Vec<usize>,
+    /// Frames drawn as slices.
+    pub slice_frames: Vec<usize>,
+    /// Frames drawn as smoke-removal slices.
+    pub removal_frames: Vec<usize>,
+    /// Fields replacing those of the scenario's `[smoke]` table.
+    pub smoke: toml::Table,
+}
+
+/// The LWIR pre-processing of section 4.2.4.2.
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct Ch4LwirFile {
+    /// `none`, `offset`, `linear` or `auto`.
+    pub align: String,
+    /// Filter name (seed spelling).
+    pub filter: String,
+    /// Its parameters.
+    pub filter_params: std::collections::BTreeMap<String, String>,
+    /// SAD window.
+    pub box_size: usize,
+    /// Smallest disparity.
+    pub min_disparity: usize,
+    /// Largest disparity.
+    pub max_disparity: usize,
+    /// Match quality cutoff.
+    pub match_quality_cutoff: f64,
+    /// Left-right tolerance, px.
+    pub lr_tolerance: u32,
+    /// Diamond fill-in radius.
+    pub fill_in_radius: usize,
+    /// Diamond fill-in threshold.
+    pub fill_in_threshold: f64,
+}
+
+/// The fusion models of section 4.2.4.3.
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct Ch4FusionFile {
+    /// LIDAR return standard deviation, m.
+    pub lidar_sigma_m: f64,
+    /// Largest evidence.
+    pub cap: f64,
+    /// LWIR algorithm 3: cost of half evidence.
+    pub lwir_cost_half: f64,
+    /// LWIR algorithm 3: free evidence per point.
+    pub lwir_free_per_point: f64,
+    /// Occupied mass threshold.
+    pub occupied_threshold: f64,
+    /// Free mass threshold.
+    pub free_threshold: f64,
+}
+
+/// The SAFFiR demonstration of section 4.3.3.
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct Ch4SaffirFile {
+    /// Built-in scenario.
+    pub scenario: String,
+    /// Its spinning LIDAR.
+    pub lidar: String,
+    /// Its LWIR stereo pair.
+    pub stereo: String,
+    /// Start of the cloud and time of the pair, s.
+    pub time_s: f64,
+    /// The SAD cutoff used there.
+    pub match_quality_cutoff: f64,
+    /// Height of the upper slice, m.
+    pub upper_slice_z_m: f64,
+    /// Height of the lower slice, m.
+    pub lower_slice_z_m: f64,
+    /// Height range of the fusion space, m.
+    pub vertical_m: [f64; 2],
+    /// Truth free voxels within this distance of the LIDAR, m.
+    pub truth_max_range_m: f64,
+}
+
+/// The validated chapter 4 configuration with its two scenarios.
+#[derive(Debug)]
+pub struct Ch4 {
+    /// The configuration as read.
+    pub config: Ch4File,
+    /// The hallway with the test's smoke.
+    pub hallway: Scenario,
+    /// The SAFFiR compartment.
+    pub saffir: Scenario,
+}
+
+const CH4_FILE: &str = "scenarios/data/experiments/ch4.toml";
+
+impl Ch4 {
+    /// Loads the built-in configuration.
+    pub fn builtin() -> Result<Self, ScenarioError> {
+        let text = builtin_data("experiments/ch4.toml")
+            .ok_or_else(|| ScenarioError::new(CH4_FILE, None, None, "missing built-in file"))?;
+        Self::from_toml(text, CH4_FILE)
+    }
+
+    /// Parses and validates a configuration.
+    pub fn from_toml(text: &str, file: &str) -> Result<Self, ScenarioError> {
+        let config: Ch4File = toml::from_str(text).map_err(|e| toml_error(file, text, &e))?;
+        let ctx = Ctx {
+            file,
+            text,
+            source: &EmbeddedSource,
+        };
+        let h = &config.hallway;
+        if h.frames == 0 {
+            return Err(ctx.err("hallway.frames", "must be at least 1"));
+        }
+        if h.fuse_every == 0 {
+            return Err(ctx.err("hallway.fuse_every", "must be at least 1"));
+        }
+        if h.quick_frames == 0 || h.quick_frames > h.frames {
+            return Err(ctx.err("hallway.quick_frames", format!("must be in 1..={}", h.frames)));
+        }
+        ctx.positive("hallway.frame_s", h.frame_s)?;
+        if h.clear_frames.is_empty() || h.clear_frames.iter().any(|&f| f == 0 || f > h.quick_frames) {
+            return Err(ctx.err(
+                "hallway.clear_frames",
+                format!("needs frames in 1..={} (within a --quick run)", h.quick_frames),
+            ));
+        }
+        if h.dense_frames[0] == 0 || h.dense_frames[0] > h.dense_frames[1] {
+            return Err(ctx.err(
+                "hallway.dense_frames",
+                "must be [first, last] with 1 <= first <= last",
+            ));
+        }
+        for (name, v) in [
+            ("hallway.upper_slice_z_m", h.upper_slice_z_m),
+            ("hallway.lower_slice_z_m", h.lower_slice_z_m),
+            ("saffir.upper_slice_z_m", config.saffir.upper_slice_z_m),
+            ("saffir.lower_slice_z_m", config.saffir.lower_slice_z_m),
+        ] {
+            ctx.finite(name, v)?;
+        }
+        for (name, v) in [
+            ("hallway.vertical_m", h.vertical_m),
+            ("saffir.vertical_m", config.saffir.vertical_m),
+        ] {
+            if !(v[0].is_finite() && v[1].is_finite() && v[1] > v[0]) {
+                return Err(ctx.err(name, "must be [low, high] with low < high"));
+            }
+        }
+        ctx.positive("hallway.truth_max_range_m", h.truth_max_range_m)?;
+        ctx.positive("saffir.truth_max_range_m", config.saffir.truth_max_range_m)?;
+        ctx.non_negative("saffir.time_s", config.saffir.time_s)?;
+        let l = &config.lwir;
+        if l.box_size == 0 || l.box_size % 2 == 0 {
+            return Err(ctx.err("lwir.box_size", format!("{} must be odd", l.box_size)));
+        }
+        if l.min_disparity > l.max_disparity {
+            return Err(ctx.err("lwir.min_disparity", "must not exceed max_disparity"));
+        }
+        ctx.non_negative("lwir.match_quality_cutoff", l.match_quality_cutoff)?;
+        ctx.non_negative("saffir.match_quality_cutoff", config.saffir.match_quality_cutoff)?;
+        ctx.unit("lwir.fill_in_threshold", l.fill_in_threshold)?;
+        let f = &config.fusion;
+        ctx.positive("fusion.lidar_sigma_m", f.lidar_sigma_m)?;
+        ctx.unit("fusion.cap", f.cap)?;
+        ctx.positive("fusion.lwir_cost_half", f.lwir_cost_half)?;
+        ctx.unit("fusion.lwir_free_per_point", f.lwir_free_per_point)?;
+        ctx.unit("fusion.occupied_threshold", f.occupied_threshold)?;
+        ctx.unit("fusion.free_threshold", f.free_threshold)?;
+        let load = |name: &str, field: &str| -> Result<(Scenario, String), ScenarioError> {
+            let builtin = crate::builtin_scenarios()
+                .iter()
+                .find(|b| b.name == name)
+                .ok_or_else(|| ctx.err(field, format!("unknown built-in scenario '{name}'")))?;
+            let base_name = format!("{}.toml", builtin.name);
+            Ok((
+                Scenario::from_toml(builtin.toml, &base_name, &EmbeddedSource)?,
+                base_name,
+            ))
+        };
+        let (mut hallway, _) = load(&h.scenario, "hallway.scenario")?;
+        let Some(base) = hallway.raw.smoke.clone() else {
+            return Err(ctx.err(
+                "hallway.scenario",
+                format!("scenario {} has no [smoke] table", h.scenario),
+            ));
+        };
+        let merged = merge_smoke(&base, &h.smoke).map_err(|m| ctx.err("hallway.smoke", m))?;
+        let smoke = build_smoke(
+            &merged,
+            "hallway.smoke",
+            hallway.world.ambient_k,
+            file,
+            text,
+            &EmbeddedSource,
+        )?;
+        hallway.set_smoke(smoke);
+        hallway.raw.smoke = Some(merged);
+        let (saffir, _) = load(&config.saffir.scenario, "saffir.scenario")?;
+        for (scenario, s, field) in [
+            (&hallway, (&h.lidar, &h.stereo), "hallway"),
+            (&saffir, (&config.saffir.lidar, &config.saffir.stereo), "saffir"),
+        ] {
+            if !scenario.rig.lidars.iter().any(|l| &l.name == s.0) {
+                return Err(ctx.err(
+                    &format!("{field}.lidar"),
+                    format!("scenario has no LIDAR '{}'", s.0),
+                ));
+            }
+            if !scenario.rig.stereo.iter().any(|p| &p.name == s.1) {
+                return Err(ctx.err(
+                    &format!("{field}.stereo"),
+                    format!("scenario has no stereo pair '{}'", s.1),
+                ));
+            }
+        }
+        Ok(Self {
+            config,
+            hallway,
+            saffir,
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn builtin_text() -> &'static str {
+        builtin_data("experiments/ch4.toml").expect("built-in ch4.toml")
+    }
+
+    fn with(old: &str, new: &str) -> Result<Ch4, ScenarioError> {
+        let text = builtin_text();
+        assert!(text.contains(old), "{old} not in ch4.toml");
+        Ch4::from_toml(&text.replacen(old, new, 1), "t.toml")
+    }
+
+    /// Property: the built-in chapter 4 configuration loads, with the test's smoke merged into
+    /// the hallway (its front start replaced, the soffit height replaced by the timeline).
+    #[test]
+    fn builtin_loads_with_merged_smoke() {
+        let ch4 = Ch4::builtin().unwrap();
+        assert_eq!(ch4.config.hallway.frames, 121);
+        let smoke = ch4.hallway.raw.smoke.as_ref().unwrap();
+        assert_eq!(smoke.front_start_time_s, Some(55.0));
+        assert!(smoke.interface_height_m.is_none() && smoke.interface_timeline.is_some());
+    }
+
+    /// Property: bad values give an error naming the file and the field.
+    #[test]
+    fn bad_values_name_the_field() {
+        for (old, new, field) in [
+            ("frames = 121", "frames = 0", "hallway.frames"),
+            ("quick_frames = 30", "quick_frames = 500", "hallway.quick_frames"),
+            (
+                "clear_frames = [5, 10]",
+                "clear_frames = [5, 40]",
+                "hallway.clear_frames",
+            ),
+            (
+                "dense_frames = [15, 30]",
+                "dense_frames = [30, 15]",
+                "hallway.dense_frames",
+            ),
+            (
+                "vertical_m = [0.0, 2.44]",
+                "vertical_m = [2.44, 0.0]",
+                "hallway.vertical_m",
+            ),
+            ("box_size = 5", "box_size = 4", "lwir.box_size"),
+            ("cap = 0.99", "cap = 1.5", "fusion.cap"),
+            ("lidar = \"lidar_spin\"", "lidar = \"nope\"", "hallway.lidar"),
+            (
+                "scenario = \"hallway-large-scale\"",
+                "scenario = \"nope\"",
+                "hallway.scenario",
+            ),
+        ] {
+            let e = with(old, new).unwrap_err();
+            assert_eq!(e.file, "t.toml", "{e}");
+            assert!(e.to_string().contains(field), "{new}: {e}");
+        }
+        let e = with("frame_s = 5.0", "frame_s = 5.0\nframes_per_second = 2").unwrap_err();
+        assert!(e.to_string().contains("frames_per_second"), "{e}");
+        let e = with("front_speed_m_s = 0.25", "front_speed_m_s = -1.0").unwrap_err();
+        assert!(e.to_string().contains("front_speed_m_s"), "{e}");
+    }
 }

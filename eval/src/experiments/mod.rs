@@ -1,8 +1,10 @@
 //! The registry of experiments and how one is run into a results folder.
 
 mod appa_smoke;
+pub mod ch4;
 
 pub use appa_smoke::AppASmokeExperiment;
+pub use ch4::{Ch4HallwayExperiment, Ch4SaffirExperiment, FusionVariantsExperiment};
 
 use crate::EvalError;
 use crate::output::ExperimentOutput;
@@ -62,10 +64,13 @@ pub trait Experiment: Sync {
 }
 
 static APPA_SMOKE: AppASmokeExperiment = AppASmokeExperiment;
+static CH4_HALLWAY: Ch4HallwayExperiment = Ch4HallwayExperiment;
+static CH4_SAFFIR: Ch4SaffirExperiment = Ch4SaffirExperiment;
+static FUSION_VARIANTS: FusionVariantsExperiment = FusionVariantsExperiment;
 
 /// Every experiment, in report order.
 pub fn all() -> Vec<&'static dyn Experiment> {
-    vec![&APPA_SMOKE]
+    vec![&APPA_SMOKE, &CH4_HALLWAY, &CH4_SAFFIR, &FUSION_VARIANTS]
 }
 
 /// The experiment with this id.

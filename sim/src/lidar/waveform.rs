@@ -153,7 +153,7 @@ pub fn beam_echoes(
     }
 
     // Sample the waveform from the first smoke to where nothing more can be seen.
-    let h = extent / 40.0;
+    let h = extent / TAPS as f64;
     let r_lo = scratch
         .pieces
         .first()
@@ -186,27 +186,21 @@ pub fn beam_echoes(
             break;
         }
     }
-    let n_out = scratch.weights.len() + 41;
+    let n_out = scratch.weights.len() + TAPS + 1;
     scratch.wave.clear();
     scratch.wave.resize(n_out, 0.0);
     scratch.target.clear();
     scratch.target.resize(n_out, 0.0);
-    for (k, w) in scratch.weights.iter().enumerate() {
-        if *w == 0.0 {
-            continue;
-        }
-        // Sample k sits at r_lo + (k + 0.5) h; output j at r_lo + j h.
-        for tap in 1..=40 {
-            let j = k + tap;
-            scratch.wave[j] += w * pulse((tap as f64 - 0.5) * h, extent);
-        }
-    }
+    convolve_pulse(&scratch.weights, &mut scratch.wave);
     let sampled_to = r_lo + (n_out - 1) as f64 * h;
     let target_in_wave = target.is_some_and(|(r0, _, _)| r0 + extent <= sampled_to);
     if let Some((r0, amplitude, _)) = target
         && target_in_wave
     {
-        for j in 0..n_out {
+        // The pulse is zero outside (r0, r0 + extent).
+        let j0 = (((r0 - r_lo) / h).floor().max(0.0) as usize).min(n_out);
+        let j1 = ((((r0 + extent - r_lo) / h).ceil() as usize) + 1).min(n_out);
+        for j in j0..j1 {
             let rj = r_lo + j as f64 * h;
             let p = amplitude * pulse(rj - r0, extent);
             scratch.target[j] = p;
@@ -255,5 +249,104 @@ pub fn beam_echoes(
             amplitude,
             source: EchoSource::Surface(id),
         });
+    }
+}
+
+/// Taps of the pulse per extent: samples are `extent / TAPS` apart.
+const TAPS: usize = 40;
+
+/// Adds to `wave[j]` the sampled pulse response of `weights`: `sum over tap in 1..=TAPS of
+/// weights[j - tap] p((tap - 1/2) h)` with `p(x) = sin^2(pi x / L)` and `h = L / TAPS`.
+/// Since `sin^2 = (1 - cos) / 2`, the sum is a box running sum and a complex running sum of
+/// `w_k exp(-i theta k)` (theta = 2 pi / TAPS) over the last TAPS samples: O(1) per output
+/// sample instead of TAPS multiplications and sines. `wave` needs `weights.len() + TAPS + 1`
+/// entries.
+fn convolve_pulse(weights: &[f64], wave: &mut [f64]) {
+    use std::f64::consts::PI;
+    let theta = 2.0 * PI / TAPS as f64;
+    // exp(-i theta k) and exp(i theta (j - 1/2)) repeat every TAPS samples.
+    let rot: [(f64, f64); TAPS] = std::array::from_fn(|k| {
+        let a = theta * k as f64;
+        (a.cos(), -a.sin())
+    });
+    let out_phase: [(f64, f64); TAPS] = std::array::from_fn(|j| {
+        let a = theta * (j as f64 - 0.5);
+        (a.cos(), a.sin())
+    });
+    let (mut box_sum, mut re, mut im) = (0.0f64, 0.0f64, 0.0f64);
+    let n = weights.len();
+    for j in 1..wave.len() {
+        // Window: samples j - TAPS ..= j - 1.
+        let k_in = j - 1;
+        if k_in < n {
+            let w = weights[k_in];
+            let (c, s) = rot[k_in % TAPS];
+            box_sum += w;
+            re += w * c;
+            im += w * s;
+        }
+        if j > TAPS {
+            let k_out = j - TAPS - 1;
+            if k_out < n {
+                let w = weights[k_out];
+                let (c, s) = rot[k_out % TAPS];
+                box_sum -= w;
+                re -= w * c;
+                im -= w * s;
+            }
+        }
+        if k_in >= n && j > TAPS + n {
+            break;
+        }
+        let (pc, ps) = out_phase[j % TAPS];
+        // Re(exp(i theta (j - 1/2)) * (re + i im)).
+        let cos_part = pc * re - ps * im;
+        let v = 0.5 * (box_sum - cos_part);
+        // Running sums leave rounding residue where the exact sum is 0.
+        wave[j] += if v > 1e-15 * box_sum.abs().max(1e-300) {
+            v
+        } else {
+            0.0
+        };
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Property: the running-sum convolution equals the direct sum of the sampled pulse
+    /// taps, to rounding, for random weights with gaps of zeros.
+    #[test]
+    fn running_sum_convolution_matches_direct() {
+        let mut state = 12345u64;
+        let mut next = || {
+            state = state
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (state >> 11) as f64 / (1u64 << 53) as f64
+        };
+        for n in [0usize, 1, 5, 39, 40, 41, 300] {
+            let weights: Vec<f64> = (0..n)
+                .map(|i| if i % 7 == 3 { 0.0 } else { next() * 1e-3 })
+                .collect();
+            let mut fast = vec![0.0; n + TAPS + 1];
+            convolve_pulse(&weights, &mut fast);
+            let mut direct = vec![0.0; n + TAPS + 1];
+            for (k, w) in weights.iter().enumerate() {
+                for tap in 1..=TAPS {
+                    direct[k + tap] += w * pulse((tap as f64 - 0.5) / TAPS as f64, 1.0);
+                }
+            }
+            let scale = weights.iter().fold(0.0f64, |m, w| m.max(*w));
+            for j in 0..fast.len() {
+                assert!(
+                    (fast[j] - direct[j]).abs() <= 1e-12 * scale.max(1e-30) * TAPS as f64,
+                    "n {n} j {j}: {} vs {}",
+                    fast[j],
+                    direct[j]
+                );
+            }
+        }
     }
 }

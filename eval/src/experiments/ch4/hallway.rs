@@ -1,0 +1,1169 @@
+//! `ch4-hallway`: the hallway latex foam fire test of sections 4.3.2 and 4.4.1, simulated and
+//! run through the whole chapter 4 pipeline.
+//!
+//! The data flow of one run reads top-down in [`run_hallway`]: the clear frames' clouds fit the
+//! separation curve and give the seed's baseline; then every frame's cloud is simulated and
+//! separated (the smoke percentage of figure 60), and every `fuse_every`-th frame also gets its
+//! LWIR pair pre-processed, the sensor models, the fusion variants, and the scores against
+//! exact truth and against the baseline.
+
+use super::{LwirHead, REGIONS, SENSORS, STATES, fusion_for, lidar_frame, mean, scores, truth_for};
+use crate::EvalError;
+use crate::experiments::{Experiment, RunOptions, Scale};
+use crate::figures::{Panel, Series, line_chart};
+use crate::fusion_metrics::{StateScore, smoke_percentage};
+use crate::fusion_view::{compose_grid, occupied_view, slice_compare, write_rgb};
+use crate::output::ExperimentOutput;
+use pipeline::fusion::{
+    CurveFit, Frame, FrameFusion, Fusion, FusionSpace, OutlierFilter, StateMap, ThresholdCurve, Variant,
+    VoxelState, separate,
+};
+use pipeline::{PointCloud, ReturnLabel};
+use scenarios::experiments::Ch4;
+use std::time::Instant;
+
+/// The `ch4-hallway` experiment.
+pub struct Ch4HallwayExperiment;
+
+/// The sensors of the hallway experiment and the variant that makes each one's map.
+pub const HALLWAY_SENSORS: [(&str, Variant); 3] = [
+    ("lidar", Variant::LidarOnly),
+    ("lwir", Variant::LwirOnly),
+    ("fused", Variant::Ds),
+];
+
+/// What a hallway run computes.
+#[derive(Clone, Debug)]
+pub struct HallwayOptions<'a> {
+    /// Frames to simulate (1..=frames).
+    pub frames: usize,
+    /// Experiment seed.
+    pub seed: u64,
+    /// The maps made at each fused frame: (name in results, variant).
+    pub variants: &'a [(&'a str, Variant)],
+    /// Keep what the figures need (maps at the view and slice frames, point samples).
+    pub keep_figures: bool,
+}
+
+/// One LIDAR frame's separation.
+#[derive(Clone, Debug, PartialEq)]
+pub struct HallwayFrame {
+    /// Frame number (1-based; frame k covers [frame_s (k - 1), frame_s k)).
+    pub frame: usize,
+    /// Start of the frame, s.
+    pub t0_s: f64,
+    /// Returns in the cloud (furthest per beam).
+    pub points: usize,
+    /// Smoke returns in the cloud (truth labels).
+    pub smoke_returns: usize,
+    /// Low-attenuation returns after separation.
+    pub low: usize,
+    /// Returns removed by the outlier filter.
+    pub outliers: usize,
+    /// Percentage of smoke returns among the low-attenuation returns (figure 60).
+    pub smoke_pct: Option<f64>,
+}
+
+/// One map's scores at a fused frame.
+#[derive(Clone, Debug, PartialEq)]
+pub struct MapScore {
+    /// Map name (`lidar`, `lwir`, `fused`, or a variant name).
+    pub map: String,
+    /// State scored.
+    pub state: VoxelState,
+    /// Region (`overall`, `upper`, `lower`).
+    pub region: &'static str,
+    /// Against exact truth.
+    pub truth: StateScore,
+    /// Against the seed's baseline (thresholded clear-frame LIDAR).
+    pub baseline: StateScore,
+}
+
+/// A fused frame: the maps' scores, and the maps when kept for figures.
+#[derive(Clone, Debug)]
+pub struct FusedFrame {
+    /// Frame number.
+    pub frame: usize,
+    /// Phase of the test (`clear`, `dense`, `thinning`).
+    pub phase: &'static str,
+    /// Points of the LWIR cloud (after fill-in).
+    pub lwir_points: usize,
+    /// Scores of every map, state and region.
+    pub scores: Vec<MapScore>,
+    /// The maps by name, when kept.
+    pub maps: Vec<(String, StateMap)>,
+}
+
+/// A frame's returns classified for the smoke-removal figure (figure 59).
+#[derive(Clone, Debug)]
+pub struct RemovalFrame {
+    /// Frame number.
+    pub frame: usize,
+    /// (position, class): 0 kept surface, 1 kept smoke (not removed), 2 removed.
+    pub points: Vec<([f64; 3], u8)>,
+}
+
+/// Sampled returns for the intensity-distance figure (figure 50).
+#[derive(Clone, Debug, Default)]
+pub struct IntensitySample {
+    /// Panel: 0 clear, 1 smoke (all returns), 2 smoke after filtering (low-attenuation).
+    pub panel: u8,
+    /// Distance from the LIDAR, m.
+    pub distance_m: f64,
+    /// Intensity.
+    pub intensity: f64,
+    /// The return is smoke (truth label).
+    pub smoke: bool,
+}
+
+/// Everything a hallway run computed.
+pub struct HallwayRun {
+    /// Every simulated frame.
+    pub frames: Vec<HallwayFrame>,
+    /// Every fused frame.
+    pub fused: Vec<FusedFrame>,
+    /// The separation curve fitted from the clear frames.
+    pub curve: ThresholdCurve,
+    /// The fusion space and models.
+    pub fusion: Fusion,
+    /// Exact truth states.
+    pub truth: StateMap,
+    /// The seed's baseline: LIDAR-only states of the clear frames together.
+    pub baseline: StateMap,
+    /// The LIDAR origin (world frame).
+    pub lidar_origin: [f64; 3],
+    /// Figure 50 samples (when kept).
+    pub intensity: Vec<IntensitySample>,
+    /// The frame of figure 50's smoke panels.
+    pub intensity_frame: Option<usize>,
+    /// Figure 59 frames (when kept).
+    pub removal: Vec<RemovalFrame>,
+    /// Clear-frame returns near the two slice heights, for figure 59's boundary (when kept).
+    pub removal_baseline: Vec<[f64; 3]>,
+    /// Wall-clock seconds per stage (for the log, never for results).
+    pub timings: Vec<(&'static str, f64)>,
+}
+
+/// The phase of frame `k` given the dense range.
+pub fn phase_of(k: usize, dense: [usize; 2]) -> &'static str {
+    if k < dense[0] {
+        "clear"
+    } else if k <= dense[1] {
+        "dense"
+    } else {
+        "thinning"
+    }
+}
+
+/// Half the thickness of figure 59's slices, m (the seed's 0.1-m voxels).
+const REMOVAL_BAND_M: f64 = 0.05;
+
+/// The phases of the summary, `all` last.
+pub const PHASES: [&str; 4] = ["clear", "dense", "thinning", "all"];
+
+struct Stopwatch(Vec<(&'static str, f64)>);
+
+impl Stopwatch {
+    fn add(&mut self, stage: &'static str, since: Instant) {
+        let s = since.elapsed().as_secs_f64();
+        match self.0.iter_mut().find(|(n, _)| *n == stage) {
+            Some(e) => e.1 += s,
+            None => self.0.push((stage, s)),
+        }
+    }
+}
+
+/// Runs the hallway test of `ch4` (sections 4.3.2, 4.4.1).
+pub fn run_hallway(ch4: &Ch4, options: &HallwayOptions) -> Result<HallwayRun, EvalError> {
+    let h = &ch4.config.hallway;
+    let scenario = &ch4.hallway;
+    let world = &scenario.world;
+    let mut clock = Stopwatch(Vec::new());
+    let lidar = scenario
+        .rig
+        .lidars
+        .iter()
+        .find(|l| l.name == h.lidar)
+        .ok_or_else(|| EvalError::Usage(format!("hallway.lidar: no LIDAR '{}'", h.lidar)))?;
+    let pair = scenario
+        .rig
+        .stereo
+        .iter()
+        .find(|p| p.name == h.stereo)
+        .ok_or_else(|| EvalError::Usage(format!("hallway.stereo: no stereo pair '{}'", h.stereo)))?;
+    let frames = options.frames.clamp(1, h.frames);
+    let t0_of = |k: usize| h.frame_s * (k - 1) as f64;
+    let cloud_of = |k: usize| lidar_frame(world, lidar, t0_of(k), h.frame_s, k as u64, options.seed);
+
+    // 1. The clear frames: the separation curve (section 4.2.4.1) and the seed's baseline.
+    let t = Instant::now();
+    let clear_frames: Vec<usize> = h.clear_frames.iter().copied().filter(|&k| k <= frames).collect();
+    if clear_frames.is_empty() {
+        return Err(EvalError::Usage(format!(
+            "hallway: no clear frame ({:?}) within the {frames} frames run",
+            h.clear_frames
+        )));
+    }
+    let clear_clouds: Vec<(usize, PointCloud)> = clear_frames.iter().map(|&k| (k, cloud_of(k))).collect();
+    clock.add("lidar simulation", t);
+    let t = Instant::now();
+    let origin = clear_clouds[0].1.origin;
+    let union = PointCloud {
+        points: clear_clouds
+            .iter()
+            .flat_map(|(_, c)| c.points.iter().copied())
+            .collect(),
+        origin,
+    };
+    let curve = ThresholdCurve::fit(&union, &CurveFit::default())
+        .map_err(|e| EvalError::Usage(format!("hallway clear frames {clear_frames:?}: {e}")))?;
+    let filter = OutlierFilter::default();
+    let union_sep = separate(&union, &filter, &curve);
+    clock.add("separation", t);
+    let t = Instant::now();
+    let space = FusionSpace::seed_levels(origin, Some((h.vertical_m[0], h.vertical_m[1])))?;
+    let fusion = fusion_for(space, &ch4.config.fusion);
+    let baseline_frame = Frame {
+        lidar_origin: origin,
+        low: union_sep.low_points(&union),
+        high: union_sep.high_points(&union),
+        lwir: None,
+    };
+    let baseline = FrameFusion::new(&fusion, &baseline_frame)
+        .fuse(Variant::LidarOnly, &mut None)?
+        .states;
+    drop(baseline_frame);
+    clock.add("fusion", t);
+    let t = Instant::now();
+    let truth = truth_for(world, &fusion.space, origin, h.truth_max_range_m);
+    clock.add("truth", t);
+    let mut intensity = Vec::new();
+    let mut removal_baseline = Vec::new();
+    if options.keep_figures {
+        sample_intensity(&union, None, 0, 3000, &mut intensity);
+        for z in [h.upper_slice_z_m, h.lower_slice_z_m] {
+            let near: Vec<[f64; 3]> = union
+                .points
+                .iter()
+                .zip(&union_sep.low)
+                .filter(|(p, low)| **low && (p.position[2] - z).abs() <= REMOVAL_BAND_M)
+                .map(|(p, _)| p.position)
+                .collect();
+            let stride = near.len().div_ceil(4000).max(1);
+            removal_baseline.extend(near.into_iter().step_by(stride));
+        }
+    }
+    drop(union);
+
+    // 2. Every frame: cloud, separation, smoke percentage; every fuse_every-th: the whole
+    // pipeline.
+    let head = LwirHead::new(
+        world,
+        pair,
+        &ch4.config.lwir,
+        ch4.config.lwir.match_quality_cutoff,
+        options.seed,
+    )?;
+    let intensity_frame = h
+        .removal_frames
+        .get(1)
+        .copied()
+        .filter(|&k| k <= frames)
+        .or_else(|| (frames > h.dense_frames[0]).then_some(h.dense_frames[1].min(frames)));
+    let keep_maps: Vec<usize> = h.view_frames.iter().chain(&h.slice_frames).copied().collect();
+    let mut out_frames = Vec::with_capacity(frames);
+    let mut fused_frames = Vec::new();
+    let mut removal = Vec::new();
+    let mut accumulated = None;
+    let mut clear_cache = clear_clouds;
+    let bar = crate::progress::bar(frames as u64, "ch4 hallway frames");
+    for k in 1..=frames {
+        let t = Instant::now();
+        let cloud = match clear_cache.iter().position(|(f, _)| *f == k) {
+            Some(i) => clear_cache.swap_remove(i).1,
+            None => cloud_of(k),
+        };
+        clock.add("lidar simulation", t);
+        let t = Instant::now();
+        let sep = separate(&cloud, &filter, &curve);
+        let smoke_pct = smoke_percentage(&cloud, &sep);
+        out_frames.push(HallwayFrame {
+            frame: k,
+            t0_s: t0_of(k),
+            points: cloud.points.len(),
+            smoke_returns: cloud
+                .points
+                .iter()
+                .filter(|p| p.label == ReturnLabel::Smoke)
+                .count(),
+            low: sep.low.iter().filter(|&&l| l).count(),
+            outliers: sep.outlier.iter().filter(|&&o| o).count(),
+            smoke_pct,
+        });
+        if options.keep_figures {
+            if Some(k) == intensity_frame {
+                sample_intensity(&cloud, None, 1, 3000, &mut intensity);
+                sample_intensity(&cloud, Some(&sep.low), 2, 3000, &mut intensity);
+            }
+            if h.removal_frames.contains(&k) {
+                removal.push(RemovalFrame {
+                    frame: k,
+                    points: cloud
+                        .points
+                        .iter()
+                        .zip(&sep.low)
+                        .map(|(p, &low)| {
+                            let class = match (low, p.label == ReturnLabel::Smoke) {
+                                (true, false) => 0,
+                                (true, true) => 1,
+                                (false, _) => 2,
+                            };
+                            (p.position, class)
+                        })
+                        .collect(),
+                });
+            }
+        }
+        clock.add("separation", t);
+        if k % h.fuse_every == 0 {
+            let t = Instant::now();
+            let lwir = head.frame(world, t0_of(k) + 0.5 * h.frame_s, k as u64)?;
+            clock.add("lwir simulation + preprocessing", t);
+            let t = Instant::now();
+            let frame = Frame {
+                lidar_origin: cloud.origin,
+                low: sep.low_points(&cloud),
+                high: sep.high_points(&cloud),
+                lwir: Some(lwir.cloud),
+            };
+            let ff = FrameFusion::new(&fusion, &frame);
+            let mut maps = Vec::with_capacity(options.variants.len());
+            for &(name, variant) in options.variants {
+                maps.push((name.to_string(), ff.fuse(variant, &mut accumulated)?.states));
+            }
+            clock.add("fusion", t);
+            let t = Instant::now();
+            let mut frame_scores = Vec::new();
+            for (name, map) in &maps {
+                let against_truth = scores(&fusion.space, map, &truth, h.upper_slice_z_m, h.lower_slice_z_m);
+                let against_baseline = scores(
+                    &fusion.space,
+                    map,
+                    &baseline,
+                    h.upper_slice_z_m,
+                    h.lower_slice_z_m,
+                );
+                for ((state, region, t), (_, _, b)) in against_truth.into_iter().zip(against_baseline) {
+                    frame_scores.push(MapScore {
+                        map: name.clone(),
+                        state,
+                        region,
+                        truth: t,
+                        baseline: b,
+                    });
+                }
+            }
+            clock.add("scoring", t);
+            let keep = options.keep_figures && keep_maps.contains(&k);
+            fused_frames.push(FusedFrame {
+                frame: k,
+                phase: phase_of(k, h.dense_frames),
+                lwir_points: lwir.valid,
+                scores: frame_scores,
+                maps: if keep { maps } else { Vec::new() },
+            });
+        }
+        bar.inc(1);
+    }
+    bar.finish_and_clear();
+    Ok(HallwayRun {
+        frames: out_frames,
+        fused: fused_frames,
+        curve,
+        fusion,
+        truth,
+        baseline,
+        lidar_origin: origin,
+        intensity,
+        intensity_frame,
+        removal,
+        removal_baseline,
+        timings: clock.0,
+    })
+}
+
+/// Appends about `max` evenly strided returns of `cloud` (only where `keep` is true when given).
+fn sample_intensity(
+    cloud: &PointCloud,
+    keep: Option<&[bool]>,
+    panel: u8,
+    max: usize,
+    out: &mut Vec<IntensitySample>,
+) {
+    let selected: Vec<&pipeline::LidarPoint> = cloud
+        .points
+        .iter()
+        .enumerate()
+        .filter(|(i, _)| keep.is_none_or(|k| k[*i]))
+        .map(|(_, p)| p)
+        .collect();
+    let stride = selected.len().div_ceil(max.max(1)).max(1);
+    for p in selected.into_iter().step_by(stride) {
+        let d: f64 = (0..3)
+            .map(|a| (p.position[a] - cloud.origin[a]).powi(2))
+            .sum::<f64>()
+            .sqrt();
+        out.push(IntensitySample {
+            panel,
+            distance_m: d,
+            intensity: p.intensity as f64,
+            smoke: p.label == ReturnLabel::Smoke,
+        });
+    }
+}
+
+/// The mean over the fused frames of `phase` (`all`: every fused frame) of one score.
+pub fn phase_mean(
+    run: &HallwayRun,
+    map: &str,
+    state: VoxelState,
+    region: &str,
+    phase: &str,
+    pick: impl Fn(&MapScore) -> f64,
+) -> Option<f64> {
+    mean(
+        run.fused
+            .iter()
+            .filter(|f| phase == "all" || f.phase == phase)
+            .flat_map(|f| f.scores.iter())
+            .filter(|s| s.map == map && s.state == state && s.region == region)
+            .map(pick),
+    )
+}
+
+impl Experiment for Ch4HallwayExperiment {
+    fn id(&self) -> &'static str {
+        "ch4-hallway"
+    }
+
+    fn description(&self) -> &'static str {
+        "Hallway latex foam fire test: smoke separation, LWIR stereo, Dempster-Shafer fusion, scored per frame (section 4.4.1)"
+    }
+
+    fn run(&self, options: &RunOptions, out: &mut ExperimentOutput) -> Result<(), EvalError> {
+        let ch4 = Ch4::builtin()?;
+        let h = &ch4.config.hallway;
+        let frames = match options.scale {
+            Scale::Quick => h.quick_frames,
+            _ => h.frames,
+        };
+        let started = Instant::now();
+        let run = run_hallway(
+            &ch4,
+            &HallwayOptions {
+                frames,
+                seed: options.seed,
+                variants: &HALLWAY_SENSORS,
+                keep_figures: true,
+            },
+        )?;
+        let t = Instant::now();
+        write_hallway(&ch4, &run, out)?;
+        let mut timings = run.timings.clone();
+        timings.push(("figures and files", t.elapsed().as_secs_f64()));
+        log_timings("ch4-hallway", &timings, started);
+        Ok(())
+    }
+}
+
+/// Prints the stage timings to stderr (they are not results: they vary between runs).
+pub fn log_timings(id: &str, timings: &[(&'static str, f64)], started: Instant) {
+    let parts: Vec<String> = timings.iter().map(|(n, s)| format!("{n} {s:.1} s")).collect();
+    eprintln!(
+        "{id}: {:.1} s in all: {}",
+        started.elapsed().as_secs_f64(),
+        parts.join(", ")
+    );
+}
+
+fn state_name(s: VoxelState) -> &'static str {
+    s.name()
+}
+
+/// Writes the hallway figures, CSVs, summary and notes.
+fn write_hallway(ch4: &Ch4, run: &HallwayRun, out: &mut ExperimentOutput) -> Result<(), EvalError> {
+    let h = &ch4.config.hallway;
+    let space = &run.fusion.space;
+
+    // Figure 50: intensity vs distance with the threshold curve.
+    let rows: Vec<Vec<Option<f64>>> = run
+        .intensity
+        .iter()
+        .map(|s| {
+            vec![
+                Some(s.panel as f64),
+                Some(s.distance_m),
+                Some(s.intensity),
+                Some(s.smoke as u8 as f64),
+            ]
+        })
+        .collect();
+    out.write_csv(
+        "figure50_intensity_distance.csv",
+        &[
+            "panel (0 clear, 1 smoke, 2 smoke filtered)",
+            "distance_m",
+            "intensity",
+            "smoke_return",
+        ],
+        &rows,
+    )?;
+    let max_d = run.intensity.iter().map(|s| s.distance_m).fold(1.0, f64::max);
+    let curve: Vec<(f64, f64)> = (0..=200)
+        .map(|i| {
+            let d = max_d * i as f64 / 200.0;
+            (d, run.curve.threshold(d))
+        })
+        .collect();
+    out.write_csv(
+        "figure50_threshold_curve.csv",
+        &["distance_m", "threshold_intensity"],
+        &curve
+            .iter()
+            .map(|&(d, t)| vec![Some(d), Some(t)])
+            .collect::<Vec<_>>(),
+    )?;
+    let titles = [
+        "(a) clear frames".to_string(),
+        format!("(b) frame {}, smoke", run.intensity_frame.unwrap_or(0)),
+        format!("(c) frame {}, filtered", run.intensity_frame.unwrap_or(0)),
+    ];
+    let panels: Vec<Panel> = (0..3u8)
+        .filter(|&p| p == 0 || run.intensity_frame.is_some())
+        .map(|p| {
+            let pts = |smoke: bool| -> Vec<(f64, f64)> {
+                run.intensity
+                    .iter()
+                    .filter(|s| s.panel == p && s.smoke == smoke)
+                    .map(|s| (s.distance_m, s.intensity))
+                    .collect()
+            };
+            Panel {
+                title: titles[p as usize].clone(),
+                x_label: "distance (m)".into(),
+                y_label: "intensity".into(),
+                series: vec![
+                    Series {
+                        name: "surface returns".into(),
+                        points: pts(false),
+                        color: 0,
+                        markers: true,
+                        thin: true,
+                    },
+                    Series {
+                        name: "smoke returns".into(),
+                        points: pts(true),
+                        color: 1,
+                        markers: true,
+                        thin: true,
+                    },
+                    Series {
+                        name: "threshold curve".into(),
+                        points: curve.clone(),
+                        color: 6,
+                        markers: false,
+                        thin: false,
+                    },
+                ],
+                x_range: Some((0.0, max_d)),
+                y_range: None,
+            }
+        })
+        .collect();
+    let n = panels.len();
+    line_chart(
+        &out.path("figure50_intensity_distance.png"),
+        &panels,
+        1,
+        n,
+        (520 * n as u32, 420),
+    )?;
+
+    // Figure 59: smoke removal in the upper and lower slices.
+    let band = REMOVAL_BAND_M;
+    let mut rows = Vec::new();
+    let mut panels = Vec::new();
+    let in_any_slice = |p: &[f64; 3]| {
+        [h.upper_slice_z_m, h.lower_slice_z_m]
+            .iter()
+            .any(|z| (p[2] - z).abs() <= band)
+    };
+    let extent = run
+        .removal
+        .iter()
+        .flat_map(|r| r.points.iter().map(|(p, _)| p))
+        .chain(&run.removal_baseline)
+        .filter(|p| in_any_slice(p))
+        .fold(
+            [f64::INFINITY, f64::NEG_INFINITY, f64::INFINITY, f64::NEG_INFINITY],
+            |e, p| [e[0].min(p[0]), e[1].max(p[0]), e[2].min(p[1]), e[3].max(p[1])],
+        );
+    let (x_range, y_range) = if extent[0].is_finite() {
+        (
+            Some((extent[0] - 0.1, extent[1] + 0.1)),
+            Some((extent[2] - 0.1, extent[3] + 0.1)),
+        )
+    } else {
+        (None, None)
+    };
+    for (slice, z) in [("top", h.upper_slice_z_m), ("bottom", h.lower_slice_z_m)] {
+        for r in &run.removal {
+            let mut series: Vec<Series> = [
+                "kept surface return",
+                "smoke return not removed",
+                "removed return",
+                "clear-frame boundary",
+            ]
+            .iter()
+            .enumerate()
+            .map(|(i, name)| Series {
+                name: (*name).into(),
+                points: Vec::new(),
+                color: [2, 6, 0, 3][i],
+                markers: true,
+                thin: true,
+            })
+            .collect();
+            series[3].points = run
+                .removal_baseline
+                .iter()
+                .filter(|p| (p[2] - z).abs() <= band)
+                .map(|p| (p[0], p[1]))
+                .collect();
+            series.rotate_right(1);
+            for &(p, class) in &r.points {
+                if (p[2] - z).abs() <= band {
+                    series[class as usize + 1].points.push((p[0], p[1]));
+                    rows.push(vec![
+                        Some(r.frame as f64),
+                        Some(z),
+                        Some(p[0]),
+                        Some(p[1]),
+                        Some(p[2]),
+                        Some(class as f64),
+                    ]);
+                }
+            }
+            panels.push(Panel {
+                title: format!("frame {}, {slice} (z = {z:.2} m)", r.frame),
+                x_label: "x (m)".into(),
+                y_label: "y (m)".into(),
+                series,
+                x_range,
+                y_range,
+            });
+        }
+    }
+    out.write_csv(
+        "figure59_smoke_removal.csv",
+        &[
+            "frame",
+            "slice_z_m",
+            "x_m",
+            "y_m",
+            "z_m",
+            "class (0 kept surface, 1 kept smoke, 2 removed)",
+        ],
+        &rows,
+    )?;
+    if !run.removal.is_empty() {
+        let cols = run.removal.len();
+        line_chart(
+            &out.path("figure59_smoke_removal.png"),
+            &panels,
+            2,
+            cols,
+            (480 * cols as u32, 760),
+        )?;
+    }
+
+    // Figure 60: smoke percentage per frame.
+    let rows: Vec<Vec<Option<f64>>> = run
+        .frames
+        .iter()
+        .map(|f| {
+            vec![
+                Some(f.frame as f64),
+                Some(f.t0_s),
+                Some(f.points as f64),
+                Some(f.smoke_returns as f64),
+                Some(f.low as f64),
+                Some(f.outliers as f64),
+                f.smoke_pct,
+            ]
+        })
+        .collect();
+    out.write_csv(
+        "figure60_smoke_percentage.csv",
+        &[
+            "frame",
+            "t0_s",
+            "returns",
+            "smoke_returns",
+            "low_attenuation",
+            "outliers_removed",
+            "smoke_pct_of_low",
+        ],
+        &rows,
+    )?;
+    line_chart(
+        &out.path("figure60_smoke_percentage.png"),
+        &[Panel {
+            title: "Smoke returns left in the low-attenuation cloud".into(),
+            x_label: "frame".into(),
+            y_label: "smoke returns (% of low-attenuation cloud)".into(),
+            series: vec![Series {
+                name: "ours".into(),
+                points: run
+                    .frames
+                    .iter()
+                    .map(|f| (f.frame as f64, f.smoke_pct.unwrap_or(f64::NAN)))
+                    .collect(),
+                color: 0,
+                markers: false,
+                thin: false,
+            }],
+            x_range: Some((1.0, run.frames.len().max(2) as f64)),
+            y_range: None,
+        }],
+        1,
+        1,
+        (800, 450),
+    )?;
+
+    // Figures 63-65: occupied views.
+    let eye = [run.lidar_origin[0] - 1.0, run.lidar_origin[1], 1.3];
+    let view = |m: &StateMap| occupied_view(space, m, eye, 260, 200, 75.0);
+    write_rgb(
+        &out.path("figure63_baseline_occupied_view.png"),
+        &compose_grid(
+            "Baseline occupied state (clear-frame LIDAR)",
+            &[
+                ("baseline".to_string(), view(&run.baseline)),
+                ("exact truth".to_string(), view(&run.truth)),
+            ],
+            2,
+        )?,
+    )?;
+    let mut view_rows = Vec::new();
+    for (fig, frames) in [
+        (
+            "figure64_occupied_views",
+            h.view_frames
+                .iter()
+                .filter(|&&k| k <= h.dense_frames[1])
+                .collect::<Vec<_>>(),
+        ),
+        (
+            "figure65_occupied_views",
+            h.view_frames.iter().filter(|&&k| k > h.dense_frames[1]).collect(),
+        ),
+    ] {
+        let mut cells = Vec::new();
+        for &&k in &frames {
+            let Some(f) = run.fused.iter().find(|f| f.frame == k && !f.maps.is_empty()) else {
+                continue;
+            };
+            for (name, map) in &f.maps {
+                cells.push((format!("frame {k}: {name}"), view(map)));
+                let s = f
+                    .scores
+                    .iter()
+                    .find(|s| &s.map == name && s.state == VoxelState::Occupied && s.region == "overall");
+                view_rows.push(vec![
+                    k.to_string(),
+                    name.clone(),
+                    map.count(space, VoxelState::Occupied).to_string(),
+                    s.map(|s| s.truth.matched.to_string()).unwrap_or_default(),
+                    s.map(|s| s.truth.mismatched.to_string()).unwrap_or_default(),
+                ]);
+            }
+        }
+        if !cells.is_empty() {
+            let cols = run.fused.iter().map(|f| f.maps.len()).max().unwrap_or(1).max(1);
+            write_rgb(
+                &out.path(&format!("{fig}.png")),
+                &compose_grid(fig, &cells, cols)?,
+            )?;
+        }
+    }
+    out.write_text_csv(
+        "figure64_65_occupied_views.csv",
+        &[
+            "frame",
+            "map",
+            "occupied_voxels",
+            "occupied_matching_truth",
+            "occupied_not_in_truth",
+        ],
+        &view_rows,
+    )?;
+
+    // Figures 66-70: slice views against truth.
+    let mut slice_rows = Vec::new();
+    for (n, &k) in h.slice_frames.iter().enumerate() {
+        let Some(f) = run.fused.iter().find(|f| f.frame == k && !f.maps.is_empty()) else {
+            continue;
+        };
+        let mut cells = Vec::new();
+        for (slice, z) in [("upper", h.upper_slice_z_m), ("lower", h.lower_slice_z_m)] {
+            for state in STATES {
+                for (name, map) in &f.maps {
+                    cells.push((
+                        format!("{slice} {}: {name}", state_name(state)),
+                        slice_compare(space, map, &run.truth, state, z, 24.0),
+                    ));
+                    if let Some(s) = f
+                        .scores
+                        .iter()
+                        .find(|s| &s.map == name && s.state == state && s.region == slice)
+                    {
+                        slice_rows.push(vec![
+                            k.to_string(),
+                            slice.to_string(),
+                            state_name(state).to_string(),
+                            name.clone(),
+                            s.truth.truth.to_string(),
+                            s.truth.matched.to_string(),
+                            s.truth.mismatched.to_string(),
+                        ]);
+                    }
+                }
+            }
+        }
+        let fig = format!("figure{}_slices_frame{k}.png", 66 + n);
+        let cols = f.maps.len() * STATES.len();
+        write_rgb(
+            &out.path(&fig),
+            &compose_grid(
+                &format!(
+                    "Frame {k} ({}): strong = indicated and true, pale = missed, black = false",
+                    f.phase
+                ),
+                &cells,
+                cols,
+            )?,
+        )?;
+    }
+    out.write_text_csv(
+        "figure66_70_slices.csv",
+        &[
+            "frame",
+            "slice",
+            "state",
+            "map",
+            "truth_voxels",
+            "indicated_true",
+            "indicated_false",
+        ],
+        &slice_rows,
+    )?;
+
+    // Figures 71-76 and the per-frame table.
+    let mut rows = Vec::new();
+    for f in &run.fused {
+        for s in &f.scores {
+            rows.push(vec![
+                f.frame.to_string(),
+                f.phase.to_string(),
+                s.map.clone(),
+                state_name(s.state).to_string(),
+                s.region.to_string(),
+                format!("{:.5}", s.truth.accuracy),
+                format!("{:.5}", s.truth.inaccuracy),
+                s.truth.truth.to_string(),
+                s.truth.matched.to_string(),
+                s.truth.mismatched.to_string(),
+                format!("{:.5}", s.baseline.accuracy),
+                format!("{:.5}", s.baseline.inaccuracy),
+                s.baseline.truth.to_string(),
+            ]);
+        }
+    }
+    out.write_text_csv(
+        "frame_scores.csv",
+        &[
+            "frame",
+            "phase",
+            "map",
+            "state",
+            "region",
+            "accuracy",
+            "inaccuracy",
+            "truth_voxels",
+            "indicated_true",
+            "indicated_false",
+            "seed_protocol_accuracy",
+            "seed_protocol_inaccuracy",
+            "baseline_voxels",
+        ],
+        &rows,
+    )?;
+    let mut fig = 71;
+    for region in REGIONS {
+        for metric in ["accuracy", "inaccuracy"] {
+            let mut header = vec!["frame".to_string()];
+            let mut csv_rows: Vec<Vec<Option<f64>>> =
+                run.fused.iter().map(|f| vec![Some(f.frame as f64)]).collect();
+            let mut panels = Vec::new();
+            for state in STATES {
+                let mut series = Vec::new();
+                for (c, sensor) in SENSORS.iter().enumerate() {
+                    header.push(format!("{}_{sensor}", state_name(state)));
+                    let mut points = Vec::new();
+                    for (row, f) in csv_rows.iter_mut().zip(&run.fused) {
+                        let v = f
+                            .scores
+                            .iter()
+                            .find(|s| s.map == *sensor && s.state == state && s.region == region)
+                            .map(|s| {
+                                if metric == "accuracy" {
+                                    s.truth.accuracy
+                                } else {
+                                    s.truth.inaccuracy
+                                }
+                            });
+                        row.push(v);
+                        points.push((f.frame as f64, v.unwrap_or(f64::NAN)));
+                    }
+                    series.push(Series {
+                        name: (*sensor).into(),
+                        points,
+                        color: c,
+                        markers: false,
+                        thin: false,
+                    });
+                }
+                panels.push(Panel {
+                    title: format!("{} {metric}, {region}", state_name(state)),
+                    x_label: "frame".into(),
+                    y_label: metric.into(),
+                    series,
+                    x_range: None,
+                    y_range: Some((0.0, 1.0)),
+                });
+            }
+            let name = format!("figure{fig}_{metric}_{region}");
+            let header_refs: Vec<&str> = header.iter().map(|s| s.as_str()).collect();
+            out.write_csv(&format!("{name}.csv"), &header_refs, &csv_rows)?;
+            line_chart(&out.path(&format!("{name}.png")), &panels, 1, 2, (1100, 420))?;
+            fig += 1;
+        }
+    }
+
+    // Summary.
+    let max_pct = run
+        .frames
+        .iter()
+        .filter_map(|f| f.smoke_pct)
+        .fold(None, |m: Option<f64>, v| Some(m.map_or(v, |m| m.max(v))));
+    out.summary.push(
+        "separation.smoke_pct_low_attenuation.max",
+        max_pct,
+        Some(0.4),
+        "%",
+        "largest share of smoke returns in a frame's low-attenuation cloud; seed: under 0.4% over the test (figure 60)",
+    );
+    out.summary.push(
+        "separation.smoke_pct_low_attenuation.mean",
+        mean(run.frames.iter().filter_map(|f| f.smoke_pct)),
+        None,
+        "%",
+        "mean over the frames",
+    );
+    for state in STATES {
+        for region in REGIONS {
+            for sensor in SENSORS {
+                for metric in ["accuracy", "inaccuracy"] {
+                    for phase in PHASES {
+                        let name = format!("{}.{region}.{sensor}.{metric}.{phase}", state_name(state));
+                        let ours = phase_mean(run, sensor, state, region, phase, |s| {
+                            if metric == "accuracy" {
+                                s.truth.accuracy
+                            } else {
+                                s.truth.inaccuracy
+                            }
+                        });
+                        let (seed, note) = seed_claim(&name);
+                        out.summary.push(&name, ours, seed, "fraction", note);
+                    }
+                }
+            }
+        }
+    }
+    for state in STATES {
+        for sensor in SENSORS {
+            for metric in ["accuracy", "inaccuracy"] {
+                for phase in PHASES {
+                    let name = format!(
+                        "seed_protocol.{}.overall.{sensor}.{metric}.{phase}",
+                        state_name(state)
+                    );
+                    let ours = phase_mean(run, sensor, state, "overall", phase, |s| {
+                        if metric == "accuracy" {
+                            s.baseline.accuracy
+                        } else {
+                            s.baseline.inaccuracy
+                        }
+                    });
+                    out.summary.push(
+                        &name,
+                        ours,
+                        None,
+                        "fraction",
+                        "scored against the thresholded clear-frame LIDAR, as the seed did",
+                    );
+                }
+            }
+        }
+    }
+    out.summary.push(
+        "lwir.points.mean",
+        mean(run.fused.iter().map(|f| f.lwir_points as f64)),
+        None,
+        "points",
+        "LWIR cloud size per fused frame after fill-in",
+    );
+    out.note(&hallway_notes(ch4, run));
+    Ok(())
+}
+
+/// The seed's number for a metric where the seed states one, with its source.
+fn seed_claim(metric: &str) -> (Option<f64>, &'static str) {
+    match metric {
+        "free.upper.fused.accuracy.dense" => (
+            Some(0.4),
+            "seed: above 0.4 in the upper slice once the smoke is in view (figure 73b)",
+        ),
+        "free.upper.lidar.accuracy.dense" => (Some(0.0), "seed: 0 once the smoke is in view (figure 73b)"),
+        _ => (None, "mean over the phase's fused frames, against exact truth"),
+    }
+}
+
+/// The generated comparison of the run with the seed's claims (section 4.4.1).
+fn hallway_notes(ch4: &Ch4, run: &HallwayRun) -> String {
+    let h = &ch4.config.hallway;
+    let g = |sensor: &str, state: VoxelState, region: &str, phase: &str| {
+        phase_mean(run, sensor, state, region, phase, |s| s.truth.accuracy)
+    };
+    let f = |v: Option<f64>| v.map(|v| format!("{v:.3}")).unwrap_or_else(|| "n/a".into());
+    let mut s = String::new();
+    s.push_str(&format!(
+        "Simulated {} frames of {} s ({} s of sensor time); fusion on every {}th frame ({} fused frames). \
+         Phases: clear = fused frames before {}, dense = {}-{}, thinning = after. Accuracy and inaccuracy \
+         are fractions of the truth voxels of the state (exact truth from the scene geometry, seen from \
+         the LIDAR); `seed_protocol.*` scores the same maps against the thresholded clear-frame LIDAR \
+         as the seed did. The LWIR pair is rendered and pre-processed at the fused frames only.\n\n",
+        run.frames.len(),
+        h.frame_s,
+        run.frames.len() as f64 * h.frame_s,
+        h.fuse_every,
+        run.fused.len(),
+        h.dense_frames[0],
+        h.dense_frames[0],
+        h.dense_frames[1],
+    ));
+    let max_pct = run.frames.iter().filter_map(|f| f.smoke_pct).fold(0.0, f64::max);
+    s.push_str(&format!(
+        "- Separation: at most {max_pct:.3}% of a frame's low-attenuation returns were smoke (seed: under 0.4%): {}.\n",
+        if max_pct < 0.4 { "agrees" } else { "higher than the seed's" }
+    ));
+    let occ = VoxelState::Occupied;
+    let free = VoxelState::Free;
+    let (l, w, u) = (
+        g("lidar", occ, "overall", "clear"),
+        g("lwir", occ, "overall", "clear"),
+        g("fused", occ, "overall", "clear"),
+    );
+    let lidar_best = matches!((l, w, u), (Some(l), Some(w), Some(u)) if l >= w && l >= u - 0.05);
+    s.push_str(&format!(
+        "- Clear air, occupied (overall): LIDAR {}, LWIR {}, fused {}. Seed: LIDAR best, fused within 5% below it, \
+         LWIR far lower: {}.\n",
+        f(l),
+        f(w),
+        f(u),
+        if lidar_best { "agrees" } else { "differs" }
+    ));
+    for (state, label) in [(occ, "occupied"), (free, "free")] {
+        let (l, w, u) = (
+            g("lidar", state, "overall", "dense"),
+            g("lwir", state, "overall", "dense"),
+            g("fused", state, "overall", "dense"),
+        );
+        let better = matches!((l, w, u), (Some(l), Some(w), Some(u)) if u >= l.max(w) - 1e-9);
+        s.push_str(&format!(
+            "- Dense smoke, {label} (overall): LIDAR {}, LWIR {}, fused {}. Seed: fused better than either sensor: {}.\n",
+            f(l),
+            f(w),
+            f(u),
+            if better { "agrees" } else { "differs" }
+        ));
+    }
+    let (l, u) = (
+        g("lidar", free, "upper", "dense"),
+        g("fused", free, "upper", "dense"),
+    );
+    s.push_str(&format!(
+        "- Dense smoke, free space in the upper slice: LIDAR {}, fused {} (seed: LIDAR 0, fused above 0.4): {}.\n",
+        f(l),
+        f(u),
+        match (l, u) {
+            (Some(l), Some(u)) if l < 0.05 && u > 0.4 => "agrees".to_string(),
+            (Some(l), Some(u)) if u > l => "same direction, different size".to_string(),
+            _ => "differs".to_string(),
+        }
+    ));
+    let per_frame = |sensor: &str| -> String {
+        run.fused
+            .iter()
+            .filter(|f| f.phase == "dense")
+            .filter_map(|f| {
+                f.scores
+                    .iter()
+                    .find(|s| s.map == sensor && s.state == free && s.region == "upper")
+                    .map(|s| format!("{}: {:.3}", f.frame, s.truth.accuracy))
+            })
+            .collect::<Vec<_>>()
+            .join(", ")
+    };
+    let seed_protocol = phase_mean(run, "fused", free, "upper", "dense", |s| s.baseline.accuracy);
+    s.push_str(&format!(
+        "  Per dense frame (frame: accuracy), LIDAR {}; LWIR {}; fused {}. The LIDAR's phase mean comes from the \
+         frames before the layer has come down past it (its returns still clear the upper voxels); it has no \
+         upper free space once the layer is down, as in the seed. The fused gain over the LIDAR is the LWIR's, whose free evidence lies \
+         along the rays from the cameras (0.57 m high) to its points, so it reaches the upper slice only \
+         near points on the ceiling and the tops of the walls. Against the seed's own baseline (the clear-frame \
+         LIDAR map, which itself holds only the upper free space the LIDAR saw) the fused upper free accuracy \
+         in dense smoke is {}.\n",
+        per_frame("lidar"),
+        per_frame("lwir"),
+        per_frame("fused"),
+        f(seed_protocol),
+    ));
+    let (l, u) = (
+        g("lidar", occ, "overall", "thinning"),
+        g("fused", occ, "overall", "thinning"),
+    );
+    s.push_str(&format!(
+        "- Thinning smoke, occupied (overall): LIDAR {}, fused {} (seed: fused above the LIDAR by under 5%).\n",
+        f(l),
+        f(u)
+    ));
+    s.push_str(
+        "\nWhere ours differs, the likely reasons: the smoke histories of this test are assumed (the seed gives \
+         no visibility data for it; see `timelines/ch4_hallway_*.csv`), our truth is exact geometry where the \
+         seed's baseline is the clear-frame LIDAR (compare the `seed_protocol.*` rows), and the LWIR sensor \
+         model's constants are ours (algorithm 3 leaves them open).\n",
+    );
+    s
+}

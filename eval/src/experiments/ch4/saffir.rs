@@ -1,0 +1,315 @@
+//! `ch4-saffir`: the SAFFiR shipboard compartment (sections 4.3.3, 4.4.2): one 5-s cloud and
+//! one LWIR pair with the fire established, through the chapter 4 pipeline.
+
+use super::hallway::log_timings;
+use super::{LwirHead, STATES, fusion_for, lidar_frame, scores, truth_for};
+use crate::EvalError;
+use crate::experiments::{Experiment, RunOptions};
+use crate::fusion_metrics::smoke_percentage;
+use crate::fusion_view::{compose_grid, occupied_view, slice_compare, write_rgb};
+use crate::output::ExperimentOutput;
+use pipeline::fusion::{
+    CurveFit, Frame, FrameFusion, FusionSpace, OutlierFilter, StateMap, ThresholdCurve, Variant, separate,
+};
+use pipeline::{PointCloud, ReturnLabel};
+use scenarios::experiments::Ch4;
+use std::time::Instant;
+
+/// The `ch4-saffir` experiment.
+pub struct Ch4SaffirExperiment;
+
+/// The separation curve of the chapter 4 LIDAR, fitted from the hallway's clear frames (the
+/// same sensor; the compartment has smoke in view from the start).
+pub fn clear_curve(ch4: &Ch4, seed: u64) -> Result<ThresholdCurve, EvalError> {
+    let h = &ch4.config.hallway;
+    let lidar = ch4
+        .hallway
+        .rig
+        .lidars
+        .iter()
+        .find(|l| l.name == h.lidar)
+        .ok_or_else(|| EvalError::Usage(format!("hallway.lidar: no LIDAR '{}'", h.lidar)))?;
+    let clouds: Vec<PointCloud> = h
+        .clear_frames
+        .iter()
+        .map(|&k| {
+            lidar_frame(
+                &ch4.hallway.world,
+                lidar,
+                h.frame_s * (k - 1) as f64,
+                h.frame_s,
+                k as u64,
+                seed,
+            )
+        })
+        .collect();
+    let union = PointCloud {
+        points: clouds.iter().flat_map(|c| c.points.iter().copied()).collect(),
+        origin: clouds.first().map(|c| c.origin).unwrap_or_default(),
+    };
+    ThresholdCurve::fit(&union, &CurveFit::default())
+        .map_err(|e| EvalError::Usage(format!("hallway clear frames {:?}: {e}", h.clear_frames)))
+}
+
+impl Experiment for Ch4SaffirExperiment {
+    fn id(&self) -> &'static str {
+        "ch4-saffir"
+    }
+
+    fn description(&self) -> &'static str {
+        "SAFFiR compartment: one LIDAR cloud and one LWIR pair in the fire's smoke, with and without separation (section 4.4.2)"
+    }
+
+    fn run(&self, options: &RunOptions, out: &mut ExperimentOutput) -> Result<(), EvalError> {
+        let started = Instant::now();
+        let mut timings = Vec::new();
+        let ch4 = Ch4::builtin()?;
+        let c = &ch4.config.saffir;
+        let scenario = &ch4.saffir;
+        let world = &scenario.world;
+        let lidar = scenario
+            .rig
+            .lidars
+            .iter()
+            .find(|l| l.name == c.lidar)
+            .ok_or_else(|| EvalError::Usage(format!("saffir.lidar: no LIDAR '{}'", c.lidar)))?;
+        let pair = scenario
+            .rig
+            .stereo
+            .iter()
+            .find(|p| p.name == c.stereo)
+            .ok_or_else(|| EvalError::Usage(format!("saffir.stereo: no stereo pair '{}'", c.stereo)))?;
+        let frame_s = ch4.config.hallway.frame_s;
+
+        // 1. The separation curve (hallway clear frames) and the compartment's cloud.
+        let t = Instant::now();
+        let curve = clear_curve(&ch4, options.seed)?;
+        let cloud = lidar_frame(world, lidar, c.time_s, frame_s, 1, options.seed);
+        timings.push(("lidar simulation", t.elapsed().as_secs_f64()));
+        let t = Instant::now();
+        let sep = separate(&cloud, &OutlierFilter::default(), &curve);
+        let smoke_pct = smoke_percentage(&cloud, &sep);
+        timings.push(("separation", t.elapsed().as_secs_f64()));
+
+        // 2. The LWIR pair with the higher SAD cutoff.
+        let t = Instant::now();
+        let head = LwirHead::new(
+            world,
+            pair,
+            &ch4.config.lwir,
+            c.match_quality_cutoff,
+            options.seed,
+        )?;
+        let lwir = head.frame(world, c.time_s + 0.5 * frame_s, 1)?;
+        timings.push(("lwir simulation + preprocessing", t.elapsed().as_secs_f64()));
+
+        // 3. Models and fusion.
+        let t = Instant::now();
+        let space = FusionSpace::seed_levels(cloud.origin, Some((c.vertical_m[0], c.vertical_m[1])))?;
+        let fusion = fusion_for(space, &ch4.config.fusion);
+        let lwir_points = lwir.valid;
+        let frame = Frame {
+            lidar_origin: cloud.origin,
+            low: sep.low_points(&cloud),
+            high: sep.high_points(&cloud),
+            lwir: Some(lwir.cloud),
+        };
+        let ff = FrameFusion::new(&fusion, &frame);
+        let maps: Vec<(&str, StateMap)> = vec![
+            ("lidar", ff.fuse(Variant::LidarOnly, &mut None)?.states),
+            (
+                "lidar_no_separation",
+                ff.lidar_without_separation().0.states(&fusion.thresholds),
+            ),
+            ("lwir", ff.fuse(Variant::LwirOnly, &mut None)?.states),
+            ("fused", ff.fuse(Variant::Ds, &mut None)?.states),
+        ];
+        timings.push(("fusion", t.elapsed().as_secs_f64()));
+        let t = Instant::now();
+        let truth = truth_for(world, &fusion.space, cloud.origin, c.truth_max_range_m);
+        timings.push(("truth", t.elapsed().as_secs_f64()));
+
+        // 4. Figures 78-79, scores, summary.
+        let t = Instant::now();
+        let space = &fusion.space;
+        let eye = [cloud.origin[0] + 0.45, cloud.origin[1], 1.3];
+        let titles = [
+            "(a) LIDAR, separated",
+            "(b) LIDAR, no separation",
+            "(c) LWIR stereo",
+            "(d) fused",
+        ];
+        let mut cells: Vec<(String, image::RgbImage)> = maps
+            .iter()
+            .zip(titles)
+            .map(|((_, m), t)| (t.to_string(), occupied_view(space, m, eye, 300, 230, 75.0)))
+            .collect();
+        cells.push((
+            "exact truth".into(),
+            occupied_view(space, &truth, eye, 300, 230, 75.0),
+        ));
+        write_rgb(
+            &out.path("figure78_occupied_views.png"),
+            &compose_grid(
+                "SAFFiR compartment, occupied state (viewpoint 0.45 m ahead of the LIDAR)",
+                &cells,
+                3,
+            )?,
+        )?;
+        let mut cells = Vec::new();
+        let mut rows = Vec::new();
+        let all_scores: Vec<(&str, Vec<_>)> = maps
+            .iter()
+            .map(|(n, m)| (*n, scores(space, m, &truth, c.upper_slice_z_m, c.lower_slice_z_m)))
+            .collect();
+        for (slice, z) in [("upper", c.upper_slice_z_m), ("lower", c.lower_slice_z_m)] {
+            for state in STATES {
+                for (name, map) in maps.iter().filter(|(n, _)| *n != "lidar_no_separation") {
+                    cells.push((
+                        format!("{slice} {}: {name}", state.name()),
+                        slice_compare(space, map, &truth, state, z, 30.0),
+                    ));
+                }
+            }
+        }
+        write_rgb(
+            &out.path("figure79_slices.png"),
+            &compose_grid(
+                "SAFFiR slices: strong = indicated and true, pale = missed, black = false",
+                &cells,
+                6,
+            )?,
+        )?;
+        for (name, s) in &all_scores {
+            for (state, region, sc) in s {
+                rows.push(vec![
+                    name.to_string(),
+                    state.name().to_string(),
+                    region.to_string(),
+                    format!("{:.5}", sc.accuracy),
+                    format!("{:.5}", sc.inaccuracy),
+                    sc.truth.to_string(),
+                    sc.matched.to_string(),
+                    sc.mismatched.to_string(),
+                ]);
+            }
+        }
+        out.write_text_csv(
+            "figure78_79_scores.csv",
+            &[
+                "map",
+                "state",
+                "region",
+                "accuracy",
+                "inaccuracy",
+                "truth_voxels",
+                "indicated_true",
+                "indicated_false",
+            ],
+            &rows,
+        )?;
+        out.summary.push(
+            "separation.smoke_pct_low_attenuation",
+            smoke_pct,
+            None,
+            "%",
+            "smoke returns among the low-attenuation returns of the cloud",
+        );
+        out.summary.push(
+            "lidar.smoke_returns",
+            Some(
+                cloud
+                    .points
+                    .iter()
+                    .filter(|p| p.label == ReturnLabel::Smoke)
+                    .count() as f64,
+            ),
+            None,
+            "returns",
+            "smoke returns in the cloud (furthest per beam)",
+        );
+        out.summary.push(
+            "lwir.points",
+            Some(lwir_points as f64),
+            None,
+            "points",
+            "LWIR cloud size after fill-in",
+        );
+        for (name, s) in &all_scores {
+            for (state, region, sc) in s {
+                for (metric, v) in [("accuracy", sc.accuracy), ("inaccuracy", sc.inaccuracy)] {
+                    out.summary.push(
+                        &format!("{}.{region}.{name}.{metric}.all", state.name()),
+                        Some(v),
+                        None,
+                        "fraction",
+                        "the single frame, against exact truth",
+                    );
+                }
+            }
+        }
+        out.note(&saffir_notes(&all_scores));
+        timings.push(("figures and files", t.elapsed().as_secs_f64()));
+        log_timings("ch4-saffir", &timings, started);
+        Ok(())
+    }
+}
+
+type Scores<'a> = [(
+    &'a str,
+    Vec<(
+        pipeline::fusion::VoxelState,
+        &'static str,
+        crate::fusion_metrics::StateScore,
+    )>,
+)];
+
+fn saffir_notes(all: &Scores) -> String {
+    let get = |map: &str, state: &str, region: &str| {
+        all.iter()
+            .find(|(n, _)| *n == map)
+            .and_then(|(_, s)| s.iter().find(|(st, r, _)| st.name() == state && *r == region))
+            .map(|(_, _, s)| *s)
+            .unwrap_or_default()
+    };
+    let mut s = String::from(
+        "One 5-s cloud and one LWIR pair with the fire established (the seed's single-frame assessment); \
+         the separation curve is the hallway's (same LIDAR), fitted from its clear frames.\n\n",
+    );
+    let (with, without) = (
+        get("lidar", "occupied", "overall"),
+        get("lidar_no_separation", "occupied", "overall"),
+    );
+    s.push_str(&format!(
+        "- Without separation the LIDAR indicates {} occupied voxels that are not occupied, with separation {} \
+         (seed: significant errors without separation): {}.\n",
+        without.mismatched,
+        with.mismatched,
+        if without.mismatched > with.mismatched { "agrees" } else { "differs" }
+    ));
+    for state in ["occupied", "free"] {
+        let (l, f) = (get("lidar", state, "upper"), get("fused", state, "upper"));
+        s.push_str(&format!(
+            "- Upper slice, {state}: LIDAR {:.3}, fused {:.3} (seed: fusion improves on the LIDAR): {}.\n",
+            l.accuracy,
+            f.accuracy,
+            if f.accuracy > l.accuracy {
+                "agrees"
+            } else {
+                "differs"
+            }
+        ));
+        let (l, f) = (get("lidar", state, "lower"), get("fused", state, "lower"));
+        s.push_str(&format!(
+            "- Lower slice, {state}: LIDAR {:.3}, fused {:.3} (seed: similar to the LIDAR): {}.\n",
+            l.accuracy,
+            f.accuracy,
+            if (f.accuracy - l.accuracy).abs() < 0.1 {
+                "agrees"
+            } else {
+                "differs"
+            }
+        ));
+    }
+    s
+}

@@ -1,0 +1,224 @@
+//! `fusion-variants`: the ch4-hallway fused frames through every fusion variant (the fusion
+//! issue's comparison: the seed's Dempster-Shafer fusion against single sensors, no
+//! separation, Bayesian log-odds, Yager's rule, and accumulation over frames).
+
+use super::hallway::{HallwayOptions, PHASES, log_timings, phase_mean, run_hallway};
+use super::{REGIONS, STATES};
+use crate::EvalError;
+use crate::experiments::{Experiment, RunOptions, Scale};
+use crate::figures::{BarPanel, bar_chart};
+use crate::output::ExperimentOutput;
+use pipeline::fusion::Variant;
+use scenarios::experiments::Ch4;
+use std::time::Instant;
+
+/// The `fusion-variants` experiment.
+pub struct FusionVariantsExperiment;
+
+impl Experiment for FusionVariantsExperiment {
+    fn id(&self) -> &'static str {
+        "fusion-variants"
+    }
+
+    fn description(&self) -> &'static str {
+        "The hallway fire test's fused frames through every fusion variant (DS, no separation, Bayes, Yager, accumulated)"
+    }
+
+    fn run(&self, options: &RunOptions, out: &mut ExperimentOutput) -> Result<(), EvalError> {
+        let started = Instant::now();
+        let ch4 = Ch4::builtin()?;
+        let h = &ch4.config.hallway;
+        let frames = match options.scale {
+            Scale::Quick => h.quick_frames,
+            _ => h.frames,
+        };
+        let variants: Vec<(&str, Variant)> = Variant::ALL.iter().map(|v| (v.name(), *v)).collect();
+        let run = run_hallway(
+            &ch4,
+            &HallwayOptions {
+                frames,
+                seed: options.seed,
+                variants: &variants,
+                keep_figures: false,
+            },
+        )?;
+        let t = Instant::now();
+        let mut rows = Vec::new();
+        for (name, _) in &variants {
+            for state in STATES {
+                for region in REGIONS {
+                    for phase in PHASES {
+                        let get = |pick: fn(&super::hallway::MapScore) -> f64| {
+                            phase_mean(&run, name, state, region, phase, pick)
+                                .map(|v| format!("{v:.5}"))
+                                .unwrap_or_default()
+                        };
+                        rows.push(vec![
+                            name.to_string(),
+                            state.name().to_string(),
+                            region.to_string(),
+                            phase.to_string(),
+                            get(|s| s.truth.accuracy),
+                            get(|s| s.truth.inaccuracy),
+                            get(|s| s.baseline.accuracy),
+                            get(|s| s.baseline.inaccuracy),
+                        ]);
+                    }
+                }
+            }
+        }
+        out.write_text_csv(
+            "variants.csv",
+            &[
+                "variant",
+                "state",
+                "region",
+                "phase",
+                "accuracy",
+                "inaccuracy",
+                "seed_protocol_accuracy",
+                "seed_protocol_inaccuracy",
+            ],
+            &rows,
+        )?;
+        let categories: Vec<String> = variants.iter().map(|(n, _)| n.to_string()).collect();
+        let mut panels = Vec::new();
+        for state in STATES {
+            for metric in ["accuracy", "inaccuracy"] {
+                let series = PHASES
+                    .iter()
+                    .map(|phase| {
+                        (
+                            phase.to_string(),
+                            variants
+                                .iter()
+                                .map(|(n, _)| {
+                                    phase_mean(&run, n, state, "overall", phase, |s| {
+                                        if metric == "accuracy" {
+                                            s.truth.accuracy
+                                        } else {
+                                            s.truth.inaccuracy
+                                        }
+                                    })
+                                })
+                                .collect(),
+                        )
+                    })
+                    .collect();
+                panels.push(BarPanel {
+                    title: format!("{} {metric}, overall, by phase", state.name()),
+                    y_label: metric.into(),
+                    categories: categories.clone(),
+                    series,
+                    y_range: None,
+                });
+            }
+        }
+        bar_chart(&out.path("variants.png"), &panels, 2, 2, (1500, 900))?;
+        for (name, _) in &variants {
+            for state in STATES {
+                for metric in ["accuracy", "inaccuracy"] {
+                    for phase in PHASES {
+                        let ours = phase_mean(&run, name, state, "overall", phase, |s| {
+                            if metric == "accuracy" {
+                                s.truth.accuracy
+                            } else {
+                                s.truth.inaccuracy
+                            }
+                        });
+                        out.summary.push(
+                            &format!("{name}.{}.overall.{metric}.{phase}", state.name()),
+                            ours,
+                            None,
+                            "fraction",
+                            "mean over the phase's fused frames, against exact truth",
+                        );
+                    }
+                }
+            }
+        }
+        out.note(&variant_notes(&run, &variants));
+        let mut timings = run.timings.clone();
+        timings.push(("figures and files", t.elapsed().as_secs_f64()));
+        log_timings("fusion-variants", &timings, started);
+        Ok(())
+    }
+}
+
+fn variant_notes(run: &super::hallway::HallwayRun, variants: &[(&str, Variant)]) -> String {
+    use pipeline::fusion::VoxelState;
+    let g = |v: &str, state: VoxelState, metric: &str, phase: &str| {
+        phase_mean(run, v, state, "overall", phase, |s| {
+            if metric == "accuracy" {
+                s.truth.accuracy
+            } else {
+                s.truth.inaccuracy
+            }
+        })
+    };
+    let f = |v: Option<f64>| v.map(|v| format!("{v:.3}")).unwrap_or_else(|| "n/a".into());
+    let mut s = format!(
+        "The {} fused frames of the hallway test (seed {} frames) through {} variants, scored against exact truth; \
+         `ds-accumulated` combines each frame's fused evidence into one persistent map with Dempster's rule.\n\n",
+        run.fused.len(),
+        run.frames.len(),
+        variants.len()
+    );
+    let occ = VoxelState::Occupied;
+    for phase in ["dense", "all"] {
+        let (ds, nosep) = (
+            g("ds", occ, "inaccuracy", phase),
+            g("ds-no-separation", occ, "inaccuracy", phase),
+        );
+        s.push_str(&format!(
+            "- Occupied inaccuracy ({phase}): ds {}, ds-no-separation {} (seed: without separation, smoke \
+             becomes false occupied voxels): {}.\n",
+            f(ds),
+            f(nosep),
+            match (ds, nosep) {
+                (Some(a), Some(b)) if b > a => "agrees",
+                (Some(_), Some(_)) => "differs",
+                _ => "no data",
+            }
+        ));
+    }
+    for state in [occ, VoxelState::Free] {
+        let best = variants
+            .iter()
+            .filter_map(|(n, _)| g(n, state, "accuracy", "all").map(|v| (*n, v)))
+            .fold(None, |b: Option<(&str, f64)>, (n, v)| match b {
+                Some((_, bv)) if bv >= v => b,
+                _ => Some((n, v)),
+            });
+        if let Some((n, v)) = best {
+            s.push_str(&format!(
+                "- Highest {} accuracy over the whole test: {n} ({v:.3}); ds {}, bayes {}, yager {}.\n",
+                state.name(),
+                f(g("ds", state, "accuracy", "all")),
+                f(g("bayes", state, "accuracy", "all")),
+                f(g("yager", state, "accuracy", "all")),
+            ));
+        }
+    }
+    let same_scores = |a: &str, b: &str| {
+        run.fused.iter().all(|f| {
+            let pick = |n: &str| {
+                f.scores
+                    .iter()
+                    .filter(|s| s.map == n)
+                    .map(|s| (s.truth, s.baseline))
+                    .collect::<Vec<_>>()
+            };
+            pick(a) == pick(b)
+        })
+    };
+    if same_scores("ds", "yager") {
+        s.push_str(
+            "- `yager` scores exactly as `ds` in every frame: a state is the larger of the two masses when it \
+             passes the 0.1 threshold, and the normalisation by 1 - K that separates the rules scales both \
+             masses alike, so it changes a state only where the larger mass lies between 0.1 (1 - K) and 0.1; \
+             in these frames that band holds no scored voxel whose state would change.\n",
+        );
+    }
+    s
+}
