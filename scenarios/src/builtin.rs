@@ -67,6 +67,26 @@ const DATA: &[(&str, &str)] = &[
         "timelines/ch4_hallway_interface.csv",
         include_str!("../data/timelines/ch4_hallway_interface.csv"),
     ),
+    (
+        "experiments/ch2.toml",
+        include_str!("../data/experiments/ch2.toml"),
+    ),
+    (
+        "timelines/small_scale_latex_fire.csv",
+        include_str!("../data/timelines/small_scale_latex_fire.csv"),
+    ),
+    (
+        "timelines/small_scale_propane_flame.csv",
+        include_str!("../data/timelines/small_scale_propane_flame.csv"),
+    ),
+    (
+        "timelines/small_scale_propane_visibility.csv",
+        include_str!("../data/timelines/small_scale_propane_visibility.csv"),
+    ),
+    (
+        "timelines/small_scale_propane_temperature.csv",
+        include_str!("../data/timelines/small_scale_propane_temperature.csv"),
+    ),
 ];
 
 /// Every built-in scenario.

@@ -466,6 +466,326 @@ impl Ch4 {
     }
 }
 
+/// The chapter 2 configuration file (`experiments/ch2.toml`).
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct Ch2File {
+    /// The small-scale apparatus tests.
+    pub small_scale: Ch2SmallFile,
+    /// The large-scale hallway test.
+    pub large_scale: Ch2LargeFile,
+}
+
+/// The small-scale apparatus tests of sections 2.2.1 and 2.3.1.
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct Ch2SmallFile {
+    /// Built-in scenario.
+    pub scenario: String,
+    /// Laser extinction instrument giving the visibility.
+    pub laser: String,
+    /// Sampling interval, s.
+    pub sample_s: f64,
+    /// Sampling interval with `--quick`, s.
+    pub quick_sample_s: f64,
+    /// Readings before this time form the clear baseline, s.
+    pub baseline_until_s: f64,
+    /// Edge metric threshold, fraction of full scale.
+    pub edge_threshold_fraction: f64,
+    /// Relative change counted as attenuation.
+    pub attenuation_change: f64,
+    /// Relative range change counted as failure.
+    pub range_failure_change: f64,
+    /// Image metric fraction of clear below which a camera has failed.
+    pub image_failure_fraction: f64,
+    /// Cone around straight up for the LIDAR signal, degrees.
+    pub lidar_up_cone_deg: f64,
+    /// The dense latex foam test.
+    pub dense: Ch2TestFile,
+    /// The light propane test.
+    pub light: Ch2TestFile,
+}
+
+/// One small-scale test: its duration, smoke and fire temperatures.
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct Ch2TestFile {
+    /// Duration, s.
+    pub duration_s: f64,
+    /// Fields replacing the scenario's `[smoke]` fields.
+    pub smoke: toml::Table,
+    /// Material name to a temperature timeline (path) or a constant temperature (Celsius).
+    pub fire_temperatures: toml::Table,
+}
+
+/// A target of the large-scale stereo systems.
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct StereoTargetFile {
+    /// Name in results.
+    pub name: String,
+    /// The scenario object.
+    pub object: String,
+    /// Its actual distance from the left camera, m.
+    pub distance_m: f64,
+}
+
+/// A target of the large-scale LIDAR: the beam toward a point.
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct LidarTargetFile {
+    /// Name in results.
+    pub name: String,
+    /// The point, world frame, m.
+    pub point_m: [f64; 3],
+}
+
+/// The large-scale hallway test of sections 2.2.3-2.2.4 and 2.3.2.
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct Ch2LargeFile {
+    /// Built-in scenario.
+    pub scenario: String,
+    /// Laser extinction instrument giving the visibility.
+    pub laser: String,
+    /// Thermal stereo pair.
+    pub ir_stereo: String,
+    /// Visual stereo pair.
+    pub visual_stereo: String,
+    /// Horizontal LIDAR.
+    pub lidar: String,
+    /// Radar.
+    pub radar: String,
+    /// Duration, s.
+    pub duration_s: f64,
+    /// Sampling interval, s.
+    pub sample_s: f64,
+    /// Sampling interval with `--quick`, s.
+    pub quick_sample_s: f64,
+    /// Time of the clear stereo pairs, s.
+    pub clear_time_s: f64,
+    /// Time of the dense-smoke stereo pairs, s.
+    pub dense_time_s: f64,
+    /// Filter of the thermal pair.
+    pub ir_filter: String,
+    /// SAD box.
+    pub sad_box: usize,
+    /// SAD match-quality cutoff.
+    pub sad_cutoff: f64,
+    /// Largest disparity searched.
+    pub max_disparity: usize,
+    /// Fewest matched pixels over a target for a distance.
+    pub min_valid_pixels: usize,
+    /// Stereo targets.
+    pub stereo_targets: Vec<StereoTargetFile>,
+    /// LIDAR targets.
+    pub lidar_targets: Vec<LidarTargetFile>,
+}
+
+/// The validated chapter 2 configuration with its scenarios.
+#[derive(Debug)]
+pub struct Ch2 {
+    /// The configuration as read.
+    pub config: Ch2File,
+    /// The small-scale dense test.
+    pub dense: Scenario,
+    /// The small-scale light test.
+    pub light: Scenario,
+    /// The light test without the flame's light (the burner's flame at ambient temperature):
+    /// separates flame-light effects.
+    pub light_without_flame: Scenario,
+    /// The light test with the gas at ambient temperature: separates gas-temperature effects.
+    pub light_ambient_gas: Scenario,
+    /// The large-scale hallway.
+    pub hallway: Scenario,
+}
+
+const CH2_FILE: &str = "scenarios/data/experiments/ch2.toml";
+
+impl Ch2 {
+    /// Loads the built-in configuration.
+    pub fn builtin() -> Result<Self, ScenarioError> {
+        let text = builtin_data("experiments/ch2.toml")
+            .ok_or_else(|| ScenarioError::new(CH2_FILE, None, None, "missing built-in file"))?;
+        Self::from_toml(text, CH2_FILE)
+    }
+
+    /// Parses and validates a configuration.
+    pub fn from_toml(text: &str, file: &str) -> Result<Self, ScenarioError> {
+        let config: Ch2File = toml::from_str(text).map_err(|e| toml_error(file, text, &e))?;
+        let ctx = Ctx {
+            file,
+            text,
+            source: &EmbeddedSource,
+        };
+        let s = &config.small_scale;
+        for (name, v) in [
+            ("small_scale.sample_s", s.sample_s),
+            ("small_scale.quick_sample_s", s.quick_sample_s),
+            ("small_scale.dense.duration_s", s.dense.duration_s),
+            ("small_scale.light.duration_s", s.light.duration_s),
+            ("small_scale.lidar_up_cone_deg", s.lidar_up_cone_deg),
+        ] {
+            ctx.positive(name, v)?;
+        }
+        ctx.non_negative("small_scale.baseline_until_s", s.baseline_until_s)?;
+        for (name, v) in [
+            ("small_scale.edge_threshold_fraction", s.edge_threshold_fraction),
+            ("small_scale.attenuation_change", s.attenuation_change),
+            ("small_scale.range_failure_change", s.range_failure_change),
+            ("small_scale.image_failure_fraction", s.image_failure_fraction),
+        ] {
+            ctx.unit(name, v)?;
+        }
+        let l = &config.large_scale;
+        for (name, v) in [
+            ("large_scale.duration_s", l.duration_s),
+            ("large_scale.sample_s", l.sample_s),
+            ("large_scale.quick_sample_s", l.quick_sample_s),
+        ] {
+            ctx.positive(name, v)?;
+        }
+        ctx.non_negative("large_scale.clear_time_s", l.clear_time_s)?;
+        ctx.non_negative("large_scale.dense_time_s", l.dense_time_s)?;
+        ctx.non_negative("large_scale.sad_cutoff", l.sad_cutoff)?;
+        if l.sad_box == 0 || l.sad_box % 2 == 0 {
+            return Err(ctx.err("large_scale.sad_box", format!("{} must be odd", l.sad_box)));
+        }
+        if l.max_disparity == 0 {
+            return Err(ctx.err("large_scale.max_disparity", "must be at least 1"));
+        }
+        for (k, t) in l.stereo_targets.iter().enumerate() {
+            ctx.positive(
+                &format!("large_scale.stereo_targets[{k}].distance_m"),
+                t.distance_m,
+            )?;
+        }
+        for (k, t) in l.lidar_targets.iter().enumerate() {
+            ctx.vec3(&format!("large_scale.lidar_targets[{k}].point_m"), t.point_m)?;
+        }
+        let load = |name: &str, field: &str| -> Result<Scenario, ScenarioError> {
+            let builtin = crate::builtin_scenarios()
+                .iter()
+                .find(|b| b.name == name)
+                .ok_or_else(|| ctx.err(field, format!("unknown built-in scenario '{name}'")))?;
+            Scenario::from_toml(builtin.toml, &format!("{}.toml", builtin.name), &EmbeddedSource)
+        };
+        // One small-scale test: the scenario with the test's smoke and fire temperatures.
+        let test = |t: &Ch2TestFile,
+                    field: &str,
+                    gas_ambient: bool,
+                    no_flame: bool|
+         -> Result<Scenario, ScenarioError> {
+            let mut scenario = load(&s.scenario, "small_scale.scenario")?;
+            let Some(base) = scenario.raw.smoke.clone() else {
+                return Err(ctx.err(
+                    "small_scale.scenario",
+                    format!("scenario {} has no [smoke] table", s.scenario),
+                ));
+            };
+            let mut overrides = t.smoke.clone();
+            if gas_ambient {
+                overrides.insert(
+                    "temperature_c".into(),
+                    toml::Value::Float(scenario.raw.ambient_temperature_c),
+                );
+                overrides.remove("temperature_timeline");
+            }
+            let merged = merge_smoke(&base, &overrides).map_err(|m| ctx.err(&format!("{field}.smoke"), m))?;
+            let smoke = build_smoke(
+                &merged,
+                &format!("{field}.smoke"),
+                scenario.world.ambient_k,
+                file,
+                text,
+                &EmbeddedSource,
+            )?;
+            scenario.set_smoke(smoke);
+            scenario.raw.smoke = Some(merged);
+            for (name, value) in &t.fire_temperatures {
+                let f = format!("{field}.fire_temperatures.{name}");
+                let Some(m) = scenario.world.materials.iter_mut().find(|m| &m.name == name) else {
+                    return Err(ctx.err(&f, format!("scenario {} has no material '{name}'", s.scenario)));
+                };
+                m.temperature = match value {
+                    _ if no_flame => sim::Temperature::Constant(scenario.world.ambient_k),
+                    toml::Value::String(path) => sim::Temperature::Timeline(
+                        ctx.timeline(&f, path, "temperature_c")?
+                            .map(|c| c + sim::ZERO_CELSIUS_K),
+                    ),
+                    toml::Value::Float(c) => sim::Temperature::Constant(ctx.celsius(&f, *c)?),
+                    toml::Value::Integer(c) => sim::Temperature::Constant(ctx.celsius(&f, *c as f64)?),
+                    other => {
+                        return Err(ctx.err(
+                            &f,
+                            format!("{other} is neither a timeline path nor a temperature in C"),
+                        ));
+                    }
+                };
+            }
+            if !scenario.laser_extinction.iter().any(|x| x.name == s.laser) {
+                return Err(ctx.err(
+                    "small_scale.laser",
+                    format!("scenario has no laser '{}'", s.laser),
+                ));
+            }
+            Ok(scenario)
+        };
+        let dense = test(&s.dense, "small_scale.dense", false, false)?;
+        let light = test(&s.light, "small_scale.light", false, false)?;
+        let light_without_flame = test(&s.light, "small_scale.light", false, true)?;
+        let light_ambient_gas = test(&s.light, "small_scale.light", true, false)?;
+        let hallway = load(&l.scenario, "large_scale.scenario")?;
+        for (field, name, ok) in [
+            (
+                "large_scale.ir_stereo",
+                &l.ir_stereo,
+                hallway.rig.stereo.iter().any(|p| p.name == l.ir_stereo),
+            ),
+            (
+                "large_scale.visual_stereo",
+                &l.visual_stereo,
+                hallway.rig.stereo.iter().any(|p| p.name == l.visual_stereo),
+            ),
+            (
+                "large_scale.lidar",
+                &l.lidar,
+                hallway.rig.lidars.iter().any(|x| x.name == l.lidar),
+            ),
+            (
+                "large_scale.radar",
+                &l.radar,
+                hallway.rig.radars.iter().any(|x| x.name == l.radar),
+            ),
+            (
+                "large_scale.laser",
+                &l.laser,
+                hallway.laser_extinction.iter().any(|x| x.name == l.laser),
+            ),
+        ] {
+            if !ok {
+                return Err(ctx.err(field, format!("scenario {} has no '{name}'", l.scenario)));
+            }
+        }
+        for (k, t) in l.stereo_targets.iter().enumerate() {
+            if !hallway.raw.objects.iter().any(|o| o.name == t.object) {
+                return Err(ctx.err(
+                    &format!("large_scale.stereo_targets[{k}].object"),
+                    format!("scenario {} has no object '{}'", l.scenario, t.object),
+                ));
+            }
+        }
+        Ok(Self {
+            config,
+            dense,
+            light,
+            light_without_flame,
+            light_ambient_gas,
+            hallway,
+        })
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -489,6 +809,57 @@ mod tests {
         let smoke = ch4.hallway.raw.smoke.as_ref().unwrap();
         assert_eq!(smoke.front_start_time_s, Some(55.0));
         assert!(smoke.interface_height_m.is_none() && smoke.interface_timeline.is_some());
+    }
+
+    /// Property: the chapter 2 configuration loads its four small-scale variants (the light
+    /// test without flame light has the burner at ambient), and bad values name the field.
+    #[test]
+    fn ch2_loads_and_rejects_bad_values() {
+        let ch2 = Ch2::builtin().unwrap();
+        let flame = |s: &Scenario, t: f64| {
+            s.world
+                .materials
+                .iter()
+                .find(|m| m.name == "propane_flame")
+                .unwrap()
+                .temperature
+                .at(t)
+        };
+        assert!(flame(&ch2.light, 40.0) > 1000.0);
+        assert!(flame(&ch2.light_without_flame, 40.0) < 300.0);
+        assert!(flame(&ch2.dense, 40.0) < 300.0);
+        let text = builtin_data("experiments/ch2.toml").unwrap();
+        for (old, new, field) in [
+            (
+                "sample_s = 5.0\nquick",
+                "sample_s = 0.0\nquick",
+                "small_scale.sample_s",
+            ),
+            ("sad_box = 9", "sad_box = 4", "large_scale.sad_box"),
+            (
+                "latex_fire = 20.0",
+                "no_such_material = 20.0",
+                "fire_temperatures.no_such_material",
+            ),
+            (
+                "object = \"target2\"",
+                "object = \"nope\"",
+                "stereo_targets[1].object",
+            ),
+            ("lidar = \"hokuyo\"", "lidar = \"nope\"", "large_scale.lidar"),
+            (
+                "attenuation_change = 0.10",
+                "attenuation_change = 1.5",
+                "small_scale.attenuation_change",
+            ),
+        ] {
+            assert!(text.contains(old), "{old}");
+            let e = Ch2::from_toml(&text.replacen(old, new, 1), "t2.toml").unwrap_err();
+            assert!(
+                e.to_string().contains("t2.toml") && e.to_string().contains(field),
+                "{new}: {e}"
+            );
+        }
     }
 
     /// Property: bad values give an error naming the file and the field.

@@ -27,7 +27,7 @@ fn contrast(mount: &CameraMount, image: &pipeline::Image<f32>, a: DVec3, b: DVec
 #[test]
 fn lwir_sees_through_dense_smoke_where_visual_fails() {
     let s = scenarios::load("small-scale-apparatus").unwrap();
-    let thermal = s.rig.camera("thermal").unwrap();
+    let thermal = s.rig.camera("flir_tau320").unwrap();
     let visual = s.rig.camera("kinect_rgb").unwrap();
     let hot = DVec3::new(0.74, 0.48, 1.81);
     let beside = DVec3::new(0.74, 0.36, 1.83);

@@ -1,9 +1,11 @@
 //! The registry of experiments and how one is run into a results folder.
 
 mod appa_smoke;
+pub mod ch2;
 pub mod ch4;
 
 pub use appa_smoke::AppASmokeExperiment;
+pub use ch2::{Ch2LargeScaleExperiment, Ch2SmallScaleExperiment};
 pub use ch4::{Ch4HallwayExperiment, Ch4SaffirExperiment, FusionVariantsExperiment};
 
 use crate::EvalError;
@@ -64,13 +66,22 @@ pub trait Experiment: Sync {
 }
 
 static APPA_SMOKE: AppASmokeExperiment = AppASmokeExperiment;
+static CH2_SMALL: Ch2SmallScaleExperiment = Ch2SmallScaleExperiment;
+static CH2_LARGE: Ch2LargeScaleExperiment = Ch2LargeScaleExperiment;
 static CH4_HALLWAY: Ch4HallwayExperiment = Ch4HallwayExperiment;
 static CH4_SAFFIR: Ch4SaffirExperiment = Ch4SaffirExperiment;
 static FUSION_VARIANTS: FusionVariantsExperiment = FusionVariantsExperiment;
 
 /// Every experiment, in report order.
 pub fn all() -> Vec<&'static dyn Experiment> {
-    vec![&APPA_SMOKE, &CH4_HALLWAY, &CH4_SAFFIR, &FUSION_VARIANTS]
+    vec![
+        &APPA_SMOKE,
+        &CH2_SMALL,
+        &CH2_LARGE,
+        &CH4_HALLWAY,
+        &CH4_SAFFIR,
+        &FUSION_VARIANTS,
+    ]
 }
 
 /// The experiment with this id.

@@ -1,0 +1,571 @@
+//! `ch2-large-scale`: the large-scale hallway with the dense latex foam fire (sections 2.2.3,
+//! 2.2.4, 2.3.2): thermal and visual stereo distances to two targets in clear air and dense
+//! smoke (table 2), the LIDAR's ranges to two targets against time and visibility (figure 16),
+//! the radar's range against time (figure 17).
+
+use super::write_panels_csv;
+use crate::EvalError;
+use crate::experiments::{Experiment, RunOptions, Scale};
+use crate::figures::{Panel, Series, line_chart};
+use crate::output::ExperimentOutput;
+use glam::DVec3;
+use pipeline::Image;
+use pipeline::alignment::{AlignMethod, AlignOptions, align};
+use pipeline::calibration::{CameraModel, RadialDistortion, undistort_map};
+use pipeline::stereo::BiSad;
+use scenarios::experiments::{Ch2, Ch2LargeFile};
+use sim::StereoRig;
+use sim::camera::{CameraImage, StereoRenderer};
+use sim::geometry::Viewpoint;
+use sim::smoke::visibility;
+
+/// The `ch2-large-scale` experiment.
+pub struct Ch2LargeScaleExperiment;
+
+/// The stereo distance to each target, `None` where there is no value.
+fn stereo_distances(
+    ch2: &Ch2,
+    pair: &StereoRig,
+    t: f64,
+    seed: u64,
+    thermal: bool,
+) -> Result<Vec<(Option<f64>, f64)>, EvalError> {
+    let l = &ch2.config.large_scale;
+    let scenario = &ch2.hallway;
+    let renderer = StereoRenderer::new(&scenario.world.geometry, pair, seed);
+    let frame = renderer.render(&scenario.world.at(t), (t * 10.0) as u64, true);
+    let to_f32 = |img: &CameraImage| -> Image<f32> {
+        match img {
+            CameraImage::Lwir(f) => f.values(),
+            CameraImage::Visual(v) => v.map(f32::from),
+            CameraImage::Depth(d) => d.map(f32::from),
+        }
+    };
+    let (raw_l, raw_r) = (to_f32(&frame.left), to_f32(&frame.right));
+    let model = |m: &sim::CameraMount| CameraModel {
+        camera: m.camera,
+        distortion: RadialDistortion {
+            k1: m.params.lens.k1,
+            k2: m.params.lens.k2,
+        },
+    };
+    let right = if thermal {
+        align(&raw_l, &raw_r, AlignMethod::Offset, &AlignOptions::default())?.right
+    } else {
+        raw_r
+    };
+    let ul = undistort_map(&model(&pair.left)).apply(&raw_l, 0.0);
+    let ur = undistort_map(&model(&pair.right)).apply(&right, 0.0);
+    let (fl, fr) = if thermal {
+        let filter = pipeline::filter::build(&l.ir_filter, &[])?;
+        let (a, b, _) = pipeline::filter::apply_to_pair(filter.as_ref(), &[&ul], &[&ur])?;
+        (a, b)
+    } else {
+        (ul, ur)
+    };
+    let sad = BiSad {
+        box_size: l.sad_box,
+        min_disparity: 0,
+        max_disparity: l.max_disparity,
+        match_quality_cutoff: l.sad_cutoff as f32,
+        lr_tolerance: 1,
+    };
+    let d = sad.compute(&fl, &fr)?;
+    let cam = &pair.left.camera;
+    let camera_from_world = pair.left.world_from_camera.inverse();
+    let mut out = Vec::new();
+    for target in &l.stereo_targets {
+        let Some(o) = scenario.raw.objects.iter().find(|o| o.name == target.object) else {
+            return Err(EvalError::Usage(format!(
+                "large_scale: no object {}",
+                target.object
+            )));
+        };
+        let Some(size) = o.size_m else {
+            return Err(EvalError::Usage(format!(
+                "large_scale: target {} is not a cuboid",
+                target.object
+            )));
+        };
+        let (c, s) = (DVec3::from(o.center_m), DVec3::from(size));
+        // The face toward the cameras, with a margin of half a SAD box: a textureless face
+        // matches at its outline.
+        let face_x = c.x - 0.5 * s.x;
+        let (mut u0, mut u1, mut v0, mut v1) =
+            (f64::INFINITY, f64::NEG_INFINITY, f64::INFINITY, f64::NEG_INFINITY);
+        for (dy, dz) in [(-1.0, -1.0), (-1.0, 1.0), (1.0, -1.0), (1.0, 1.0)] {
+            let p = DVec3::new(face_x, c.y + dy * s.y / 2.0, c.z + dz * s.z / 2.0);
+            if let Some((u, v)) = cam.project(camera_from_world.transform_point(p).to_array()) {
+                u0 = u0.min(u);
+                u1 = u1.max(u);
+                v0 = v0.min(v);
+                v1 = v1.max(v);
+            }
+        }
+        let margin = (l.sad_box / 2) as f64;
+        let clamp = |x: f64, n: usize| x.clamp(0.0, n as f64 - 1.0) as usize;
+        let (u0, u1, v0, v1) = (
+            clamp(u0 - margin, cam.height),
+            clamp(u1 + margin, cam.height),
+            clamp(v0 - margin, cam.width),
+            clamp(v1 + margin, cam.width),
+        );
+        let mut depths = Vec::new();
+        let mut n = 0usize;
+        for u in u0..=u1 {
+            for v in v0..=v1 {
+                n += 1;
+                let disp = d.disparity.get(u, v);
+                if disp.is_finite() && disp > 0.0 {
+                    depths.push(pair.baseline_m * cam.fx / f64::from(disp));
+                }
+            }
+        }
+        let fraction = depths.len() as f64 / n.max(1) as f64;
+        let enough = depths.len() >= l.min_valid_pixels;
+        depths.sort_by(f64::total_cmp);
+        let value = (enough && !depths.is_empty()).then(|| depths[depths.len() / 2]);
+        out.push((value, fraction));
+    }
+    Ok(out)
+}
+
+/// One sample of the hallway test.
+struct Sample {
+    t: f64,
+    visibility_m: f64,
+    /// Visibility at every laser extinction system of the hallway, m.
+    lasers_m: Vec<f64>,
+    /// Gas temperature 12 mm below the ceiling at CEILING_X_M, C.
+    ceiling_c: Vec<f64>,
+    /// Gas temperature 3.6 m in at PROFILE_Z_M, C.
+    profile_c: Vec<f64>,
+    lidar: Vec<f64>,
+    radar_m: f64,
+}
+
+/// Distances along the hallway of the ceiling thermocouples (0.9 m apart), m.
+const CEILING_X_M: [f64; 7] = [0.9, 1.8, 2.7, 3.6, 4.5, 5.4, 6.3];
+/// Heights of the vertical thermocouple tree 3.6 m into the hallway (figure 14b), m.
+const PROFILE_Z_M: [f64; 5] = [1.44, 1.69, 1.94, 2.19, 2.43];
+
+fn samples(ch2: &Ch2, l: &Ch2LargeFile, dt: f64, seed: u64) -> Result<Vec<Sample>, EvalError> {
+    let s = &ch2.hallway;
+    let world = &s.world;
+    let miss = |w: &str| EvalError::Usage(format!("large_scale: no {w}"));
+    let lidar = s
+        .rig
+        .lidars
+        .iter()
+        .find(|x| x.name == l.lidar)
+        .ok_or_else(|| miss(&l.lidar))?;
+    let radar = s
+        .rig
+        .radars
+        .iter()
+        .find(|x| x.name == l.radar)
+        .ok_or_else(|| miss(&l.radar))?;
+    let laser = s
+        .laser_extinction
+        .iter()
+        .find(|x| x.name == l.laser)
+        .ok_or_else(|| miss(&l.laser))?;
+    let lidar_view = Viewpoint::new(&world.geometry, lidar.origin_in_world());
+    let radar_view = Viewpoint::new(&world.geometry, radar.world_from_radar.translation);
+    let origin = lidar.origin_in_world();
+    let dirs: Vec<DVec3> = l
+        .lidar_targets
+        .iter()
+        .map(|t| (DVec3::from(t.point_m) - origin).normalize_or_zero())
+        .collect();
+    let n = (l.duration_s / dt).floor() as usize + 1;
+    let mut out = Vec::with_capacity(n);
+    for i in 0..n {
+        let t = i as f64 * dt;
+        let at = world.at(t);
+        let beta = laser.extinction(laser.true_ratio(&at.smoke));
+        let visibility_m = if beta > 0.0 {
+            visibility::visibility_from_extinction(beta, visibility::C_CHAPTER_2).min(1000.0)
+        } else {
+            1000.0
+        };
+        let lasers_m = s
+            .laser_extinction
+            .iter()
+            .map(|x| {
+                let b = x.extinction(x.true_ratio(&at.smoke));
+                if b > 0.0 {
+                    visibility::visibility_from_extinction(b, visibility::C_CHAPTER_2).min(1000.0)
+                } else {
+                    1000.0
+                }
+            })
+            .collect();
+        let gas = |x: f64, z: f64| at.smoke.gas_temperature(DVec3::new(x, 0.0, z)) - sim::ZERO_CELSIUS_K;
+        let ceiling_c = CEILING_X_M.iter().map(|&x| gas(x, 2.428)).collect();
+        let profile_c = PROFILE_Z_M.iter().map(|&z| gas(3.6, z)).collect();
+        let scan_no = (t * lidar.model.scan_hz).round() as u32;
+        let points = lidar.scan(
+            world,
+            &lidar_view,
+            t,
+            scan_no,
+            sim::rng::stream_seed(seed, i as u64, &l.lidar),
+        );
+        // Per target, the return of the beam closest in direction (within 1 degree).
+        let lidar_ranges = dirs
+            .iter()
+            .map(|dir| {
+                points
+                    .iter()
+                    .map(|p| {
+                        (
+                            (DVec3::from(p.position) - origin).normalize_or_zero().dot(*dir),
+                            p.range_m,
+                        )
+                    })
+                    .filter(|(c, _)| *c > 1f64.to_radians().cos())
+                    .fold(
+                        (f64::NEG_INFINITY, f64::NAN),
+                        |b, x| if x.0 > b.0 { x } else { b },
+                    )
+                    .1
+            })
+            .collect();
+        let mut rng = sim::rng::stream(seed, i as u64, &l.radar);
+        let radar_m = radar
+            .measure(&at, &radar_view, &mut rng)
+            .map_or(f64::NAN, |r| r.range_m);
+        out.push(Sample {
+            t,
+            visibility_m,
+            lasers_m,
+            ceiling_c,
+            profile_c,
+            lidar: lidar_ranges,
+            radar_m,
+        });
+    }
+    Ok(out)
+}
+
+/// The seed's table 2 values (the seed column): (visual, thermal) x (target1, target2) x
+/// (clear, dense); `None` is the seed's "No value".
+fn seed_table2(system: &str, target: &str, condition: &str) -> Option<f64> {
+    match (system, target, condition) {
+        ("visual_stereo", "target1", "clear") => Some(3.07),
+        ("visual_stereo", "target2", "clear") => Some(4.96),
+        ("ir_stereo", "target1", _) => Some(3.00),
+        ("ir_stereo", "target2", _) => Some(4.91),
+        _ => None,
+    }
+}
+
+impl Experiment for Ch2LargeScaleExperiment {
+    fn id(&self) -> &'static str {
+        "ch2-large-scale"
+    }
+
+    fn description(&self) -> &'static str {
+        "Large-scale hallway in dense latex smoke: thermal and visual stereo (table 2), LIDAR (fig. 16) and radar (fig. 17)"
+    }
+
+    fn run(&self, options: &RunOptions, out: &mut ExperimentOutput) -> Result<(), EvalError> {
+        let ch2 = Ch2::builtin()?;
+        let l = &ch2.config.large_scale;
+        let s = &ch2.hallway;
+        let pair = |name: &str| {
+            s.rig
+                .stereo
+                .iter()
+                .find(|p| p.name == name)
+                .ok_or_else(|| EvalError::Usage(format!("large_scale: no stereo pair {name}")))
+        };
+        let (ir, visual) = (pair(&l.ir_stereo)?, pair(&l.visual_stereo)?);
+        // Table 2.
+        let mut rows = Vec::new();
+        let mut notes = String::new();
+        for (system, rig, thermal) in [("ir_stereo", ir, true), ("visual_stereo", visual, false)] {
+            for (condition, t) in [("clear", l.clear_time_s), ("dense", l.dense_time_s)] {
+                let d = stereo_distances(&ch2, rig, t, options.seed, thermal)?;
+                for (target, (value, fraction)) in l.stereo_targets.iter().zip(d) {
+                    let metric = format!("{system}.{}.{condition}_m", target.name);
+                    let seed = seed_table2(system, &target.name, condition);
+                    let note = format!(
+                        "median distance of the matched pixels over the target's face and outline; {:.1}% of them matched (no value below {} pixels); actual {:.2} m",
+                        100.0 * fraction,
+                        l.min_valid_pixels,
+                        target.distance_m
+                    );
+                    out.summary.push(&metric, value, seed, "m", &note);
+                    rows.push(vec![
+                        system.to_string(),
+                        target.name.clone(),
+                        condition.to_string(),
+                        format!("{:.2}", target.distance_m),
+                        value
+                            .map(|v| format!("{v:.3}"))
+                            .unwrap_or_else(|| "No value".into()),
+                        format!("{:.3}", fraction),
+                        seed.map(|v| format!("{v:.2}"))
+                            .unwrap_or_else(|| "No value".into()),
+                    ]);
+                    if value.is_some() != seed.is_some() {
+                        notes.push_str(&format!(
+                            "- {metric}: ours {}, the seed's {}.\n",
+                            value
+                                .map(|v| format!("{v:.2} m"))
+                                .unwrap_or_else(|| "no value".into()),
+                            seed.map(|v| format!("{v:.2} m"))
+                                .unwrap_or_else(|| "no value".into())
+                        ));
+                    }
+                }
+            }
+        }
+        out.write_text_csv(
+            "table2.csv",
+            &[
+                "system",
+                "target",
+                "condition",
+                "actual_m",
+                "ours_m",
+                "matched_fraction",
+                "seed_m",
+            ],
+            &rows,
+        )?;
+        // Figures 15-17.
+        let dt = if options.scale == Scale::Quick {
+            l.quick_sample_s
+        } else {
+            l.sample_s
+        };
+        let samples = samples(&ch2, l, dt, options.seed)?;
+        let clear: Vec<f64> = (0..l.lidar_targets.len())
+            .map(|k| {
+                let v: Vec<f64> = samples
+                    .iter()
+                    .filter(|s| s.t < l.clear_time_s + 1e-9)
+                    .map(|s| s.lidar[k])
+                    .filter(|x| x.is_finite())
+                    .collect();
+                v.iter().sum::<f64>() / v.len().max(1) as f64
+            })
+            .collect();
+        let mut onset: Option<f64> = None;
+        for (k, target) in l.lidar_targets.iter().enumerate() {
+            let first = samples
+                .iter()
+                .find(|s| !s.lidar[k].is_finite() || s.lidar[k] < 0.9 * clear[k])
+                .map(|s| s.visibility_m);
+            out.summary.push(
+                &format!("lidar.{}.attenuation_onset_visibility_m", target.name),
+                first,
+                None,
+                "m",
+                &format!(
+                    "visibility when the range to this target (clear {:.2} m) first shortens by 10%",
+                    clear[k]
+                ),
+            );
+            if let Some(v) = first {
+                onset = Some(onset.map_or(v, |o: f64| o.max(v)));
+            }
+        }
+        out.summary.push(
+            "lidar.attenuation_onset_visibility_m",
+            onset,
+            Some(5.0),
+            "m",
+            "the highest visibility at which a target's range first shortens by 10% (seed: began decreasing at 5 m)",
+        );
+        let radar: Vec<f64> = samples
+            .iter()
+            .map(|s| s.radar_m)
+            .filter(|v| v.is_finite())
+            .collect();
+        let variation = radar.iter().cloned().fold(f64::NEG_INFINITY, f64::max)
+            - radar.iter().cloned().fold(f64::INFINITY, f64::min);
+        out.summary.push(
+            "radar.max_variation_mm",
+            radar.is_empty().then_some(f64::NAN).or(Some(1000.0 * variation)),
+            Some(5.0),
+            "mm",
+            "largest minus smallest range over the test; seed: under 5 mm",
+        );
+        out.summary.push(
+            "radar.mean_range_m",
+            (!radar.is_empty()).then(|| radar.iter().sum::<f64>() / radar.len() as f64),
+            None,
+            "m",
+            "the radar's strongest reflector (the seed's targets were 3.2 and 4.2 m away)",
+        );
+        let min_vis = samples
+            .iter()
+            .map(|s| s.visibility_m)
+            .fold(f64::INFINITY, f64::min);
+        out.summary.push(
+            "min_visibility_m",
+            Some(min_vis),
+            Some(1.0),
+            "m",
+            "lowest laser visibility; seed: below 1 m (figure 15)",
+        );
+        let time = |f: &dyn Fn(&Sample) -> f64| samples.iter().map(|s| (s.t, f(s))).collect::<Vec<_>>();
+        let panels16 = vec![
+            Panel {
+                title: "LIDAR ranges to the targets".into(),
+                x_label: "time (s)".into(),
+                y_label: "range (m)".into(),
+                series: l
+                    .lidar_targets
+                    .iter()
+                    .enumerate()
+                    .map(|(k, t)| Series {
+                        name: t.name.clone(),
+                        points: time(&|s| s.lidar[k]),
+                        color: k,
+                        markers: false,
+                        thin: false,
+                    })
+                    .collect(),
+                x_range: None,
+                y_range: Some((0.0, 3.5)),
+            },
+            Panel {
+                title: "Visibility (laser at 1.1 m)".into(),
+                x_label: "time (s)".into(),
+                y_label: "visibility (m)".into(),
+                series: vec![Series {
+                    name: "visibility".into(),
+                    points: time(&|s| s.visibility_m.min(30.0)),
+                    color: 2,
+                    markers: false,
+                    thin: false,
+                }],
+                x_range: None,
+                y_range: Some((0.0, 30.0)),
+            },
+        ];
+        line_chart(&out.path("figure16_lidar.png"), &panels16, 2, 1, (900, 700))?;
+        write_panels_csv(out, "figure16_lidar.csv", &panels16)?;
+        let panels14 = vec![
+            Panel {
+                title: "(a) ceiling gas temperatures".into(),
+                x_label: "time (s)".into(),
+                y_label: "temperature (C)".into(),
+                series: CEILING_X_M
+                    .iter()
+                    .enumerate()
+                    .map(|(k, x)| Series {
+                        name: format!("{x} m"),
+                        points: time(&|s| s.ceiling_c[k]),
+                        color: k,
+                        markers: false,
+                        thin: false,
+                    })
+                    .collect(),
+                x_range: None,
+                y_range: None,
+            },
+            Panel {
+                title: "(b) 3.6 m into the hallway, by height".into(),
+                x_label: "time (s)".into(),
+                y_label: "temperature (C)".into(),
+                series: PROFILE_Z_M
+                    .iter()
+                    .enumerate()
+                    .map(|(k, z)| Series {
+                        name: format!("z = {z} m"),
+                        points: time(&|s| s.profile_c[k]),
+                        color: k,
+                        markers: false,
+                        thin: false,
+                    })
+                    .collect(),
+                x_range: None,
+                y_range: None,
+            },
+        ];
+        line_chart(
+            &out.path("figure14_gas_temperatures.png"),
+            &panels14,
+            1,
+            2,
+            (1200, 450),
+        )?;
+        write_panels_csv(out, "figure14_gas_temperatures.csv", &panels14)?;
+        let panels15 = vec![Panel {
+            title: "Visibility (laser extinction, C = 2.3)".into(),
+            x_label: "time (s)".into(),
+            y_label: "visibility (m)".into(),
+            series: ch2
+                .hallway
+                .laser_extinction
+                .iter()
+                .enumerate()
+                .map(|(k, x)| Series {
+                    name: x.name.clone(),
+                    points: time(&|s| s.lasers_m[k].min(30.0)),
+                    color: k,
+                    markers: false,
+                    thin: false,
+                })
+                .collect(),
+            x_range: None,
+            y_range: Some((0.0, 30.0)),
+        }];
+        line_chart(&out.path("figure15_visibility.png"), &panels15, 1, 1, (900, 450))?;
+        write_panels_csv(out, "figure15_visibility.csv", &panels15)?;
+        let mean_r = radar.iter().sum::<f64>() / radar.len().max(1) as f64;
+        let panels17 = vec![Panel {
+            title: "Radar range".into(),
+            x_label: "time (s)".into(),
+            y_label: "range (m)".into(),
+            series: vec![Series {
+                name: l.radar.clone(),
+                points: time(&|s| s.radar_m),
+                color: 0,
+                markers: false,
+                thin: false,
+            }],
+            x_range: None,
+            y_range: Some((mean_r - 0.05, mean_r + 0.05)),
+        }];
+        line_chart(&out.path("figure17_radar.png"), &panels17, 1, 1, (900, 420))?;
+        write_panels_csv(out, "figure17_radar.csv", &panels17)?;
+        out.note(&format!(
+            "Thermal pair: offset alignment, undistortion, {} (default parameters), bi-directional SAD (box {}, cutoff {}) on \
+             intensity; visual pair: undistortion and the same SAD (the seed used the Bumblebee2's own software). Clear \
+             pairs at {} s, dense at {} s (visibility below 1 m). The LIDAR's targets are the beams toward the points of \
+             `lidar_targets` in `ch2.toml` (the seed's targets were 1.25 m and 3.0 m away).\n{}",
+            l.ir_filter, l.sad_box, l.sad_cutoff, l.clear_time_s, l.dense_time_s, notes
+        ));
+        let mut why = String::from(
+            "\nWhy ours differs: (1) our clear hallway is isothermal (every surface at the 20 C ambient, emissivities \
+             0.9-0.94 reflecting 20 C surroundings), so the thermal pair sees no texture to match before the fire \
+             and gives no value; the seed's clear hallway had enough thermal structure for 3.00 and 4.91 m (it \
+             notes matching improved as the targets warmed, as ours does once the hot layer arrives). (2) Our \
+             disparities are whole pixels (appendix B), so distances come in steps:",
+        );
+        for (name, rig) in [("thermal", ir), ("visual", visual)] {
+            for t in &l.stereo_targets {
+                let d = rig.baseline_m * rig.left.camera.fx / t.distance_m;
+                why.push_str(&format!(
+                    " {name} {} at {:.2} m has disparity {d:.2} px, between {:.3} m ({} px) and {:.3} m ({} px);",
+                    t.name,
+                    t.distance_m,
+                    rig.baseline_m * rig.left.camera.fx / d.ceil(),
+                    d.ceil(),
+                    rig.baseline_m * rig.left.camera.fx / d.floor().max(1.0),
+                    d.floor()
+                ));
+            }
+        }
+        why.push_str(" the seed's Bumblebee2 software interpolates sub-pixel disparities.\n");
+        out.note(&why);
+        Ok(())
+    }
+}

@@ -1,0 +1,1150 @@
+//! `ch2-small-scale`: the eleven sensors of table 1 in the small-scale apparatus, through the
+//! dense latex foam test and the light propane test (sections 2.2.1, 2.3.1, 2.4, table 3).
+//!
+//! Every sample time, every sensor takes one reading; each sensor's reading is reduced to one
+//! signal (a range, an edge count, a valid-depth fraction), compared with its clear value.
+//! Table 3 is computed from these signals; the light test is also run without the flame's
+//! light and with the gas at ambient temperature, so the two effects are separated by
+//! simulation rather than asserted.
+
+use super::{edge_count, write_panels_csv};
+use crate::EvalError;
+use crate::experiments::{Experiment, RunOptions, Scale};
+use crate::figures::{Panel, Series, line_chart};
+use crate::output::ExperimentOutput;
+use glam::DVec3;
+use rayon::prelude::*;
+use scenarios::Scenario;
+use scenarios::experiments::{Ch2, Ch2SmallFile};
+use sim::camera::{CameraKind, CameraRenderer, Microbolometer, VisualSensor};
+use sim::geometry::Viewpoint;
+use sim::smoke::visibility;
+
+/// The `ch2-small-scale` experiment.
+pub struct Ch2SmallScaleExperiment;
+
+/// How a sensor's signal is judged (table 3).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum SignalKind {
+    /// A range: attenuated when off by the attenuation change, failed when off by the range
+    /// failure change or lost.
+    Range,
+    /// An image metric: attenuated when changed by the attenuation change, failed when below
+    /// the image failure fraction of its clear value.
+    Image,
+}
+
+/// One sensor of table 1: its id in results, its device in the scenario, and its signal.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct SmallScaleSensor {
+    /// Id in results (the issue's).
+    pub id: &'static str,
+    /// How its signal is judged.
+    pub kind: SignalKind,
+    /// What the signal is, for tables and figures.
+    pub signal: &'static str,
+}
+
+/// The sensors of table 1, in its order.
+pub const SENSORS: [SmallScaleSensor; 11] = [
+    SmallScaleSensor {
+        id: "hokuyo_utm30lx",
+        kind: SignalKind::Range,
+        signal: "median upward range (m)",
+    },
+    SmallScaleSensor {
+        id: "ibeo_lux",
+        kind: SignalKind::Range,
+        signal: "median upward range, last echo (m)",
+    },
+    SmallScaleSensor {
+        id: "senscomp_6500",
+        kind: SignalKind::Range,
+        signal: "range (m)",
+    },
+    SmallScaleSensor {
+        id: "maxbotix_7092",
+        kind: SignalKind::Range,
+        signal: "range (m)",
+    },
+    SmallScaleSensor {
+        id: "hp_webcam",
+        kind: SignalKind::Image,
+        signal: "edge pixels",
+    },
+    SmallScaleSensor {
+        id: "kinect_rgb",
+        kind: SignalKind::Image,
+        signal: "edge pixels",
+    },
+    SmallScaleSensor {
+        id: "kinect_depth",
+        kind: SignalKind::Image,
+        signal: "pixels with depth within 5% of truth (fraction)",
+    },
+    SmallScaleSensor {
+        id: "flir_sc655",
+        kind: SignalKind::Image,
+        signal: "edge pixels",
+    },
+    SmallScaleSensor {
+        id: "flir_tau320",
+        kind: SignalKind::Image,
+        signal: "edge pixels",
+    },
+    SmallScaleSensor {
+        id: "atn_night_vision",
+        kind: SignalKind::Image,
+        signal: "edge pixels",
+    },
+    SmallScaleSensor {
+        id: "micropilot_m",
+        kind: SignalKind::Range,
+        signal: "range (m)",
+    },
+];
+
+/// One sample of a test: time, visibility, gas temperature, and every sensor's signal.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Sample {
+    /// Time, s.
+    pub t_s: f64,
+    /// Visibility along the laser extinction path (eq. 1-2 on its exact transmittance), m
+    /// (capped at 1000).
+    pub visibility_m: f64,
+    /// Gas temperature 0.15 m below the ceiling (the thermocouple), C.
+    pub gas_c: f64,
+    /// Signals in [`SENSORS`] order (NaN: no reading).
+    pub signals: Vec<f64>,
+    /// The sonars' true and temperature-corrected ranges (senscomp, maxbotix), m.
+    pub sonar_truth: [f64; 2],
+    /// The sonars' corrected ranges, m.
+    pub sonar_corrected: [f64; 2],
+    /// The IBEO's median first-echo range, m.
+    pub ibeo_first_m: f64,
+    /// Heated-target contrast of the two thermal cameras (SC655, Tau 320), counts.
+    pub target_contrast: [f64; 2],
+}
+
+/// One test's samples.
+#[derive(Clone, Debug, PartialEq)]
+pub struct TestRun {
+    /// `dense`, `light`, `light_without_flame`, `light_ambient_gas`.
+    pub name: &'static str,
+    /// The samples.
+    pub samples: Vec<Sample>,
+}
+
+/// Table 3's values for one sensor and test.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Judgement {
+    /// The clear value of the signal.
+    pub clear: f64,
+    /// Visibility at the first 10% change, m (`None`: never).
+    pub attenuation_visibility_m: Option<f64>,
+    /// Visibility at failure, m (`None`: never).
+    pub failure_visibility_m: Option<f64>,
+    /// Largest change over the test, %.
+    pub max_change_pct: f64,
+}
+
+/// Everything the small-scale experiment computed.
+pub struct SmallScaleRun {
+    /// The tests: dense, light, light without flame light, light with ambient gas.
+    pub tests: Vec<TestRun>,
+}
+
+impl SmallScaleRun {
+    /// The test of this name.
+    pub fn test(&self, name: &str) -> Option<&TestRun> {
+        self.tests.iter().find(|t| t.name == name)
+    }
+}
+
+/// The judgement of sensor `k`'s signal over `test` (table 3's criteria).
+pub fn judge(cfg: &Ch2SmallFile, test: &TestRun, k: usize) -> Judgement {
+    let kind = SENSORS[k].kind;
+    let clear_values: Vec<f64> = test
+        .samples
+        .iter()
+        .filter(|s| s.t_s < cfg.baseline_until_s)
+        .map(|s| s.signals[k])
+        .filter(|v| v.is_finite())
+        .collect();
+    let clear = if clear_values.is_empty() {
+        f64::NAN
+    } else {
+        clear_values.iter().sum::<f64>() / clear_values.len() as f64
+    };
+    let change = |v: f64| {
+        if !v.is_finite() || !clear.is_finite() || clear == 0.0 {
+            1.0
+        } else {
+            (v - clear).abs() / clear.abs()
+        }
+    };
+    let failed = |v: f64| match kind {
+        SignalKind::Range => change(v) >= cfg.range_failure_change,
+        SignalKind::Image => !v.is_finite() || v < cfg.image_failure_fraction * clear,
+    };
+    let mut j = Judgement {
+        clear,
+        ..Default::default()
+    };
+    for s in test.samples.iter().filter(|s| s.t_s >= cfg.baseline_until_s) {
+        let c = change(s.signals[k]);
+        j.max_change_pct = j.max_change_pct.max(100.0 * c);
+        if j.attenuation_visibility_m.is_none() && c >= cfg.attenuation_change {
+            j.attenuation_visibility_m = Some(s.visibility_m);
+        }
+        if j.failure_visibility_m.is_none() && failed(s.signals[k]) {
+            j.failure_visibility_m = Some(s.visibility_m);
+        }
+    }
+    j
+}
+
+/// The devices of one scenario, prepared once.
+struct Devices<'a> {
+    scenario: &'a Scenario,
+    views: Vec<Viewpoint<'a>>,
+    renderers: Vec<(usize, CameraRenderer<'a>)>,
+    truth_depth: Option<pipeline::Image<f32>>,
+}
+
+fn device_error(what: &str) -> EvalError {
+    EvalError::Usage(format!("small-scale-apparatus: no {what}"))
+}
+
+/// Runs the four small-scale tests (`quick`: coarser sampling).
+pub fn run_small_scale(ch2: &Ch2, seed: u64, quick: bool) -> Result<SmallScaleRun, EvalError> {
+    let cfg = &ch2.config.small_scale;
+    let dt = if quick { cfg.quick_sample_s } else { cfg.sample_s };
+    let runs = [
+        ("dense", &ch2.dense, cfg.dense.duration_s),
+        ("light", &ch2.light, cfg.light.duration_s),
+        (
+            "light_without_flame",
+            &ch2.light_without_flame,
+            cfg.light.duration_s,
+        ),
+        ("light_ambient_gas", &ch2.light_ambient_gas, cfg.light.duration_s),
+    ];
+    let mut tests = Vec::new();
+    for (name, scenario, duration) in runs {
+        let devices = prepare(scenario)?;
+        let n = (duration / dt).floor() as usize + 1;
+        let bar = crate::progress::bar(n as u64, &format!("ch2 small scale {name}"));
+        let mut samples = Vec::with_capacity(n);
+        for i in 0..n {
+            samples.push(sample(cfg, &devices, i as f64 * dt, i as u64, seed)?);
+            bar.inc(1);
+        }
+        bar.finish_and_clear();
+        tests.push(TestRun { name, samples });
+    }
+    Ok(SmallScaleRun { tests })
+}
+
+/// One reading of every sensor of `scenario` at time `t` (noise of draw `frame`), as the
+/// tests take them.
+pub fn readings(
+    cfg: &Ch2SmallFile,
+    scenario: &Scenario,
+    t: f64,
+    frame: u64,
+    seed: u64,
+) -> Result<Sample, EvalError> {
+    sample(cfg, &prepare(scenario)?, t, frame, seed)
+}
+
+fn prepare(scenario: &Scenario) -> Result<Devices<'_>, EvalError> {
+    let g = &scenario.world.geometry;
+    let mut views = Vec::new();
+    for id in ["hokuyo_utm30lx", "ibeo_lux"] {
+        let l = scenario
+            .rig
+            .lidars
+            .iter()
+            .find(|l| l.name == id)
+            .ok_or_else(|| device_error(id))?;
+        views.push(Viewpoint::new(g, l.origin_in_world()));
+    }
+    for id in ["senscomp_6500", "maxbotix_7092"] {
+        let s = scenario
+            .rig
+            .sonars
+            .iter()
+            .find(|s| s.name == id)
+            .ok_or_else(|| device_error(id))?;
+        views.push(Viewpoint::new(g, s.world_from_sonar.translation));
+    }
+    let r = scenario
+        .rig
+        .radars
+        .iter()
+        .find(|r| r.name == "micropilot_m")
+        .ok_or_else(|| device_error("micropilot_m"))?;
+    views.push(Viewpoint::new(g, r.world_from_radar.translation));
+    let mut renderers = Vec::new();
+    for (k, s) in SENSORS.iter().enumerate() {
+        if let Some(m) = scenario.rig.camera(s.id) {
+            renderers.push((k, CameraRenderer::new(g, m)));
+        }
+    }
+    for id in [
+        "hp_webcam",
+        "kinect_rgb",
+        "kinect_depth",
+        "flir_sc655",
+        "flir_tau320",
+        "atn_night_vision",
+    ] {
+        if scenario.rig.camera(id).is_none() {
+            return Err(device_error(id));
+        }
+    }
+    let truth_depth = scenario
+        .rig
+        .camera("kinect_depth")
+        .map(|m| sim::truth::depth_image(g, m, 20.0));
+    Ok(Devices {
+        scenario,
+        views,
+        renderers,
+        truth_depth,
+    })
+}
+
+/// Median of the finite values (NaN when none).
+fn median(mut v: Vec<f64>) -> f64 {
+    v.retain(|x| x.is_finite());
+    if v.is_empty() {
+        return f64::NAN;
+    }
+    v.sort_by(f64::total_cmp);
+    v[v.len() / 2]
+}
+
+/// Mean of `image` over a (2r+1)^2 window around the projection of `point`.
+fn window_mean(image: &pipeline::Image<f32>, mount: &sim::CameraMount, point: DVec3, r: usize) -> f64 {
+    let p = mount.world_from_camera.inverse().transform_point(point);
+    let Some((u, v)) = mount.camera.project(p.to_array()) else {
+        return f64::NAN;
+    };
+    let (u, v) = (u.round() as i64, v.round() as i64);
+    let r_i = r as i64;
+    if u < r_i || v < r_i || u + r_i >= image.height() as i64 || v + r_i >= image.width() as i64 {
+        return f64::NAN;
+    }
+    let (mut s, mut n) = (0.0, 0usize);
+    for du in -(r as i64)..=r as i64 {
+        for dv in -(r as i64)..=r as i64 {
+            let (uu, vv) = (u + du, v + dv);
+            if uu >= 0 && vv >= 0 && (uu as usize) < image.height() && (vv as usize) < image.width() {
+                s += f64::from(image.get(uu as usize, vv as usize));
+                n += 1;
+            }
+        }
+    }
+    if n == 0 { f64::NAN } else { s / n as f64 }
+}
+
+fn object_center(scenario: &Scenario, name: &str) -> Option<DVec3> {
+    scenario
+        .raw
+        .objects
+        .iter()
+        .find(|o| o.name == name)
+        .map(|o| DVec3::from(o.center_m))
+}
+
+fn sample(cfg: &Ch2SmallFile, d: &Devices, t: f64, frame: u64, seed: u64) -> Result<Sample, EvalError> {
+    let s = d.scenario;
+    let world = &s.world;
+    let at = world.at(t);
+    let mut signals = vec![f64::NAN; SENSORS.len()];
+    // Visibility from the laser extinction system (eq. 1-2), and the thermocouple.
+    let laser = s
+        .laser_extinction
+        .iter()
+        .find(|l| l.name == cfg.laser)
+        .ok_or_else(|| device_error(&cfg.laser))?;
+    let beta = laser.extinction(laser.true_ratio(&at.smoke));
+    let visibility_m = if beta > 0.0 {
+        visibility::visibility_from_extinction(beta, visibility::C_CHAPTER_2).min(1000.0)
+    } else {
+        1000.0
+    };
+    let ceiling_z = object_center(s, "ceiling").map_or(1.83, |c| c.z - 0.05);
+    let gas_c = at.smoke.gas_temperature(DVec3::new(0.61, 0.0, ceiling_z - 0.15)) - sim::ZERO_CELSIUS_K;
+
+    // LIDARs: the median range of the beams near straight up (the IBEO: its last echo).
+    let cone = cfg.lidar_up_cone_deg.to_radians().cos();
+    let mut ibeo_first_m = f64::NAN;
+    for (k, id) in [(0usize, "hokuyo_utm30lx"), (1, "ibeo_lux")] {
+        let lidar = s
+            .rig
+            .lidars
+            .iter()
+            .find(|l| l.name == id)
+            .ok_or_else(|| device_error(id))?;
+        let scan_no = (t * lidar.model.scan_hz).round() as u32;
+        let points = lidar.scan(
+            world,
+            &d.views[k],
+            t,
+            scan_no,
+            sim::rng::stream_seed(seed, frame, id),
+        );
+        let origin = lidar.origin_in_world();
+        let mut last: std::collections::BTreeMap<u32, (f64, f64)> = Default::default();
+        for p in &points {
+            let dir = (DVec3::from(p.position) - origin).normalize_or_zero();
+            if dir.z >= cone {
+                let e = last.entry(p.beam).or_insert((f64::INFINITY, 0.0));
+                e.0 = e.0.min(p.range_m);
+                e.1 = e.1.max(p.range_m);
+            }
+        }
+        signals[k] = median(last.values().map(|x| x.1).collect());
+        if k == 1 {
+            ibeo_first_m = median(last.values().map(|x| x.0).collect());
+        }
+    }
+    // Sonars.
+    let mut sonar_truth = [f64::NAN; 2];
+    let mut sonar_corrected = [f64::NAN; 2];
+    for (j, (k, id)) in [(2usize, "senscomp_6500"), (3, "maxbotix_7092")]
+        .into_iter()
+        .enumerate()
+    {
+        let sonar = s
+            .rig
+            .sonars
+            .iter()
+            .find(|x| x.name == id)
+            .ok_or_else(|| device_error(id))?;
+        if let Some(r) = sonar.measure(&at, &d.views[k]) {
+            signals[k] = r.range_m;
+            sonar_truth[j] = r.true_range_m;
+            sonar_corrected[j] = r.corrected_range_m;
+        }
+    }
+    // Radar.
+    let radar = s
+        .rig
+        .radars
+        .iter()
+        .find(|r| r.name == "micropilot_m")
+        .ok_or_else(|| device_error("micropilot_m"))?;
+    let mut rng = sim::rng::stream(seed, frame, "micropilot_m");
+    signals[10] = radar
+        .measure(&at, &d.views[4], &mut rng)
+        .map_or(f64::NAN, |r| r.range_m);
+
+    // Cameras, in parallel.
+    // Heated-target contrast: the 100 C target against the ceiling between the two heated
+    // targets; the 60 C target where the 100 C one is out of view.
+    let targets: Vec<DVec3> = ["target_heated_100c", "target_heated_60c"]
+        .iter()
+        .filter_map(|n| object_center(s, n))
+        .collect();
+    let reference = (targets.len() == 2)
+        .then(|| DVec3::new(0.5 * (targets[0].x + targets[1].x), targets[0].y, ceiling_z));
+    let camera_results: Vec<(usize, f64, f64)> = d
+        .renderers
+        .par_iter()
+        .map(|(k, renderer)| {
+            let id = SENSORS[*k].id;
+            let Some(mount) = s.rig.camera(id) else {
+                return (*k, f64::NAN, f64::NAN);
+            };
+            let noise_seed = sim::rng::stream_seed(seed, 0, id);
+            match mount.params.kind {
+                CameraKind::Visual(p) => {
+                    let Some(radiance) = renderer.visual_radiance(&at) else {
+                        return (*k, f64::NAN, f64::NAN);
+                    };
+                    let img = VisualSensor::new(p, id, noise_seed).expose(&radiance, frame, true);
+                    let f = img.map(f32::from);
+                    (
+                        *k,
+                        edge_count(&f, (cfg.edge_threshold_fraction * 255.0) as f32) as f64,
+                        f64::NAN,
+                    )
+                }
+                CameraKind::Lwir(p) => {
+                    let Some(radiance) = renderer.lwir_radiance(&at) else {
+                        return (*k, f64::NAN, f64::NAN);
+                    };
+                    let bolo =
+                        Microbolometer::new(p, id, mount.camera.width, mount.camera.height, noise_seed);
+                    let img = bolo.expose(&radiance, t, frame, true).values();
+                    let edges = edge_count(&img, (cfg.edge_threshold_fraction * 16383.0) as f32) as f64;
+                    let contrast = reference
+                        .and_then(|rp| {
+                            targets
+                                .iter()
+                                .map(|&tp| window_mean(&img, mount, tp, 2) - window_mean(&img, mount, rp, 2))
+                                .find(|c| c.is_finite())
+                        })
+                        .unwrap_or(f64::NAN);
+                    (*k, edges, contrast)
+                }
+                CameraKind::Depth(_) => {
+                    let Some(depth) = renderer.structured_light_depth(&at, noise_seed, frame) else {
+                        return (*k, f64::NAN, f64::NAN);
+                    };
+                    let Some(truth) = &d.truth_depth else {
+                        return (*k, f64::NAN, f64::NAN);
+                    };
+                    let (mut good, mut n) = (0usize, 0usize);
+                    for (&mm, &z) in depth.as_slice().iter().zip(truth.as_slice()) {
+                        if z.is_finite() {
+                            n += 1;
+                            let m = f64::from(mm) / 1000.0;
+                            good += (mm > 0 && (m - f64::from(z)).abs() <= 0.05 * f64::from(z)) as usize;
+                        }
+                    }
+                    (
+                        *k,
+                        if n > 0 { good as f64 / n as f64 } else { f64::NAN },
+                        f64::NAN,
+                    )
+                }
+            }
+        })
+        .collect();
+    let mut target_contrast = [f64::NAN; 2];
+    for (k, v, c) in camera_results {
+        signals[k] = v;
+        if SENSORS[k].id == "flir_sc655" {
+            target_contrast[0] = c;
+        }
+        if SENSORS[k].id == "flir_tau320" {
+            target_contrast[1] = c;
+        }
+    }
+    Ok(Sample {
+        t_s: t,
+        visibility_m,
+        gas_c,
+        signals,
+        sonar_truth,
+        sonar_corrected,
+        ibeo_first_m,
+        target_contrast,
+    })
+}
+
+/// The seed's table 3 entry for a sensor (dense, light), for the seed column.
+fn seed_table3(id: &str) -> (&'static str, &'static str) {
+    match id {
+        "hokuyo_utm30lx" | "ibeo_lux" => (
+            "Attenuation at 4 m visibility; failure at 1 m visibility",
+            "No effect",
+        ),
+        "hp_webcam" | "kinect_rgb" => (
+            "Attenuation at 8 m visibility; failure at 1 m visibility",
+            "No effect",
+        ),
+        "kinect_depth" => (
+            "Poor results even with >8 m visibility (particle blocking and flooding by light from the fire)",
+            "Sensor flooded by light from fire during whole test",
+        ),
+        "atn_night_vision" => (
+            "Failure at about 4 m visibility",
+            "Sensor flooded by light from fire during whole test",
+        ),
+        "flir_sc655" | "flir_tau320" | "micropilot_m" => ("No effect", "No effect"),
+        _ => (
+            "Some attenuation with temperature change",
+            "Attenuation with temperature change",
+        ),
+    }
+}
+
+/// The seed's numbers for table 3's metrics (the seed column).
+fn seed_values(id: &str) -> (Option<f64>, Option<f64>) {
+    match id {
+        "hokuyo_utm30lx" | "ibeo_lux" => (Some(4.0), Some(1.0)),
+        "hp_webcam" | "kinect_rgb" => (Some(8.0), Some(1.0)),
+        "atn_night_vision" => (None, Some(4.0)),
+        _ => (None, None),
+    }
+}
+
+/// The clear (pre-ignition) heated-target contrast of thermal camera `j` (0 SC655, 1 Tau 320).
+fn judge_contrast_clear(cfg: &Ch2SmallFile, test: &TestRun, j: usize) -> f64 {
+    let v: Vec<f64> = test
+        .samples
+        .iter()
+        .filter(|s| s.t_s < cfg.baseline_until_s)
+        .map(|s| s.target_contrast[j])
+        .filter(|v| v.is_finite())
+        .collect();
+    v.iter().sum::<f64>() / v.len().max(1) as f64
+}
+
+/// The largest excess, over the samples, of sensor `k`'s change from clear in `test` over its
+/// change at the same time in the counterfactual `without` (the same test with one cause
+/// removed), %.
+fn effect(cfg: &Ch2SmallFile, test: &TestRun, without: &TestRun, k: usize) -> f64 {
+    let (a, b) = (judge(cfg, test, k), judge(cfg, without, k));
+    let change = |v: f64, clear: f64| {
+        if !v.is_finite() || !clear.is_finite() || clear == 0.0 {
+            1.0
+        } else {
+            (v - clear).abs() / clear.abs()
+        }
+    };
+    test.samples
+        .iter()
+        .zip(&without.samples)
+        .filter(|(s, _)| s.t_s >= cfg.baseline_until_s)
+        .map(|(s, w)| 100.0 * (change(s.signals[k], a.clear) - change(w.signals[k], b.clear)))
+        .fold(0.0, f64::max)
+}
+
+fn describe(j: &Judgement) -> String {
+    match (j.attenuation_visibility_m, j.failure_visibility_m) {
+        (None, None) => format!("No effect (largest change {:.1}%)", j.max_change_pct),
+        (Some(a), None) => format!("Attenuation at {a:.1} m visibility; no failure"),
+        (Some(a), Some(f)) => format!("Attenuation at {a:.1} m visibility; failure at {f:.1} m visibility"),
+        (None, Some(f)) => format!("Failure at {f:.1} m visibility"),
+    }
+}
+
+impl Experiment for Ch2SmallScaleExperiment {
+    fn id(&self) -> &'static str {
+        "ch2-small-scale"
+    }
+
+    fn description(&self) -> &'static str {
+        "Eleven sensors in the small-scale apparatus through dense latex and light propane smoke (section 2.3.1, table 3)"
+    }
+
+    fn run(&self, options: &RunOptions, out: &mut ExperimentOutput) -> Result<(), EvalError> {
+        let ch2 = Ch2::builtin()?;
+        let run = run_small_scale(&ch2, options.seed, options.scale == Scale::Quick)?;
+        write_small_scale(&ch2, &run, out)
+    }
+}
+
+fn write_small_scale(ch2: &Ch2, run: &SmallScaleRun, out: &mut ExperimentOutput) -> Result<(), EvalError> {
+    let cfg = &ch2.config.small_scale;
+    let missing = |n: &str| EvalError::Usage(format!("ch2-small-scale: test {n} did not run"));
+    let dense = run.test("dense").ok_or_else(|| missing("dense"))?;
+    let light = run.test("light").ok_or_else(|| missing("light"))?;
+    let no_flame = run
+        .test("light_without_flame")
+        .ok_or_else(|| missing("light_without_flame"))?;
+    let cold_gas = run
+        .test("light_ambient_gas")
+        .ok_or_else(|| missing("light_ambient_gas"))?;
+
+    // Signals per test (CSV).
+    for test in &run.tests {
+        let mut header: Vec<String> = vec!["t_s".into(), "visibility_m".into(), "gas_temperature_c".into()];
+        header.extend(SENSORS.iter().map(|s| s.id.to_string()));
+        header.extend(
+            [
+                "senscomp_6500_true_m",
+                "senscomp_6500_corrected_m",
+                "maxbotix_7092_true_m",
+                "maxbotix_7092_corrected_m",
+                "ibeo_lux_first_echo_m",
+                "flir_sc655_target_contrast",
+                "flir_tau320_target_contrast",
+            ]
+            .map(String::from),
+        );
+        let rows: Vec<Vec<Option<f64>>> = test
+            .samples
+            .iter()
+            .map(|s| {
+                let mut r = vec![Some(s.t_s), Some(s.visibility_m), Some(s.gas_c)];
+                r.extend(s.signals.iter().map(|v| v.is_finite().then_some(*v)));
+                for v in [
+                    s.sonar_truth[0],
+                    s.sonar_corrected[0],
+                    s.sonar_truth[1],
+                    s.sonar_corrected[1],
+                    s.ibeo_first_m,
+                    s.target_contrast[0],
+                    s.target_contrast[1],
+                ] {
+                    r.push(v.is_finite().then_some(v));
+                }
+                r
+            })
+            .collect();
+        let h: Vec<&str> = header.iter().map(|s| s.as_str()).collect();
+        out.write_csv(&format!("signals_{}.csv", test.name), &h, &rows)?;
+    }
+
+    // Figures 5-13 and 18.
+    let series = |test: &TestRun, name: &str, color: usize, f: &dyn Fn(&Sample) -> f64| Series {
+        name: name.into(),
+        points: test.samples.iter().map(|s| (s.t_s, f(s))).collect(),
+        color,
+        markers: false,
+        thin: false,
+    };
+    let panel = |title: &str, y: &str, series: Vec<Series>| Panel {
+        title: title.into(),
+        x_label: "time (s)".into(),
+        y_label: y.into(),
+        series,
+        x_range: None,
+        y_range: None,
+    };
+    let k_of = |id: &str| SENSORS.iter().position(|s| s.id == id).unwrap_or(0);
+    let mut figures: Vec<(String, Vec<Panel>)> = Vec::new();
+    figures.push((
+        "figure5_visibility_temperature".into(),
+        [("light", light), ("dense", dense)]
+            .iter()
+            .flat_map(|(n, t)| {
+                [
+                    panel(
+                        &format!("{n}: visibility"),
+                        "visibility (m)",
+                        vec![series(t, "laser extinction", 0, &|s| s.visibility_m.min(50.0))],
+                    ),
+                    panel(
+                        &format!("{n}: gas temperature"),
+                        "temperature (C)",
+                        vec![series(t, "0.15 m below the ceiling", 1, &|s| s.gas_c)],
+                    ),
+                ]
+            })
+            .collect(),
+    ));
+    let range_fig = |name: &str, ids: &[&str]| -> (String, Vec<Panel>) {
+        (
+            name.into(),
+            [("dense", dense), ("light", light)]
+                .iter()
+                .map(|(n, t)| {
+                    panel(
+                        &format!("{n} smoke"),
+                        "range (m)",
+                        ids.iter()
+                            .enumerate()
+                            .map(|(c, id)| {
+                                let k = k_of(id);
+                                series(t, id, c, &move |s: &Sample| s.signals[k])
+                            })
+                            .collect(),
+                    )
+                })
+                .collect(),
+        )
+    };
+    figures.push(range_fig("figure6_hokuyo_utm30lx", &["hokuyo_utm30lx"]));
+    figures.push((
+        "figure7_ibeo_lux".into(),
+        [("dense", dense), ("light", light)]
+            .iter()
+            .map(|(n, t)| {
+                let k = k_of("ibeo_lux");
+                panel(
+                    &format!("{n} smoke"),
+                    "range (m)",
+                    vec![
+                        series(t, "first echo", 0, &|s| s.ibeo_first_m),
+                        series(t, "last echo", 1, &move |s: &Sample| s.signals[k]),
+                    ],
+                )
+            })
+            .collect(),
+    ));
+    figures.push((
+        "figure8_sonar".into(),
+        [("light", light), ("dense", dense)]
+            .iter()
+            .map(|(n, t)| {
+                panel(
+                    &format!("{n} smoke"),
+                    "range (m)",
+                    vec![
+                        series(t, "maxbotix_7092", 0, &|s| s.signals[3]),
+                        series(t, "maxbotix_7092 corrected", 1, &|s| s.sonar_corrected[1]),
+                        series(t, "senscomp_6500", 2, &|s| s.signals[2]),
+                        series(t, "true range", 6, &|s| s.sonar_truth[1]),
+                    ],
+                )
+            })
+            .collect(),
+    ));
+    let image_fig = |name: &str, ids: &[&str], y: &str| -> (String, Vec<Panel>) {
+        (
+            name.into(),
+            [("dense", dense), ("light", light)]
+                .iter()
+                .map(|(n, t)| {
+                    panel(
+                        &format!("{n} smoke"),
+                        y,
+                        ids.iter()
+                            .enumerate()
+                            .map(|(c, id)| {
+                                let k = k_of(id);
+                                series(t, id, c, &move |s: &Sample| s.signals[k])
+                            })
+                            .collect(),
+                    )
+                })
+                .collect(),
+        )
+    };
+    figures.push(image_fig(
+        "figure9_visual_cameras",
+        &["hp_webcam", "kinect_rgb"],
+        "edge pixels",
+    ));
+    figures.push(image_fig(
+        "figure10_kinect_depth",
+        &["kinect_depth"],
+        "fraction of pixels with true depth",
+    ));
+    let mut thermal = image_fig(
+        "figure11_thermal_cameras",
+        &["flir_sc655", "flir_tau320"],
+        "edge pixels",
+    );
+    for (n, t) in [("dense", dense), ("light", light)] {
+        thermal.1.push(panel(
+            &format!("{n} smoke: 100 C target contrast"),
+            "counts",
+            vec![
+                series(t, "flir_sc655", 0, &|s| s.target_contrast[0]),
+                series(t, "flir_tau320", 1, &|s| s.target_contrast[1]),
+            ],
+        ));
+    }
+    figures.push(thermal);
+    figures.push(image_fig(
+        "figure12_night_vision",
+        &["atn_night_vision"],
+        "edge pixels",
+    ));
+    figures.push(range_fig("figure13_radar", &["micropilot_m"]));
+    for (name, panels) in &figures {
+        let cols = 2;
+        let rows = panels.len().div_ceil(cols);
+        line_chart(
+            &out.path(&format!("{name}.png")),
+            panels,
+            rows,
+            cols,
+            (1100, 380 * rows as u32),
+        )?;
+        write_panels_csv(out, &format!("{name}.csv"), panels)?;
+    }
+    // Figure 18: response relative to clear against visibility (dense test).
+    let rel = |k: usize, f: &dyn Fn(&Sample) -> f64| -> Vec<(f64, f64)> {
+        let clear = judge(cfg, dense, k).clear;
+        dense
+            .samples
+            .iter()
+            .filter(|s| s.t_s >= cfg.baseline_until_s && s.visibility_m < 100.0)
+            .map(|s| (s.visibility_m, f(s) / clear))
+            .collect()
+    };
+    let fig18 = vec![Panel {
+        title: "Response against visibility, dense smoke (1 = clear)".into(),
+        x_label: "visibility (m)".into(),
+        y_label: "signal / clear signal".into(),
+        series: vec![
+            Series {
+                name: "LIDAR (hokuyo)".into(),
+                points: rel(0, &|s| s.signals[0]),
+                color: 0,
+                markers: true,
+                thin: true,
+            },
+            Series {
+                name: "sonar, corrected (maxbotix)".into(),
+                points: rel(3, &|s| s.sonar_corrected[1]),
+                color: 1,
+                markers: true,
+                thin: true,
+            },
+            Series {
+                name: "radar".into(),
+                points: rel(10, &|s| s.signals[10]),
+                color: 2,
+                markers: true,
+                thin: true,
+            },
+            Series {
+                name: "visual camera edges (webcam)".into(),
+                points: rel(4, &|s| s.signals[4]),
+                color: 3,
+                markers: true,
+                thin: true,
+            },
+        ],
+        x_range: Some((0.0, 30.0)),
+        y_range: Some((0.0, 1.3)),
+    }];
+    line_chart(
+        &out.path("figure18_visibility_response.png"),
+        &fig18,
+        1,
+        1,
+        (900, 500),
+    )?;
+    write_panels_csv(out, "figure18_visibility_response.csv", &fig18)?;
+
+    // Table 3 and the summary.
+    let mut rows = Vec::new();
+    for (k, s) in SENSORS.iter().enumerate() {
+        let jd = judge(cfg, dense, k);
+        let jl = judge(cfg, light, k);
+        let (seed_dense, seed_light) = seed_table3(s.id);
+        let flame_effect = effect(cfg, light, no_flame, k);
+        let temperature_effect = effect(cfg, light, cold_gas, k);
+        let light_text = if jl.max_change_pct < 100.0 * cfg.attenuation_change {
+            format!("No effect (largest change {:.1}%)", jl.max_change_pct)
+        } else {
+            let mut causes = Vec::new();
+            if flame_effect >= 100.0 * cfg.attenuation_change {
+                causes.push("flame light");
+            }
+            if temperature_effect >= 100.0 * cfg.attenuation_change {
+                causes.push("gas temperature");
+            }
+            if causes.is_empty() {
+                causes.push("smoke");
+            }
+            format!(
+                "Changes by up to {:.1}% ({})",
+                jl.max_change_pct,
+                causes.join(", ")
+            )
+        };
+        let opt = |v: Option<f64>| v.map(|v| format!("{v:.2}")).unwrap_or_default();
+        rows.push(vec![
+            s.id.to_string(),
+            s.signal.to_string(),
+            opt(jd.attenuation_visibility_m),
+            opt(jd.failure_visibility_m),
+            describe(&jd),
+            format!("{:.1}", jl.max_change_pct),
+            format!("{temperature_effect:.1}"),
+            format!("{flame_effect:.1}"),
+            light_text,
+            seed_dense.to_string(),
+            seed_light.to_string(),
+        ]);
+        let (seed_att, seed_fail) = seed_values(s.id);
+        let vis_note = |what: &str| {
+            format!(
+                "visibility (laser, C = 2.3) when the {} first {what}; empty: never",
+                s.signal
+            )
+        };
+        let att_what = format!("changes by {:.0}%", 100.0 * cfg.attenuation_change);
+        let fail_what = match s.kind {
+            SignalKind::Range => format!("is off by {:.0}% or lost", 100.0 * cfg.range_failure_change),
+            SignalKind::Image => format!("falls below {:.0}% of clear", 100.0 * cfg.image_failure_fraction),
+        };
+        out.summary.push(
+            &format!("{}.dense.attenuation_visibility_m", s.id),
+            jd.attenuation_visibility_m,
+            seed_att,
+            "m",
+            &vis_note(&att_what),
+        );
+        out.summary.push(
+            &format!("{}.dense.failure_visibility_m", s.id),
+            jd.failure_visibility_m,
+            seed_fail,
+            "m",
+            &vis_note(&fail_what),
+        );
+        out.summary.push(
+            &format!("{}.light.max_change_pct", s.id),
+            Some(jl.max_change_pct),
+            if matches!(
+                s.id,
+                "hokuyo_utm30lx" | "ibeo_lux" | "hp_webcam" | "kinect_rgb" | "flir_sc655" | "flir_tau320" | "micropilot_m"
+            ) {
+                Some(100.0 * cfg.attenuation_change)
+            } else {
+                None
+            },
+            "%",
+            "largest change of the signal from clear over the light test; seed: under 10 where table 3 says 'No effect' (no 10% change)",
+        );
+        out.summary.push(
+            &format!("{}.light.flame_light_effect_pct", s.id),
+            Some(flame_effect),
+            None,
+            "%",
+            "largest excess, sample by sample, of the change with the flame's light over the change without it (the flame at ambient temperature)",
+        );
+        out.summary.push(
+            &format!("{}.light.gas_temperature_effect_pct", s.id),
+            Some(temperature_effect),
+            None,
+            "%",
+            "largest excess, sample by sample, of the change with the hot gas over the change with the gas at ambient temperature",
+        );
+    }
+    for (j, id) in ["senscomp_6500", "maxbotix_7092"].iter().enumerate() {
+        let k = k_of(id);
+        let err = |f: &dyn Fn(&Sample) -> f64| {
+            light
+                .samples
+                .iter()
+                .map(|s| 100.0 * (f(s) / s.sonar_truth[j] - 1.0).abs())
+                .filter(|v| v.is_finite())
+                .fold(0.0, f64::max)
+        };
+        out.summary.push(
+            &format!("{id}.light.max_error_pct"),
+            Some(err(&|s| s.signals[k])),
+            Some(20.0),
+            "%",
+            "largest error against the true range over the light test; seed: 10-20% (section 2.3.1.2)",
+        );
+        out.summary.push(
+            &format!("{id}.light.corrected_max_error_pct"),
+            Some(err(&|s| s.sonar_corrected[j])),
+            None,
+            "%",
+            "the same after the correction with the path's mean gas temperature (eq. 3)",
+        );
+    }
+    for (j, id) in ["flir_sc655", "flir_tau320"].iter().enumerate() {
+        let change = |t: &TestRun| {
+            let clear: Vec<f64> = t
+                .samples
+                .iter()
+                .filter(|s| s.t_s < cfg.baseline_until_s)
+                .map(|s| s.target_contrast[j])
+                .collect();
+            let c = clear.iter().sum::<f64>() / clear.len().max(1) as f64;
+            t.samples
+                .iter()
+                .map(|s| 100.0 * (s.target_contrast[j] / c - 1.0).abs())
+                .filter(|v| v.is_finite())
+                .fold(0.0, f64::max)
+        };
+        out.summary.push(
+            &format!("{id}.dense.target_contrast_change_pct"),
+            Some(change(dense)),
+            None,
+            "%",
+            "largest change of the 100 C target's contrast against the ceiling over the dense test",
+        );
+        out.summary.push(
+            &format!("{id}.light.target_contrast_change_pct"),
+            Some(change(light)),
+            None,
+            "%",
+            "the same over the light test",
+        );
+    }
+    let min_vis = dense
+        .samples
+        .iter()
+        .map(|s| s.visibility_m)
+        .fold(f64::INFINITY, f64::min);
+    out.summary.push(
+        "dense.min_visibility_m",
+        Some(min_vis),
+        None,
+        "m",
+        "lowest laser visibility of the dense test; seed: below 1 m within the first minute",
+    );
+    out.summary.push(
+        "light.max_gas_temperature_c",
+        Some(
+            light
+                .samples
+                .iter()
+                .map(|s| s.gas_c)
+                .fold(f64::NEG_INFINITY, f64::max),
+        ),
+        Some(250.0),
+        "C",
+        "thermocouple 0.15 m below the ceiling; seed: about 250 C",
+    );
+    out.write_text_csv(
+        "table3.csv",
+        &[
+            "sensor",
+            "signal",
+            "dense_attenuation_visibility_m",
+            "dense_failure_visibility_m",
+            "dense (ours)",
+            "light_max_change_pct",
+            "light_gas_temperature_effect_pct",
+            "light_flame_light_effect_pct",
+            "light (ours)",
+            "dense (seed)",
+            "light (seed)",
+        ],
+        &rows,
+    )?;
+    let mut notes = String::from(
+        "Table 3 computed from the simulated signals (`table3.csv`): each sensor's signal against its clear value \
+         (the readings before ignition at 10 s), visibility from the simulated laser extinction system. The \
+         effects of gas temperature and flame light are separated by re-running the light test with the gas at \
+         ambient temperature and with the flame's light removed.\n\n| sensor | dense (ours) | dense (seed) | light (ours) | light (seed) |\n|---|---|---|---|---|\n",
+    );
+    for r in &rows {
+        notes.push_str(&format!(
+            "| {} | {} | {} | {} | {} |\n",
+            r[0], r[4], r[9], r[8], r[10]
+        ));
+    }
+    let j = |id: &str, t: &TestRun| judge(cfg, t, k_of(id));
+    let f = |v: Option<f64>| v.map(|v| format!("{v:.1} m")).unwrap_or_else(|| "never".into());
+    notes.push_str(&format!(
+        "\nWhere ours differs, and why:\n\n\
+         - LIDARs: ours keep the ceiling until the smoke's own echo outgrows it and then jump to the layer (Hokuyo \
+         attenuation {}, failure {}); the seed saw the distance affected from 4 m. Our beams are single rays: \
+         beam divergence, which mixes layer and ceiling returns within a footprint and would spread the change \
+         over a wider range of visibility, is not modelled.\n\
+         - Visual cameras: the edge metric with a fixed threshold is sensitive to the contrast of each camera's view: \
+         the Kinect camera's ceiling edges lie near the threshold and lose 10% already at {}, the webcam's at {} \
+         (seed: 8 m for both). In the light test the propane layer's dip to 5 m visibility costs the Kinect \
+         camera {:.0}% of its edges (seed: no effect).\n\
+         - Sonars: {:.1}% short at most in the light test (seed 10-20%): the uniform layer holds the thermocouple's \
+         temperature over its whole depth, where the seed's layer was cooler below the thermocouple.\n\
+         - Thermal cameras: edges unchanged in both tests, as the seed; the heated target's contrast against the \
+         ceiling drops by up to {:.0}% (Tau 320) in the dense test (LWIR extinction with the Angstrom exponent 1.2, \
+         and the warm gas's own emission), which the seed's images did not show.\n\
+         - Night vision: fails at {} in dense smoke (seed: about 4 m); flame light changes it by {:.0}% more than \
+         the same test without the flame's light (seed: flooded during the whole light test).\n",
+        f(j("hokuyo_utm30lx", dense).attenuation_visibility_m),
+        f(j("hokuyo_utm30lx", dense).failure_visibility_m),
+        f(j("kinect_rgb", dense).attenuation_visibility_m),
+        f(j("hp_webcam", dense).attenuation_visibility_m),
+        j("kinect_rgb", light).max_change_pct,
+        light
+            .samples
+            .iter()
+            .map(|s| 100.0 * (1.0 - s.signals[k_of("maxbotix_7092")] / s.sonar_truth[1]))
+            .filter(|v| v.is_finite())
+            .fold(0.0, f64::max),
+        dense
+            .samples
+            .iter()
+            .map(|s| s.target_contrast[1])
+            .filter(|v| v.is_finite())
+            .fold(f64::NAN, |m: f64, v| if m.is_nan() { v } else { m.min(v) })
+            .mul_add(-100.0 / judge_contrast_clear(cfg, dense, 1), 100.0),
+        f(j("atn_night_vision", dense).failure_visibility_m),
+        effect(cfg, light, no_flame, k_of("atn_night_vision")),
+    ));
+    out.note(&notes);
+    Ok(())
+}
