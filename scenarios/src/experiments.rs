@@ -554,8 +554,8 @@ pub struct Ch2LargeFile {
     pub visual_stereo: String,
     /// Horizontal LIDAR.
     pub lidar: String,
-    /// Radar.
-    pub radar: String,
+    /// Radars (one per target).
+    pub radars: Vec<String>,
     /// Duration, s.
     pub duration_s: f64,
     /// Sampling interval, s.
@@ -753,11 +753,6 @@ impl Ch2 {
                 hallway.rig.lidars.iter().any(|x| x.name == l.lidar),
             ),
             (
-                "large_scale.radar",
-                &l.radar,
-                hallway.rig.radars.iter().any(|x| x.name == l.radar),
-            ),
-            (
                 "large_scale.laser",
                 &l.laser,
                 hallway.laser_extinction.iter().any(|x| x.name == l.laser),
@@ -765,6 +760,14 @@ impl Ch2 {
         ] {
             if !ok {
                 return Err(ctx.err(field, format!("scenario {} has no '{name}'", l.scenario)));
+            }
+        }
+        for (k, r) in l.radars.iter().enumerate() {
+            if !hallway.rig.radars.iter().any(|x| &x.name == r) {
+                return Err(ctx.err(
+                    &format!("large_scale.radars[{k}]"),
+                    format!("scenario {} has no radar '{r}'", l.scenario),
+                ));
             }
         }
         for (k, t) in l.stereo_targets.iter().enumerate() {

@@ -141,7 +141,7 @@ struct Sample {
     /// Gas temperature 3.6 m in at PROFILE_Z_M, C.
     profile_c: Vec<f64>,
     lidar: Vec<f64>,
-    radar_m: f64,
+    radar_m: Vec<f64>,
 }
 
 /// Distances along the hallway of the ceiling thermocouples (0.9 m apart), m.
@@ -159,19 +159,21 @@ fn samples(ch2: &Ch2, l: &Ch2LargeFile, dt: f64, seed: u64) -> Result<Vec<Sample
         .iter()
         .find(|x| x.name == l.lidar)
         .ok_or_else(|| miss(&l.lidar))?;
-    let radar = s
-        .rig
+    let radars = l
         .radars
         .iter()
-        .find(|x| x.name == l.radar)
-        .ok_or_else(|| miss(&l.radar))?;
+        .map(|n| s.rig.radars.iter().find(|x| &x.name == n).ok_or_else(|| miss(n)))
+        .collect::<Result<Vec<_>, _>>()?;
     let laser = s
         .laser_extinction
         .iter()
         .find(|x| x.name == l.laser)
         .ok_or_else(|| miss(&l.laser))?;
     let lidar_view = Viewpoint::new(&world.geometry, lidar.origin_in_world());
-    let radar_view = Viewpoint::new(&world.geometry, radar.world_from_radar.translation);
+    let radar_views: Vec<Viewpoint> = radars
+        .iter()
+        .map(|r| Viewpoint::new(&world.geometry, r.world_from_radar.translation))
+        .collect();
     let origin = lidar.origin_in_world();
     let dirs: Vec<DVec3> = l
         .lidar_targets
@@ -232,10 +234,14 @@ fn samples(ch2: &Ch2, l: &Ch2LargeFile, dt: f64, seed: u64) -> Result<Vec<Sample
                     .1
             })
             .collect();
-        let mut rng = sim::rng::stream(seed, i as u64, &l.radar);
-        let radar_m = radar
-            .measure(&at, &radar_view, &mut rng)
-            .map_or(f64::NAN, |r| r.range_m);
+        let radar_m = radars
+            .iter()
+            .zip(&radar_views)
+            .map(|(r, view)| {
+                let mut rng = sim::rng::stream(seed, i as u64, &r.name);
+                r.measure(&at, view, &mut rng).map_or(f64::NAN, |x| x.range_m)
+            })
+            .collect();
         out.push(Sample {
             t,
             visibility_m,
@@ -381,26 +387,42 @@ impl Experiment for Ch2LargeScaleExperiment {
             "m",
             "the highest visibility at which a target's range first shortens by 10% (seed: began decreasing at 5 m)",
         );
-        let radar: Vec<f64> = samples
-            .iter()
-            .map(|s| s.radar_m)
-            .filter(|v| v.is_finite())
-            .collect();
-        let variation = radar.iter().cloned().fold(f64::NEG_INFINITY, f64::max)
-            - radar.iter().cloned().fold(f64::INFINITY, f64::min);
+        let mut worst: Option<f64> = None;
+        for (k, name) in l.radars.iter().enumerate() {
+            let r: Vec<f64> = samples
+                .iter()
+                .map(|s| s.radar_m[k])
+                .filter(|v| v.is_finite())
+                .collect();
+            if r.is_empty() {
+                out.summary.push(
+                    &format!("radar.{name}.variation_mm"),
+                    None,
+                    None,
+                    "mm",
+                    "no reading",
+                );
+                continue;
+            }
+            let variation = 1000.0
+                * (r.iter().cloned().fold(f64::NEG_INFINITY, f64::max)
+                    - r.iter().cloned().fold(f64::INFINITY, f64::min));
+            let mean = r.iter().sum::<f64>() / r.len() as f64;
+            out.summary.push(
+                &format!("radar.{name}.variation_mm"),
+                Some(variation),
+                None,
+                "mm",
+                &format!("largest minus smallest range over the test; mean range {mean:.3} m"),
+            );
+            worst = Some(worst.map_or(variation, |w: f64| w.max(variation)));
+        }
         out.summary.push(
             "radar.max_variation_mm",
-            radar.is_empty().then_some(f64::NAN).or(Some(1000.0 * variation)),
+            worst,
             Some(5.0),
             "mm",
-            "largest minus smallest range over the test; seed: under 5 mm",
-        );
-        out.summary.push(
-            "radar.mean_range_m",
-            (!radar.is_empty()).then(|| radar.iter().sum::<f64>() / radar.len() as f64),
-            None,
-            "m",
-            "the radar's strongest reflector (the seed's targets were 3.2 and 4.2 m away)",
+            "the larger variation (largest minus smallest range) of the two radar targets over the test; seed: under 5 mm",
         );
         let min_vis = samples
             .iter()
@@ -519,22 +541,37 @@ impl Experiment for Ch2LargeScaleExperiment {
         }];
         line_chart(&out.path("figure15_visibility.png"), &panels15, 1, 1, (900, 450))?;
         write_panels_csv(out, "figure15_visibility.csv", &panels15)?;
-        let mean_r = radar.iter().sum::<f64>() / radar.len().max(1) as f64;
-        let panels17 = vec![Panel {
-            title: "Radar range".into(),
-            x_label: "time (s)".into(),
-            y_label: "range (m)".into(),
-            series: vec![Series {
-                name: l.radar.clone(),
-                points: time(&|s| s.radar_m),
-                color: 0,
-                markers: false,
-                thin: false,
-            }],
-            x_range: None,
-            y_range: Some((mean_r - 0.05, mean_r + 0.05)),
-        }];
-        line_chart(&out.path("figure17_radar.png"), &panels17, 1, 1, (900, 420))?;
+        let panels17: Vec<Panel> = l
+            .radars
+            .iter()
+            .enumerate()
+            .map(|(k, name)| {
+                let pts = time(&|s| s.radar_m[k]);
+                let fin: Vec<f64> = pts.iter().map(|p| p.1).filter(|v| v.is_finite()).collect();
+                let mean = fin.iter().sum::<f64>() / fin.len().max(1) as f64;
+                Panel {
+                    title: format!("Radar range, {name}"),
+                    x_label: "time (s)".into(),
+                    y_label: "range (m)".into(),
+                    series: vec![Series {
+                        name: name.clone(),
+                        points: pts,
+                        color: k,
+                        markers: false,
+                        thin: false,
+                    }],
+                    x_range: None,
+                    y_range: Some((mean - 0.05, mean + 0.05)),
+                }
+            })
+            .collect();
+        line_chart(
+            &out.path("figure17_radar.png"),
+            &panels17,
+            1,
+            panels17.len().max(1),
+            (1200, 420),
+        )?;
         write_panels_csv(out, "figure17_radar.csv", &panels17)?;
         out.note(&format!(
             "Thermal pair: offset alignment, undistortion, {} (default parameters), bi-directional SAD (box {}, cutoff {}) on \
