@@ -75,6 +75,16 @@ enum Command {
         #[arg(long, default_value_t = 1)]
         seed: u64,
     },
+    /// Join the result folders of the shards of one sweep (`run ... --shard K/N`) into one
+    /// complete result in DIR/<id>/.
+    Merge {
+        /// The shards' result folders (each DIR/<id>/ of a `run --shard`).
+        #[arg(required = true)]
+        shards: Vec<PathBuf>,
+        /// Results folder.
+        #[arg(long, default_value = "results")]
+        out: PathBuf,
+    },
     /// Rewrite DIR/REPORT.md from the experiment folders in DIR.
     Report {
         /// Results folder.
@@ -347,6 +357,10 @@ fn run(cli: Cli) -> Result<()> {
             for f in files {
                 println!("{}", f.display());
             }
+        }
+        Command::Merge { shards, out } => {
+            let path = eval::experiments::ch3::merge_sweeps(&shards, &out)?;
+            eprintln!("merged {} shards into {}", shards.len(), path.display());
         }
         Command::Report { out } => {
             eval::report::write_report(

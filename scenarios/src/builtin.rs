@@ -22,6 +22,26 @@ const SCENARIOS: &[BuiltinScenario] = &[
         name: "saffir-compartment",
         toml: include_str!("../data/saffir-compartment.toml"),
     },
+    BuiltinScenario {
+        name: "ch3-isothermal-room",
+        toml: include_str!("../data/ch3-isothermal-room.toml"),
+    },
+    BuiltinScenario {
+        name: "ch3-smoke-hallway",
+        toml: include_str!("../data/ch3-smoke-hallway.toml"),
+    },
+    BuiltinScenario {
+        name: "ch3-fire-scene",
+        toml: include_str!("../data/ch3-fire-scene.toml"),
+    },
+    BuiltinScenario {
+        name: "ch3-bulb",
+        toml: include_str!("../data/ch3-bulb.toml"),
+    },
+    BuiltinScenario {
+        name: "ch3-object-scene",
+        toml: include_str!("../data/ch3-object-scene.toml"),
+    },
 ];
 
 /// Data files referenced by built-in scenarios and experiments, by path relative to
@@ -66,6 +86,10 @@ const DATA: &[(&str, &str)] = &[
     (
         "timelines/ch4_hallway_interface.csv",
         include_str!("../data/timelines/ch4_hallway_interface.csv"),
+    ),
+    (
+        "experiments/ch3.toml",
+        include_str!("../data/experiments/ch3.toml"),
     ),
     (
         "experiments/ch2.toml",

@@ -789,6 +789,98 @@ impl Ch2 {
     }
 }
 
+/// The chapter 3 configuration file (`experiments/ch3.toml`).
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct Ch3File {
+    /// The intensity alignment scenes.
+    pub alignment: Vec<AlignmentSceneFile>,
+}
+
+/// One scene of the intensity alignment test.
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct AlignmentSceneFile {
+    /// Scene name in results (`isothermal`, `diverse`, `fire`).
+    pub scene: String,
+    /// Built-in scenario.
+    pub scenario: String,
+    /// Its stereo pair.
+    pub stereo: String,
+    /// The features compared.
+    pub features: Vec<FeatureFile>,
+}
+
+/// A feature: a world point seen as a square window.
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct FeatureFile {
+    /// Name in results.
+    pub name: String,
+    /// The point, world frame, m.
+    pub point_m: [f64; 3],
+    /// Window side, pixels.
+    pub size: usize,
+}
+
+/// The validated chapter 3 configuration with its scenarios.
+#[derive(Debug)]
+pub struct Ch3 {
+    /// The configuration as read.
+    pub config: Ch3File,
+    /// The scenario of each alignment scene, in order.
+    pub alignment: Vec<Scenario>,
+}
+
+impl Ch3 {
+    /// Loads the built-in configuration.
+    pub fn builtin() -> Result<Self, ScenarioError> {
+        const FILE: &str = "scenarios/data/experiments/ch3.toml";
+        let text = builtin_data("experiments/ch3.toml")
+            .ok_or_else(|| ScenarioError::new(FILE, None, None, "missing built-in file"))?;
+        Self::from_toml(text, FILE)
+    }
+
+    /// Parses and validates a configuration.
+    pub fn from_toml(text: &str, file: &str) -> Result<Self, ScenarioError> {
+        let config: Ch3File = toml::from_str(text).map_err(|e| toml_error(file, text, &e))?;
+        let ctx = Ctx {
+            file,
+            text,
+            source: &EmbeddedSource,
+        };
+        let mut alignment = Vec::new();
+        for (k, a) in config.alignment.iter().enumerate() {
+            let f = |x: &str| format!("alignment[{k}].{x}");
+            let builtin = crate::builtin_scenarios()
+                .iter()
+                .find(|b| b.name == a.scenario)
+                .ok_or_else(|| {
+                    ctx.err(
+                        &f("scenario"),
+                        format!("unknown built-in scenario '{}'", a.scenario),
+                    )
+                })?;
+            let scenario =
+                Scenario::from_toml(builtin.toml, &format!("{}.toml", builtin.name), &EmbeddedSource)?;
+            if !scenario.rig.stereo.iter().any(|p| p.name == a.stereo) {
+                return Err(ctx.err(
+                    &f("stereo"),
+                    format!("scenario {} has no stereo pair '{}'", a.scenario, a.stereo),
+                ));
+            }
+            for (j, feature) in a.features.iter().enumerate() {
+                ctx.vec3(&f(&format!("features[{j}].point_m")), feature.point_m)?;
+                if feature.size == 0 {
+                    return Err(ctx.err(&f(&format!("features[{j}].size")), "must be at least 1"));
+                }
+            }
+            alignment.push(scenario);
+        }
+        Ok(Self { config, alignment })
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

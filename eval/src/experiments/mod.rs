@@ -2,10 +2,14 @@
 
 mod appa_smoke;
 pub mod ch2;
+pub mod ch3;
 pub mod ch4;
 
 pub use appa_smoke::AppASmokeExperiment;
 pub use ch2::{Ch2LargeScaleExperiment, Ch2SmallScaleExperiment};
+pub use ch3::{
+    Ch3AlignmentExperiment, Ch3FeatureExperiment, Ch3FiltersBoundaryExperiment, Ch3FiltersObjectExperiment,
+};
 pub use ch4::{Ch4HallwayExperiment, Ch4SaffirExperiment, FusionVariantsExperiment};
 
 use crate::EvalError;
@@ -68,6 +72,10 @@ pub trait Experiment: Sync {
 static APPA_SMOKE: AppASmokeExperiment = AppASmokeExperiment;
 static CH2_SMALL: Ch2SmallScaleExperiment = Ch2SmallScaleExperiment;
 static CH2_LARGE: Ch2LargeScaleExperiment = Ch2LargeScaleExperiment;
+static CH3_ALIGNMENT: Ch3AlignmentExperiment = Ch3AlignmentExperiment;
+static CH3_FEATURE: Ch3FeatureExperiment = Ch3FeatureExperiment;
+static CH3_OBJECT: Ch3FiltersObjectExperiment = Ch3FiltersObjectExperiment;
+static CH3_BOUNDARY: Ch3FiltersBoundaryExperiment = Ch3FiltersBoundaryExperiment;
 static CH4_HALLWAY: Ch4HallwayExperiment = Ch4HallwayExperiment;
 static CH4_SAFFIR: Ch4SaffirExperiment = Ch4SaffirExperiment;
 static FUSION_VARIANTS: FusionVariantsExperiment = FusionVariantsExperiment;
@@ -78,6 +86,10 @@ pub fn all() -> Vec<&'static dyn Experiment> {
         &APPA_SMOKE,
         &CH2_SMALL,
         &CH2_LARGE,
+        &CH3_ALIGNMENT,
+        &CH3_OBJECT,
+        &CH3_BOUNDARY,
+        &CH3_FEATURE,
         &CH4_HALLWAY,
         &CH4_SAFFIR,
         &FUSION_VARIANTS,

@@ -1,0 +1,305 @@
+//! `ch3-alignment`: the offset (eq. 4) and linear means-fitting (eq. 5-8) intensity alignment
+//! methods on an approximately isothermal scene, a thermally diverse scene and a scene with a
+//! fire in view (section 3.4): table 4, histograms (figures 25-27), epipolar lines (28-30).
+
+use super::super::ch2::write_panels_csv;
+use crate::EvalError;
+use crate::experiments::{Experiment, RunOptions};
+use crate::figures::{Panel, Series, line_chart};
+use crate::output::ExperimentOutput;
+use glam::DVec3;
+use pipeline::Image;
+use pipeline::alignment::{AlignMethod, AlignOptions, align};
+use pipeline::calibration::{CameraModel, RadialDistortion, undistort_map};
+use scenarios::experiments::Ch3;
+use sim::camera::{CameraImage, StereoRenderer};
+
+/// The `ch3-alignment` experiment.
+pub struct Ch3AlignmentExperiment;
+
+/// The methods compared, with their names in results.
+const METHODS: [(&str, AlignMethod); 3] = [
+    ("original", AlignMethod::None),
+    ("offset", AlignMethod::Offset),
+    ("linear", AlignMethod::Linear),
+];
+
+/// The seed's table 4 (average absolute feature intensity difference: original, offset,
+/// linear).
+fn seed_table4(scene: &str, feature: &str) -> Option<[f64; 3]> {
+    Some(match (scene, feature) {
+        ("isothermal", "left_target") => [170.2, 3.7, 4.7],
+        ("isothermal", "right_target") => [175.0, 5.1, 4.3],
+        ("diverse", "pipe_upper") => [91.5, 37.5, 7.6],
+        ("diverse", "pipe_lower") => [139.0, 10.2, 6.7],
+        ("fire", "fire") => [545.0, 654.0, 512.5],
+        ("fire", "pipe") => [111.2, 14.1, 12.8],
+        _ => return None,
+    })
+}
+
+/// Mean of a `size` x `size` window of `image` centred on (row, column); `None` outside.
+fn window(image: &Image<f32>, at: (f64, f64), size: usize) -> Option<Vec<f32>> {
+    let half = size as f64 / 2.0;
+    let (u0, v0) = ((at.0 - half).round(), (at.1 - half).round());
+    if u0 < 0.0 || v0 < 0.0 || u0 as usize + size > image.height() || v0 as usize + size > image.width() {
+        return None;
+    }
+    let (u0, v0) = (u0 as usize, v0 as usize);
+    Some(
+        (0..size)
+            .flat_map(|du| (0..size).map(move |dv| (du, dv)))
+            .map(|(du, dv)| image.get(u0 + du, v0 + dv))
+            .collect(),
+    )
+}
+
+impl Experiment for Ch3AlignmentExperiment {
+    fn id(&self) -> &'static str {
+        "ch3-alignment"
+    }
+
+    fn description(&self) -> &'static str {
+        "Intensity alignment (offset and linear means fitting) on isothermal, thermally diverse and fire scenes (table 4, figures 25-30)"
+    }
+
+    fn run(&self, options: &RunOptions, out: &mut ExperimentOutput) -> Result<(), EvalError> {
+        let ch3 = Ch3::builtin()?;
+        let mut rows = Vec::new();
+        let mut notes = String::from(
+            "Average absolute intensity difference (14-bit counts) between a feature's window in the left image and in \
+             the aligned right image, both undistorted, the windows centred on the feature's projection in each camera \
+             (the A35 pair's right camera reads 170 counts higher at a 4% higher gain; NETD noise and fixed-pattern \
+             noise included). Pixels within 6% of saturation are ignored by both methods (section 3.4.1).\n\n",
+        );
+        for (k, (scene, scenario)) in ch3.config.alignment.iter().zip(&ch3.alignment).enumerate() {
+            let Some(pair) = scenario.rig.stereo.iter().find(|p| p.name == scene.stereo) else {
+                return Err(EvalError::Usage(format!(
+                    "alignment[{k}]: no stereo pair {}",
+                    scene.stereo
+                )));
+            };
+            let renderer = StereoRenderer::new(
+                &scenario.world.geometry,
+                pair,
+                sim::rng::stream_seed(options.seed, k as u64, &scene.scene),
+            );
+            let frame = renderer.render(&scenario.world.at(0.0), 1, true);
+            let (CameraImage::Lwir(l), CameraImage::Lwir(r)) = (&frame.left, &frame.right) else {
+                return Err(EvalError::Usage(format!(
+                    "alignment[{k}]: stereo pair {} is not LWIR",
+                    scene.stereo
+                )));
+            };
+            let model = |m: &sim::CameraMount| CameraModel {
+                camera: m.camera,
+                distortion: RadialDistortion {
+                    k1: m.params.lens.k1,
+                    k2: m.params.lens.k2,
+                },
+            };
+            let left = undistort_map(&model(&pair.left)).apply(&l.values(), 0.0);
+            let right = undistort_map(&model(&pair.right)).apply(&r.values(), 0.0);
+            let project = |m: &sim::CameraMount, p: [f64; 3]| {
+                m.camera.project(
+                    m.world_from_camera
+                        .inverse()
+                        .transform_point(DVec3::from(p))
+                        .to_array(),
+                )
+            };
+            let mut hist_panels = Vec::new();
+            let mut line_panels = Vec::new();
+            let (lo, hi) = left
+                .as_slice()
+                .iter()
+                .chain(right.as_slice())
+                .fold((f32::INFINITY, f32::NEG_INFINITY), |(a, b), &x| {
+                    (a.min(x), b.max(x))
+                });
+            for (method_name, method) in METHODS {
+                let aligned = align(&left, &right, method, &AlignOptions::default())?;
+                for f in &scene.features {
+                    let (Some(pl), Some(pr)) =
+                        (project(&pair.left, f.point_m), project(&pair.right, f.point_m))
+                    else {
+                        return Err(EvalError::Usage(format!(
+                            "{}: feature {} is behind a camera",
+                            scene.scene, f.name
+                        )));
+                    };
+                    let (Some(a), Some(b)) = (window(&left, pl, f.size), window(&aligned.right, pr, f.size))
+                    else {
+                        return Err(EvalError::Usage(format!(
+                            "{}: feature {} is out of view",
+                            scene.scene, f.name
+                        )));
+                    };
+                    let diff = a
+                        .iter()
+                        .zip(&b)
+                        .map(|(x, y)| f64::from((x - y).abs()))
+                        .sum::<f64>()
+                        / a.len() as f64;
+                    let seed = seed_table4(&scene.scene, &f.name);
+                    let j = METHODS.iter().position(|m| m.0 == method_name).unwrap_or(0);
+                    out.summary.push(
+                        &format!("{}.{}.{method_name}", scene.scene, f.name),
+                        Some(diff),
+                        seed.map(|s| s[j]),
+                        "counts",
+                        &format!(
+                            "average absolute difference over the {0}x{0} feature windows; gain {1:.4}, offset {2:.1}",
+                            f.size, aligned.gain, aligned.offset
+                        ),
+                    );
+                    rows.push(vec![
+                        scene.scene.clone(),
+                        f.name.clone(),
+                        format!("{0}x{0}", f.size),
+                        method_name.to_string(),
+                        format!("{diff:.1}"),
+                        seed.map(|s| format!("{:.1}", s[j])).unwrap_or_default(),
+                    ]);
+                }
+                // Histograms (64 bins over the pair's range) and epipolar lines (rows 50, 150).
+                let bins = 64usize;
+                let hist = |img: &Image<f32>| -> Vec<(f64, f64)> {
+                    let mut h = vec![0usize; bins];
+                    for &x in img.as_slice() {
+                        let b = (((x - lo) / (hi - lo).max(1e-6)) * bins as f32) as usize;
+                        h[b.min(bins - 1)] += 1;
+                    }
+                    h.iter()
+                        .enumerate()
+                        .map(|(i, &c)| {
+                            (
+                                f64::from(lo) + (i as f64 + 0.5) * f64::from(hi - lo) / bins as f64,
+                                c as f64,
+                            )
+                        })
+                        .collect()
+                };
+                hist_panels.push(Panel {
+                    title: format!("{}: {method_name}", scene.scene),
+                    x_label: "intensity (counts)".into(),
+                    y_label: "pixels".into(),
+                    series: vec![
+                        Series {
+                            name: "left".into(),
+                            points: hist(&left),
+                            color: 0,
+                            markers: false,
+                            thin: false,
+                        },
+                        Series {
+                            name: "right".into(),
+                            points: hist(&aligned.right),
+                            color: 1,
+                            markers: false,
+                            thin: false,
+                        },
+                    ],
+                    x_range: None,
+                    y_range: None,
+                });
+                for row in [50usize, 150] {
+                    let line = |img: &Image<f32>| -> Vec<(f64, f64)> {
+                        (0..img.width())
+                            .map(|v| (v as f64, f64::from(img.get(row.min(img.height() - 1), v))))
+                            .collect()
+                    };
+                    line_panels.push(Panel {
+                        title: format!("{}: {method_name}, row {row}", scene.scene),
+                        x_label: "column".into(),
+                        y_label: "intensity (counts)".into(),
+                        series: vec![
+                            Series {
+                                name: "left".into(),
+                                points: line(&left),
+                                color: 0,
+                                markers: false,
+                                thin: true,
+                            },
+                            Series {
+                                name: "right".into(),
+                                points: line(&aligned.right),
+                                color: 1,
+                                markers: false,
+                                thin: true,
+                            },
+                        ],
+                        x_range: None,
+                        y_range: None,
+                    });
+                }
+            }
+            let n = 25 + k;
+            let name = format!("figure{n}_histograms_{}", scene.scene);
+            line_chart(&out.path(&format!("{name}.png")), &hist_panels, 1, 3, (1500, 420))?;
+            write_panels_csv(out, &format!("{name}.csv"), &hist_panels)?;
+            let name = format!("figure{}_epipolar_{}", 28 + k, scene.scene);
+            line_chart(
+                &out.path(&format!("{name}.png")),
+                &line_panels,
+                3,
+                2,
+                (1200, 1000),
+            )?;
+            write_panels_csv(out, &format!("{name}.csv"), &line_panels)?;
+        }
+        out.write_text_csv(
+            "table4.csv",
+            &[
+                "scene",
+                "feature",
+                "feature_size",
+                "method",
+                "avg_abs_difference_counts",
+                "seed_counts",
+            ],
+            &rows,
+        )?;
+        notes.push_str("| scene | feature | method | ours | seed |\n|---|---|---|---:|---:|\n");
+        for r in &rows {
+            notes.push_str(&format!(
+                "| {} | {} | {} | {} | {} |\n",
+                r[0], r[1], r[3], r[4], r[5]
+            ));
+        }
+        let get = |scene: &str, feature: &str, method: &str| {
+            rows.iter()
+                .find(|r| r[0] == scene && r[1] == feature && r[3] == method)
+                .and_then(|r| r[4].parse::<f64>().ok())
+                .unwrap_or(f64::NAN)
+        };
+        let both_better = rows.iter().filter(|r| r[3] == "original").all(|r| {
+            let o = get(&r[0], &r[1], "original");
+            r[0] == "fire" && r[1] == "fire"
+                || (get(&r[0], &r[1], "offset") < o && get(&r[0], &r[1], "linear") < o)
+        });
+        let linear_diverse = ["pipe_upper", "pipe_lower"]
+            .iter()
+            .all(|f| get("diverse", f, "linear") < get("diverse", f, "offset"));
+        let (fo, ff) = (get("fire", "fire", "original"), get("fire", "fire", "offset"));
+        notes.push_str(&format!(
+            "\n- The fire feature: original {fo:.1}, offset {ff:.1}, linear {:.1} counts (seed: 545.0, 654.0, 512.5; \
+             neither method helps, the offset worsens it): {}. Our fire fringe is one uniform surface just below the \
+             camera's saturation, aligned like any other feature once saturated pixels are left out; the seed's \
+             flames flickered between frames and cameras.\n",
+            get("fire", "fire", "linear"),
+            if ff > fo { "agrees" } else { "differs" },
+        ));
+        notes.push_str(&format!(
+            "- Both methods reduce every other feature's difference (seed: the same): {}.\n\
+             - In the thermally diverse scene the linear fit beats the offset on both pipe features (seed: the same, \
+             because the right camera's gain differs): {}.\n\
+             - Our differences are set by the simulated cameras' 4% gain and 170-count offset difference and their \
+             noise; the seed's by its two A35s, so the sizes differ while the ordering is the physics of eq. 4-8.\n",
+            if both_better { "agrees" } else { "differs" },
+            if linear_diverse { "agrees" } else { "differs" },
+        ));
+        out.note(&notes);
+        Ok(())
+    }
+}

@@ -1,0 +1,340 @@
+//! `ch3-feature`: the effect of the top filters of table 9 on a circular feature (section
+//! 3.5.2): the Hough transform for circles on the Sobel gradient magnitude of a heated
+//! spherical bulb, maximum accumulator value against radius, normalised per filter
+//! (figures 42-43), and the width of each peak.
+
+use super::super::ch2::write_panels_csv;
+use crate::EvalError;
+use crate::experiments::{Experiment, RunOptions};
+use crate::figures::{Panel, Series, line_chart};
+use crate::output::ExperimentOutput;
+use pipeline::Image;
+use pipeline::feature::hough_circle_profile;
+use sim::camera::{CameraImage, StereoRenderer};
+
+/// The `ch3-feature` experiment.
+pub struct Ch3FeatureExperiment;
+
+type Setting = (&'static str, &'static [(&'static str, &'static str)]);
+
+const NLMEANS: Setting = (
+    "StereoNLMeans",
+    &[
+        ("box_size", "3"),
+        ("search_area_box_size", "5"),
+        ("h_parameter", "11"),
+    ],
+);
+const WIENFC_OBJECT: Setting = (
+    "StereoWienFC",
+    &[
+        ("box_size", "3"),
+        ("noise_level", "256"),
+        ("number_of_consecutive_applications", "9"),
+    ],
+);
+const AVGS: Setting = ("StereoAvgS", &[("method", "mean"), ("box_size", "5")]);
+const FRS: Setting = (
+    "StereoFrS",
+    &[("box_size", "15"), ("cut_frequency_1", "4"), ("type", "low-pass")],
+);
+
+/// Table 9: the filters and settings of each column (object detection / boundary location x
+/// isothermal / diverse / total).
+const TABLE9: [(&str, &str, &[Setting]); 6] = [
+    (
+        "object",
+        "isothermal",
+        &[
+            NLMEANS,
+            (
+                "StereoAvgST",
+                &[("method", "mean"), ("box_size", "5"), ("number_of_frames", "7")],
+            ),
+            WIENFC_OBJECT,
+        ],
+    ),
+    (
+        "object",
+        "diverse",
+        &[
+            NLMEANS,
+            (
+                "StereoAvgST",
+                &[("method", "mean"), ("box_size", "5"), ("number_of_frames", "11")],
+            ),
+            WIENFC_OBJECT,
+            AVGS,
+        ],
+    ),
+    (
+        "object",
+        "total",
+        &[
+            NLMEANS,
+            (
+                "StereoAvgST",
+                &[("method", "mean"), ("box_size", "5"), ("number_of_frames", "9")],
+            ),
+            WIENFC_OBJECT,
+            AVGS,
+            FRS,
+        ],
+    ),
+    (
+        "boundary",
+        "isothermal",
+        &[
+            (
+                "StereoWienFC",
+                &[
+                    ("box_size", "3"),
+                    ("noise_level", "32"),
+                    ("number_of_consecutive_applications", "5"),
+                ],
+            ),
+            (
+                "StereoAniDif",
+                &[
+                    ("function", "exponential"),
+                    ("iterations", "10"),
+                    ("gamma", "0.15"),
+                    ("k", "20"),
+                ],
+            ),
+            ("StereoWienF", &[("box_size", "3"), ("noise_level", "128")]),
+        ],
+    ),
+    (
+        "boundary",
+        "diverse",
+        &[
+            (
+                "StereoAvgST",
+                &[("method", "mean"), ("box_size", "5"), ("number_of_frames", "3")],
+            ),
+            (
+                "StereoWienFC",
+                &[
+                    ("box_size", "3"),
+                    ("noise_level", "64"),
+                    ("number_of_consecutive_applications", "3"),
+                ],
+            ),
+            (
+                "StereoAniDif",
+                &[
+                    ("function", "exponential"),
+                    ("iterations", "10"),
+                    ("gamma", "0.1"),
+                    ("k", "200"),
+                ],
+            ),
+        ],
+    ),
+    (
+        "boundary",
+        "total",
+        &[
+            (
+                "StereoAvgST",
+                &[("method", "mean"), ("box_size", "5"), ("number_of_frames", "7")],
+            ),
+            (
+                "StereoWienFC",
+                &[
+                    ("box_size", "3"),
+                    ("noise_level", "32"),
+                    ("number_of_consecutive_applications", "5"),
+                ],
+            ),
+            (
+                "StereoAniDif",
+                &[
+                    ("function", "exponential"),
+                    ("iterations", "10"),
+                    ("gamma", "0.1"),
+                    ("k", "200"),
+                ],
+            ),
+            ("StereoWienF", &[("box_size", "3"), ("noise_level", "256")]),
+        ],
+    ),
+];
+
+/// Radii searched, px (the 60 mm bulb 1 m away is about 11 px in radius).
+const RADII: std::ops::RangeInclusive<usize> = 3..=24;
+
+/// Frames rendered for the temporal filters (the largest table 9 window).
+const FRAMES: u64 = 11;
+
+/// The width of the peak of a normalised profile: the radii whose value is at least half way
+/// from the profile's minimum to its maximum, px (smaller is sharper).
+pub fn peak_width(profile: &[(usize, f64)]) -> f64 {
+    let (lo, hi) = profile
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), p| {
+            (a.min(p.1), b.max(p.1))
+        });
+    if !(hi > lo) {
+        return f64::NAN;
+    }
+    profile.iter().filter(|p| (p.1 - lo) / (hi - lo) >= 0.5).count() as f64
+}
+
+impl Experiment for Ch3FeatureExperiment {
+    fn id(&self) -> &'static str {
+        "ch3-feature"
+    }
+
+    fn description(&self) -> &'static str {
+        "Feature distortion: Hough circle profile of a heated bulb, unfiltered and with the top filters of table 9 (figures 42-43)"
+    }
+
+    fn run(&self, options: &RunOptions, out: &mut ExperimentOutput) -> Result<(), EvalError> {
+        let scenario = scenarios::load("ch3-bulb")?;
+        let Some(pair) = scenario.rig.stereo.first() else {
+            return Err(EvalError::Usage("ch3-bulb has no stereo pair".into()));
+        };
+        let renderer = StereoRenderer::new(&scenario.world.geometry, pair, options.seed);
+        // A static scene: frames differ by their noise only.
+        let frames: Vec<Image<f32>> = (0..FRAMES)
+            .map(
+                |k| match renderer.render(&scenario.world.at(k as f64 / 30.0), k, true).left {
+                    CameraImage::Lwir(f) => Ok(f.values()),
+                    _ => Err(EvalError::Usage("ch3-bulb's pair is not LWIR".into())),
+                },
+            )
+            .collect::<Result<_, _>>()?;
+        let latest = frames.len() - 1;
+        let radii: Vec<usize> = RADII.collect();
+        let normalised = |p: Vec<(usize, f64)>| -> Vec<(usize, f64)> {
+            let m = p.iter().map(|x| x.1).fold(0.0, f64::max);
+            p.into_iter()
+                .map(|(r, v)| (r, if m > 0.0 { v / m } else { 0.0 }))
+                .collect()
+        };
+        let unfiltered = normalised(hough_circle_profile(&frames[latest], &radii)?);
+        let mut rows = Vec::new();
+        let mut record =
+            |group: &str, scene: &str, name: &str, profile: &[(usize, f64)], out: &mut ExperimentOutput| {
+                let peak = profile
+                    .iter()
+                    .fold((0usize, f64::NEG_INFINITY), |b, p| if p.1 > b.1 { *p } else { b });
+                let width = peak_width(profile);
+                out.summary.push(
+                    &format!("{group}.{scene}.{name}.peak_width_px"),
+                    Some(width),
+                    None,
+                    "px",
+                    "radii within the upper half of the normalised Hough profile (smaller is sharper)",
+                );
+                out.summary.push(
+                    &format!("{group}.{scene}.{name}.peak_radius_px"),
+                    Some(peak.0 as f64),
+                    None,
+                    "px",
+                    "radius of the profile's maximum (the bulb is about 11 px in radius)",
+                );
+                rows.push(vec![
+                    group.to_string(),
+                    scene.to_string(),
+                    name.to_string(),
+                    format!("{width}"),
+                    peak.0.to_string(),
+                ]);
+            };
+        let mut figures: Vec<(&str, Vec<Panel>)> =
+            vec![("figure42_object", Vec::new()), ("figure43_boundary", Vec::new())];
+        for (group, scene, settings) in TABLE9 {
+            let mut series = vec![Series {
+                name: "unfiltered".into(),
+                points: unfiltered.iter().map(|&(r, v)| (r as f64, v)).collect(),
+                color: 6,
+                markers: false,
+                thin: false,
+            }];
+            record(group, scene, "none", &unfiltered, out);
+            for (c, (name, params)) in settings.iter().enumerate() {
+                let params: Vec<(String, String)> = params
+                    .iter()
+                    .map(|(k, v)| (k.to_string(), v.to_string()))
+                    .collect();
+                let filter = pipeline::filter::build(name, &params)?;
+                let history: Vec<&Image<f32>> = frames.iter().collect();
+                let (filtered, _, _) = pipeline::filter::apply_to_pair(filter.as_ref(), &history, &history)?;
+                let profile = normalised(hough_circle_profile(&filtered, &radii)?);
+                record(group, scene, name, &profile, out);
+                series.push(Series {
+                    name: (*name).into(),
+                    points: profile.iter().map(|&(r, v)| (r as f64, v)).collect(),
+                    color: c,
+                    markers: false,
+                    thin: false,
+                });
+            }
+            let panels = &mut figures
+                .iter_mut()
+                .find(|(f, _)| f.ends_with(group))
+                .map(|f| &mut f.1);
+            if let Some(p) = panels {
+                p.push(Panel {
+                    title: format!("{group}: {scene}"),
+                    x_label: "radius (px)".into(),
+                    y_label: "max. accumulator (normalised)".into(),
+                    series,
+                    x_range: None,
+                    y_range: Some((0.0, 1.05)),
+                });
+            }
+        }
+        for (name, panels) in &figures {
+            line_chart(&out.path(&format!("{name}.png")), panels, 1, 3, (1500, 430))?;
+            write_panels_csv(out, &format!("{name}.csv"), panels)?;
+        }
+        out.write_text_csv(
+            "peaks.csv",
+            &["group", "scene", "filter", "peak_width_px", "peak_radius_px"],
+            &rows,
+        )?;
+        let width = |f: &str| {
+            rows.iter()
+                .find(|r| r[2] == f)
+                .and_then(|r| r[3].parse::<f64>().ok())
+                .unwrap_or(f64::NAN)
+        };
+        let base = width("none");
+        let mut notes = format!(
+            "A 60 mm bulb at 120 C, 1 m from an A35 (11 px radius), {FRAMES} noisy frames of the static scene (the \
+             temporal filters use them; the others filter the last). Peak width = radii in the upper half of the \
+             normalised profile; unfiltered: {base} px.\n\n"
+        );
+        for f in [
+            "StereoNLMeans",
+            "StereoWienFC",
+            "StereoWienF",
+            "StereoAniDif",
+            "StereoAvgST",
+            "StereoAvgS",
+            "StereoFrS",
+        ] {
+            let w = width(f);
+            notes.push_str(&format!(
+                "- {f}: {w} px ({}; seed: {}).\n",
+                if w > base {
+                    "widens the peak"
+                } else if w < base {
+                    "sharpens the peak"
+                } else {
+                    "keeps the peak"
+                },
+                match f {
+                    "StereoAvgST" | "StereoAvgS" | "StereoFrS" => "smooths the feature, widening the peak",
+                    _ => "preserves the feature",
+                }
+            ));
+        }
+        out.note(&notes);
+        Ok(())
+    }
+}
