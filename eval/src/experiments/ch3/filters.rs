@@ -541,6 +541,14 @@ fn run_sweep(sweep: Sweep, options: &RunOptions, out: &mut ExperimentOutput) -> 
         .enumerate()
         .filter(|(i, _)| options.shard.is_none_or(|(k, n)| i % n == k - 1))
         .collect();
+    if selected.len() > 1000 {
+        eprintln!(
+            "{}: {} of {} jobs in this run (about 1 s each on 2 cores); split it with --shard K/N and join with smokebench merge",
+            sweep.name(),
+            selected.len(),
+            all_jobs.len()
+        );
+    }
     let scenes = scenes(sweep)?;
     let data: Vec<SceneData> = scenes
         .iter()
