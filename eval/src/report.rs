@@ -94,7 +94,14 @@ fn experiment_section(out_dir: &Path, id: &str) -> Result<String, EvalError> {
         .iter()
         .filter_map(|r| differs(r).map(|d| (r, d)))
         .collect();
-    if differing.is_empty() {
+    let with_seed = summary
+        .rows
+        .iter()
+        .filter(|r| r.seed.is_some() && r.ours.is_some())
+        .count();
+    if with_seed == 0 {
+        s.push_str("\nThe seed gives no number for these metrics; its claims are set beside ours in the notes below.\n");
+    } else if differing.is_empty() {
         s.push_str("\nEvery metric with a seed value is within 10% (or 0.02) of it.\n");
     } else {
         let _ = writeln!(
