@@ -101,6 +101,18 @@ pub fn line_chart(
     cols: usize,
     size: (u32, u32),
 ) -> Result<(), EvalError> {
+    draw_grid(path, panels, rows, cols, size, draw_panel)
+}
+
+/// Draws `panels` with `draw` on a `rows` x `cols` grid into a PNG of `size` pixels.
+fn draw_grid<P>(
+    path: &Path,
+    panels: &[P],
+    rows: usize,
+    cols: usize,
+    size: (u32, u32),
+    draw: impl Fn(&P, &DrawingArea<BitMapBackend, plotters::coord::Shift>) -> Result<(), String>,
+) -> Result<(), EvalError> {
     let fail = |e: String| EvalError::Figure {
         path: path.to_path_buf(),
         message: e,
@@ -110,7 +122,7 @@ pub fn line_chart(
     root.fill(&WHITE).map_err(|e| fail(e.to_string()))?;
     let areas = root.split_evenly((rows, cols));
     for (panel, area) in panels.iter().zip(areas.iter()) {
-        draw_panel(panel, area).map_err(fail)?;
+        draw(panel, area).map_err(fail)?;
     }
     root.present().map_err(|e| fail(e.to_string()))?;
     Ok(())
@@ -206,19 +218,7 @@ pub fn bar_chart(
     cols: usize,
     size: (u32, u32),
 ) -> Result<(), EvalError> {
-    let fail = |e: String| EvalError::Figure {
-        path: path.to_path_buf(),
-        message: e,
-    };
-    fonts().map_err(fail)?;
-    let root = BitMapBackend::new(path, size).into_drawing_area();
-    root.fill(&WHITE).map_err(|e| fail(e.to_string()))?;
-    let areas = root.split_evenly((rows, cols));
-    for (panel, area) in panels.iter().zip(areas.iter()) {
-        draw_bars(panel, area).map_err(fail)?;
-    }
-    root.present().map_err(|e| fail(e.to_string()))?;
-    Ok(())
+    draw_grid(path, panels, rows, cols, size, draw_bars)
 }
 
 fn draw_bars(

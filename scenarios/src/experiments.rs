@@ -109,16 +109,8 @@ impl AppASmoke {
             config.alternative_sigma_s_m2_per_g,
         )?;
         ctx.positive("visibility_constant", config.visibility_constant)?;
-        let builtin = crate::builtin_scenarios()
-            .iter()
-            .find(|b| b.name == config.scenario)
-            .ok_or_else(|| {
-                ctx.err(
-                    "scenario",
-                    format!("unknown built-in scenario '{}'", config.scenario),
-                )
-            })?;
-        let base_name = format!("{}.toml", builtin.name);
+        // Fails early on an unknown scenario; each smoke then gets its own copy.
+        load_builtin(&ctx, &config.scenario, "scenario")?;
         let mut runs = Vec::new();
         for (k, run) in config.smokes.iter().enumerate() {
             ctx.non_negative(&format!("smokes[{k}].laser_noise_std"), run.laser_noise_std)?;
@@ -126,17 +118,17 @@ impl AppASmoke {
                 &format!("smokes[{k}].gravimetric_flow_min"),
                 run.gravimetric_flow_min,
             )?;
-            let mut scenario = Scenario::from_toml(builtin.toml, &base_name, &EmbeddedSource)?;
+            let mut scenario = load_builtin(&ctx, &config.scenario, "scenario")?;
             if !scenario.laser_extinction.iter().any(|l| l.name == config.laser) {
                 return Err(ctx.err(
                     "laser",
-                    format!("scenario {} has no laser '{}'", builtin.name, config.laser),
+                    format!("scenario {} has no laser '{}'", config.scenario, config.laser),
                 ));
             }
             let Some(base) = scenario.raw.smoke.clone() else {
                 return Err(ctx.err(
                     "scenario",
-                    format!("scenario {} has no [smoke] table", builtin.name),
+                    format!("scenario {} has no [smoke] table", config.scenario),
                 ));
             };
             let merged =
@@ -158,6 +150,16 @@ impl AppASmoke {
             runs,
         })
     }
+}
+
+/// The built-in scenario `name`, loaded; an unknown name is an error on `field` of the
+/// configuration `ctx` reads.
+fn load_builtin(ctx: &Ctx, name: &str, field: &str) -> Result<Scenario, ScenarioError> {
+    let builtin = crate::builtin_scenarios()
+        .iter()
+        .find(|b| b.name == name)
+        .ok_or_else(|| ctx.err(field, format!("unknown built-in scenario '{name}'")))?;
+    Scenario::from_toml(builtin.toml, &format!("{}.toml", builtin.name), &EmbeddedSource)
 }
 
 /// The scenario's smoke with the fields of `overrides` replaced; giving any concentration
@@ -411,18 +413,7 @@ impl Ch4 {
         ctx.unit("fusion.lwir_free_per_point", f.lwir_free_per_point)?;
         ctx.unit("fusion.occupied_threshold", f.occupied_threshold)?;
         ctx.unit("fusion.free_threshold", f.free_threshold)?;
-        let load = |name: &str, field: &str| -> Result<(Scenario, String), ScenarioError> {
-            let builtin = crate::builtin_scenarios()
-                .iter()
-                .find(|b| b.name == name)
-                .ok_or_else(|| ctx.err(field, format!("unknown built-in scenario '{name}'")))?;
-            let base_name = format!("{}.toml", builtin.name);
-            Ok((
-                Scenario::from_toml(builtin.toml, &base_name, &EmbeddedSource)?,
-                base_name,
-            ))
-        };
-        let (mut hallway, _) = load(&h.scenario, "hallway.scenario")?;
+        let mut hallway = load_builtin(&ctx, &h.scenario, "hallway.scenario")?;
         let Some(base) = hallway.raw.smoke.clone() else {
             return Err(ctx.err(
                 "hallway.scenario",
@@ -440,7 +431,7 @@ impl Ch4 {
         )?;
         hallway.set_smoke(smoke);
         hallway.raw.smoke = Some(merged);
-        let (saffir, _) = load(&config.saffir.scenario, "saffir.scenario")?;
+        let saffir = load_builtin(&ctx, &config.saffir.scenario, "saffir.scenario")?;
         for (scenario, s, field) in [
             (&hallway, (&h.lidar, &h.stereo), "hallway"),
             (&saffir, (&config.saffir.lidar, &config.saffir.stereo), "saffir"),
@@ -663,20 +654,13 @@ impl Ch2 {
         for (k, t) in l.lidar_targets.iter().enumerate() {
             ctx.vec3(&format!("large_scale.lidar_targets[{k}].point_m"), t.point_m)?;
         }
-        let load = |name: &str, field: &str| -> Result<Scenario, ScenarioError> {
-            let builtin = crate::builtin_scenarios()
-                .iter()
-                .find(|b| b.name == name)
-                .ok_or_else(|| ctx.err(field, format!("unknown built-in scenario '{name}'")))?;
-            Scenario::from_toml(builtin.toml, &format!("{}.toml", builtin.name), &EmbeddedSource)
-        };
         // One small-scale test: the scenario with the test's smoke and fire temperatures.
         let test = |t: &Ch2TestFile,
                     field: &str,
                     gas_ambient: bool,
                     no_flame: bool|
          -> Result<Scenario, ScenarioError> {
-            let mut scenario = load(&s.scenario, "small_scale.scenario")?;
+            let mut scenario = load_builtin(&ctx, &s.scenario, "small_scale.scenario")?;
             let Some(base) = scenario.raw.smoke.clone() else {
                 return Err(ctx.err(
                     "small_scale.scenario",
@@ -735,7 +719,7 @@ impl Ch2 {
         let light = test(&s.light, "small_scale.light", false, false)?;
         let light_without_flame = test(&s.light, "small_scale.light", false, true)?;
         let light_ambient_gas = test(&s.light, "small_scale.light", true, false)?;
-        let hallway = load(&l.scenario, "large_scale.scenario")?;
+        let hallway = load_builtin(&ctx, &l.scenario, "large_scale.scenario")?;
         for (field, name, ok) in [
             (
                 "large_scale.ir_stereo",
@@ -852,17 +836,7 @@ impl Ch3 {
         let mut alignment = Vec::new();
         for (k, a) in config.alignment.iter().enumerate() {
             let f = |x: &str| format!("alignment[{k}].{x}");
-            let builtin = crate::builtin_scenarios()
-                .iter()
-                .find(|b| b.name == a.scenario)
-                .ok_or_else(|| {
-                    ctx.err(
-                        &f("scenario"),
-                        format!("unknown built-in scenario '{}'", a.scenario),
-                    )
-                })?;
-            let scenario =
-                Scenario::from_toml(builtin.toml, &format!("{}.toml", builtin.name), &EmbeddedSource)?;
+            let scenario = load_builtin(&ctx, &a.scenario, &f("scenario"))?;
             if !scenario.rig.stereo.iter().any(|p| p.name == a.stereo) {
                 return Err(ctx.err(
                     &f("stereo"),

@@ -17,6 +17,19 @@ pub struct Disparity {
 }
 
 impl Disparity {
+    /// The disparity map the same matching would give with a higher `match_quality_cutoff`:
+    /// the cutoff only drops matches whose margin (the cost map) is below it, so a sweep over
+    /// cutoffs needs one [`BiSad::compute`] at the lowest.
+    pub fn with_cutoff(&self, cutoff: f32) -> Image<f32> {
+        let mut d = self.disparity.clone();
+        for (x, &c) in d.as_mut_slice().iter_mut().zip(self.cost.as_slice()) {
+            if c < cutoff {
+                *x = f32::INFINITY;
+            }
+        }
+        d
+    }
+
     /// Number of valid pixels.
     pub fn valid_count(&self) -> usize {
         self.disparity.as_slice().iter().filter(|d| d.is_finite()).count()
@@ -545,6 +558,45 @@ mod tests {
                 .collect(),
         )
         .unwrap()
+    }
+
+    /// Property: matching at a cutoff equals matching at cutoff 0 and then dropping the
+    /// matches whose margin is below the cutoff, for every cutoff of table 8.
+    #[test]
+    fn cutoff_after_matching_equals_cutoff_in_matching() {
+        let (w, h) = (96, 48);
+        let left = texture(w, h, 5);
+        let mut right = texture(w, h, 6);
+        for u in 0..h {
+            for v in 0..w - 4 {
+                // A noisy shift, so margins spread over the cutoffs.
+                right.set(u, v, 0.5 * left.get(u, v + 4) + 0.5 * right.get(u, v));
+            }
+        }
+        for box_size in [3, 5] {
+            let base = BiSad {
+                box_size,
+                min_disparity: 0,
+                max_disparity: 20,
+                match_quality_cutoff: 0.0,
+                lr_tolerance: 1,
+            };
+            let all = base.compute(&left, &right).unwrap();
+            for m in [10.0, 30.0, 50.0, 70.0, 90.0] {
+                let cutoff = ((box_size - 1) / 2) as f32 * m;
+                let direct = BiSad {
+                    match_quality_cutoff: cutoff,
+                    ..base
+                }
+                .compute(&left, &right)
+                .unwrap();
+                assert_eq!(
+                    all.with_cutoff(cutoff),
+                    direct.disparity,
+                    "box {box_size} cutoff {cutoff}"
+                );
+            }
+        }
     }
 
     /// Property: a known integer shift of a random texture is recovered exactly in the valid

@@ -3,7 +3,7 @@
 //! smoke (table 2), the LIDAR's ranges to two targets against time and visibility (figure 16),
 //! the radar's range against time (figure 17).
 
-use super::write_panels_csv;
+use super::{laser_visibility_m, write_panels_csv};
 use crate::EvalError;
 use crate::experiments::{Experiment, RunOptions, Scale};
 use crate::figures::{Panel, Series, line_chart};
@@ -17,7 +17,6 @@ use scenarios::experiments::{Ch2, Ch2LargeFile};
 use sim::StereoRig;
 use sim::camera::{CameraImage, StereoRenderer};
 use sim::geometry::Viewpoint;
-use sim::smoke::visibility;
 
 /// The `ch2-large-scale` experiment.
 pub struct Ch2LargeScaleExperiment;
@@ -185,23 +184,11 @@ fn samples(ch2: &Ch2, l: &Ch2LargeFile, dt: f64, seed: u64) -> Result<Vec<Sample
     for i in 0..n {
         let t = i as f64 * dt;
         let at = world.at(t);
-        let beta = laser.extinction(laser.true_ratio(&at.smoke));
-        let visibility_m = if beta > 0.0 {
-            visibility::visibility_from_extinction(beta, visibility::C_CHAPTER_2).min(1000.0)
-        } else {
-            1000.0
-        };
+        let visibility_m = laser_visibility_m(laser, &at.smoke);
         let lasers_m = s
             .laser_extinction
             .iter()
-            .map(|x| {
-                let b = x.extinction(x.true_ratio(&at.smoke));
-                if b > 0.0 {
-                    visibility::visibility_from_extinction(b, visibility::C_CHAPTER_2).min(1000.0)
-                } else {
-                    1000.0
-                }
-            })
+            .map(|x| laser_visibility_m(x, &at.smoke))
             .collect();
         let gas = |x: f64, z: f64| at.smoke.gas_temperature(DVec3::new(x, 0.0, z)) - sim::ZERO_CELSIUS_K;
         let ceiling_c = CEILING_X_M.iter().map(|&x| gas(x, 2.428)).collect();

@@ -41,6 +41,21 @@ pub fn edge_count(image: &Image<f32>, threshold: f32) -> usize {
     n
 }
 
+/// The visibility along a laser extinction path (eq. 1-2 with C = 2.3 on its exact
+/// transmittance), m, capped at 1000 m (clear air).
+pub fn laser_visibility_m(
+    laser: &sim::instruments::LaserExtinction,
+    smoke: &sim::smoke::SmokeSnapshot,
+) -> f64 {
+    use sim::smoke::visibility;
+    let beta = laser.extinction(laser.true_ratio(smoke));
+    if beta > 0.0 {
+        visibility::visibility_from_extinction(beta, visibility::C_CHAPTER_2).min(1000.0)
+    } else {
+        1000.0
+    }
+}
+
 /// Writes the points of `panels` as a long CSV (`panel,series,x,y`) beside a figure.
 pub fn write_panels_csv(out: &ExperimentOutput, name: &str, panels: &[Panel]) -> Result<(), EvalError> {
     let mut rows = Vec::new();

@@ -7,7 +7,7 @@
 //! light and with the gas at ambient temperature, so the two effects are separated by
 //! simulation rather than asserted.
 
-use super::{edge_count, write_panels_csv};
+use super::{edge_count, laser_visibility_m, write_panels_csv};
 use crate::EvalError;
 use crate::experiments::{Experiment, RunOptions, Scale};
 use crate::figures::{Panel, Series, line_chart};
@@ -18,7 +18,6 @@ use scenarios::Scenario;
 use scenarios::experiments::{Ch2, Ch2SmallFile};
 use sim::camera::{CameraKind, CameraRenderer, Microbolometer, VisualSensor};
 use sim::geometry::Viewpoint;
-use sim::smoke::visibility;
 
 /// The `ch2-small-scale` experiment.
 pub struct Ch2SmallScaleExperiment;
@@ -164,25 +163,8 @@ impl SmallScaleRun {
 /// The judgement of sensor `k`'s signal over `test` (table 3's criteria).
 pub fn judge(cfg: &Ch2SmallFile, test: &TestRun, k: usize) -> Judgement {
     let kind = SENSORS[k].kind;
-    let clear_values: Vec<f64> = test
-        .samples
-        .iter()
-        .filter(|s| s.t_s < cfg.baseline_until_s)
-        .map(|s| s.signals[k])
-        .filter(|v| v.is_finite())
-        .collect();
-    let clear = if clear_values.is_empty() {
-        f64::NAN
-    } else {
-        clear_values.iter().sum::<f64>() / clear_values.len() as f64
-    };
-    let change = |v: f64| {
-        if !v.is_finite() || !clear.is_finite() || clear == 0.0 {
-            1.0
-        } else {
-            (v - clear).abs() / clear.abs()
-        }
-    };
+    let clear = clear_mean(cfg, test, |s| s.signals[k]);
+    let change = |v: f64| relative_change(v, clear);
     let failed = |v: f64| match kind {
         SignalKind::Range => change(v) >= cfg.range_failure_change,
         SignalKind::Image => !v.is_finite() || v < cfg.image_failure_fraction * clear,
@@ -370,12 +352,7 @@ fn sample(cfg: &Ch2SmallFile, d: &Devices, t: f64, frame: u64, seed: u64) -> Res
         .iter()
         .find(|l| l.name == cfg.laser)
         .ok_or_else(|| device_error(&cfg.laser))?;
-    let beta = laser.extinction(laser.true_ratio(&at.smoke));
-    let visibility_m = if beta > 0.0 {
-        visibility::visibility_from_extinction(beta, visibility::C_CHAPTER_2).min(1000.0)
-    } else {
-        1000.0
-    };
+    let visibility_m = laser_visibility_m(laser, &at.smoke);
     let ceiling_z = object_center(s, "ceiling").map_or(1.83, |c| c.z - 0.05);
     let gas_c = at.smoke.gas_temperature(DVec3::new(0.61, 0.0, ceiling_z - 0.15)) - sim::ZERO_CELSIUS_K;
 
@@ -575,35 +552,44 @@ fn seed_values(id: &str) -> (Option<f64>, Option<f64>) {
     }
 }
 
-/// The clear (pre-ignition) heated-target contrast of thermal camera `j` (0 SC655, 1 Tau 320).
-fn judge_contrast_clear(cfg: &Ch2SmallFile, test: &TestRun, j: usize) -> f64 {
+/// The mean of `f` over the test's clear (pre-ignition) samples; NaN without finite values.
+fn clear_mean(cfg: &Ch2SmallFile, test: &TestRun, f: impl Fn(&Sample) -> f64) -> f64 {
     let v: Vec<f64> = test
         .samples
         .iter()
         .filter(|s| s.t_s < cfg.baseline_until_s)
-        .map(|s| s.target_contrast[j])
+        .map(f)
         .filter(|v| v.is_finite())
         .collect();
-    v.iter().sum::<f64>() / v.len().max(1) as f64
+    if v.is_empty() {
+        f64::NAN
+    } else {
+        v.iter().sum::<f64>() / v.len() as f64
+    }
+}
+
+/// `|v - clear| / |clear|`; 1 (a lost signal) where either is not finite or `clear` is 0.
+fn relative_change(v: f64, clear: f64) -> f64 {
+    if !v.is_finite() || !clear.is_finite() || clear == 0.0 {
+        1.0
+    } else {
+        (v - clear).abs() / clear.abs()
+    }
 }
 
 /// The largest excess, over the samples, of sensor `k`'s change from clear in `test` over its
 /// change at the same time in the counterfactual `without` (the same test with one cause
 /// removed), %.
 fn effect(cfg: &Ch2SmallFile, test: &TestRun, without: &TestRun, k: usize) -> f64 {
-    let (a, b) = (judge(cfg, test, k), judge(cfg, without, k));
-    let change = |v: f64, clear: f64| {
-        if !v.is_finite() || !clear.is_finite() || clear == 0.0 {
-            1.0
-        } else {
-            (v - clear).abs() / clear.abs()
-        }
-    };
+    let (a, b) = (
+        clear_mean(cfg, test, |s| s.signals[k]),
+        clear_mean(cfg, without, |s| s.signals[k]),
+    );
     test.samples
         .iter()
         .zip(&without.samples)
         .filter(|(s, _)| s.t_s >= cfg.baseline_until_s)
-        .map(|(s, w)| 100.0 * (change(s.signals[k], a.clear) - change(w.signals[k], b.clear)))
+        .map(|(s, w)| 100.0 * (relative_change(s.signals[k], a) - relative_change(w.signals[k], b)))
         .fold(0.0, f64::max)
 }
 
@@ -1023,13 +1009,7 @@ fn write_small_scale(ch2: &Ch2, run: &SmallScaleRun, out: &mut ExperimentOutput)
     }
     for (j, id) in ["flir_sc655", "flir_tau320"].iter().enumerate() {
         let change = |t: &TestRun| {
-            let clear: Vec<f64> = t
-                .samples
-                .iter()
-                .filter(|s| s.t_s < cfg.baseline_until_s)
-                .map(|s| s.target_contrast[j])
-                .collect();
-            let c = clear.iter().sum::<f64>() / clear.len().max(1) as f64;
+            let c = clear_mean(cfg, t, |s| s.target_contrast[j]);
             t.samples
                 .iter()
                 .map(|s| 100.0 * (s.target_contrast[j] / c - 1.0).abs())
@@ -1141,7 +1121,7 @@ fn write_small_scale(ch2: &Ch2, run: &SmallScaleRun, out: &mut ExperimentOutput)
             .map(|s| s.target_contrast[1])
             .filter(|v| v.is_finite())
             .fold(f64::NAN, |m: f64, v| if m.is_nan() { v } else { m.min(v) })
-            .mul_add(-100.0 / judge_contrast_clear(cfg, dense, 1), 100.0),
+            .mul_add(-100.0 / clear_mean(cfg, dense, |s| s.target_contrast[1]), 100.0),
         f(j("atn_night_vision", dense).failure_visibility_m),
         effect(cfg, light, no_flame, k_of("atn_night_vision")),
     ));

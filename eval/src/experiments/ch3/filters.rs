@@ -445,17 +445,19 @@ fn run_job(sweep: Sweep, scene: &SceneData, job: &Job) -> Result<JobResult, Eval
     let (sl, sr) = (sobel_magnitude(&ul), sobel_magnitude(&ur));
     let mut best: Option<JobResult> = None;
     for box_size in [3usize, 5] {
+        // One match per box; each cutoff only drops low-margin matches (Disparity::with_cutoff).
+        let sad = BiSad {
+            box_size,
+            min_disparity: 0,
+            max_disparity: 32,
+            match_quality_cutoff: 0.0,
+            lr_tolerance: 1,
+        };
+        let matched = sad.compute(&sl, &sr)?;
         for m in [10.0, 30.0, 50.0, 70.0, 90.0] {
             let cutoff = ((box_size - 1) / 2) as f64 * m;
-            let sad = BiSad {
-                box_size,
-                min_disparity: 0,
-                max_disparity: 32,
-                match_quality_cutoff: cutoff as f32,
-                lr_tolerance: 1,
-            };
-            let d = sad.compute(&sl, &sr)?;
-            let (a, i) = score(sweep, scene, &d.disparity);
+            let d = matched.with_cutoff(cutoff as f32);
+            let (a, i) = score(sweep, scene, &d);
             if best
                 .as_ref()
                 .is_none_or(|b| a - i > b.accurate_pct - b.inaccurate_pct)

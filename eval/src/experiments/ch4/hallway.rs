@@ -7,7 +7,10 @@
 //! LWIR pair pre-processed, the sensor models, the fusion variants, and the scores against
 //! exact truth and against the baseline.
 
-use super::{LwirHead, REGIONS, SENSORS, STATES, fusion_for, lidar_frame, mean, scores, truth_for};
+use super::{
+    LwirHead, REGIONS, SENSORS, STATES, clear_clouds, clear_curve_of, find_lidar, find_pair, fusion_for,
+    lidar_frame, mean, scores, truth_for,
+};
 use crate::EvalError;
 use crate::experiments::{Experiment, RunOptions, Scale};
 use crate::figures::{Panel, Series, line_chart};
@@ -15,8 +18,8 @@ use crate::fusion_metrics::{StateScore, smoke_percentage};
 use crate::fusion_view::{compose_grid, occupied_view, slice_compare, write_rgb};
 use crate::output::ExperimentOutput;
 use pipeline::fusion::{
-    CurveFit, Frame, FrameFusion, Fusion, FusionSpace, OutlierFilter, StateMap, ThresholdCurve, Variant,
-    VoxelState, separate,
+    Frame, FrameFusion, Fusion, FusionSpace, OutlierFilter, StateMap, ThresholdCurve, Variant, VoxelState,
+    separate,
 };
 use pipeline::{PointCloud, ReturnLabel};
 use scenarios::experiments::Ch4;
@@ -179,44 +182,19 @@ pub fn run_hallway(ch4: &Ch4, options: &HallwayOptions) -> Result<HallwayRun, Ev
     let scenario = &ch4.hallway;
     let world = &scenario.world;
     let mut clock = Stopwatch(Vec::new());
-    let lidar = scenario
-        .rig
-        .lidars
-        .iter()
-        .find(|l| l.name == h.lidar)
-        .ok_or_else(|| EvalError::Usage(format!("hallway.lidar: no LIDAR '{}'", h.lidar)))?;
-    let pair = scenario
-        .rig
-        .stereo
-        .iter()
-        .find(|p| p.name == h.stereo)
-        .ok_or_else(|| EvalError::Usage(format!("hallway.stereo: no stereo pair '{}'", h.stereo)))?;
+    let lidar = find_lidar(scenario, &h.lidar, "hallway.lidar")?;
+    let pair = find_pair(scenario, &h.stereo, "hallway.stereo")?;
     let frames = options.frames.clamp(1, h.frames);
     let t0_of = |k: usize| h.frame_s * (k - 1) as f64;
     let cloud_of = |k: usize| lidar_frame(world, lidar, t0_of(k), h.frame_s, k as u64, options.seed);
 
     // 1. The clear frames: the separation curve (section 4.2.4.1) and the seed's baseline.
     let t = Instant::now();
-    let clear_frames: Vec<usize> = h.clear_frames.iter().copied().filter(|&k| k <= frames).collect();
-    if clear_frames.is_empty() {
-        return Err(EvalError::Usage(format!(
-            "hallway: no clear frame ({:?}) within the {frames} frames run",
-            h.clear_frames
-        )));
-    }
-    let clear_clouds: Vec<(usize, PointCloud)> = clear_frames.iter().map(|&k| (k, cloud_of(k))).collect();
+    let clear_clouds = clear_clouds(ch4, frames, options.seed)?;
     clock.add("lidar simulation", t);
     let t = Instant::now();
-    let origin = clear_clouds[0].1.origin;
-    let union = PointCloud {
-        points: clear_clouds
-            .iter()
-            .flat_map(|(_, c)| c.points.iter().copied())
-            .collect(),
-        origin,
-    };
-    let curve = ThresholdCurve::fit(&union, &CurveFit::default())
-        .map_err(|e| EvalError::Usage(format!("hallway clear frames {clear_frames:?}: {e}")))?;
+    let (union, curve) = clear_curve_of(&clear_clouds)?;
+    let origin = union.origin;
     let filter = OutlierFilter::default();
     let union_sep = separate(&union, &filter, &curve);
     clock.add("separation", t);
@@ -484,10 +462,6 @@ pub fn log_timings(id: &str, timings: &[(&'static str, f64)], started: Instant) 
         started.elapsed().as_secs_f64(),
         parts.join(", ")
     );
-}
-
-fn state_name(s: VoxelState) -> &'static str {
-    s.name()
 }
 
 /// Writes the hallway figures, CSVs, summary and notes.
@@ -820,7 +794,7 @@ fn write_hallway(ch4: &Ch4, run: &HallwayRun, out: &mut ExperimentOutput) -> Res
             for state in STATES {
                 for (name, map) in &f.maps {
                     cells.push((
-                        format!("{slice} {}: {name}", state_name(state)),
+                        format!("{slice} {}: {name}", state.name()),
                         slice_compare(space, map, &run.truth, state, z, 24.0),
                     ));
                     if let Some(s) = f
@@ -831,7 +805,7 @@ fn write_hallway(ch4: &Ch4, run: &HallwayRun, out: &mut ExperimentOutput) -> Res
                         slice_rows.push(vec![
                             k.to_string(),
                             slice.to_string(),
-                            state_name(state).to_string(),
+                            state.name().to_string(),
                             name.clone(),
                             s.truth.truth.to_string(),
                             s.truth.matched.to_string(),
@@ -877,7 +851,7 @@ fn write_hallway(ch4: &Ch4, run: &HallwayRun, out: &mut ExperimentOutput) -> Res
                 f.frame.to_string(),
                 f.phase.to_string(),
                 s.map.clone(),
-                state_name(s.state).to_string(),
+                s.state.name().to_string(),
                 s.region.to_string(),
                 format!("{:.5}", s.truth.accuracy),
                 format!("{:.5}", s.truth.inaccuracy),
@@ -919,7 +893,7 @@ fn write_hallway(ch4: &Ch4, run: &HallwayRun, out: &mut ExperimentOutput) -> Res
             for state in STATES {
                 let mut series = Vec::new();
                 for (c, sensor) in SENSORS.iter().enumerate() {
-                    header.push(format!("{}_{sensor}", state_name(state)));
+                    header.push(format!("{}_{sensor}", state.name()));
                     let mut points = Vec::new();
                     for (row, f) in csv_rows.iter_mut().zip(&run.fused) {
                         let v = f
@@ -945,7 +919,7 @@ fn write_hallway(ch4: &Ch4, run: &HallwayRun, out: &mut ExperimentOutput) -> Res
                     });
                 }
                 panels.push(Panel {
-                    title: format!("{} {metric}, {region}", state_name(state)),
+                    title: format!("{} {metric}, {region}", state.name()),
                     x_label: "frame".into(),
                     y_label: metric.into(),
                     series,
@@ -986,7 +960,7 @@ fn write_hallway(ch4: &Ch4, run: &HallwayRun, out: &mut ExperimentOutput) -> Res
             for sensor in SENSORS {
                 for metric in ["accuracy", "inaccuracy"] {
                     for phase in PHASES {
-                        let name = format!("{}.{region}.{sensor}.{metric}.{phase}", state_name(state));
+                        let name = format!("{}.{region}.{sensor}.{metric}.{phase}", state.name());
                         let ours = phase_mean(run, sensor, state, region, phase, |s| {
                             if metric == "accuracy" {
                                 s.truth.accuracy
@@ -1005,10 +979,7 @@ fn write_hallway(ch4: &Ch4, run: &HallwayRun, out: &mut ExperimentOutput) -> Res
         for sensor in SENSORS {
             for metric in ["accuracy", "inaccuracy"] {
                 for phase in PHASES {
-                    let name = format!(
-                        "seed_protocol.{}.overall.{sensor}.{metric}.{phase}",
-                        state_name(state)
-                    );
+                    let name = format!("seed_protocol.{}.overall.{sensor}.{metric}.{phase}", state.name());
                     let ours = phase_mean(run, sensor, state, "overall", phase, |s| {
                         if metric == "accuracy" {
                             s.baseline.accuracy

@@ -16,13 +16,14 @@ pub use variants::FusionVariantsExperiment;
 
 use crate::EvalError;
 use crate::fusion_metrics::{Region, StateScore, score, truth_states};
+use pipeline::PointCloud;
 use pipeline::alignment::{AlignMethod, AlignOptions, align};
 use pipeline::calibration::{CameraModel, RadialDistortion, Remap, undistort_map};
 use pipeline::fusion::{
-    FusionSpace, LidarSensorModel, LogOdds, LwirSensorModel, StateMap, Thresholds, VoxelState,
+    CurveFit, FusionSpace, LidarSensorModel, LogOdds, LwirSensorModel, StateMap, ThresholdCurve, Thresholds,
+    VoxelState,
 };
 use pipeline::stereo::{BiSad, StereoCloud, disparity_to_cloud, fill_in_diamond, sobel_magnitude};
-use pipeline::{Image, PointCloud};
 use scenarios::experiments::{Ch4FusionFile, Ch4LwirFile};
 use sim::camera::{CameraKind, CameraRenderer, Microbolometer};
 use sim::lidar::Lidar;
@@ -78,8 +79,6 @@ pub struct LwirHead<'a> {
 pub struct LwirFrame {
     /// The cloud in the world frame (left camera origin).
     pub cloud: StereoCloud,
-    /// The raw left image (14-bit counts), for figures.
-    pub raw_left: Image<f32>,
     /// Valid disparities after fill-in.
     pub valid: usize,
 }
@@ -169,12 +168,85 @@ impl<'a> LwirHead<'a> {
             &self.pair.left.world_from_camera.to_isometry(),
         );
         let valid = cloud.points.len();
-        Ok(LwirFrame {
-            cloud,
-            raw_left: raw_l,
-            valid,
-        })
+        Ok(LwirFrame { cloud, valid })
     }
+}
+
+/// The scenario's LIDAR `name`; `field` names the configuration field in the error.
+pub fn find_lidar<'a>(
+    scenario: &'a scenarios::Scenario,
+    name: &str,
+    field: &str,
+) -> Result<&'a Lidar, EvalError> {
+    scenario
+        .rig
+        .lidars
+        .iter()
+        .find(|l| l.name == name)
+        .ok_or_else(|| EvalError::Usage(format!("{field}: no LIDAR '{name}'")))
+}
+
+/// The scenario's stereo pair `name`; `field` names the configuration field in the error.
+pub fn find_pair<'a>(
+    scenario: &'a scenarios::Scenario,
+    name: &str,
+    field: &str,
+) -> Result<&'a StereoRig, EvalError> {
+    scenario
+        .rig
+        .stereo
+        .iter()
+        .find(|p| p.name == name)
+        .ok_or_else(|| EvalError::Usage(format!("{field}: no stereo pair '{name}'")))
+}
+
+/// The clouds of the hallway's clear frames among the first `frames` (section 4.4.1), in the
+/// configuration's order.
+pub fn clear_clouds(
+    ch4: &scenarios::experiments::Ch4,
+    frames: usize,
+    seed: u64,
+) -> Result<Vec<(usize, PointCloud)>, EvalError> {
+    let h = &ch4.config.hallway;
+    let lidar = find_lidar(&ch4.hallway, &h.lidar, "hallway.lidar")?;
+    let clear: Vec<usize> = h.clear_frames.iter().copied().filter(|&k| k <= frames).collect();
+    if clear.is_empty() {
+        return Err(EvalError::Usage(format!(
+            "hallway: no clear frame ({:?}) within the {frames} frames run",
+            h.clear_frames
+        )));
+    }
+    Ok(clear
+        .iter()
+        .map(|&k| {
+            (
+                k,
+                lidar_frame(
+                    &ch4.hallway.world,
+                    lidar,
+                    h.frame_s * (k - 1) as f64,
+                    h.frame_s,
+                    k as u64,
+                    seed,
+                ),
+            )
+        })
+        .collect())
+}
+
+/// The clear clouds together, and the separation curve fitted from them (section 4.2.4.1).
+pub fn clear_curve_of(clouds: &[(usize, PointCloud)]) -> Result<(PointCloud, ThresholdCurve), EvalError> {
+    let union = PointCloud {
+        points: clouds
+            .iter()
+            .flat_map(|(_, c)| c.points.iter().copied())
+            .collect(),
+        origin: clouds.first().map(|(_, c)| c.origin).unwrap_or_default(),
+    };
+    let frames: Vec<usize> = clouds.iter().map(|(k, _)| *k).collect();
+    let curve = ThresholdCurve::fit(&union, &CurveFit::default())
+        .map_err(|e| EvalError::Usage(format!("hallway clear frames {frames:?}: {e}")))?;
+    Ok((union, curve))
 }
 
 /// One 5-s (or `duration`-s) cloud of `lidar` from `t0`, the furthest return per beam

@@ -2,16 +2,19 @@
 //! one LWIR pair with the fire established, through the chapter 4 pipeline.
 
 use super::hallway::log_timings;
-use super::{LwirHead, STATES, fusion_for, lidar_frame, scores, truth_for};
+use super::{
+    LwirHead, STATES, clear_clouds, clear_curve_of, find_lidar, find_pair, fusion_for, lidar_frame, scores,
+    truth_for,
+};
 use crate::EvalError;
 use crate::experiments::{Experiment, RunOptions};
 use crate::fusion_metrics::smoke_percentage;
 use crate::fusion_view::{compose_grid, occupied_view, slice_compare, write_rgb};
 use crate::output::ExperimentOutput;
+use pipeline::ReturnLabel;
 use pipeline::fusion::{
-    CurveFit, Frame, FrameFusion, FusionSpace, OutlierFilter, StateMap, ThresholdCurve, Variant, separate,
+    Frame, FrameFusion, FusionSpace, OutlierFilter, StateMap, ThresholdCurve, Variant, separate,
 };
-use pipeline::{PointCloud, ReturnLabel};
 use scenarios::experiments::Ch4;
 use std::time::Instant;
 
@@ -21,34 +24,7 @@ pub struct Ch4SaffirExperiment;
 /// The separation curve of the chapter 4 LIDAR, fitted from the hallway's clear frames (the
 /// same sensor; the compartment has smoke in view from the start).
 pub fn clear_curve(ch4: &Ch4, seed: u64) -> Result<ThresholdCurve, EvalError> {
-    let h = &ch4.config.hallway;
-    let lidar = ch4
-        .hallway
-        .rig
-        .lidars
-        .iter()
-        .find(|l| l.name == h.lidar)
-        .ok_or_else(|| EvalError::Usage(format!("hallway.lidar: no LIDAR '{}'", h.lidar)))?;
-    let clouds: Vec<PointCloud> = h
-        .clear_frames
-        .iter()
-        .map(|&k| {
-            lidar_frame(
-                &ch4.hallway.world,
-                lidar,
-                h.frame_s * (k - 1) as f64,
-                h.frame_s,
-                k as u64,
-                seed,
-            )
-        })
-        .collect();
-    let union = PointCloud {
-        points: clouds.iter().flat_map(|c| c.points.iter().copied()).collect(),
-        origin: clouds.first().map(|c| c.origin).unwrap_or_default(),
-    };
-    ThresholdCurve::fit(&union, &CurveFit::default())
-        .map_err(|e| EvalError::Usage(format!("hallway clear frames {:?}: {e}", h.clear_frames)))
+    Ok(clear_curve_of(&clear_clouds(ch4, ch4.config.hallway.frames, seed)?)?.1)
 }
 
 impl Experiment for Ch4SaffirExperiment {
@@ -67,18 +43,8 @@ impl Experiment for Ch4SaffirExperiment {
         let c = &ch4.config.saffir;
         let scenario = &ch4.saffir;
         let world = &scenario.world;
-        let lidar = scenario
-            .rig
-            .lidars
-            .iter()
-            .find(|l| l.name == c.lidar)
-            .ok_or_else(|| EvalError::Usage(format!("saffir.lidar: no LIDAR '{}'", c.lidar)))?;
-        let pair = scenario
-            .rig
-            .stereo
-            .iter()
-            .find(|p| p.name == c.stereo)
-            .ok_or_else(|| EvalError::Usage(format!("saffir.stereo: no stereo pair '{}'", c.stereo)))?;
+        let lidar = find_lidar(scenario, &c.lidar, "saffir.lidar")?;
+        let pair = find_pair(scenario, &c.stereo, "saffir.stereo")?;
         let frame_s = ch4.config.hallway.frame_s;
 
         // 1. The separation curve (hallway clear frames) and the compartment's cloud.
