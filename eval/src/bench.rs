@@ -438,7 +438,11 @@ pub fn run(quick: bool) -> Result<Vec<BenchFigure>, EvalError> {
             name: "bi-directional SAD, box 5".into(),
             value: sad_ms,
             unit: "ms".into(),
-            detail: format!("320x256 Sobel pair of the A35 frames, disparities 0-64, both directions, cutoff and consistency; box 11: {sad11_ms:.2} ms; {threads} threads"),
+            detail: format!(
+                "320x256 Sobel pair of the A35 frames, disparities 0-64, both directions, cutoff and consistency; box 11: {sad11_ms:.2} ms; {threads} threads, {} kernels ({} picks)",
+                pipeline::simd_backend().unwrap_or("?"),
+                pipeline::SIMD_ENV
+            ),
         },
         BenchFigure {
             name: "StereoWienF (3, 256)".into(),

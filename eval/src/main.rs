@@ -268,6 +268,8 @@ fn main() -> ExitCode {
 }
 
 fn run(cli: Cli) -> Result<()> {
+    // A bad SMOKEBENCH_SIMD is refused before any work (the kernels would fall back silently).
+    pipeline::simd_backend()?;
     if let Some(n) = cli.threads {
         rayon::ThreadPoolBuilder::new()
             .num_threads(usize::from(n))

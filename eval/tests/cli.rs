@@ -574,3 +574,66 @@ fn fuse_command_on_recorded_clouds() {
     assert!(files_under(&bad).is_empty(), "{:?}", files_under(&bad));
     std::fs::remove_dir_all(&dir).ok();
 }
+
+/// Property: every instruction set SMOKEBENCH_SIMD can pick gives byte-identical stereo
+/// output files, and a value the CPU cannot run is refused in one line before any work.
+#[test]
+fn simd_choice_changes_nothing_and_bad_values_are_refused() {
+    let dir = temp_dir("simd");
+    let (l, r) = write_pair(&dir, 5);
+    let run = |simd: &str, out: &Path| {
+        Command::new(env!("CARGO_BIN_EXE_smokebench"))
+            .env("SMOKEBENCH_SIMD", simd)
+            .args([
+                "stereo",
+                "--left",
+                l.to_str().unwrap(),
+                "--right",
+                r.to_str().unwrap(),
+                "--max-disparity",
+                "40",
+                "--box",
+                "7",
+                "--cutoff",
+                "10",
+                "--match",
+                "sobel",
+                "--out",
+                out.to_str().unwrap(),
+            ])
+            .output()
+            .expect("the smokebench binary runs")
+    };
+    let reference = dir.join("portable");
+    let o = run("portable", &reference);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let expected = std::fs::read(reference.join("disparity.pfm")).unwrap();
+    let expected_cost = std::fs::read(reference.join("cost.pfm")).unwrap();
+    for simd in ["avx2", "avx512"] {
+        let out = dir.join(simd);
+        let o = run(simd, &out);
+        if !o.status.success() {
+            // Not on this CPU: refused, naming the variable.
+            assert_one_line_error(&o, "SMOKEBENCH_SIMD");
+            continue;
+        }
+        assert_eq!(
+            std::fs::read(out.join("disparity.pfm")).unwrap(),
+            expected,
+            "{simd}"
+        );
+        assert_eq!(
+            std::fs::read(out.join("cost.pfm")).unwrap(),
+            expected_cost,
+            "{simd}"
+        );
+    }
+    let bad = dir.join("bad");
+    let o = run("sse9", &bad);
+    assert_one_line_error(&o, "SMOKEBENCH_SIMD = sse9");
+    assert!(
+        files_under(&bad).is_empty(),
+        "files written: {:?}",
+        files_under(&bad)
+    );
+}

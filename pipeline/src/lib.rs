@@ -24,3 +24,4 @@ pub use filter::StereoFilter;
 pub use grid::{GridSpec, VoxelIndex, traverse_segment};
 pub use image::Image;
 pub use lidar::{LidarPoint, PointCloud, ReturnLabel};
+pub use simd::{SIMD_ENV, simd_backend};

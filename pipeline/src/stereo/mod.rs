@@ -5,6 +5,7 @@
 mod cloud;
 mod fill_in;
 mod sad;
+mod sad_sweep;
 mod sobel;
 
 pub use cloud::{StereoCloud, StereoPoint, disparity_to_cloud, disparity_to_depth};

@@ -1,10 +1,13 @@
 //! Bi-directional SAD correspondence matching (seed appendix B).
 
-#[cfg(target_arch = "x86_64")]
-use crate::simd::Avx2;
-use crate::simd::{Backend, F32x8, LANES, Portable};
+use super::sad_sweep::{RowWinners, Sweep};
+use crate::simd::Backend;
 use crate::{Image, PipelineError};
 use rayon::prelude::*;
+
+/// Rows per band of [`BiSad::compute`]: bands run in parallel, each sliding its window sums
+/// down from its first row. Fixed, so results do not depend on the thread count.
+const BAND: usize = 32;
 
 /// A disparity map with its matching costs.
 #[derive(Clone, Debug, PartialEq)]
@@ -133,408 +136,88 @@ impl BiSad {
         let (w, h) = (left.width(), left.height());
         let mut disparity = Image::filled(w, h, f32::INFINITY);
         let mut cost = Image::filled(w, h, f32::INFINITY);
-        // Rows in bands, each band sliding its window sums down one row at a time.
-        let threads = rayon::current_num_threads().max(1);
-        let band = h.div_ceil(threads * 2).max(1);
-        let rows: Vec<(usize, Vec<f32>, Vec<f32>)> = (0..h)
-            .step_by(band)
-            .collect::<Vec<_>>()
-            .into_par_iter()
-            .flat_map_iter(|u0| match backend {
-                // SAFETY: `Backend` values other than Portable are only made for CPUs that
-                // have their features.
-                #[cfg(target_arch = "x86_64")]
-                Backend::Avx512 => unsafe { self.band_avx512(left, right, u0, band) },
-                #[cfg(target_arch = "x86_64")]
-                Backend::Avx2 => unsafe { self.band_avx2(left, right, u0, band) },
-                _ => self.band::<Portable>(left, right, u0, band),
-            })
-            .collect();
-        for (u, drow, crow) in rows {
-            disparity.row_mut(u).copy_from_slice(&drow);
-            cost.row_mut(u).copy_from_slice(&crow);
-        }
+        disparity
+            .as_mut_slice()
+            .par_chunks_mut(BAND * w)
+            .zip(cost.as_mut_slice().par_chunks_mut(BAND * w))
+            .enumerate()
+            .for_each(|(bi, (drows, crows))| self.band(left, right, bi * BAND, drows, crows, backend));
         Ok(Disparity { disparity, cost })
     }
 
-    /// [`BiSad::band`] on the AVX2 backend, compiled for AVX-512 (VL): the same operations,
-    /// with mask registers and 32 vector registers.
-    #[cfg(target_arch = "x86_64")]
-    #[target_feature(enable = "avx2,avx512f,avx512vl")]
-    fn band_avx512(
+    /// The rows `u0..u0 + BAND` of the disparity map into `drows` and `crows` (row-major,
+    /// pre-filled with infinity). Only rows whose window fits, `a <= u < h - a`, are matched.
+    fn band(
         &self,
         left: &Image<f32>,
         right: &Image<f32>,
         u0: usize,
-        band: usize,
-    ) -> Vec<(usize, Vec<f32>, Vec<f32>)> {
-        self.band::<Avx2>(left, right, u0, band)
-    }
-
-    /// [`BiSad::band`] on the AVX2 backend.
-    #[cfg(target_arch = "x86_64")]
-    #[target_feature(enable = "avx2")]
-    fn band_avx2(
-        &self,
-        left: &Image<f32>,
-        right: &Image<f32>,
-        u0: usize,
-        band: usize,
-    ) -> Vec<(usize, Vec<f32>, Vec<f32>)> {
-        self.band::<Avx2>(left, right, u0, band)
-    }
-
-    /// The rows `u0..u0 + band` of the disparity map: (row, disparities, costs).
-    #[inline(always)]
-    fn band<S: F32x8>(
-        &self,
-        left: &Image<f32>,
-        right: &Image<f32>,
-        u0: usize,
-        band: usize,
-    ) -> Vec<(usize, Vec<f32>, Vec<f32>)> {
+        drows: &mut [f32],
+        crows: &mut [f32],
+        backend: Backend,
+    ) {
         let (w, h) = (left.width(), left.height());
         let a = self.box_size / 2;
         let nd = self.max_disparity - self.min_disparity + 1;
-        let u1 = (u0 + band).min(h);
-        let mut slider = WindowSlider::new(w, self.min_disparity, nd, self.box_size);
-        let mut scratch = RowScratch::new(w);
-        let mut out = Vec::with_capacity(u1 - u0);
-        // The window sums for row u0: rows u0 - a ..= u0 + a entered one by one (clipped rows
-        // are outside the valid region anyway and are left out).
-        for r in u0.saturating_sub(a)..(u0 + a + 1).min(h) {
-            slider.slide::<S>(Some((left.row(r), right.row(r))), None);
+        let first = u0.max(a);
+        let last = (u0 + drows.len() / w).min(h - a);
+        if first >= last {
+            return;
         }
-        for u in u0..u1 {
-            if u > u0 {
-                let enter = (u + a < h).then(|| (left.row(u + a), right.row(u + a)));
-                let leave = (u > a).then(|| (left.row(u - a - 1), right.row(u - a - 1)));
-                if enter.is_some() || leave.is_some() {
-                    slider.slide::<S>(enter, leave);
-                }
-            }
-            let mut drow = vec![f32::INFINITY; w];
-            let mut crow = vec![f32::INFINITY; w];
-            if u >= a && u + a < h {
-                self.match_row::<S>(&slider.sums, w, nd, &mut drow, &mut crow, &mut scratch);
-            }
-            out.push((u, drow, crow));
+        let mut sweep = Sweep::new(w, self.box_size, self.min_disparity, nd);
+        let mut winners = RowWinners::new(w);
+        let mut right_in_left = vec![u32::MAX; w];
+        // The window of row `first` less its last row; each step enters one row.
+        for r in first - a..first + a {
+            sweep.add_row(backend, left.row(r), right.row(r));
         }
-        out
+        for u in first..last {
+            let enter = (left.row(u + a), right.row(u + a));
+            let leave = (u > first).then(|| (left.row(u - a - 1), right.row(u - a - 1)));
+            sweep.step(backend, enter, leave, &mut winners);
+            let o = (u - u0) * w;
+            self.finish_row(
+                &winners,
+                &mut right_in_left,
+                &mut drows[o..o + w],
+                &mut crows[o..o + w],
+            );
+        }
     }
 
-    /// Winner-take-all both ways for one row, from its window sums: blocks of [`LANES`]
-    /// pixels, each carrying its best, best disparity and second best across the disparities
-    /// in registers.
-    #[inline(always)]
-    fn match_row<S: F32x8>(
+    /// Left-right consistency and the cutoff for one row of winners.
+    fn finish_row(
         &self,
-        sums: &[f32],
-        w: usize,
-        nd: usize,
+        winners: &RowWinners,
+        right_in_left: &mut [u32],
         drow: &mut [f32],
         crow: &mut [f32],
-        scratch: &mut RowScratch,
     ) {
+        let w = drow.len();
         let a = self.box_size / 2;
-        let RowScratch {
-            best,
-            best_k,
-            second,
-            right_k,
-            right_in_left,
-        } = scratch;
-        const INF: f32 = f32::INFINITY;
-        let md = self.min_disparity;
-        // The disparity index range [full, any) where `d <= limit(lane)` holds for every lane /
-        // for some lane, given the smallest and largest lane limits.
-        let ranges = |min_limit: i64, max_limit: i64| -> (usize, usize) {
-            let clamp = |x: i64| x.clamp(0, nd as i64) as usize;
-            (clamp(min_limit - md as i64 + 1), clamp(max_limit - md as i64 + 1))
-        };
-        let lane = S::load(&std::array::from_fn(|i| i as f32));
-        let neg_lane = S::load(&std::array::from_fn(|i| -(i as f32)));
-        let (inf, one) = (S::splat(INF), S::splat(1.0));
-        // BLOCKS blocks of LANES pixels at a time: independent dependency chains.
-        const BLOCKS: usize = 8;
-        const SPAN: usize = BLOCKS * LANES;
-        for v0 in (0..w).step_by(SPAN) {
-            let lanes = SPAN.min(w - v0);
-            let off: [usize; BLOCKS] = std::array::from_fn(|bi| v0 + bi * LANES);
-            // Left pixel v: C(d, v) valid for d <= v - a (and v < w - a, fixed per lane).
-            let mut b = [inf; BLOCKS];
-            let mut bk = [inf; BLOCKS];
-            let (full, any) = ranges(v0 as i64 - a as i64, (v0 + SPAN - 1) as i64 - a as i64);
-            for k in 0..full {
-                let kv = S::splat(k as f32);
-                for bi in 0..BLOCKS {
-                    let c = load8::<S>(sums, k * w + off[bi]);
-                    let better = c.lt(b[bi]);
-                    b[bi] = S::select(better, c, b[bi]);
-                    bk[bi] = S::select(better, kv, bk[bi]);
-                }
-            }
-            for k in full..any {
-                let kv = S::splat(k as f32);
-                for bi in 0..BLOCKS {
-                    // Valid lanes: i >= md + k + a - v.
-                    let c = load8::<S>(sums, k * w + off[bi]);
-                    let valid = lane.ge(S::splat((md + k + a) as f32 - off[bi] as f32));
-                    let better = c.lt(b[bi]).and(valid);
-                    b[bi] = S::select(better, c, b[bi]);
-                    bk[bi] = S::select(better, kv, bk[bi]);
-                }
-            }
-            // Second best, more than one disparity away from the best.
-            let mut s2 = [inf; BLOCKS];
-            for k in 0..any {
-                let kv = S::splat(k as f32);
-                for bi in 0..BLOCKS {
-                    let c = load8::<S>(sums, k * w + off[bi]);
-                    let far = kv.sub(bk[bi]).abs().gt(one);
-                    let take = if k < full {
-                        far
-                    } else {
-                        far.and(lane.ge(S::splat((md + k + a) as f32 - off[bi] as f32)))
-                    };
-                    s2[bi] = s2[bi].min(S::select(take, c, inf));
-                }
-            }
-            // Right pixel vr: C_R(vr, d) = C(d, vr + d), valid for d <= w - a - 1 - vr (and
-            // vr >= a, fixed per lane); the limit decreases along the lanes.
-            let mut rb = [inf; BLOCKS];
-            let mut rk = [inf; BLOCKS];
-            let first_limit = w as i64 - a as i64 - 1 - v0 as i64;
-            let (full, any) = ranges(first_limit - (SPAN as i64 - 1), first_limit);
-            for k in 0..full {
-                let kv = S::splat(k as f32);
-                for bi in 0..BLOCKS {
-                    let c = load8::<S>(sums, k * w + off[bi] + md + k);
-                    let better = c.lt(rb[bi]);
-                    rb[bi] = S::select(better, c, rb[bi]);
-                    rk[bi] = S::select(better, kv, rk[bi]);
-                }
-            }
-            for k in full..any {
-                let kv = S::splat(k as f32);
+        let md = self.min_disparity as u32;
+        // right_in_left[v]: 1 + the largest right disparity landing on left pixel v (appendix
+        // B keeps the largest), 0 for none. Branch-free: the decisions are data-dependent.
+        right_in_left.fill(0);
+        for (vr, &k) in winners.right_k.iter().enumerate() {
+            if k != u32::MAX {
                 let d = md + k;
-                for bi in 0..BLOCKS {
-                    // Valid lanes: v + i + d + a < w, i.e. -i >= v + d + a + 1 - w.
-                    let c = load8::<S>(sums, k * w + off[bi] + d);
-                    let valid = neg_lane.ge(S::splat((off[bi] + d + a + 1) as f32 - w as f32));
-                    let better = c.lt(rb[bi]).and(valid);
-                    rb[bi] = S::select(better, c, rb[bi]);
-                    rk[bi] = S::select(better, kv, rk[bi]);
+                let vl = vr + d as usize;
+                if let Some(x) = right_in_left.get_mut(vl) {
+                    *x = (*x).max(d + 1);
                 }
-            }
-            let mut out = [[[0.0_f32; LANES]; BLOCKS]; 4];
-            for bi in 0..BLOCKS {
-                b[bi].store(&mut out[0][bi]);
-                bk[bi].store(&mut out[1][bi]);
-                s2[bi].store(&mut out[2][bi]);
-                rk[bi].store(&mut out[3][bi]);
-            }
-            let to_index = |x: f32| if x.is_finite() { x as u32 } else { u32::MAX };
-            for i in 0..lanes {
-                let (v, bi, li) = (v0 + i, i / LANES, i % LANES);
-                let inside = v + a < w;
-                best[v] = if inside { out[0][bi][li] } else { INF };
-                best_k[v] = if inside {
-                    to_index(out[1][bi][li])
-                } else {
-                    u32::MAX
-                };
-                second[v] = if inside { out[2][bi][li] } else { INF };
-                right_k[v] = if v >= a {
-                    to_index(out[3][bi][li])
-                } else {
-                    u32::MAX
-                };
-            }
-        }
-        right_in_left.fill(u32::MAX);
-        for vr in 0..w {
-            if right_k[vr] == u32::MAX {
-                continue;
-            }
-            let d = self.min_disparity as u32 + right_k[vr];
-            let vl = vr + d as usize;
-            // Keep the largest disparity landing on a left pixel (appendix B).
-            if vl < w && (right_in_left[vl] == u32::MAX || d > right_in_left[vl]) {
-                right_in_left[vl] = d;
             }
         }
         for v in a..w - a {
-            if best_k[v] == u32::MAX || right_in_left[v] == u32::MAX {
-                continue;
-            }
-            let dl = self.min_disparity as u32 + best_k[v];
-            let margin = second[v] - best[v];
-            if dl.abs_diff(right_in_left[v]) > self.lr_tolerance || margin < self.match_quality_cutoff {
-                continue;
-            }
-            drow[v] = dl as f32;
-            crow[v] = margin;
-        }
-    }
-}
-
-/// Per-row buffers of [`BiSad::match_row`], allocated once per band of rows.
-struct RowScratch {
-    best: Vec<f32>,
-    best_k: Vec<u32>,
-    second: Vec<f32>,
-    right_k: Vec<u32>,
-    right_in_left: Vec<u32>,
-}
-
-impl RowScratch {
-    fn new(w: usize) -> Self {
-        Self {
-            best: vec![0.0; w],
-            best_k: vec![0; w],
-            second: vec![0.0; w],
-            right_k: vec![0; w],
-            right_in_left: vec![0; w],
-        }
-    }
-}
-
-/// The [`LANES`] values of `v` from `o`. The buffers read here are padded so that every
-/// read stays inside them (checked in debug builds); the hot loops skip the bounds checks.
-#[inline(always)]
-fn load8<S: F32x8>(v: &[f32], o: usize) -> S {
-    debug_assert!(o + LANES <= v.len(), "read past a padded buffer");
-    if o + LANES > v.len() {
-        // Unreachable by the padding; a defined answer all the same.
-        return S::splat(0.0);
-    }
-    // SAFETY: o + LANES <= v.len() (just checked; the branch is never taken and predicted).
-    S::load(unsafe { &*(v.as_ptr().add(o) as *const [f32; LANES]) })
-}
-
-/// Disparity groups of [`LANES`] carried together by [`WindowSlider::slide`] (independent
-/// running sums, so their additions overlap).
-const GROUPS: usize = 2;
-
-/// The window sums `C(d, v)` of one row for every disparity, kept up to date as the window
-/// slides down one row: the entering row pair's absolute differences added and the leaving
-/// pair's removed. The horizontal box sum of that change is a running sum along the row
-/// carried for [`LANES`] disparities at once (the right row read backwards makes the
-/// disparities of one pixel contiguous), so its cost does not depend on the box size.
-struct WindowSlider {
-    w: usize,
-    min_disparity: usize,
-    /// Groups of [`LANES`] disparities, rounded up to a multiple of [`GROUPS`].
-    groups: usize,
-    box_size: usize,
-    /// `sums[k * w + v]`: C(min_disparity + k, v); meaningful where the window fits.
-    sums: Vec<f32>,
-    /// Right rows reversed and zero-padded: `rev[i] = R[w - 1 - i]`.
-    rev_enter: Vec<f32>,
-    rev_leave: Vec<f32>,
-    zeros: Vec<f32>,
-    /// The last `box_size` row changes of the groups in flight, for the running sums.
-    ring: Vec<[[f32; LANES]; GROUPS]>,
-    /// Window sums of [`LANES`] consecutive pixels of the groups in flight, transposed into
-    /// `sums` when full: `tile[g][i]` for pixel `v0 + i`.
-    tile: [[[f32; LANES]; LANES]; GROUPS],
-}
-
-impl WindowSlider {
-    fn new(w: usize, min_disparity: usize, nd: usize, box_size: usize) -> Self {
-        let groups = nd.div_ceil(LANES).div_ceil(GROUPS) * GROUPS;
-        let padded = w + min_disparity + groups * LANES + LANES;
-        Self {
-            w,
-            min_disparity,
-            groups,
-            box_size,
-            // Slack past the last row: the right-pixel blocks of `match_row` read up to
-            // w + max disparity + 4 LANES past a row start.
-            sums: vec![0.0; groups * LANES * w + w + min_disparity + nd + 10 * LANES],
-            rev_enter: vec![0.0; padded],
-            rev_leave: vec![0.0; padded],
-            zeros: vec![0.0; w],
-            ring: vec![[[0.0; LANES]; GROUPS]; box_size],
-            tile: [[[0.0; LANES]; LANES]; GROUPS],
-        }
-    }
-
-    /// Adds the window change of one row step: `enter` and `leave` are (left row, right row)
-    /// pairs, either absent at the image borders.
-    #[inline(always)]
-    fn slide<S: F32x8>(&mut self, enter: Option<(&[f32], &[f32])>, leave: Option<(&[f32], &[f32])>) {
-        let w = self.w;
-        let a = self.box_size / 2;
-        for (rev, row) in [
-            (&mut self.rev_enter, enter.map(|e| e.1)),
-            (&mut self.rev_leave, leave.map(|l| l.1)),
-        ] {
-            match row {
-                Some(r) => {
-                    for (x, &y) in rev[..w].iter_mut().zip(r.iter().rev()) {
-                        *x = y;
-                    }
-                }
-                None => rev[..w].fill(0.0),
-            }
-        }
-        let le = enter.map_or(&self.zeros[..], |e| e.0);
-        let ll = leave.map_or(&self.zeros[..], |l| l.0);
-        let zero = S::splat(0.0);
-        for g0 in (0..self.groups).step_by(GROUPS) {
-            self.ring.fill([[0.0; LANES]; GROUPS]);
-            let mut run = [zero; GROUPS];
-            let mut slot = 0;
-            let d0: [usize; GROUPS] = std::array::from_fn(|gi| self.min_disparity + (g0 + gi) * LANES);
-            for t in 0..w + a {
-                // The change at column t for lane j, disparity d0 + j:
-                // |L(t) - R(t - d)| entering minus leaving; R(t - d) = rev[w - 1 - t + d].
-                let mut delta = [zero; GROUPS];
-                if t < w {
-                    let (xe, xl) = (S::splat(le[t]), S::splat(ll[t]));
-                    for gi in 0..GROUPS {
-                        let base = w - 1 - t + d0[gi];
-                        let re = load8::<S>(&self.rev_enter, base);
-                        let rl = load8::<S>(&self.rev_leave, base);
-                        delta[gi] = xe.sub(re).abs().sub(xl.sub(rl).abs());
-                    }
-                }
-                let ring = &mut self.ring[slot];
-                for gi in 0..GROUPS {
-                    run[gi] = run[gi].add(delta[gi].sub(S::load(&ring[gi])));
-                    delta[gi].store(&mut ring[gi]);
-                }
-                slot = if slot + 1 == self.box_size { 0 } else { slot + 1 };
-                if t < a {
-                    continue;
-                }
-                // The running sums now cover columns t - box + 1 ..= t: pixel v = t - a.
-                let v = t - a;
-                let i = v % LANES;
-                for gi in 0..GROUPS {
-                    run[gi].store(&mut self.tile[gi][i]);
-                }
-                if i + 1 == LANES || v + 1 == w {
-                    let v0 = v - i;
-                    let n = i + 1;
-                    for gi in 0..GROUPS {
-                        let columns = S::transpose(&self.tile[gi]);
-                        for (j, column) in columns.iter().enumerate() {
-                            let k = (g0 + gi) * LANES + j;
-                            let s = &mut self.sums[k * w + v0..k * w + v0 + n];
-                            if let Ok(s) = <&mut [f32; LANES]>::try_from(&mut *s) {
-                                S::load(s).add(S::load(column)).store(s);
-                            } else {
-                                for (x, &y) in s.iter_mut().zip(column) {
-                                    *x += y;
-                                }
-                            }
-                        }
-                    }
-                }
-            }
+            let (k, r) = (winners.best_k[v], right_in_left[v]);
+            let dl = md.wrapping_add(k);
+            let margin = winners.second[v] - winners.best[v];
+            let keep = k != u32::MAX
+                && r != 0
+                && dl.abs_diff(r - 1) <= self.lr_tolerance
+                && !(margin < self.match_quality_cutoff);
+            drow[v] = if keep { dl as f32 } else { f32::INFINITY };
+            crow[v] = if keep { margin } else { f32::INFINITY };
         }
     }
 }
@@ -789,6 +472,96 @@ mod tests {
                         "{sad:?} at ({u}, {v})"
                     );
                 }
+            }
+        }
+    }
+
+    /// Property: the definition holds across bands of rows (several bands, the last one
+    /// short) and for a disparity range wider than the vector kernel keeps in registers
+    /// (151 disparities: the portable kernel on every backend), with a minimum disparity.
+    #[test]
+    fn equals_brute_force_over_bands_and_wide_ranges() {
+        let (w, h) = (190, 75);
+        let left = texture(w, h, 11);
+        let mut right = texture(w, h, 12);
+        for u in 0..h {
+            for v in 0..w - 9 {
+                right.set(u, v, left.get(u, v + 9) + ((u + 2 * v) % 3) as f32);
+            }
+        }
+        for (box_size, min_disparity, max_disparity, cutoff, tol) in
+            [(3, 0, 150, 0.0, 1), (5, 4, 37, 20.0, 0), (9, 0, 16, 40.0, 1)]
+        {
+            let sad = BiSad {
+                box_size,
+                min_disparity,
+                max_disparity,
+                match_quality_cutoff: cutoff,
+                lr_tolerance: tol,
+            };
+            let slow = brute_force(&sad, &left, &right);
+            assert!(slow.valid_count() > 1000, "test case too weak: {sad:?}");
+            for backend in Backend::available() {
+                let fast = sad.compute_with(&left, &right, backend).unwrap();
+                for u in 0..h {
+                    for v in 0..w {
+                        assert_eq!(
+                            (fast.disparity.get(u, v), fast.cost.get(u, v)),
+                            (slow.disparity.get(u, v), slow.cost.get(u, v)),
+                            "{backend:?} {sad:?} at ({u}, {v})"
+                        );
+                    }
+                }
+            }
+        }
+    }
+
+    /// Property: on real-valued images (where the order of float operations shows) every
+    /// backend and every thread count give bit-identical disparities and costs.
+    #[test]
+    fn backends_and_thread_counts_agree_bit_for_bit() {
+        let (w, h) = (150, 101);
+        let rough = texture(w, h, 21);
+        let left = Image::from_vec(
+            w,
+            h,
+            (0..w * h)
+                .map(|i| (i as f32 * 0.37).sin() * 40.0 + rough.as_slice()[i] * 0.113)
+                .collect(),
+        )
+        .unwrap();
+        let mut right = Image::filled(w, h, 0.0_f32);
+        for u in 0..h {
+            for v in 0..w {
+                right.set(u, v, left.get(u, (v + 6).min(w - 1)) * 1.01 + 0.3);
+            }
+        }
+        let sad = BiSad {
+            box_size: 7,
+            min_disparity: 2,
+            max_disparity: 69,
+            match_quality_cutoff: 1.0,
+            lr_tolerance: 1,
+        };
+        let reference = sad.compute_with(&left, &right, Backend::Portable).unwrap();
+        assert!(reference.valid_count() > 5000, "{}", reference.valid_count());
+        for backend in Backend::available() {
+            for threads in [1, 2, 3] {
+                let pool = rayon::ThreadPoolBuilder::new()
+                    .num_threads(threads)
+                    .build()
+                    .unwrap();
+                let d = pool.install(|| sad.compute_with(&left, &right, backend)).unwrap();
+                let same = |a: &Image<f32>, b: &Image<f32>| {
+                    a.as_slice()
+                        .iter()
+                        .zip(b.as_slice())
+                        .all(|(x, y)| x.to_bits() == y.to_bits())
+                };
+                assert!(
+                    same(&d.disparity, &reference.disparity) && same(&d.cost, &reference.cost),
+                    "{backend:?} with {threads} threads differs from the portable kernel"
+                );
             }
         }
     }
