@@ -11,16 +11,18 @@
 //! per pixel (right pixel `v - d` sits in lane `d`). Nothing is stored per disparity but the
 //! column sums, and the cost does not grow with the box size.
 //!
-//! The portable kernel and the AVX-512 one perform the same floating-point operations in the
-//! same order, lane by lane, so they give identical results.
+//! Three kernels: portable Rust (also compiled for AVX2, for ranges wider than the vector
+//! kernels hold in registers), AVX2 (each group as two 8-lane halves) and AVX-512. They
+//! perform the same floating-point operations in the same order, lane by lane, so they give
+//! identical results (tested bit for bit).
 
 use crate::simd::Backend;
 
 /// Disparity lanes per group (one AVX-512 vector).
 const GROUP: usize = 16;
 
-/// The most groups the AVX-512 kernel keeps in registers (128 disparities); wider ranges run
-/// the portable kernel.
+/// The most groups the vector kernels take (128 disparities); wider ranges run the portable
+/// kernel.
 #[cfg(target_arch = "x86_64")]
 const MAX_VECTOR_GROUPS: usize = 8;
 
@@ -185,6 +187,19 @@ impl Sweep {
                     };
                 }
                 dispatch!(1 2 3 4 5 6 7 8)
+            }
+            #[cfg(target_arch = "x86_64")]
+            Backend::Avx2 | Backend::Avx512 if self.groups <= MAX_VECTOR_GROUPS => {
+                macro_rules! dispatch {
+                    ($($g:literal $h:literal)*) => {
+                        match self.groups {
+                            // SAFETY: Backend::Avx2 and Avx512 are only made on CPUs with AVX2.
+                            $($g => unsafe { avx2::sweep::<$g, $h>(self, le, ll, out) },)*
+                            _ => self.portable(le, ll, out),
+                        }
+                    };
+                }
+                dispatch!(1 2 2 4 3 6 4 8 5 10 6 12 7 14 8 16)
             }
             // SAFETY: Backend::Avx2 and Avx512 are only made on CPUs with AVX2.
             #[cfg(target_arch = "x86_64")]
@@ -584,6 +599,208 @@ mod avx512 {
             for k in 0..nd - 1 {
                 if let Some(vr) = (w - 1 - a).checked_sub(md + k) {
                     out.right_k[vr] = to_index(lanes_out[k / GROUP][k % GROUP]);
+                }
+            }
+        }
+    }
+}
+
+#[cfg(target_arch = "x86_64")]
+mod avx2 {
+    use super::{GROUP, RowWinners, Sweep, to_index};
+    use std::arch::x86_64::*;
+
+    /// Lane-wise absolute value.
+    #[target_feature(enable = "avx2")]
+    #[inline]
+    fn abs(x: __m256) -> __m256 {
+        _mm256_and_ps(x, _mm256_castsi256_ps(_mm256_set1_epi32(0x7fff_ffff)))
+    }
+
+    /// Minimum over the 8 lanes, in every lane.
+    #[target_feature(enable = "avx2")]
+    #[inline]
+    fn hmin(x: __m256) -> __m256 {
+        let x = _mm256_min_ps(x, _mm256_permute2f128_ps::<0x01>(x, x));
+        let x = _mm256_min_ps(x, _mm256_permute_ps::<0b01_00_11_10>(x));
+        _mm256_min_ps(x, _mm256_permute_ps::<0b10_11_00_01>(x))
+    }
+
+    /// Lane-wise minimum of the halves, pairwise.
+    #[target_feature(enable = "avx2")]
+    #[inline]
+    fn tree_min<const H: usize>(v: &[__m256; H]) -> __m256 {
+        let mut x = *v;
+        let mut n = H;
+        while n > 1 {
+            let half = n / 2;
+            for i in 0..half {
+                x[i] = _mm256_min_ps(x[i], x[i + n - half]);
+            }
+            n -= half;
+        }
+        x[0]
+    }
+
+    /// [`Sweep::portable`] on AVX2 with `G` groups of 16 disparities, each as two 8-lane
+    /// halves (`H = 2 G`); masks are vectors here, lane indices compared as floats.
+    ///
+    /// # Safety
+    /// The CPU must have AVX2.
+    #[target_feature(enable = "avx2")]
+    pub(super) unsafe fn sweep<const G: usize, const H: usize>(
+        sweep: &mut Sweep,
+        le: &[f32],
+        ll: Option<&[f32]>,
+        mut out: Option<&mut RowWinners>,
+    ) {
+        let (w, bx, md, nd) = (sweep.w, sweep.box_size, sweep.min_disparity, sweep.nd);
+        const HALF: usize = 8;
+        // The bounds every unchecked access below relies on.
+        assert!(H == 2 * G && sweep.groups == G && le.len() >= w && ll.is_none_or(|l| l.len() >= w));
+        assert!(sweep.col.len() >= w * G);
+        assert!(sweep.rev_enter.len() >= w + md + G * GROUP && sweep.rev_leave.len() >= w + md + G * GROUP);
+        assert!(
+            out.as_ref()
+                .is_none_or(|o| o.best.len() >= w && o.best_k.len() >= w && o.second.len() >= w)
+        );
+        let a = bx / 2;
+        let inf = _mm256_set1_ps(f32::INFINITY);
+        let one = _mm256_set1_ps(1.0);
+        let col = sweep.col.as_mut_ptr() as *mut f32;
+        let (re, rl) = (sweep.rev_enter.as_ptr(), sweep.rev_leave.as_ptr());
+        let iota = _mm256_setr_ps(0.0, 1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0);
+        let mut kvec = [iota; H];
+        for (h, k) in kvec.iter_mut().enumerate() {
+            *k = _mm256_add_ps(iota, _mm256_set1_ps((HALF * h) as f32));
+        }
+        // Rotation one lane up: lane 0 takes lane 7.
+        let rot = _mm256_setr_epi32(7, 0, 1, 2, 3, 4, 5, 6);
+        let nd_v = _mm256_set1_ps(nd as f32);
+        let (last_h, last_j) = ((nd - 1) / HALF, (nd - 1) % HALF);
+        let mut run = [_mm256_setzero_ps(); H];
+        let mut diag = [inf; H];
+        let mut diag_k = [inf; H];
+        let mut lanes_out = [[0.0_f32; HALF]; H];
+        for t in 0..w {
+            let base = w - 1 - t + md;
+            // SAFETY: t < w, so ct + 16 G stays in col, and base + 16 G <= w + md + 16 G - 1
+            // in the padded rows (asserted above).
+            let ct = unsafe { col.add(t * G * GROUP) };
+            let xe = _mm256_set1_ps(unsafe { *le.get_unchecked(t) });
+            let mut cs = [inf; H];
+            match ll {
+                Some(ll) => {
+                    let xl = _mm256_set1_ps(unsafe { *ll.get_unchecked(t) });
+                    for h in 0..H {
+                        // SAFETY: as above.
+                        unsafe {
+                            let e = abs(_mm256_sub_ps(xe, _mm256_loadu_ps(re.add(base + HALF * h))));
+                            let l = abs(_mm256_sub_ps(xl, _mm256_loadu_ps(rl.add(base + HALF * h))));
+                            let c = _mm256_add_ps(_mm256_load_ps(ct.add(HALF * h)), _mm256_sub_ps(e, l));
+                            _mm256_store_ps(ct.add(HALF * h), c);
+                            cs[h] = c;
+                        }
+                    }
+                }
+                None => {
+                    for h in 0..H {
+                        // SAFETY: as above.
+                        unsafe {
+                            let e = abs(_mm256_sub_ps(xe, _mm256_loadu_ps(re.add(base + HALF * h))));
+                            let c = _mm256_add_ps(_mm256_load_ps(ct.add(HALF * h)), e);
+                            _mm256_store_ps(ct.add(HALF * h), c);
+                            cs[h] = c;
+                        }
+                    }
+                }
+            }
+            let Some(out) = out.as_deref_mut() else { continue };
+            for h in 0..H {
+                run[h] = _mm256_add_ps(run[h], cs[h]);
+            }
+            if t >= bx {
+                // SAFETY: t - bx < w.
+                let cb = unsafe { col.add((t - bx) * G * GROUP) };
+                for h in 0..H {
+                    run[h] = _mm256_sub_ps(run[h], unsafe { _mm256_load_ps(cb.add(HALF * h)) });
+                }
+            }
+            if t + 1 < bx {
+                continue;
+            }
+            let v = t - a;
+            let n_valid = (v + 1).saturating_sub(a + md).min(nd);
+            let mut cv = [inf; H];
+            if n_valid == nd {
+                for h in 0..H {
+                    cv[h] = if HALF * (h + 1) <= nd {
+                        run[h]
+                    } else {
+                        _mm256_blendv_ps(inf, run[h], _mm256_cmp_ps::<_CMP_LT_OQ>(kvec[h], nd_v))
+                    };
+                }
+            } else {
+                let n_v = _mm256_set1_ps(n_valid as f32);
+                for h in 0..H {
+                    cv[h] = _mm256_blendv_ps(inf, run[h], _mm256_cmp_ps::<_CMP_LT_OQ>(kvec[h], n_v));
+                }
+            }
+            // Left winner: the first lane holding the minimum, then the minimum over the lanes
+            // more than one away from it.
+            let m = hmin(tree_min(&cv));
+            let best = _mm256_cvtss_f32(m);
+            if best < f32::INFINITY {
+                let mut bits = 0_u128;
+                for h in 0..H {
+                    let eq = _mm256_movemask_ps(_mm256_cmp_ps::<_CMP_EQ_OQ>(cv[h], m)) as u32;
+                    bits |= (eq as u128) << (HALF * h);
+                }
+                let bk = bits.trailing_zeros() as usize;
+                let bkv = _mm256_set1_ps(bk as f32);
+                let mut sv = [inf; H];
+                for h in 0..H {
+                    let far = _mm256_cmp_ps::<_CMP_GT_OQ>(abs(_mm256_sub_ps(kvec[h], bkv)), one);
+                    sv[h] = _mm256_blendv_ps(inf, cv[h], far);
+                }
+                let second = _mm256_cvtss_f32(hmin(tree_min(&sv)));
+                // SAFETY: v < w and the row buffers hold w entries (asserted above).
+                unsafe {
+                    *out.best.get_unchecked_mut(v) = best;
+                    *out.best_k.get_unchecked_mut(v) = bk as u32;
+                    *out.second.get_unchecked_mut(v) = second;
+                }
+            }
+            // Right winners along the diagonal: every half rotated one lane up, lane 0 taken
+            // from the previous half's lane 7.
+            let (mut prev, mut prev_k) = (inf, inf);
+            for h in 0..H {
+                let (r, rk) = (
+                    _mm256_permutevar8x32_ps(diag[h], rot),
+                    _mm256_permutevar8x32_ps(diag_k[h], rot),
+                );
+                let shifted = _mm256_blend_ps::<0b0000_0001>(r, prev);
+                let shifted_k = _mm256_blend_ps::<0b0000_0001>(rk, prev_k);
+                (prev, prev_k) = (r, rk);
+                let lt = _mm256_cmp_ps::<_CMP_LT_OQ>(cv[h], shifted);
+                diag[h] = _mm256_blendv_ps(shifted, cv[h], lt);
+                diag_k[h] = _mm256_blendv_ps(shifted_k, kvec[h], lt);
+            }
+            if let Some(vr) = v.checked_sub(md + nd - 1) {
+                // SAFETY: a local array of 8 floats.
+                unsafe { _mm256_storeu_ps(lanes_out[0].as_mut_ptr(), diag_k[last_h]) };
+                out.right_k[vr] = to_index(lanes_out[0][last_j]);
+            }
+        }
+        if let Some(out) = out {
+            for h in 0..H {
+                // SAFETY: local arrays of 8 floats.
+                unsafe { _mm256_storeu_ps(lanes_out[h].as_mut_ptr(), diag_k[h]) };
+            }
+            // Right pixels still in the diagonal after the last pixel w - 1 - a.
+            for k in 0..nd - 1 {
+                if let Some(vr) = (w - 1 - a).checked_sub(md + k) {
+                    out.right_k[vr] = to_index(lanes_out[k / HALF][k % HALF]);
                 }
             }
         }

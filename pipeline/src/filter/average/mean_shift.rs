@@ -2,6 +2,7 @@
 //! row-based mean shift filter.
 
 use crate::Image;
+use crate::simd::Backend;
 use rayon::prelude::*;
 
 /// Passes of the seed's mean shift filters: "iterating to a final value using 10 passes"
@@ -78,52 +79,194 @@ pub fn mean_shift_stack(
         .collect();
     let row_len = (2 * ac + 1) as usize;
     let inv_h2 = 0.5 / (h * h);
+    let shift = Shift {
+        frames,
+        temporal,
+        spatial: &spatial,
+        row_len,
+        ar,
+        ac,
+        inv_h2,
+        passes,
+    };
+    let backend = Backend::best();
     let mut out = Image::filled(w, ht, 0.0_f32);
     out.as_mut_slice()
         .par_chunks_mut(w)
         .enumerate()
-        .for_each(|(u, row)| {
-            let ui = u as isize;
-            let (u0, u1) = ((ui - ar).max(0) as usize, (ui + ar + 1).min(ht as isize) as usize);
-            for (v, o) in row.iter_mut().enumerate() {
-                let vi = v as isize;
-                let (v0, v1) = ((vi - ac).max(0) as usize, (vi + ac + 1).min(w as isize) as usize);
-                // Offset of column v0 in a row of the spatial weights.
-                let g0 = (v0 as isize - vi + ac) as usize;
-                let mut y = f64::from(current.get(u, v));
-                for _ in 0..passes {
-                    let (mut num, mut den) = (0.0, 0.0);
-                    for (frame, &gt) in frames.iter().zip(temporal) {
-                        for uu in u0..u1 {
-                            let gr = (uu as isize - ui + ar) as usize * row_len + g0;
-                            let src = &frame.row(uu)[v0..v1];
-                            for (&x, &g) in src.iter().zip(&spatial[gr..gr + (v1 - v0)]) {
-                                let x = f64::from(x);
+        .for_each(|(u, row)| shift.row_on(backend, u, row));
+    out
+}
+
+/// The fixed inputs of one [`mean_shift_stack`] call.
+struct Shift<'a> {
+    frames: &'a [&'a Image<f32>],
+    temporal: &'a [f64],
+    spatial: &'a [f64],
+    row_len: usize,
+    ar: isize,
+    ac: isize,
+    inv_h2: f64,
+    passes: usize,
+}
+
+/// Partial sums carried side by side in the window loops (a fixed order, so results do not
+/// depend on the instruction set; independent sums, so the loops vectorise).
+const SUMS: usize = 8;
+
+impl Shift<'_> {
+    /// [`Shift::row`] on the given backend (identical results on all).
+    fn row_on(&self, backend: Backend, u: usize, row: &mut [f32]) {
+        match backend {
+            // SAFETY: Backend values other than Portable are only made on CPUs with their
+            // features.
+            #[cfg(target_arch = "x86_64")]
+            Backend::Avx512 => unsafe { self.row_avx512(u, row) },
+            #[cfg(target_arch = "x86_64")]
+            Backend::Avx2 => unsafe { self.row_avx2(u, row) },
+            _ => self.row(u, row),
+        }
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2,avx512f,avx512vl")]
+    fn row_avx512(&self, u: usize, row: &mut [f32]) {
+        self.row(u, row)
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    fn row_avx2(&self, u: usize, row: &mut [f32]) {
+        self.row(u, row)
+    }
+
+    /// Output row `u`.
+    #[inline(always)]
+    fn row(&self, u: usize, row: &mut [f32]) {
+        let current = self.frames[self.frames.len() - 1];
+        let (w, ht) = (current.width(), current.height());
+        let (ar, ac) = (self.ar, self.ac);
+        let ui = u as isize;
+        let (u0, u1) = ((ui - ar).max(0) as usize, (ui + ar + 1).min(ht as isize) as usize);
+        for (v, o) in row.iter_mut().enumerate() {
+            let vi = v as isize;
+            let (v0, v1) = ((vi - ac).max(0) as usize, (vi + ac + 1).min(w as isize) as usize);
+            // Offset of column v0 in a row of the spatial weights.
+            let g0 = (v0 as isize - vi + ac) as usize;
+            let mut y = f64::from(current.get(u, v));
+            for _ in 0..self.passes {
+                let (mut num, mut den) = ([0.0_f64; SUMS], [0.0_f64; SUMS]);
+                for (frame, &gt) in self.frames.iter().zip(self.temporal) {
+                    for uu in u0..u1 {
+                        let gr = (uu as isize - ui + ar) as usize * self.row_len + g0;
+                        let src = &frame.row(uu)[v0..v1];
+                        let g = &self.spatial[gr..gr + (v1 - v0)];
+                        let (xs, xr) = src.as_chunks::<SUMS>();
+                        let (gs, gr) = g.as_chunks::<SUMS>();
+                        for (x8, g8) in xs.iter().zip(gs) {
+                            for j in 0..SUMS {
+                                let x = f64::from(x8[j]);
                                 let d = y - x;
-                                let weight = (-d * d * inv_h2).exp() * g * gt;
-                                num += weight * x;
-                                den += weight;
+                                let weight = exp_neg(-d * d * self.inv_h2) * g8[j] * gt;
+                                num[j] += weight * x;
+                                den[j] += weight;
                             }
                         }
+                        for (j, (&x, &g)) in xr.iter().zip(gr).enumerate() {
+                            let x = f64::from(x);
+                            let d = y - x;
+                            let weight = exp_neg(-d * d * self.inv_h2) * g * gt;
+                            num[j] += weight * x;
+                            den[j] += weight;
+                        }
                     }
-                    if den <= 0.0 {
-                        break;
-                    }
-                    let next = num / den;
-                    if next == y {
-                        break;
-                    }
-                    y = next;
                 }
-                *o = y as f32;
+                let (num, den) = (pairwise_sum(num), pairwise_sum(den));
+                if den <= 0.0 {
+                    break;
+                }
+                let next = num / den;
+                if next == y {
+                    break;
+                }
+                y = next;
             }
-        });
-    out
+            *o = y as f32;
+        }
+    }
+}
+
+/// The sum of the partial sums, pairwise.
+#[inline(always)]
+fn pairwise_sum(mut s: [f64; SUMS]) -> f64 {
+    let mut n = SUMS;
+    while n > 1 {
+        n /= 2;
+        for j in 0..n {
+            s[j] += s[j + n];
+        }
+    }
+    s[0]
+}
+
+/// `1 / n!` for `n = 0..=13`.
+const INV_FACTORIALS: [f64; 14] = {
+    let mut c = [1.0_f64; 14];
+    let mut n = 1;
+    while n < 14 {
+        c[n] = c[n - 1] / n as f64;
+        n += 1;
+    }
+    c
+};
+
+/// `e^x` for `x <= 0`, in plain arithmetic the compiler vectorises: `x = k ln 2 + r` (Cody and
+/// Waite's two-part ln 2, `k` rounded to nearest by the 1.5 * 2^52 trick, `|r| <= ln 2 / 2`),
+/// `e^r` by its Taylor polynomial of degree 13 (truncation below 2e-17 relative, Horner), times
+/// `2^k` built from its exponent bits. Within 2 ulp of `f64::exp` (tested); results below
+/// `e^-708` (subnormal in f64) are flushed to 0, far beneath any weight that counts next to
+/// the centre pixel's.
+#[inline(always)]
+pub(crate) fn exp_neg(x: f64) -> f64 {
+    const MAGIC: f64 = 6_755_399_441_055_744.0; // 1.5 * 2^52
+    const LOG2E: f64 = std::f64::consts::LOG2_E;
+    const LN2_HI: f64 = 6.931_471_803_691_238_2e-1;
+    const LN2_LO: f64 = 1.908_214_929_270_587_7e-10;
+    let xc = if x > -708.0 { x } else { -708.0 };
+    let shifted = xc * LOG2E + MAGIC;
+    let kf = shifted - MAGIC;
+    // k from the low bits of the shifted sum (two's complement, |k| < 1100).
+    let k = (shifted.to_bits() as i64).wrapping_sub(MAGIC.to_bits() as i64);
+    let r = (xc - kf * LN2_HI) - kf * LN2_LO;
+    let mut p = INV_FACTORIALS[13];
+    for &c in INV_FACTORIALS[..13].iter().rev() {
+        p = p * r + c;
+    }
+    let scale = f64::from_bits((k.wrapping_add(1023) as u64) << 52);
+    if x > -708.0 { p * scale } else { 0.0 }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Property: `exp_neg` is within 2 ulp of `f64::exp` from 0 down to -708 (a dense sweep),
+    /// and 0 from there down.
+    #[test]
+    fn exp_neg_matches_std_exp() {
+        let mut worst = 0.0_f64;
+        for i in 0..=2_000_000 {
+            let x = -707.99 * (i as f64 / 2_000_000.0).powi(2);
+            let (got, want) = (exp_neg(x), x.exp());
+            let ulp = (want.to_bits() as i64 - got.to_bits() as i64).abs() as f64;
+            worst = worst.max(ulp);
+        }
+        assert!(worst <= 2.0, "worst {worst} ulp");
+        assert_eq!(exp_neg(0.0), 1.0);
+        assert_eq!(exp_neg(-708.0), 0.0);
+        assert_eq!(exp_neg(-1000.0), 0.0);
+        assert_eq!(exp_neg(f64::NEG_INFINITY), 0.0);
+    }
 
     /// Property: constants stay; a step far larger than h is kept (edge-preserving).
     #[test]
