@@ -6,136 +6,182 @@ use super::{StereoFilter, check_window, current};
 use crate::{Image, PipelineError};
 use rayon::prelude::*;
 
-/// Horizontal zero-padded running sums of `x` and `x^2` of every row (f64).
-fn horizontal_sums(image: &Image<f32>, a: usize) -> (Vec<f64>, Vec<f64>) {
-    let (w, h) = (image.width(), image.height());
-    let mut hs = vec![0.0_f64; w * h];
-    let mut hq = vec![0.0_f64; w * h];
-    hs.par_chunks_mut(w)
-        .zip(hq.par_chunks_mut(w))
-        .enumerate()
-        .for_each(|(u, (rs, rq))| {
-            let src = image.row(u);
-            let (mut s, mut q) = (0.0_f64, 0.0_f64);
-            for x in src.iter().take(a.min(w)) {
-                let x = f64::from(*x);
-                s += x;
-                q += x * x;
-            }
-            for v in 0..w {
-                if v + a < w {
-                    let x = f64::from(src[v + a]);
-                    s += x;
-                    q += x * x;
-                }
-                if v > a {
-                    let x = f64::from(src[v - a - 1]);
-                    s -= x;
-                    q -= x * x;
-                }
-                rs[v] = s;
-                rq[v] = q;
-            }
-        });
-    (hs, hq)
+/// Rows per band of the window sums: bands run in parallel, each sliding its vertical sums
+/// from its first row. Fixed, so results do not depend on the thread count.
+const BAND: usize = 32;
+
+/// Horizontal zero-padded running sums of `x` and `x^2` of one row (f64), into `rs`, `rq`.
+fn horizontal_row(src: &[f32], a: usize, rs: &mut [f64], rq: &mut [f64]) {
+    let w = src.len();
+    let (mut s, mut q) = (0.0_f64, 0.0_f64);
+    for x in src.iter().take(a.min(w)) {
+        let x = f64::from(*x);
+        s += x;
+        q += x * x;
+    }
+    for v in 0..w {
+        if v + a < w {
+            let x = f64::from(src[v + a]);
+            s += x;
+            q += x * x;
+        }
+        if v > a {
+            let x = f64::from(src[v - a - 1]);
+            s -= x;
+            q -= x * x;
+        }
+        rs[v] = s;
+        rq[v] = q;
+    }
 }
 
-/// Calls `row(u, sums, sums_of_squares)` with the zero-padded window sums of every row, in
-/// parallel bands of rows, each band running its vertical sums from its first row.
-fn for_each_window_row(
+/// [`horizontal_row`] for `N` rows at once (rows of `rs` and `rq` in order), the same
+/// operations per row.
+fn horizontal_rows<const N: usize>(src: [&[f32]; N], a: usize, rs: &mut [f64], rq: &mut [f64]) {
+    let w = src[0].len();
+    let (mut s, mut q) = ([0.0_f64; N], [0.0_f64; N]);
+    for i in 0..N {
+        for x in src[i].iter().take(a.min(w)) {
+            let x = f64::from(*x);
+            s[i] += x;
+            q[i] += x * x;
+        }
+    }
+    for v in 0..w {
+        for i in 0..N {
+            if v + a < w {
+                let x = f64::from(src[i][v + a]);
+                s[i] += x;
+                q[i] += x * x;
+            }
+            if v > a {
+                let x = f64::from(src[i][v - a - 1]);
+                s[i] -= x;
+                q[i] -= x * x;
+            }
+            rs[i * w + v] = s[i];
+            rq[i * w + v] = q[i];
+        }
+    }
+}
+
+/// Calls `row(u, sums, sums_of_squares)` with the zero-padded window sums of the rows
+/// `u0..u1` (one band), in order: horizontal running sums of the band's rows and its margin,
+/// then vertical running sums from the band's first row.
+fn window_rows_of_band(
     image: &Image<f32>,
     box_size: usize,
-    hs: &[f64],
-    hq: &[f64],
-    row: impl Fn(usize, &[f64], &[f64]) + Sync,
+    u0: usize,
+    u1: usize,
+    mut row: impl FnMut(usize, &[f64], &[f64]),
 ) {
     let (w, h) = (image.width(), image.height());
     let a = box_size / 2;
-    let band = 32usize;
-    (0..h.div_ceil(band)).into_par_iter().for_each(|b| {
-        let (u0, u1) = (b * band, ((b + 1) * band).min(h));
-        let (mut s, mut q) = (vec![0.0_f64; w], vec![0.0_f64; w]);
-        for r in u0.saturating_sub(a)..(u0 + a).min(h) {
+    let lo = u0.saturating_sub(a);
+    let hi = (u1 + a).min(h);
+    let (mut hs, mut hq) = (vec![0.0_f64; (hi - lo) * w], vec![0.0_f64; (hi - lo) * w]);
+    // Four rows at a time: independent running sums whose additions overlap (each row's own
+    // arithmetic is that of horizontal_row).
+    let mut r = lo;
+    while r + 4 <= hi {
+        let o = (r - lo) * w;
+        horizontal_rows::<4>(
+            std::array::from_fn(|i| image.row(r + i)),
+            a,
+            &mut hs[o..o + 4 * w],
+            &mut hq[o..o + 4 * w],
+        );
+        r += 4;
+    }
+    for r in r..hi {
+        let o = (r - lo) * w;
+        horizontal_row(image.row(r), a, &mut hs[o..o + w], &mut hq[o..o + w]);
+    }
+    let (mut s, mut q) = (vec![0.0_f64; w], vec![0.0_f64; w]);
+    for r in lo..(u0 + a).min(h) {
+        let o = (r - lo) * w;
+        for v in 0..w {
+            s[v] += hs[o + v];
+            q[v] += hq[o + v];
+        }
+    }
+    for u in u0..u1 {
+        if u + a < h {
+            let o = (u + a - lo) * w;
             for v in 0..w {
-                s[v] += hs[r * w + v];
-                q[v] += hq[r * w + v];
+                s[v] += hs[o + v];
+                q[v] += hq[o + v];
             }
         }
-        for u in u0..u1 {
-            if u + a < h {
-                let r = (u + a) * w;
-                for v in 0..w {
-                    s[v] += hs[r + v];
-                    q[v] += hq[r + v];
-                }
+        if u > a && u - a - 1 >= lo {
+            let o = (u - a - 1 - lo) * w;
+            for v in 0..w {
+                s[v] -= hs[o + v];
+                q[v] -= hq[o + v];
             }
-            if u > a && u - a - 1 >= u0.saturating_sub(a) {
-                let r = (u - a - 1) * w;
-                for v in 0..w {
-                    s[v] -= hs[r + v];
-                    q[v] -= hq[r + v];
-                }
-            }
-            row(u, &s, &q);
         }
-    });
+        row(u, &s, &q);
+    }
 }
 
 /// Zero-padded box sums of `x` and `x^2` over a `box_size` window, by separable running sums
 /// (f64, cost independent of the window size).
 #[cfg(test)]
 fn box_sums_zero_padded(image: &Image<f32>, box_size: usize) -> (Vec<f64>, Vec<f64>) {
-    let w = image.width();
-    let (hs, hq) = horizontal_sums(image, box_size / 2);
-    let sum = std::sync::Mutex::new(vec![0.0_f64; hs.len()]);
-    let sum_sq = std::sync::Mutex::new(vec![0.0_f64; hs.len()]);
-    for_each_window_row(image, box_size, &hs, &hq, |u, s, q| {
-        if let (Ok(mut a), Ok(mut b)) = (sum.lock(), sum_sq.lock()) {
-            a[u * w..(u + 1) * w].copy_from_slice(s);
-            b[u * w..(u + 1) * w].copy_from_slice(q);
-        }
+    let (w, h) = (image.width(), image.height());
+    let (mut sum, mut sum_sq) = (vec![0.0_f64; w * h], vec![0.0_f64; w * h]);
+    window_rows_of_band(image, box_size, 0, h, |u, s, q| {
+        sum[u * w..(u + 1) * w].copy_from_slice(s);
+        sum_sq[u * w..(u + 1) * w].copy_from_slice(q);
     });
-    (
-        sum.into_inner().unwrap_or_default(),
-        sum_sq.into_inner().unwrap_or_default(),
-    )
+    (sum, sum_sq)
 }
 
 /// MATLAB's `wiener2(L, [box box], noise)`: with zero-padded local mean `m` and variance `s2`
 /// over the window, `out = m + (L - m) max(0, s2 - noise) / max(s2, noise)` (seed appendix C,
-/// StereoWienF). Without a noise level, the noise is the mean of the local variances. Window
-/// sums are separable running sums in f64 (independent of the box size), the output is formed
-/// in the same pass as the vertical sums, in parallel bands of rows.
+/// StereoWienF). Without a noise level, the noise is the mean of the local variances (summed
+/// per band, then over the bands in order). Window sums are separable running sums in f64
+/// (independent of the box size), the output is formed in the same pass as the vertical sums,
+/// in parallel bands of rows.
 pub fn wiener2(image: &Image<f32>, box_size: usize, noise: Option<f64>) -> Image<f32> {
     let (w, h) = (image.width(), image.height());
-    let (hs, hq) = horizontal_sums(image, box_size / 2);
     let n = (box_size * box_size) as f64;
     let noise = noise.unwrap_or_else(|| {
-        let total = std::sync::Mutex::new(0.0_f64);
-        for_each_window_row(image, box_size, &hs, &hq, |_, s, q| {
-            let part: f64 = s.iter().zip(q).map(|(s, q)| q / n - (s / n) * (s / n)).sum();
-            if let Ok(mut t) = total.lock() {
-                *t += part;
-            }
+        let parts: Vec<f64> = (0..h.div_ceil(BAND))
+            .into_par_iter()
+            .map(|b| {
+                let mut part = 0.0_f64;
+                window_rows_of_band(image, box_size, b * BAND, ((b + 1) * BAND).min(h), |_, s, q| {
+                    part += s
+                        .iter()
+                        .zip(q)
+                        .map(|(s, q)| q / n - (s / n) * (s / n))
+                        .sum::<f64>();
+                });
+                part
+            })
+            .collect();
+        parts.iter().sum::<f64>() / (w * h).max(1) as f64
+    });
+    let mut out = Image::filled(w, h, 0.0_f32);
+    out.as_mut_slice()
+        .par_chunks_mut(BAND * w)
+        .enumerate()
+        .for_each(|(b, rows)| {
+            let u0 = b * BAND;
+            window_rows_of_band(image, box_size, u0, u0 + rows.len() / w, |u, s, q| {
+                let src = image.row(u);
+                let row = &mut rows[(u - u0) * w..(u - u0 + 1) * w];
+                for v in 0..w {
+                    let m = s[v] / n;
+                    let s2 = q[v] / n - m * m;
+                    let gain = (s2 - noise).max(0.0) / s2.max(noise);
+                    let gain = if gain.is_finite() { gain } else { 0.0 };
+                    row[v] = (m + (f64::from(src[v]) - m) * gain) as f32;
+                }
+            });
         });
-        total.into_inner().unwrap_or(0.0) / (w * h).max(1) as f64
-    });
-    let out = std::sync::Mutex::new(Image::filled(w, h, 0.0_f32));
-    for_each_window_row(image, box_size, &hs, &hq, |u, s, q| {
-        let src = image.row(u);
-        let mut row = vec![0.0_f32; w];
-        for v in 0..w {
-            let m = s[v] / n;
-            let s2 = q[v] / n - m * m;
-            let gain = (s2 - noise).max(0.0) / s2.max(noise);
-            let gain = if gain.is_finite() { gain } else { 0.0 };
-            row[v] = (m + (f64::from(src[v]) - m) * gain) as f32;
-        }
-        if let Ok(mut o) = out.lock() {
-            o.row_mut(u).copy_from_slice(&row);
-        }
-    });
-    out.into_inner().unwrap_or_else(|e| e.into_inner())
+    out
 }
 
 /// StereoWienF: one pass of [`wiener2`].
@@ -345,6 +391,40 @@ mod tests {
         let (sum, sq) = box_sums_zero_padded(&img, 3);
         let mean_var: f64 = (0..9).map(|i| sq[i] / 9.0 - (sum[i] / 9.0).powi(2)).sum::<f64>() / 9.0;
         assert_eq!(default, wiener2(&img, 3, Some(mean_var)));
+    }
+
+    /// Property: wiener2 with its estimated noise (a sum over the whole image) and with a
+    /// given one is bit-identical for 1, 2 and 3 threads, on an image of several bands.
+    #[test]
+    fn same_result_for_any_thread_count() {
+        let img = Image::from_vec(
+            37,
+            101,
+            (0..37 * 101)
+                .map(|i| ((i as f32) * 0.731).sin() * 50.0 + (i % 7) as f32 * 0.37)
+                .collect(),
+        )
+        .unwrap();
+        let run = |threads: usize, noise: Option<f64>| {
+            rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .unwrap()
+                .install(|| wiener2(&img, 5, noise))
+        };
+        for noise in [None, Some(3.0)] {
+            let one = run(1, noise);
+            for threads in [2, 3] {
+                let other = run(threads, noise);
+                assert!(
+                    one.as_slice()
+                        .iter()
+                        .zip(other.as_slice())
+                        .all(|(a, b)| a.to_bits() == b.to_bits()),
+                    "{threads} threads, noise {noise:?}"
+                );
+            }
+        }
     }
 
     /// Property: a constant image stays constant away from the zero-padded border, for every

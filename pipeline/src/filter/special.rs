@@ -175,7 +175,11 @@ impl StereoFilter for AnisotropicDiffusion {
 #[inline(always)]
 fn exp_neg(x: f32) -> f32 {
     let t = (x * std::f32::consts::LOG2_E).clamp(0.0, 126.0);
-    let i = t as i32; // floor, t >= 0
+    // floor(t) (t in [0, 126]; NaN, which `as` turns into 0, replaced by 0 first), without
+    // the range checks of `as`, so the conversion is one vector instruction.
+    let t_or_zero = if t >= 0.0 { t } else { 0.0 };
+    // SAFETY: t_or_zero is in [0, 126], representable in i32.
+    let i: i32 = unsafe { t_or_zero.to_int_unchecked() };
     let y = -(t - i as f32) * std::f32::consts::LN_2;
     let mut p = 1.0 / 5040.0;
     p = p * y + 1.0 / 720.0;
