@@ -110,10 +110,6 @@ struct Shift<'a> {
     passes: usize,
 }
 
-/// Partial sums carried side by side in the window loops (a fixed order, so results do not
-/// depend on the instruction set; independent sums, so the loops vectorise).
-const SUMS: usize = 8;
-
 impl Shift<'_> {
     /// [`Shift::row`] on the given backend (identical results on all).
     fn row_on(&self, backend: Backend, u: usize, row: &mut [f32]) {
@@ -140,74 +136,129 @@ impl Shift<'_> {
         self.row(u, row)
     }
 
-    /// Output row `u`.
+    /// Output row `u`: pixels whose window fits horizontally [`LANES`] at a time (one pixel
+    /// per lane, the same operations as [`Shift::pixel`]), the others one by one.
     #[inline(always)]
     fn row(&self, u: usize, row: &mut [f32]) {
-        let current = self.frames[self.frames.len() - 1];
-        let (w, ht) = (current.width(), current.height());
-        let (ar, ac) = (self.ar, self.ac);
+        let w = row.len();
+        let ac = self.ac as usize;
+        // Interior pixels: ac <= v and v + ac < w.
+        let (first, end) = (ac.min(w), w.saturating_sub(ac).max(ac.min(w)));
+        let mut v = first;
+        while v + LANES <= end {
+            if let Ok(out) = <&mut [f32; LANES]>::try_from(&mut row[v..v + LANES]) {
+                self.lanes(u, v, out);
+            }
+            v += LANES;
+        }
+        for (x, o) in row.iter_mut().enumerate() {
+            if x < first || x >= v {
+                *o = self.pixel(u, x);
+            }
+        }
+    }
+
+    /// The rows `u0..u1` of the window of row `u` (clipped to the image).
+    #[inline(always)]
+    fn window_rows(&self, u: usize) -> (usize, usize) {
+        let ht = self.frames[0].height() as isize;
         let ui = u as isize;
-        let (u0, u1) = ((ui - ar).max(0) as usize, (ui + ar + 1).min(ht as isize) as usize);
-        for (v, o) in row.iter_mut().enumerate() {
-            let vi = v as isize;
-            let (v0, v1) = ((vi - ac).max(0) as usize, (vi + ac + 1).min(w as isize) as usize);
-            // Offset of column v0 in a row of the spatial weights.
-            let g0 = (v0 as isize - vi + ac) as usize;
-            let mut y = f64::from(current.get(u, v));
-            for _ in 0..self.passes {
-                let (mut num, mut den) = ([0.0_f64; SUMS], [0.0_f64; SUMS]);
-                for (frame, &gt) in self.frames.iter().zip(self.temporal) {
-                    for uu in u0..u1 {
-                        let gr = (uu as isize - ui + ar) as usize * self.row_len + g0;
-                        let src = &frame.row(uu)[v0..v1];
-                        let g = &self.spatial[gr..gr + (v1 - v0)];
-                        let (xs, xr) = src.as_chunks::<SUMS>();
-                        let (gs, gr) = g.as_chunks::<SUMS>();
-                        for (x8, g8) in xs.iter().zip(gs) {
-                            for j in 0..SUMS {
-                                let x = f64::from(x8[j]);
-                                let d = y - x;
-                                let weight = exp_neg(-d * d * self.inv_h2) * g8[j] * gt;
-                                num[j] += weight * x;
-                                den[j] += weight;
-                            }
-                        }
-                        for (j, (&x, &g)) in xr.iter().zip(gr).enumerate() {
-                            let x = f64::from(x);
-                            let d = y - x;
+        (
+            (ui - self.ar).max(0) as usize,
+            (ui + self.ar + 1).min(ht) as usize,
+        )
+    }
+
+    /// One output pixel: starting from `y_0 = L(u, v)`, each pass sums over the frames, then
+    /// the window's rows, then its columns (clipped to the image), in that order.
+    #[inline(always)]
+    fn pixel(&self, u: usize, v: usize) -> f32 {
+        let current = self.frames[self.frames.len() - 1];
+        let w = current.width() as isize;
+        let (ar, ac) = (self.ar, self.ac);
+        let (u0, u1) = self.window_rows(u);
+        let vi = v as isize;
+        let (v0, v1) = ((vi - ac).max(0) as usize, (vi + ac + 1).min(w) as usize);
+        // Offset of column v0 in a row of the spatial weights.
+        let g0 = (v0 as isize - vi + ac) as usize;
+        let mut y = f64::from(current.get(u, v));
+        for _ in 0..self.passes {
+            let (mut num, mut den) = (0.0_f64, 0.0_f64);
+            for (frame, &gt) in self.frames.iter().zip(self.temporal) {
+                for uu in u0..u1 {
+                    let gr = (uu as isize - u as isize + ar) as usize * self.row_len + g0;
+                    let src = &frame.row(uu)[v0..v1];
+                    for (&x, &g) in src.iter().zip(&self.spatial[gr..gr + (v1 - v0)]) {
+                        let x = f64::from(x);
+                        let d = y - x;
+                        let weight = exp_neg(-d * d * self.inv_h2) * g * gt;
+                        num += weight * x;
+                        den += weight;
+                    }
+                }
+            }
+            if den <= 0.0 {
+                break;
+            }
+            let next = num / den;
+            if next == y {
+                break;
+            }
+            y = next;
+        }
+        y as f32
+    }
+
+    /// [`Shift::pixel`] for the [`LANES`] pixels `v..v + LANES` of row `u`, whose windows fit
+    /// horizontally: each lane follows its own pixel's passes exactly (a lane that has stopped
+    /// would only recompute its own value), and the loop ends when every lane has stopped.
+    #[inline(always)]
+    fn lanes(&self, u: usize, v: usize, out: &mut [f32; LANES]) {
+        let current = self.frames[self.frames.len() - 1];
+        let ar = self.ar;
+        let (u0, u1) = self.window_rows(u);
+        let cols = 2 * self.ac as usize + 1;
+        let v0 = v - self.ac as usize;
+        let mut y: [f64; LANES] = std::array::from_fn(|j| f64::from(current.get(u, v + j)));
+        for _ in 0..self.passes {
+            let (mut num, mut den) = ([0.0_f64; LANES], [0.0_f64; LANES]);
+            for (frame, &gt) in self.frames.iter().zip(self.temporal) {
+                for uu in u0..u1 {
+                    let gr = (uu as isize - u as isize + ar) as usize * self.row_len;
+                    let src = frame.row(uu);
+                    for dv in 0..cols {
+                        let g = self.spatial[gr + dv];
+                        let Some(xs) = src[v0 + dv..].first_chunk::<LANES>() else {
+                            continue;
+                        };
+                        for j in 0..LANES {
+                            let x = f64::from(xs[j]);
+                            let d = y[j] - x;
                             let weight = exp_neg(-d * d * self.inv_h2) * g * gt;
                             num[j] += weight * x;
                             den[j] += weight;
                         }
                     }
                 }
-                let (num, den) = (pairwise_sum(num), pairwise_sum(den));
-                if den <= 0.0 {
-                    break;
-                }
-                let next = num / den;
-                if next == y {
-                    break;
-                }
-                y = next;
             }
-            *o = y as f32;
+            let mut moving = false;
+            for j in 0..LANES {
+                let next = if den[j] <= 0.0 { y[j] } else { num[j] / den[j] };
+                moving |= next != y[j];
+                y[j] = next;
+            }
+            if !moving {
+                break;
+            }
+        }
+        for j in 0..LANES {
+            out[j] = y[j] as f32;
         }
     }
 }
 
-/// The sum of the partial sums, pairwise.
-#[inline(always)]
-fn pairwise_sum(mut s: [f64; SUMS]) -> f64 {
-    let mut n = SUMS;
-    while n > 1 {
-        n /= 2;
-        for j in 0..n {
-            s[j] += s[j + n];
-        }
-    }
-    s[0]
-}
+/// Pixels computed side by side by [`Shift::lanes`].
+const LANES: usize = 8;
 
 /// `1 / n!` for `n = 0..=13`.
 const INV_FACTORIALS: [f64; 14] = {
@@ -249,6 +300,62 @@ pub(crate) fn exp_neg(x: f64) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Property: the lane-parallel interior pixels equal the pixel-by-pixel evaluation bit
+    /// for bit (several frames, a non-square window, spatial weight on and off, passes that
+    /// stop at different times per pixel).
+    #[test]
+    fn lanes_equal_pixel_by_pixel() {
+        let (w, h) = (45, 23);
+        let frames: Vec<Image<f32>> = (0..3)
+            .map(|k| {
+                Image::from_vec(
+                    w,
+                    h,
+                    (0..w * h)
+                        .map(|i| ((i * 37 + k * 11) % 29) as f32 * 1.7 + ((i as f32) * 0.1).sin())
+                        .collect(),
+                )
+                .unwrap()
+            })
+            .collect();
+        let refs: Vec<&Image<f32>> = frames.iter().collect();
+        let temporal = [0.5, 0.8, 1.0];
+        for (rows, cols, spatial_weight, hh) in [(5, 7, true, 6.0), (3, 3, false, 2.0), (1, 9, true, 20.0)] {
+            let out = mean_shift_stack(&refs, &temporal, rows, cols, hh, spatial_weight, 2.0, 10);
+            let (ar, ac) = ((rows / 2) as isize, (cols / 2) as isize);
+            let a2 = (ar.max(ac).max(1) as f64).powi(2);
+            let spatial: Vec<f64> = (-ar..=ar)
+                .flat_map(|du| (-ac..=ac).map(move |dv| (du, dv)))
+                .map(|(du, dv)| {
+                    if spatial_weight {
+                        (-0.5 * (du * du + dv * dv) as f64 / a2).exp().powf(0.5)
+                    } else {
+                        1.0
+                    }
+                })
+                .collect();
+            let shift = Shift {
+                frames: &refs,
+                temporal: &temporal,
+                spatial: &spatial,
+                row_len: cols,
+                ar,
+                ac,
+                inv_h2: 0.5 / (hh * hh),
+                passes: 10,
+            };
+            for u in 0..h {
+                for v in 0..w {
+                    assert_eq!(
+                        out.get(u, v).to_bits(),
+                        shift.pixel(u, v).to_bits(),
+                        "({u}, {v}) window {rows}x{cols}"
+                    );
+                }
+            }
+        }
+    }
 
     /// Property: `exp_neg` is within 2 ulp of `f64::exp` from 0 down to -708 (a dense sweep),
     /// and 0 from there down.
