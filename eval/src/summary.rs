@@ -37,6 +37,11 @@ impl Summary {
         });
     }
 
+    /// Our value of `metric`, if the summary has the metric and a value for it.
+    pub fn ours(&self, metric: &str) -> Option<f64> {
+        self.rows.iter().find(|r| r.metric == metric).and_then(|r| r.ours)
+    }
+
     /// Writes `summary.csv`; fails on a metric named twice.
     pub fn write(&self, path: &Path) -> Result<(), EvalError> {
         let mut seen = std::collections::HashSet::new();

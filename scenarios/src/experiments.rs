@@ -70,14 +70,20 @@ pub struct AppASmoke {
     pub runs: Vec<(AppASmokeRunFile, Scenario)>,
 }
 
-const FILE: &str = "scenarios/data/experiments/appA-smoke.toml";
+/// The text of the built-in experiment configuration `name` (`scenarios/data/experiments/
+/// <name>.toml`) and that path, for errors.
+fn builtin_config(name: &str) -> Result<(&'static str, String), ScenarioError> {
+    let file = format!("scenarios/data/experiments/{name}.toml");
+    let text = builtin_data(&format!("experiments/{name}.toml"))
+        .ok_or_else(|| ScenarioError::new(&file, None, None, "missing built-in file"))?;
+    Ok((text, file))
+}
 
 impl AppASmoke {
     /// Loads the built-in configuration.
     pub fn builtin() -> Result<Self, ScenarioError> {
-        let text = builtin_data("experiments/appA-smoke.toml")
-            .ok_or_else(|| ScenarioError::new(FILE, None, None, "missing built-in file"))?;
-        Self::from_toml(text, FILE)
+        let (text, file) = builtin_config("appA-smoke")?;
+        Self::from_toml(text, &file)
     }
 
     /// Parses and validates a configuration.
@@ -336,14 +342,11 @@ pub struct Ch4 {
     pub saffir: Scenario,
 }
 
-const CH4_FILE: &str = "scenarios/data/experiments/ch4.toml";
-
 impl Ch4 {
     /// Loads the built-in configuration.
     pub fn builtin() -> Result<Self, ScenarioError> {
-        let text = builtin_data("experiments/ch4.toml")
-            .ok_or_else(|| ScenarioError::new(CH4_FILE, None, None, "missing built-in file"))?;
-        Self::from_toml(text, CH4_FILE)
+        let (text, file) = builtin_config("ch4")?;
+        Self::from_toml(text, &file)
     }
 
     /// Parses and validates a configuration.
@@ -591,14 +594,11 @@ pub struct Ch2 {
     pub hallway: Scenario,
 }
 
-const CH2_FILE: &str = "scenarios/data/experiments/ch2.toml";
-
 impl Ch2 {
     /// Loads the built-in configuration.
     pub fn builtin() -> Result<Self, ScenarioError> {
-        let text = builtin_data("experiments/ch2.toml")
-            .ok_or_else(|| ScenarioError::new(CH2_FILE, None, None, "missing built-in file"))?;
-        Self::from_toml(text, CH2_FILE)
+        let (text, file) = builtin_config("ch2")?;
+        Self::from_toml(text, &file)
     }
 
     /// Parses and validates a configuration.
@@ -819,10 +819,8 @@ pub struct Ch3 {
 impl Ch3 {
     /// Loads the built-in configuration.
     pub fn builtin() -> Result<Self, ScenarioError> {
-        const FILE: &str = "scenarios/data/experiments/ch3.toml";
-        let text = builtin_data("experiments/ch3.toml")
-            .ok_or_else(|| ScenarioError::new(FILE, None, None, "missing built-in file"))?;
-        Self::from_toml(text, FILE)
+        let (text, file) = builtin_config("ch3")?;
+        Self::from_toml(text, &file)
     }
 
     /// Parses and validates a configuration.

@@ -33,11 +33,7 @@ fn run(tag: &str) -> Summary {
 }
 
 fn value(s: &Summary, metric: &str) -> f64 {
-    s.rows
-        .iter()
-        .find(|r| r.metric == metric)
-        .and_then(|r| r.ours)
-        .unwrap_or_else(|| panic!("no value for {metric}"))
+    s.ours(metric).unwrap_or_else(|| panic!("no value for {metric}"))
 }
 
 /// Property: the summary names every metric the issue requires, each once.

@@ -22,11 +22,7 @@ fn run(id: &str, out: &Path, shard: Option<(usize, usize)>) -> eval::Summary {
 }
 
 fn value(s: &eval::Summary, metric: &str) -> f64 {
-    s.rows
-        .iter()
-        .find(|r| r.metric == metric)
-        .and_then(|r| r.ours)
-        .unwrap_or_else(|| panic!("no value for {metric}"))
+    s.ours(metric).unwrap_or_else(|| panic!("no value for {metric}"))
 }
 
 /// Property (table 4): both methods reduce the left-right difference of every unsaturated

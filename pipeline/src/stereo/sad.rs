@@ -431,6 +431,30 @@ mod tests {
         }
     }
 
+    /// Every backend's matching equals [`brute_force`] pixel for pixel; the definition must
+    /// keep more than `min_valid` matches (else the case tests little).
+    fn assert_every_backend_equals_brute_force(
+        sad: &BiSad,
+        left: &Image<f32>,
+        right: &Image<f32>,
+        min_valid: usize,
+    ) {
+        let slow = brute_force(sad, left, right);
+        assert!(slow.valid_count() > min_valid, "test case too weak: {sad:?}");
+        for backend in Backend::available() {
+            let fast = sad.compute_with(left, right, backend).unwrap();
+            for u in 0..left.height() {
+                for v in 0..left.width() {
+                    assert_eq!(
+                        (fast.disparity.get(u, v), fast.cost.get(u, v)),
+                        (slow.disparity.get(u, v), slow.cost.get(u, v)),
+                        "{backend:?} {sad:?} at ({u}, {v})"
+                    );
+                }
+            }
+        }
+    }
+
     /// Property: on integer textures (every sum exact in f32) the running-sum matcher equals
     /// appendix B evaluated literally, pixel for pixel, for several boxes, ranges and cutoffs.
     #[test]
@@ -458,22 +482,7 @@ mod tests {
                 match_quality_cutoff: cutoff,
                 lr_tolerance: tol,
             };
-            let fast = sad.compute(&left, &right).unwrap();
-            for backend in Backend::available() {
-                let other = sad.compute_with(&left, &right, backend).unwrap();
-                assert_eq!(fast, other, "{backend:?} disagrees: {sad:?}");
-            }
-            let slow = brute_force(&sad, &left, &right);
-            assert!(slow.valid_count() > 20, "test case too weak: {sad:?}");
-            for u in 0..h {
-                for v in 0..w {
-                    assert_eq!(
-                        (fast.disparity.get(u, v), fast.cost.get(u, v)),
-                        (slow.disparity.get(u, v), slow.cost.get(u, v)),
-                        "{sad:?} at ({u}, {v})"
-                    );
-                }
-            }
+            assert_every_backend_equals_brute_force(&sad, &left, &right, 20);
         }
     }
 
@@ -500,20 +509,7 @@ mod tests {
                 match_quality_cutoff: cutoff,
                 lr_tolerance: tol,
             };
-            let slow = brute_force(&sad, &left, &right);
-            assert!(slow.valid_count() > 1000, "test case too weak: {sad:?}");
-            for backend in Backend::available() {
-                let fast = sad.compute_with(&left, &right, backend).unwrap();
-                for u in 0..h {
-                    for v in 0..w {
-                        assert_eq!(
-                            (fast.disparity.get(u, v), fast.cost.get(u, v)),
-                            (slow.disparity.get(u, v), slow.cost.get(u, v)),
-                            "{backend:?} {sad:?} at ({u}, {v})"
-                        );
-                    }
-                }
-            }
+            assert_every_backend_equals_brute_force(&sad, &left, &right, 1000);
         }
     }
 

@@ -708,7 +708,8 @@ fn write_small_scale(ch2: &Ch2, run: &SmallScaleRun, out: &mut ExperimentOutput)
             })
             .collect(),
     ));
-    let range_fig = |name: &str, ids: &[&str]| -> (String, Vec<Panel>) {
+    // One panel per test, one series per sensor signal.
+    let signal_fig = |name: &str, ids: &[&str], y: &str| -> (String, Vec<Panel>) {
         (
             name.into(),
             [("dense", dense), ("light", light)]
@@ -716,7 +717,7 @@ fn write_small_scale(ch2: &Ch2, run: &SmallScaleRun, out: &mut ExperimentOutput)
                 .map(|(n, t)| {
                     panel(
                         &format!("{n} smoke"),
-                        "range (m)",
+                        y,
                         ids.iter()
                             .enumerate()
                             .map(|(c, id)| {
@@ -729,7 +730,11 @@ fn write_small_scale(ch2: &Ch2, run: &SmallScaleRun, out: &mut ExperimentOutput)
                 .collect(),
         )
     };
-    figures.push(range_fig("figure6_hokuyo_utm30lx", &["hokuyo_utm30lx"]));
+    figures.push(signal_fig(
+        "figure6_hokuyo_utm30lx",
+        &["hokuyo_utm30lx"],
+        "range (m)",
+    ));
     figures.push((
         "figure7_ibeo_lux".into(),
         [("dense", dense), ("light", light)]
@@ -765,38 +770,17 @@ fn write_small_scale(ch2: &Ch2, run: &SmallScaleRun, out: &mut ExperimentOutput)
             })
             .collect(),
     ));
-    let image_fig = |name: &str, ids: &[&str], y: &str| -> (String, Vec<Panel>) {
-        (
-            name.into(),
-            [("dense", dense), ("light", light)]
-                .iter()
-                .map(|(n, t)| {
-                    panel(
-                        &format!("{n} smoke"),
-                        y,
-                        ids.iter()
-                            .enumerate()
-                            .map(|(c, id)| {
-                                let k = k_of(id);
-                                series(t, id, c, &move |s: &Sample| s.signals[k])
-                            })
-                            .collect(),
-                    )
-                })
-                .collect(),
-        )
-    };
-    figures.push(image_fig(
+    figures.push(signal_fig(
         "figure9_visual_cameras",
         &["hp_webcam", "kinect_rgb"],
         "edge pixels",
     ));
-    figures.push(image_fig(
+    figures.push(signal_fig(
         "figure10_kinect_depth",
         &["kinect_depth"],
         "fraction of pixels with true depth",
     ));
-    let mut thermal = image_fig(
+    let mut thermal = signal_fig(
         "figure11_thermal_cameras",
         &["flir_sc655", "flir_tau320"],
         "edge pixels",
@@ -812,12 +796,12 @@ fn write_small_scale(ch2: &Ch2, run: &SmallScaleRun, out: &mut ExperimentOutput)
         ));
     }
     figures.push(thermal);
-    figures.push(image_fig(
+    figures.push(signal_fig(
         "figure12_night_vision",
         &["atn_night_vision"],
         "edge pixels",
     ));
-    figures.push(range_fig("figure13_radar", &["micropilot_m"]));
+    figures.push(signal_fig("figure13_radar", &["micropilot_m"], "range (m)"));
     for (name, panels) in &figures {
         let cols = 2;
         let rows = panels.len().div_ceil(cols);
