@@ -128,6 +128,132 @@ fn data_range(panel: &Panel, axis: usize) -> (f64, f64) {
     }
 }
 
+/// `range` widened, where needed, to hold every finite value of the data on `axis` (a fixed
+/// range never clips data: values outside it widen it by the data's reach plus 5%).
+fn covering(range: (f64, f64), panel: &Panel, axis: usize) -> (f64, f64) {
+    let (lo, hi) = range;
+    let (dlo, dhi) = data_extent(panel, axis);
+    if !dlo.is_finite() {
+        return range;
+    }
+    let span = (hi.max(dhi) - lo.min(dlo)).max(1e-12);
+    let lo = if dlo < lo { dlo - 0.05 * span } else { lo };
+    let hi = if dhi > hi { dhi + 0.05 * span } else { hi };
+    (lo, hi)
+}
+
+/// The smallest and largest finite value on `axis` (infinite when there is none).
+fn data_extent(panel: &Panel, axis: usize) -> (f64, f64) {
+    let mut lo = f64::INFINITY;
+    let mut hi = f64::NEG_INFINITY;
+    for p in panel.series.iter().flat_map(|s| s.points.iter()) {
+        let v = if axis == 0 { p.0 } else { p.1 };
+        if v.is_finite() && p.0.is_finite() && p.1.is_finite() {
+            lo = lo.min(v);
+            hi = hi.max(v);
+        }
+    }
+    (lo, hi)
+}
+
+/// The x and y ranges a panel is drawn with, in drawing units (log10 of the data on a log axis):
+/// its fixed ranges, widened to hold every finite point, or the data's own.
+pub fn panel_axes(panel: &Panel) -> ((f64, f64), (f64, f64)) {
+    let logged;
+    let panel = if panel.x_log || panel.y_log {
+        logged = to_log_axes(panel);
+        &logged
+    } else {
+        panel
+    };
+    axes_of(panel)
+}
+
+/// [`panel_axes`] of a panel already in drawing units.
+fn axes_of(panel: &Panel) -> ((f64, f64), (f64, f64)) {
+    let x = panel
+        .x_range
+        .map(|r| covering(r, panel, 0))
+        .unwrap_or_else(|| data_range(panel, 0));
+    let y = panel
+        .y_range
+        .map(|r| covering(r, panel, 1))
+        .unwrap_or_else(|| data_range(panel, 1));
+    (x, y)
+}
+
+/// The corner of the axes whose quarter-box (35% of the width, 30% of the height) holds the
+/// fewest points: where the legend covers the least data (upper right on ties).
+pub fn legend_corner(panel: &Panel) -> SeriesLabelPosition {
+    let logged;
+    let panel = if panel.x_log || panel.y_log {
+        logged = to_log_axes(panel);
+        &logged
+    } else {
+        panel
+    };
+    let ((x0, x1), (y0, y1)) = axes_of(panel);
+    let corners = [
+        (SeriesLabelPosition::UpperRight, true, true),
+        (SeriesLabelPosition::UpperLeft, false, true),
+        (SeriesLabelPosition::LowerRight, true, false),
+        (SeriesLabelPosition::LowerLeft, false, false),
+    ];
+    let mut best = (SeriesLabelPosition::UpperRight, usize::MAX);
+    for (corner, right, upper) in corners {
+        let in_x = |x: f64| {
+            if right {
+                x >= x1 - 0.35 * (x1 - x0)
+            } else {
+                x <= x0 + 0.35 * (x1 - x0)
+            }
+        };
+        let in_y = |y: f64| {
+            if upper {
+                y >= y1 - 0.30 * (y1 - y0)
+            } else {
+                y <= y0 + 0.30 * (y1 - y0)
+            }
+        };
+        let n = panel
+            .series
+            .iter()
+            .flat_map(|s| s.points.iter())
+            .filter(|p| p.0.is_finite() && p.1.is_finite() && in_x(p.0) && in_y(p.1))
+            .count();
+        if n < best.1 {
+            best = (corner, n);
+        }
+    }
+    best.0
+}
+
+/// Width of the y label area: room for the longest tick label and the axis title beside it.
+fn y_label_area(y0: f64, y1: f64, log: bool) -> u32 {
+    let longest = [y0, y1, 0.5 * (y0 + y1)]
+        .iter()
+        .map(|&v| {
+            let v = if log { 10f64.powf(v) } else { v };
+            format!("{v:.2}")
+                .trim_end_matches('0')
+                .trim_end_matches('.')
+                .len()
+        })
+        .max()
+        .unwrap_or(4);
+    (32 + 8 * longest as u32).clamp(50, 110)
+}
+
+/// Line style of the `k`-th line series of a panel: solid, dashed or short-dashed, so that lines
+/// lying on one another stay distinguishable where colour alone would not tell them apart.
+fn dash_of(k: usize) -> Option<(u32, u32)> {
+    match k % 3 {
+        0 => None,
+        1 => Some((9, 5)),
+        _ => Some((3, 3)),
+    }
+}
+
 /// Draws `panels` on a `rows` x `cols` grid into a PNG of `size` pixels.
 pub fn line_chart(
     path: &Path,
@@ -175,8 +301,7 @@ fn draw_panel(
     } else {
         panel
     };
-    let (x0, x1) = panel.x_range.unwrap_or_else(|| data_range(panel, 0));
-    let (y0, y1) = panel.y_range.unwrap_or_else(|| data_range(panel, 1));
+    let ((x0, x1), (y0, y1)) = axes_of(panel);
     let tick = |v: f64, log: bool| {
         if log {
             let x = 10f64.powf(v);
@@ -197,7 +322,7 @@ fn draw_panel(
         .caption(&panel.title, ("sans-serif", 18))
         .margin(12)
         .x_label_area_size(40)
-        .y_label_area_size(60)
+        .y_label_area_size(y_label_area(y0, y1, y_log))
         .build_cartesian_2d(x0..x1, y0..y1)
         .map_err(|e| e.to_string())?;
     let mut mesh = chart.configure_mesh();
@@ -211,10 +336,19 @@ fn draw_panel(
         mesh.y_label_formatter(&y_fmt);
     }
     mesh.draw().map_err(|e| e.to_string())?;
+    let mut line_index = 0usize;
+    let mut marker_index = 0usize;
     for s in &panel.series {
         let color = PALETTE[s.color % PALETTE.len()];
         let width = if s.thin { 1 } else { 2 };
         let marker = if s.thin { 2 } else { 4 };
+        let dash = if s.markers { None } else { dash_of(line_index) };
+        let shape = marker_index % 3;
+        if s.markers {
+            marker_index += 1;
+        } else {
+            line_index += 1;
+        }
         // Split at non-finite points so gaps are gaps.
         let mut runs: Vec<Vec<(f64, f64)>> = vec![Vec::new()];
         for &(x, y) in &s.points {
@@ -228,19 +362,37 @@ fn draw_panel(
         }
         let mut first = true;
         for run in runs.into_iter().filter(|r| !r.is_empty()) {
-            let drawn = if s.markers {
-                chart
+            let style = color.stroke_width(width);
+            let drawn = match (s.markers, dash, shape) {
+                (true, _, 0) => chart
                     .draw_series(run.iter().map(|&p| Circle::new(p, marker, color.filled())))
-                    .map_err(|e| e.to_string())?
-            } else {
-                chart
-                    .draw_series(LineSeries::new(run, color.stroke_width(width)))
-                    .map_err(|e| e.to_string())?
+                    .map_err(|e| e.to_string())?,
+                (true, _, 1) => chart
+                    .draw_series(
+                        run.iter()
+                            .map(|&p| TriangleMarker::new(p, marker + 1, color.filled())),
+                    )
+                    .map_err(|e| e.to_string())?,
+                (true, _, _) => chart
+                    .draw_series(run.iter().map(|&p| Cross::new(p, marker, color.stroke_width(2))))
+                    .map_err(|e| e.to_string())?,
+                (false, None, _) => chart
+                    .draw_series(LineSeries::new(run, style))
+                    .map_err(|e| e.to_string())?,
+                (false, Some((on, off)), _) => chart
+                    .draw_series(DashedLineSeries::new(run, on, off, style))
+                    .map_err(|e| e.to_string())?,
             };
             if first && !s.name.is_empty() {
-                drawn
-                    .label(s.name.clone())
-                    .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2)));
+                let (on, off) = dash.unwrap_or((20, 1));
+                drawn.label(s.name.clone()).legend(move |(x, y)| {
+                    plotters::element::DashedPathElement::new(
+                        vec![(x, y), (x + 20, y)],
+                        on,
+                        off,
+                        color.stroke_width(2),
+                    )
+                });
             }
             first = false;
         }
@@ -251,7 +403,7 @@ fn draw_panel(
             .label_font(("sans-serif", 13))
             .background_style(WHITE.mix(0.85))
             .border_style(BLACK)
-            .position(SeriesLabelPosition::UpperRight)
+            .position(legend_corner(panel))
             .draw()
             .map_err(|e| e.to_string())?;
     }
@@ -284,20 +436,35 @@ pub fn bar_chart(
     draw_grid(path, panels, rows, cols, size, draw_bars)
 }
 
+/// The y range a bar panel is drawn with: its fixed range widened to hold every bar (and 0), or
+/// 0 to 1.4 times the tallest bar (headroom for the legend).
+pub fn bar_axis(panel: &BarPanel) -> (f64, f64) {
+    let values = panel
+        .series
+        .iter()
+        .flat_map(|(_, v)| v.iter().flatten())
+        .filter(|v| v.is_finite());
+    let top = values.clone().fold(0.0f64, |m, &v| m.max(v));
+    let bottom = values.fold(0.0f64, |m, &v| m.min(v));
+    match panel.y_range {
+        Some((lo, hi)) => {
+            let span = (hi.max(top) - lo.min(bottom)).max(1e-12);
+            (
+                if bottom < lo { bottom - 0.05 * span } else { lo },
+                if top > hi { top + 0.05 * span } else { hi },
+            )
+        }
+        None => (bottom.min(0.0) * 1.4, if top > 0.0 { top * 1.4 } else { 1.0 }),
+    }
+}
+
 fn draw_bars(
     panel: &BarPanel,
     area: &DrawingArea<BitMapBackend, plotters::coord::Shift>,
 ) -> Result<(), String> {
     let n = panel.categories.len().max(1);
-    let top = panel
-        .series
-        .iter()
-        .flat_map(|(_, v)| v.iter().flatten())
-        .fold(0.0f64, |m, &v| if v.is_finite() { m.max(v) } else { m });
-    // Headroom above the bars for the legend.
-    let (y0, y1) = panel
-        .y_range
-        .unwrap_or((0.0, if top > 0.0 { top * 1.4 } else { 1.0 }));
+    // Headroom above the bars for the legend; a fixed range is widened to hold every bar.
+    let (y0, y1) = bar_axis(panel);
     let categories = panel.categories.clone();
     let mut chart = ChartBuilder::on(area)
         .caption(&panel.title, ("sans-serif", 18))
@@ -332,7 +499,10 @@ fn draw_bars(
             .filter_map(|(i, v)| v.filter(|v| v.is_finite()).map(|v| (i, v)))
             .map(|(i, v)| {
                 let x0 = i as f64 - 0.4 + j as f64 * width;
-                Rectangle::new([(x0, y0), (x0 + width * 0.9, v.clamp(y0, y1))], color.filled())
+                Rectangle::new(
+                    [(x0, 0.0f64.clamp(y0, y1)), (x0 + width * 0.9, v)],
+                    color.filled(),
+                )
             })
             .collect();
         chart
@@ -350,4 +520,77 @@ fn draw_bars(
         .draw()
         .map_err(|e| e.to_string())?;
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn panel(points: Vec<(f64, f64)>, y_range: Option<(f64, f64)>, y_log: bool) -> Panel {
+        Panel {
+            series: vec![Series {
+                points,
+                ..Default::default()
+            }],
+            y_range,
+            y_log,
+            ..Default::default()
+        }
+    }
+
+    fn within(((x0, x1), (y0, y1)): ((f64, f64), (f64, f64)), p: &Panel) -> bool {
+        let p = if p.x_log || p.y_log {
+            to_log_axes(p)
+        } else {
+            p.clone()
+        };
+        p.series
+            .iter()
+            .flat_map(|s| s.points.iter())
+            .filter(|q| q.0.is_finite() && q.1.is_finite())
+            .all(|q| q.0 >= x0 && q.0 <= x1 && q.1 >= y0 && q.1 <= y1)
+    }
+
+    /// Property: every finite point lies within the axes it is drawn on, with a fixed range that
+    /// is too small (figure 74's [0, 1] with inaccuracies up to 1.35), on a log axis, and without
+    /// a fixed range; a fixed range that holds the data is kept as given.
+    #[test]
+    fn every_point_lies_within_its_axes() {
+        let pts = vec![(0.0, 0.2), (1.0, 1.35), (2.0, -0.1), (3.0, f64::NAN)];
+        for p in [
+            panel(pts.clone(), Some((0.0, 1.0)), false),
+            panel(pts.clone(), None, false),
+            panel(vec![(0.0, 1.0), (1.0, 5e4), (2.0, 0.0)], Some((1.0, 1e3)), true),
+        ] {
+            let axes = panel_axes(&p);
+            assert!(within(axes, &p), "{axes:?} clips a point");
+        }
+        let p = panel(vec![(0.0, 0.2), (1.0, 0.9)], Some((0.0, 1.0)), false);
+        assert_eq!(panel_axes(&p).1, (0.0, 1.0));
+        let bars = BarPanel {
+            series: vec![("a".into(), vec![Some(3.0), Some(-1.0), None])],
+            categories: vec!["x".into(), "y".into(), "z".into()],
+            y_range: Some((0.0, 2.0)),
+            ..Default::default()
+        };
+        let (lo, hi) = bar_axis(&bars);
+        assert!(lo <= -1.0 && hi >= 3.0, "{lo} {hi}");
+    }
+
+    /// Property: the legend goes to the corner with the fewest points.
+    #[test]
+    fn legend_avoids_the_data() {
+        // Points crowd the upper right; the lower left is empty.
+        let mut pts: Vec<(f64, f64)> = (0..20)
+            .map(|k| (9.0 + 0.05 * k as f64, 9.0 + 0.05 * k as f64))
+            .collect();
+        pts.extend([(0.0, 5.0), (10.0, 0.0), (5.0, 10.0), (0.0, 10.0), (10.0, 10.0)]);
+        pts.push((0.0, 0.0 + 5.0));
+        let p = panel(pts, None, false);
+        let corner = legend_corner(&p);
+        assert!(
+            matches!(corner, SeriesLabelPosition::LowerLeft),
+            "legend not in the empty corner"
+        );
+    }
 }

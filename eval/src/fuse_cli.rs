@@ -1,7 +1,7 @@
 //! The fusion process on recorded data: `smokebench fuse`.
 
 use crate::EvalError;
-use crate::fusion_view::{slice_image, write_rgb};
+use crate::fusion_view::{slice_image, slice_origin, with_metre_axes, write_rgb};
 use crate::output::atomic_write;
 use pipeline::fusion::{
     CurveFit, Frame, FrameFusion, Fusion, FusionSpace, OutlierFilter, ThresholdCurve, Variant, VoxelState,
@@ -176,7 +176,14 @@ pub fn run_fuse(args: &FuseArgs) -> Result<Vec<PathBuf>, EvalError> {
     };
     for z in heights {
         let path = args.out.join(format!("slice_z{z:.2}.png"));
-        write_rgb(&path, &slice_image(&fusion.space, &fused.states, z, 40.0))?;
+        write_rgb(
+            &path,
+            &with_metre_axes(
+                &slice_image(&fusion.space, &fused.states, z, 40.0),
+                slice_origin(&fusion.space),
+                40.0,
+            )?,
+        )?;
         written.push(path);
     }
     Ok(written)

@@ -65,6 +65,125 @@ fn blend(a: [u8; 3], b: [u8; 3]) -> [u8; 3] {
     std::array::from_fn(|i| ((a[i] as u16 + b[i] as u16) / 2) as u8)
 }
 
+/// Draws `text` on `img` at pixel `(x, y)` (top left) in the embedded font.
+fn draw_texts(img: &mut image::RgbImage, texts: &[(String, i32, i32, u32)]) -> Result<(), EvalError> {
+    use plotters::prelude::*;
+    let fail = |m: String| EvalError::Figure {
+        path: std::path::PathBuf::from("fusion view"),
+        message: m,
+    };
+    crate::figures::register_font().map_err(fail)?;
+    let (w, h) = img.dimensions();
+    let backend = BitMapBackend::with_buffer(img.as_mut(), (w, h));
+    let root = backend.into_drawing_area();
+    for (text, x, y, size) in texts {
+        root.draw(&Text::new(
+            text.clone(),
+            (*x, *y),
+            ("sans-serif", *size as f64).into_font().color(&BLACK),
+        ))
+        .map_err(|e| fail(e.to_string()))?;
+    }
+    root.present().map_err(|e| fail(e.to_string()))?;
+    Ok(())
+}
+
+/// The world (x, y) of the lower-left corner of the slice images of `space`, m.
+pub fn slice_origin(space: &FusionSpace) -> [f64; 2] {
+    let outer = &space.levels()[space.levels().len() - 1];
+    [outer.origin[0], outer.origin[1]]
+}
+
+/// A top-down view framed by axes in metres: ticks every metre along x (bottom) and y (left),
+/// labelled with the world coordinate; `origin_m` is the world (x, y) of the image's lower-left
+/// corner.
+pub fn with_metre_axes(
+    view: &image::RgbImage,
+    origin_m: [f64; 2],
+    px_per_m: f64,
+) -> Result<image::RgbImage, EvalError> {
+    let (left, bottom, top, right) = (34u32, 30u32, 16u32, 8u32);
+    let (w, h) = view.dimensions();
+    let mut img = image::RgbImage::from_pixel(w + left + right, h + top + bottom, image::Rgb(OUTSIDE));
+    image::imageops::overlay(&mut img, view, i64::from(left), i64::from(top));
+    let mut texts = Vec::new();
+    let tick = image::Rgb([0, 0, 0]);
+    let first_x = origin_m[0].ceil() as i64;
+    let last_x = (origin_m[0] + w as f64 / px_per_m).floor() as i64;
+    for xm in first_x..=last_x {
+        let px = left as i64 + ((xm as f64 - origin_m[0]) * px_per_m).round() as i64;
+        for dy in 0..5 {
+            if (0..img.width() as i64).contains(&px) {
+                img.put_pixel(px as u32, top + h + dy, tick);
+            }
+        }
+        texts.push((format!("{xm}"), px as i32 - 4, (top + h + 6) as i32, 11));
+    }
+    let first_y = origin_m[1].ceil() as i64;
+    let last_y = (origin_m[1] + h as f64 / px_per_m).floor() as i64;
+    for ym in first_y..=last_y {
+        // y up: image row 0 is the largest y.
+        let py = top as i64 + h as i64 - ((ym as f64 - origin_m[1]) * px_per_m).round() as i64;
+        for dx in 0..5 {
+            if (0..img.height() as i64).contains(&py) {
+                img.put_pixel(left - 1 - dx, py as u32, tick);
+            }
+        }
+        texts.push((format!("{ym}"), 6, py as i32 - 6, 11));
+    }
+    texts.push((
+        "x (m)".into(),
+        (left + w / 2) as i32 - 12,
+        (top + h + 17) as i32,
+        11,
+    ));
+    texts.push(("y (m)".into(), 2, 0, 11));
+    draw_texts(&mut img, &texts)?;
+    Ok(img)
+}
+
+/// An occupied view with the scale of its shading below it: lighter is closer, from 0 to
+/// `max_m` metres (the shading of [`occupied_view`]).
+pub fn with_distance_scale(view: &image::RgbImage, max_m: f64) -> Result<image::RgbImage, EvalError> {
+    let (w, h) = view.dimensions();
+    let bar = 10u32;
+    let mut img = image::RgbImage::from_pixel(w, h + bar + 18, image::Rgb(OUTSIDE));
+    image::imageops::overlay(&mut img, view, 0, 0);
+    let x0 = 4u32;
+    let x1 = w.saturating_sub(4).max(x0 + 1);
+    for x in x0..x1 {
+        let d = (x - x0) as f64 / (x1 - x0) as f64 * max_m;
+        let shade = distance_shade(d, max_m);
+        for y in h + 3..h + 3 + bar {
+            img.put_pixel(x, y, image::Rgb([shade, shade, shade]));
+        }
+    }
+    let mut texts = Vec::new();
+    let step = if max_m > 6.0 { 3.0 } else { 1.0 };
+    let mut d = 0.0;
+    while d <= max_m + 1e-9 {
+        let x = x0 as f64 + d / max_m * (x1 - x0) as f64;
+        texts.push((format!("{d:.0}"), x as i32 - 3, (h + bar + 4) as i32, 11));
+        d += step;
+    }
+    texts.push((
+        "distance (m)".into(),
+        (w / 2) as i32 - 30,
+        (h + bar + 4) as i32,
+        11,
+    ));
+    draw_texts(&mut img, &texts)?;
+    Ok(img)
+}
+
+/// The grey level of an occupied voxel `d` metres from the eye (lighter when closer).
+fn distance_shade(d: f64, max_m: f64) -> u8 {
+    (255.0 * (1.0 - (d / max_m).min(1.0)).powf(0.7)).clamp(40.0, 255.0) as u8
+}
+
+/// Reach of the shading of [`occupied_view`], m.
+pub const VIEW_SHADE_M: f64 = 9.0;
+
 /// Writes an RGB image as PNG (atomically).
 pub fn write_rgb(path: &Path, img: &image::RgbImage) -> Result<(), EvalError> {
     atomic_write(path, |p| img.save(p).map_err(|e| EvalError::io(p, e)))
@@ -177,7 +296,7 @@ pub fn occupied_view(
                     });
                 }
                 if nearest.is_finite() {
-                    let shade = (255.0 * (1.0 - (nearest / 9.0).min(1.0)).powf(0.7)).clamp(40.0, 255.0) as u8;
+                    let shade = distance_shade(nearest, VIEW_SHADE_M);
                     let i = px as usize * 3;
                     row[i..i + 3].copy_from_slice(&[shade, shade, shade]);
                 }

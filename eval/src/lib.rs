@@ -19,6 +19,7 @@ pub mod pipeline_cli;
 pub mod progress;
 pub mod render;
 pub mod report;
+pub mod scorecard;
 pub mod summary;
 
 pub use error::EvalError;

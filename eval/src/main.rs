@@ -14,6 +14,10 @@ struct Cli {
     /// Worker threads (default: all cores). Results do not depend on it.
     #[arg(long, global = true, value_parser = clap::value_parser!(u16).range(1..))]
     threads: Option<u16>,
+    /// Override a constant of scenarios/data/constants.toml for this run, NAME=VALUE
+    /// (repeatable; recorded in each result's run.toml).
+    #[arg(long = "constant", global = true, value_parser = parse_constant)]
+    constants: Vec<(String, f64)>,
     #[command(subcommand)]
     command: Command,
 }
@@ -227,6 +231,20 @@ fn parse_shard(s: &str) -> Result<(usize, usize), String> {
     Ok((k, n))
 }
 
+fn parse_constant(s: &str) -> Result<(String, f64), String> {
+    let (name, value) = s
+        .split_once('=')
+        .ok_or_else(|| format!("'{s}' is not NAME=VALUE (a constant of scenarios/data/constants.toml)"))?;
+    let v: f64 = value
+        .trim()
+        .parse()
+        .map_err(|_| format!("'{value}' is not a number"))?;
+    if !v.is_finite() {
+        return Err(format!("'{value}' is not a finite number"));
+    }
+    Ok((name.trim().to_string(), v))
+}
+
 fn scale(quick: bool, full: bool) -> Scale {
     if quick {
         Scale::Quick
@@ -283,6 +301,15 @@ fn run(cli: Cli) -> Result<()> {
             .num_threads(usize::from(n))
             .build_global()
             .context("cannot set up the thread pool")?;
+    }
+    if !cli.constants.is_empty() {
+        let mut overrides = std::collections::BTreeMap::new();
+        for (name, v) in &cli.constants {
+            if overrides.insert(name.clone(), *v).is_some() {
+                anyhow::bail!("--constant {name} is given twice");
+            }
+        }
+        scenarios::constants::set_overrides(&overrides)?;
     }
     match cli.command {
         Command::List { scenarios: true } => {
@@ -369,7 +396,16 @@ fn run(cli: Cli) -> Result<()> {
             }
         }
         Command::Merge { shards, out } => {
-            let path = eval::experiments::ch3::merge_sweeps(&shards, &out)?;
+            let first = shards
+                .first()
+                .map(|d| eval::experiments::run_meta(d))
+                .transpose()?;
+            let path = match first {
+                Some((id, _, _)) if id == "sensitivity" => {
+                    eval::experiments::sensitivity::merge(&shards, &out)?
+                }
+                _ => eval::experiments::ch3::merge_sweeps(&shards, &out)?,
+            };
             eprintln!("merged {} shards into {}", shards.len(), path.display());
         }
         Command::Report { out } => {

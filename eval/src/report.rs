@@ -2,6 +2,7 @@
 //! they differ, its notes and its figures.
 
 use crate::output::atomic_write;
+use crate::scorecard::{Evidence, SIMILAR, Scorecard, VISIBILITY_FACTOR, Verdict};
 use crate::summary::format_number;
 use crate::{EvalError, Summary, SummaryRow};
 use std::fmt::Write as _;
@@ -28,8 +29,38 @@ pub fn differs(row: &SummaryRow) -> Option<f64> {
     (abs > 0.02 && rel > 0.10).then_some(rel)
 }
 
-/// Writes `out_dir/REPORT.md` from every experiment folder found in `out_dir` (registry order
-/// first, then any others alphabetically).
+/// True when a row's value repeats an input taken from the seed (its note says `by construction`).
+pub fn by_construction(row: &SummaryRow) -> bool {
+    row.note.contains("by construction")
+}
+
+/// True when a row is a wall-clock timing (its note says `wall clock`): reported in the timing
+/// table, never compared.
+pub fn is_timing(row: &SummaryRow) -> bool {
+    row.note.contains("wall clock")
+}
+
+/// Counts of the metrics with both values: (agree, differ, by construction).
+pub fn agreement_counts<'a>(rows: impl IntoIterator<Item = &'a SummaryRow>) -> (usize, usize, usize) {
+    let mut counts = (0, 0, 0);
+    for r in rows {
+        if r.seed.is_none() || r.ours.is_none() || is_timing(r) {
+            continue;
+        }
+        if by_construction(r) {
+            counts.2 += 1;
+        } else if differs(r).is_some() {
+            counts.1 += 1;
+        } else {
+            counts.0 += 1;
+        }
+    }
+    counts
+}
+
+/// Writes `out_dir/REPORT.md` and `out_dir/scorecard.csv` from every experiment folder found in
+/// `out_dir` (registry order first, then any others alphabetically): the scorecard first, then
+/// each experiment's metrics, notes and figures, the scorecard's rules, and the wall-clock timings.
 pub fn write_report(out_dir: &Path, header_note: &str) -> Result<(), EvalError> {
     let mut ids: Vec<String> = crate::experiments::all()
         .iter()
@@ -46,15 +77,86 @@ pub fn write_report(out_dir: &Path, header_note: &str) -> Result<(), EvalError> 
     others.sort();
     ids.extend(others);
 
+    let evidence = Evidence::load(out_dir)?;
+    let mut card = Scorecard::score(&evidence);
+    let sensitivity = out_dir.join("sensitivity");
+    if sensitivity.join("runs.csv").is_file() {
+        let rows = crate::experiments::sensitivity::read_runs(&sensitivity)?;
+        card.attach_robustness(&crate::experiments::sensitivity::robust_fractions(
+            &crate::experiments::sensitivity::jobs(),
+            &rows,
+        ));
+    }
+    card.write_csv(&out_dir.join("scorecard.csv"))?;
+
     let mut md = String::new();
     md.push_str("# smokebench results\n\n");
     md.push_str(header_note);
-    md.push_str("\n\nEach section gives an experiment's metrics with our value beside the dissertation's \
-                 (the `seed` column, empty where the dissertation gives no number), a list of the metrics where \
-                 the two differ by more than 10% (and 0.02 absolute) with the reason noted, the experiment's notes, \
-                 and its figures. Every number and figure here is computed by the run.\n\n");
-    for id in &ids {
-        md.push_str(&experiment_section(out_dir, id)?);
+    md.push_str("\n\n## What this reproduction shows\n\n");
+    md.push_str(&card.findings());
+    md.push_str("\n\n## Scorecard\n\n");
+    let _ = writeln!(
+        md,
+        "Each claim of the seed is tested by checks on our metrics; the verdict is computed from them ({}). \
+         Fractions are \"similar\" within {} (the seed's \"within 5%\"), visibility thresholds agree within a \
+         factor {} (the seed calls its 4 m and 5 m LIDAR onsets similar). The rule and each check of every \
+         claim are listed under [Scorecard rules](#scorecard-rules); the same table is `scorecard.csv`. \
+         `robust` is the claim's `robust_fraction`: the share of the `sensitivity` runs (each uncertain \
+         constant at the low and the high end of its range, quick scale) keeping the verdict of that \
+         experiment's baseline run; empty when no sensitivity run is in the folder.\n",
+        Verdict::RULE,
+        SIMILAR,
+        VISIBILITY_FACTOR
+    );
+    md.push_str(&card.markdown_table());
+
+    let summaries: Vec<(String, Summary)> = ids
+        .iter()
+        .map(|id| Summary::read(&out_dir.join(id).join("summary.csv")).map(|s| (id.clone(), s)))
+        .collect::<Result<_, _>>()?;
+    let (agree, differ, built) = agreement_counts(summaries.iter().flat_map(|(_, s)| s.rows.iter()));
+    let _ = writeln!(
+        md,
+        "\n## Metrics beside the seed's numbers\n\n\
+         Of the {} metrics with a seed value, {agree} agree within 10% (or 0.02) and {differ} differ; {built} more \
+         repeat an input taken from the seed (their notes say `by construction`) and are left out of both counts.\n",
+        agree + differ + built
+    );
+    md.push_str(
+        "Each section below gives an experiment's metrics with our value beside the dissertation's \
+         (the `seed` column, empty where the dissertation gives no number), a list of the metrics where \
+         the two differ by more than 10% (and 0.02 absolute) with the reason noted, the experiment's notes, \
+         and its figures. Every number and figure here is computed by the run; wall-clock timings are in \
+         their own table at the end.\n\n",
+    );
+    for (id, summary) in &summaries {
+        md.push_str(&experiment_section(out_dir, id, summary)?);
+    }
+    md.push_str("## Scorecard rules\n\n");
+    md.push_str(&card.markdown_details());
+    let timings: Vec<(&str, &SummaryRow)> = summaries
+        .iter()
+        .flat_map(|(id, s)| {
+            s.rows
+                .iter()
+                .filter(|r| is_timing(r))
+                .map(move |r| (id.as_str(), r))
+        })
+        .collect();
+    if !timings.is_empty() {
+        md.push_str(
+            "\n## Wall-clock timings\n\nMeasured on the machine of the run; not results, never compared.\n\n",
+        );
+        md.push_str("| experiment | metric | ours | unit |\n|---|---|---:|---|\n");
+        for (id, r) in timings {
+            let _ = writeln!(
+                md,
+                "| {id} | `{}` | {} | {} |",
+                r.metric,
+                r.ours.map(format_number).unwrap_or_default(),
+                r.unit
+            );
+        }
     }
     let path = out_dir.join("REPORT.md");
     atomic_write(&path, |tmp| {
@@ -62,9 +164,8 @@ pub fn write_report(out_dir: &Path, header_note: &str) -> Result<(), EvalError> 
     })
 }
 
-fn experiment_section(out_dir: &Path, id: &str) -> Result<String, EvalError> {
+fn experiment_section(out_dir: &Path, id: &str, summary: &Summary) -> Result<String, EvalError> {
     let dir = out_dir.join(id);
-    let summary = Summary::read(&dir.join("summary.csv"))?;
     let description = crate::experiments::find(id)
         .map(|e| e.description())
         .unwrap_or("");
@@ -78,7 +179,7 @@ fn experiment_section(out_dir: &Path, id: &str) -> Result<String, EvalError> {
         let _ = writeln!(s, "Run: `{}`\n", line.join("`, `"));
     }
     s.push_str("| metric | ours | seed | unit | note |\n|---|---:|---:|---|---|\n");
-    for r in &summary.rows {
+    for r in summary.rows.iter().filter(|r| !is_timing(r)) {
         let _ = writeln!(
             s,
             "| `{}` | {} | {} | {} | {} |",
@@ -92,27 +193,29 @@ fn experiment_section(out_dir: &Path, id: &str) -> Result<String, EvalError> {
     let differing: Vec<(&SummaryRow, f64)> = summary
         .rows
         .iter()
+        .filter(|r| !by_construction(r) && !is_timing(r))
         .filter_map(|r| differs(r).map(|d| (r, d)))
         .collect();
-    let with_seed = summary
-        .rows
-        .iter()
-        .filter(|r| r.seed.is_some() && r.ours.is_some())
-        .count();
+    let (agree, differ, built) = agreement_counts(&summary.rows);
+    let with_seed = agree + differ + built;
     if with_seed == 0 {
         s.push_str("\nThe seed gives no number for these metrics; its claims are set beside ours in the notes below.\n");
     } else if differing.is_empty() {
-        s.push_str("\nEvery metric with a seed value is within 10% (or 0.02) of it.\n");
+        let _ = writeln!(
+            s,
+            "\nEvery metric with a seed value is within 10% (or 0.02) of it{}.",
+            if built > 0 {
+                format!(" ({built} of them by construction)")
+            } else {
+                String::new()
+            }
+        );
     } else {
         let _ = writeln!(
             s,
-            "\n**Where ours differs from the seed** ({} of {} metrics with a seed value):\n",
-            differing.len(),
-            summary
-                .rows
-                .iter()
-                .filter(|r| r.seed.is_some() && r.ours.is_some())
-                .count()
+            "\n**Where ours differs from the seed** ({differ} of the {} metrics with a seed value that are not by \
+             construction; {built} by construction):\n",
+            agree + differ
         );
         for (r, rel) in differing {
             let change = if rel.is_finite() {
@@ -169,6 +272,19 @@ mod tests {
             unit: String::new(),
             note: note.into(),
         }
+    }
+
+    /// Property: agreement counts leave out rows without both values, timings, and rows by
+    /// construction, which are counted apart.
+    #[test]
+    fn counts_exclude_construction_and_timings() {
+        let rows = [
+            row(1.0, 1.05, ""),
+            row(1.0, 2.0, ""),
+            row(1.0, 2.0, "built from the seed's readings, so by construction"),
+            row(3.0, 9.0, "filter time (wall clock; not a result to compare)"),
+        ];
+        assert_eq!(agreement_counts(&rows), (1, 1, 1));
     }
 
     /// Property: values differ beyond 10% and 0.02; a bound is met on its side only.

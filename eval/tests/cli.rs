@@ -783,3 +783,108 @@ fn render_is_staged() {
     assert!(!o.status.success());
     assert!(!missing.exists(), "a failed render created its output folder");
 }
+
+/// Property: `--constant` refuses an unknown name, a non-number and a value the builder cannot
+/// use, each in one line; a valid override changes the run and is recorded in its run.toml.
+#[test]
+fn constants_are_overridden_and_recorded() {
+    let o = smokebench(&[
+        "--constant",
+        "no.such=1",
+        "run",
+        "ch3-alignment",
+        "--quick",
+        "--out",
+        "/nonexistent",
+    ]);
+    assert_one_line_error(&o, "unknown constant 'no.such'");
+    let o = smokebench(&["--constant", "lwir.netd_k=abc", "run", "ch3-alignment", "--quick"]);
+    assert_one_line_error(&o, "'abc' is not a number");
+    let dir = temp_dir("constants");
+    let out = dir.to_string_lossy().to_string();
+    let o = smokebench(&[
+        "--constant",
+        "lwir.netd_k=-1",
+        "run",
+        "ch3-alignment",
+        "--quick",
+        "--out",
+        &out,
+    ]);
+    assert_one_line_error(
+        &o,
+        "constants.toml: field lwir.netd_k: -1 must be a finite number > 0",
+    );
+    assert!(files_under(&dir).is_empty(), "a refused run left files behind");
+    let base = dir.join("base");
+    let noisy = dir.join("noisy");
+    let o = smokebench(&[
+        "run",
+        "ch3-alignment",
+        "--quick",
+        "--out",
+        &base.to_string_lossy(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let o = smokebench(&[
+        "--constant",
+        "lwir.netd_k=0.2",
+        "run",
+        "ch3-alignment",
+        "--quick",
+        "--out",
+        &noisy.to_string_lossy(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let read =
+        |d: &Path, f: &str| std::fs::read_to_string(d.join("ch3-alignment").join(f)).unwrap_or_default();
+    assert_ne!(
+        read(&base, "summary.csv"),
+        read(&noisy, "summary.csv"),
+        "NETD did not reach the cameras"
+    );
+    assert!(read(&noisy, "run.toml").contains("[constants]\n\"lwir.netd_k\" = 0.2"));
+    assert!(!read(&base, "run.toml").contains("[constants]"));
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+/// Property: a sensitivity shard writes only its jobs, with the contract's columns; merging an
+/// incomplete set of shards is refused and writes nothing.
+#[test]
+fn sensitivity_shards_and_merge_refuses_a_partial_set() {
+    let dir = temp_dir("sensitivity");
+    let shard = dir.join("s19");
+    let o = smokebench(&[
+        "run",
+        "sensitivity",
+        "--quick",
+        "--shard",
+        "19/19",
+        "--out",
+        &shard.to_string_lossy(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let folder = shard.join("sensitivity");
+    let text = std::fs::read_to_string(folder.join("sensitivity.csv")).unwrap_or_default();
+    assert!(
+        text.starts_with("constant,value,claim,metric,verdict\n"),
+        "{text}"
+    );
+    let runs = std::fs::read_to_string(folder.join("runs.csv")).unwrap_or_default();
+    assert!(runs.lines().count() > 1);
+    assert!(runs.lines().skip(1).all(|l| l.starts_with("18,")), "{runs}");
+    assert!(
+        !folder.join(".runs").exists(),
+        "the job's scratch runs were left behind"
+    );
+    let merged = dir.join("merged");
+    let o = smokebench(&[
+        "merge",
+        &folder.to_string_lossy(),
+        "--out",
+        &merged.to_string_lossy(),
+    ]);
+    assert_one_line_error(&o, "of the 19 jobs of sensitivity are missing");
+    assert!(!merged.join("sensitivity").exists());
+    std::fs::remove_dir_all(&dir).ok();
+}

@@ -363,6 +363,7 @@ fn build(raw: ScenarioFile, ctx: &Ctx) -> Result<Scenario, ScenarioError> {
                             ),
                         ));
                     };
+                    apply_lidar_constants(&r.model, &mut model)?;
                     if let Some(n) = r.sub_rays {
                         if !sim::lidar::is_hexagonal_count(n) {
                             return Err(ctx.err(
@@ -591,6 +592,7 @@ fn heating(
             .start_s
             .map_or(Ok(d.start_s), |v| ctx.finite(&f("start_s"), v))?,
         source_element_m: positive("source_element_m", t.source_element_m, d.source_element_m)?,
+        convection_scale: positive_constant("thermal.convection_scale")?,
         texture: match &t.texture {
             Some(x) if x.enabled == Some(false) => None,
             x => {
@@ -900,7 +902,45 @@ fn camera(c: &CameraFile, name: &str, field: &str, ctx: &Ctx) -> Result<CameraMo
     })
 }
 
-/// The model's preset with the file's overrides.
+/// An error in a value of the constants table (or its override).
+fn constant_error(name: &str, message: impl Into<String>) -> ScenarioError {
+    ScenarioError::new(crate::constants::FILE, None, Some(name), message)
+}
+
+/// A positive constant of the table.
+fn positive_constant(name: &str) -> Result<f64, ScenarioError> {
+    let v = crate::constants::known(name);
+    if v.is_finite() && v > 0.0 {
+        Ok(v)
+    } else {
+        Err(constant_error(name, format!("{v} must be a finite number > 0")))
+    }
+}
+
+/// The LIDAR constants of the table (`lidar.<family>.*`) on a preset of that family.
+fn apply_lidar_constants(model_name: &str, model: &mut sim::lidar::LidarModel) -> Result<(), ScenarioError> {
+    let family = match model_name {
+        "utm30lx" | "utm30lx_ew" => "utm30lx",
+        "ibeo_lux" => "ibeo_lux",
+        _ => return Ok(()),
+    };
+    let name = format!("lidar.{family}.full_overlap_m");
+    let overlap = positive_constant(&name)?;
+    if overlap <= model.blind_range_m {
+        return Err(constant_error(
+            &name,
+            format!("{overlap} must exceed the blind range {} m", model.blind_range_m),
+        ));
+    }
+    model.full_overlap_m = overlap;
+    if family == "utm30lx" {
+        let d = positive_constant("lidar.utm30lx.divergence_deg")?;
+        model.divergence_deg = [d, d];
+    }
+    Ok(())
+}
+
+/// The model's preset with the constants table's values and the file's overrides.
 fn camera_params(c: &CameraFile, field: &str, ctx: &Ctx) -> Result<CameraParams, ScenarioError> {
     let f = |n: &str| format!("{field}.{n}");
     let Some(mut params) = preset(&c.model) else {
@@ -942,6 +982,17 @@ fn camera_params(c: &CameraFile, field: &str, ctx: &Ctx) -> Result<CameraParams,
     ];
     match &mut params.kind {
         CameraKind::Lwir(p) => {
+            if matches!(c.model.as_str(), "tau324" | "tau320" | "a35") {
+                p.netd_k = positive_constant("lwir.netd_k")?;
+                let fpn = crate::constants::known("lwir.fpn_offset_counts");
+                if !(fpn.is_finite() && fpn >= 0.0) {
+                    return Err(constant_error(
+                        "lwir.fpn_offset_counts",
+                        format!("{fpn} must be a finite number >= 0"),
+                    ));
+                }
+                p.fpn_offset_counts = fpn;
+            }
             if let Some((name, _)) = visual_fields.iter().find(|(_, given)| *given) {
                 return Err(ctx.err(
                     &f(name),
@@ -1411,10 +1462,15 @@ fn smoke_optics(
     let d = FractalAggregates::for_kind(kind);
     let aggregates = FractalAggregates::new(
         s.primary_diameter_nm.unwrap_or(d.primary_diameter_nm),
-        s.fractal_dimension.unwrap_or(d.fractal_dimension),
+        match s.fractal_dimension {
+            Some(v) => v,
+            None => crate::constants::known("soot.fractal_dimension"),
+        },
         s.fractal_prefactor.unwrap_or(d.fractal_prefactor),
-        s.aggregate_geometric_mean_primaries
-            .unwrap_or(d.geometric_mean_primaries),
+        match s.aggregate_geometric_mean_primaries {
+            Some(v) => v,
+            None => crate::constants::known("soot.aggregate_geometric_mean_primaries"),
+        },
         s.aggregate_geometric_std.unwrap_or(d.geometric_std),
         s.soot_density_g_cm3.unwrap_or(d.density_g_cm3),
     )
@@ -1431,7 +1487,19 @@ fn turbulence(
     ctx: &Ctx,
 ) -> Result<Option<Turbulence>, ScenarioError> {
     let f = |n: &str| format!("{field}.{n}");
-    let intensity = ctx.non_negative(&f("intensity"), t.intensity)?;
+    let intensity = match t.intensity {
+        Some(v) => ctx.non_negative(&f("intensity"), v)?,
+        None => {
+            let v = crate::constants::known("smoke.turbulence_intensity");
+            if !(v.is_finite() && v >= 0.0) {
+                return Err(constant_error(
+                    "smoke.turbulence_intensity",
+                    format!("{v} must be a finite number >= 0"),
+                ));
+            }
+            v
+        }
+    };
     let length = ctx.positive(&f("length_scale_m"), t.length_scale_m)?;
     let width = ctx.non_negative(&f("interface_width_m"), t.interface_width_m)?;
     if intensity == 0.0 && width == 0.0 {

@@ -317,8 +317,9 @@ pub struct SmokeFile {
 #[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct TurbulenceFile {
-    /// Relative standard deviation of the concentration (0: no concentration fluctuation).
-    pub intensity: f64,
+    /// Relative standard deviation of the concentration (0: no concentration fluctuation;
+    /// default: `smoke.turbulence_intensity` of the constants table).
+    pub intensity: Option<f64>,
     /// Integral length scale of the fluctuations, m.
     pub length_scale_m: f64,
     /// Width `w` of the interface's time-mean profile `(1 + erf((z - z_i) / w)) / 2`, m (0: a

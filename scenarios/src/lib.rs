@@ -13,6 +13,7 @@
 
 mod build;
 mod builtin;
+pub mod constants;
 mod error;
 pub mod experiments;
 mod file;

@@ -660,7 +660,7 @@ fn write_outputs(runs: &[SmokeRun], exp: &AppASmoke, out: &mut ExperimentOutput)
             Some(100.0),
             "mg/m^3",
             format!(
-                "DRX {} s after arrival; our input history was built from this seed reading",
+                "DRX {} s after arrival; our input history was built from this seed reading, so agreement is by construction",
                 fmt(Some(c.latex_drx_delay_s))
             ),
         ));
@@ -669,7 +669,7 @@ fn write_outputs(runs: &[SmokeRun], exp: &AppASmoke, out: &mut ExperimentOutput)
             drx_mg.map(|m| mass_intensity_ratio(sigma, m / 1000.0, l)),
             Some(0.26),
             "",
-            "eq. 28 with the DRX reading 15 s after arrival".into(),
+            "eq. 28 with the DRX reading 15 s after arrival (an input history built from the seed's reading: by construction)".into(),
         ));
         summary_rows.push((
             "latex.laser_at_drx100.intensity_ratio".into(),
@@ -701,7 +701,7 @@ fn write_outputs(runs: &[SmokeRun], exp: &AppASmoke, out: &mut ExperimentOutput)
             Some(if saturated { 1.0 } else { 0.0 }),
             Some(1.0),
             "",
-            "1 when the DRX reached its 150 mg/m^3 maximum (the seed's did)".into(),
+            "1 when the DRX reached its 150 mg/m^3 maximum (the seed's did); by construction (the latex concentration history is built from the seed's readings, which saturated)".into(),
         ));
     }
 
@@ -759,7 +759,7 @@ fn write_outputs(runs: &[SmokeRun], exp: &AppASmoke, out: &mut ExperimentOutput)
             _ => 0.0020,
         };
         summary_rows.push((format!("{}.laser.baseline_std", r.name), r.baseline_std, Some(seed_std), "",
-            "standard deviation of the raw reading before the smoke arrives (the configured noise, recovered)".into()));
+            "standard deviation of the raw reading before the smoke arrives: the configured noise, the seed's baseline standard deviation (calibration), recovered by construction".into()));
         summary_rows.push((
             format!("{}.arrival_s", r.name),
             r.arrival_s,

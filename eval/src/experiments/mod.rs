@@ -5,6 +5,7 @@ mod appa_smoke;
 pub mod ch2;
 pub mod ch3;
 pub mod ch4;
+pub mod sensitivity;
 
 pub use appa_smoke::AppASmokeExperiment;
 pub use ch2::{Ch2LargeScaleExperiment, Ch2SmallScaleExperiment};
@@ -12,6 +13,7 @@ pub use ch3::{
     Ch3AlignmentExperiment, Ch3FeatureExperiment, Ch3FiltersBoundaryExperiment, Ch3FiltersObjectExperiment,
 };
 pub use ch4::{Ch4HallwayExperiment, Ch4SaffirExperiment, FusionVariantsExperiment};
+pub use sensitivity::SensitivityExperiment;
 
 use crate::EvalError;
 use crate::output::ExperimentOutput;
@@ -75,6 +77,7 @@ pub trait Experiment: Sync {
 }
 
 static APPA_SMOKE: AppASmokeExperiment = AppASmokeExperiment;
+static SENSITIVITY: SensitivityExperiment = SensitivityExperiment;
 static CH2_SMALL: Ch2SmallScaleExperiment = Ch2SmallScaleExperiment;
 static CH2_LARGE: Ch2LargeScaleExperiment = Ch2LargeScaleExperiment;
 static CH3_ALIGNMENT: Ch3AlignmentExperiment = Ch3AlignmentExperiment;
@@ -98,7 +101,30 @@ pub fn all() -> Vec<&'static dyn Experiment> {
         &CH4_HALLWAY,
         &CH4_SAFFIR,
         &FUSION_VARIANTS,
+        &SENSITIVITY,
     ]
+}
+
+/// The experiment, seed and scale a result folder's `run.toml` records.
+pub fn run_meta(dir: &Path) -> Result<(String, u64, Scale), EvalError> {
+    let run = dir.join("run.toml");
+    let text = std::fs::read_to_string(&run).map_err(|e| EvalError::io(&run, e))?;
+    let value: toml::Table = toml::from_str(&text).map_err(|e| EvalError::io(&run, e.message()))?;
+    let experiment = match value.get("experiment") {
+        Some(toml::Value::String(s)) => s.clone(),
+        _ => return Err(EvalError::io(&run, "no experiment")),
+    };
+    let seed = match value.get("seed") {
+        Some(toml::Value::Integer(i)) if *i >= 0 => *i as u64,
+        _ => return Err(EvalError::io(&run, "no seed")),
+    };
+    let scale = match value.get("scale").and_then(|v| v.as_str()) {
+        Some("quick") => Scale::Quick,
+        Some("default") => Scale::Default,
+        Some("full") => Scale::Full,
+        _ => return Err(EvalError::io(&run, "no scale")),
+    };
+    Ok((experiment, seed, scale))
 }
 
 /// The experiment with this id.
@@ -133,6 +159,17 @@ pub fn run_into(
         options.shard.map(|(k, n)| format!("{k}/{n}")).unwrap_or_default(),
         env!("CARGO_PKG_VERSION"),
     );
+    let overrides = scenarios::constants::current_overrides();
+    let info = if overrides.is_empty() {
+        info
+    } else {
+        let mut info = info;
+        info.push_str("\n[constants]\n");
+        for (name, v) in overrides {
+            info.push_str(&format!("\"{name}\" = {v:?}\n"));
+        }
+        info
+    };
     let p = out.path("run.toml");
     std::fs::write(&p, info).map_err(|e| EvalError::io(&p, e))?;
     out.commit()

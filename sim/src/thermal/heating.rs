@@ -38,6 +38,9 @@ pub struct HeatingConfig {
     pub source_element_m: f64,
     /// The surfaces' thermal texture (`None`: perfectly uniform materials).
     pub texture: Option<TextureSpec>,
+    /// Factor on the natural-convection coefficient of [`natural_convection_h`] (1: the
+    /// correlation as published).
+    pub convection_scale: f64,
 }
 
 impl Default for HeatingConfig {
@@ -52,6 +55,7 @@ impl Default for HeatingConfig {
             start_s: 0.0,
             source_element_m: 0.1,
             texture: Some(TextureSpec::default()),
+            convection_scale: 1.0,
         }
     }
 }
@@ -66,6 +70,7 @@ impl HeatingConfig {
             ("thermal.radiation_interval_s", self.radiation_interval_s),
             ("thermal.record_interval_s", self.record_interval_s),
             ("thermal.source_element_m", self.source_element_m),
+            ("thermal.convection_scale", self.convection_scale),
         ] {
             crate::error::check_positive(name, v)?;
         }
@@ -778,7 +783,7 @@ impl SurfaceHeating {
                             return 0.0;
                         }
                         let vertical = p.normal.z.abs() < std::f64::consts::FRAC_1_SQRT_2;
-                        let h = natural_convection_h(vertical, t_gas - t_s);
+                        let h = self.config.convection_scale * natural_convection_h(vertical, t_gas - t_s);
                         let front = FaceFlux {
                             flux: h * (t_gas - t_s) + eps * (g - STEFAN_BOLTZMANN * t_s.powi(4)),
                             derivative: -4.0 / 3.0 * h - 4.0 * eps * STEFAN_BOLTZMANN * t_s.powi(3),
@@ -791,7 +796,8 @@ impl SurfaceHeating {
                                 let t_b = slab.back();
                                 let radiative =
                                     eps * STEFAN_BOLTZMANN * (t_b * t_b + air * air) * (t_b + air);
-                                natural_convection_h(vertical, t_b - air) + radiative
+                                self.config.convection_scale * natural_convection_h(vertical, t_b - air)
+                                    + radiative
                             }
                         };
                         let (f, b) = slab.step(props, grid, dt, front, back_h, *air, scratch);

@@ -540,7 +540,7 @@ impl Experiment for Ch2LargeScaleExperiment {
             Some(min_vis),
             Some(1.0),
             "m",
-            "lowest laser visibility; seed: below 1 m (figure 15)",
+            "lowest laser visibility; seed: below 1 m (figure 15); by construction (the hallway's visibility history is shaped on figure 15)",
         );
         let time = |f: &dyn Fn(&Sample) -> f64| samples.iter().map(|s| (s.t, f(s))).collect::<Vec<_>>();
         let panels16 = vec![

@@ -1089,7 +1089,7 @@ fn write_small_scale(ch2: &Ch2, run: &SmallScaleRun, out: &mut ExperimentOutput)
         Some(min_vis),
         None,
         "m",
-        "lowest laser visibility of the dense test; seed: below 1 m within the first minute",
+        "lowest laser visibility of the dense test; seed: below 1 m within the first minute; by construction (the dense test's visibility history is shaped on figure 5b)",
     );
     out.summary.push(
         "light.max_gas_temperature_c",
@@ -1102,7 +1102,7 @@ fn write_small_scale(ch2: &Ch2, run: &SmallScaleRun, out: &mut ExperimentOutput)
         ),
         Some(250.0),
         "C",
-        "thermocouple 0.15 m below the ceiling; seed: about 250 C",
+        "thermocouple 0.15 m below the ceiling; seed: about 250 C; by construction (the light test's temperature history is shaped on figure 5a's 250 C peak)",
     );
     out.write_text_csv(
         "table3.csv",

@@ -225,7 +225,8 @@ impl Experiment for Ch3AlignmentExperiment {
                 };
                 hist_panels.push(Panel {
                     x_log: false,
-                    y_log: false,
+                    // The seed's figure 27 (fire) uses a log count axis to show the hot tail.
+                    y_log: scene.scene == "fire",
                     title: format!("{}: {method_name}", scene.scene),
                     x_label: "intensity (counts)".into(),
                     y_label: "pixels".into(),
@@ -370,38 +371,30 @@ impl Experiment for Ch3AlignmentExperiment {
                 .and_then(|r| r[4].parse::<f64>().ok())
                 .unwrap_or(f64::NAN)
         };
-        let both_better = rows.iter().filter(|r| r[3] == "original").all(|r| {
-            let o = get(&r[0], &r[1], "original");
-            r[0] == "fire" && r[1] == "fire"
-                || (get(&r[0], &r[1], "offset") < o && get(&r[0], &r[1], "linear") < o)
-        });
-        let linear_diverse = ["pipe_upper", "pipe_lower"]
-            .iter()
-            .all(|f| get("diverse", f, "linear") < get("diverse", f, "offset"));
         let (fo, ff) = (get("fire", "fire", "original"), get("fire", "fire", "offset"));
         notes.push_str(&format!(
             "\n- The fire feature: original {fo:.1}, offset {ff:.1}, linear {:.1} counts (seed: 545.0, 654.0, 512.5; \
-             neither method helps, the offset worsens it): {}. Our fire is a volumetric flame (`sim::flames`: \
+             neither method helps, the offset worsens it; scorecard `ch3.fire_feature_not_fixed`). Our fire is a volumetric flame (`sim::flames`: \
              Heskestad height, McCaffrey temperatures, puffing at 1.5/sqrt(D) Hz, turbulent fluctuations); the two \
              cameras see it along different chords, so its radiance differs between the views even when they expose \
              together. With free-running cameras the right one exposes later and the flame has moved: original \
              {:.1} and {:.1} counts with the right camera 8.3 and 16.7 ms late (the `right_delay` rows), which no \
              global alignment can remove.\n",
             get("fire", "fire", "linear"),
-            if ff > fo { "agrees" } else { "differs" },
             out.summary.ours("fire.fire.original.right_delay_8ms").unwrap_or(f64::NAN),
             out.summary.ours("fire.fire.original.right_delay_17ms").unwrap_or(f64::NAN),
         ));
         notes.push_str(&format!(
-            "- Both methods reduce every other feature's difference (seed: the same): {}.\n\
-             - In the thermally diverse scene the linear fit beats the offset on both pipe features (seed: the same, \
-             because the right camera's gain differs): {}.\n\
+            "- Whether both methods reduce every other feature's difference (seed: they do) is scorecard claim \
+             `ch3.alignment_both_better_than_none`, by construction here: the pair's calibrated offset is what they remove.\n\
+             - Whether the linear fit beats the offset on both pipe features of the thermally diverse scene (seed: it \
+             does, because the right camera's gain differs) is `ch3.linear_better_when_diverse`; our cameras' gains are \
+             equal (no camera-to-camera gain spread found published), so the linear fit has no gain difference to \
+             correct, and its slope follows the scene's noise and structure instead.\n\
              - Our differences are set by the simulated cameras' 170-count offset difference (calibration: table 4's \
              isothermal originals, so those rows hold by construction), their noise and the scene's own structure \
              seen from two viewpoints; the seed's by its two A35s, so the sizes differ while the ordering is the \
              physics of eq. 4-8.\n",
-            if both_better { "agrees" } else { "differs" },
-            if linear_diverse { "agrees" } else { "differs" },
         ));
         out.note(&notes);
         Ok(())

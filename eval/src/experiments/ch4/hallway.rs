@@ -15,7 +15,10 @@ use crate::EvalError;
 use crate::experiments::{Experiment, RunOptions, Scale};
 use crate::figures::{Panel, Series, line_chart};
 use crate::fusion_metrics::{StateScore, smoke_percentage};
-use crate::fusion_view::{compose_grid, occupied_view, slice_compare, write_rgb};
+use crate::fusion_view::{
+    VIEW_SHADE_M, compose_grid, occupied_view, slice_compare, slice_origin, with_distance_scale,
+    with_metre_axes, write_rgb,
+};
 use crate::output::ExperimentOutput;
 use pipeline::fusion::{
     Frame, FrameFusion, Fusion, FusionSpace, OutlierFilter, StateMap, ThresholdCurve, Variant, VoxelState,
@@ -729,22 +732,25 @@ fn write_hallway(
 
     // Figures 63-65: occupied views.
     let eye = [run.lidar_origin[0] - 1.0, run.lidar_origin[1], 1.3];
-    let view = |m: &StateMap| occupied_view(space, m, eye, 260, 200, 75.0);
+    let view = |m: &StateMap| -> Result<image::RgbImage, EvalError> {
+        with_distance_scale(&occupied_view(space, m, eye, 260, 200, 75.0), VIEW_SHADE_M)
+    };
     write_rgb(
         &out.path("figure63_baseline_occupied_view.png"),
         &compose_grid(
             "Baseline occupied state (clear-frame LIDAR)",
             &[
-                ("baseline".to_string(), view(&run.baseline)),
-                ("exact truth".to_string(), view(&run.truth)),
+                ("baseline".to_string(), view(&run.baseline)?),
+                ("exact truth".to_string(), view(&run.truth)?),
             ],
             2,
         )?,
     )?;
     let mut view_rows = Vec::new();
-    for (fig, frames) in [
+    for (fig, title, frames) in [
         (
             "figure64_occupied_views",
+            "Occupied voxels seen from behind the LIDAR, up to the dense phase's end (lighter = closer)",
             h.view_frames
                 .iter()
                 .filter(|&&k| k <= h.dense_frames[1])
@@ -752,6 +758,7 @@ fn write_hallway(
         ),
         (
             "figure65_occupied_views",
+            "Occupied voxels seen from behind the LIDAR, as the smoke thins (lighter = closer)",
             h.view_frames.iter().filter(|&&k| k > h.dense_frames[1]).collect(),
         ),
     ] {
@@ -761,7 +768,7 @@ fn write_hallway(
                 continue;
             };
             for (name, map) in &f.maps {
-                cells.push((format!("frame {k}: {name}"), view(map)));
+                cells.push((format!("frame {k}: {name}"), view(map)?));
                 let s = f
                     .scores
                     .iter()
@@ -779,7 +786,7 @@ fn write_hallway(
             let cols = run.fused.iter().map(|f| f.maps.len()).max().unwrap_or(1).max(1);
             write_rgb(
                 &out.path(&format!("{fig}.png")),
-                &compose_grid(fig, &cells, cols)?,
+                &compose_grid(title, &cells, cols)?,
             )?;
         }
     }
@@ -807,7 +814,11 @@ fn write_hallway(
                 for (name, map) in &f.maps {
                     cells.push((
                         format!("{slice} {}: {name}", state.name()),
-                        slice_compare(space, map, &run.truth, state, z, 24.0),
+                        with_metre_axes(
+                            &slice_compare(space, map, &run.truth, state, z, 24.0),
+                            slice_origin(space),
+                            24.0,
+                        )?,
                     ));
                     if let Some(s) = f
                         .scores
@@ -1083,6 +1094,7 @@ fn write_hallway(
             }
         }
     }
+    push_dense_frame_metrics(run, &mut out.summary);
     out.summary.push(
         "lwir.points.mean",
         mean(run.fused.iter().map(|f| f.lwir_points as f64)),
@@ -1092,6 +1104,60 @@ fn write_hallway(
     );
     out.note(&hallway_notes(ch4, run));
     Ok(())
+}
+
+/// A fused frame's accuracy of one map, state and region against exact truth.
+fn frame_accuracy(f: &FusedFrame, map: &str, state: VoxelState, region: &str) -> Option<f64> {
+    f.scores
+        .iter()
+        .find(|s| s.map == map && s.state == state && s.region == region)
+        .map(|s| s.truth.accuracy)
+}
+
+/// Per-frame metrics of the dense phase that phase means hide: the LIDAR's worst occupied frame,
+/// and the fused upper free accuracy in the frames where the LIDAR sees no upper free space
+/// (accuracy under the scorecard's similarity margin, [`crate::scorecard::SIMILAR`]).
+fn push_dense_frame_metrics(run: &HallwayRun, summary: &mut crate::Summary) {
+    let dense: Vec<&FusedFrame> = run.fused.iter().filter(|f| f.phase == "dense").collect();
+    let worst = dense
+        .iter()
+        .filter_map(|f| frame_accuracy(f, "lidar", VoxelState::Occupied, "overall"))
+        .fold(None, |m: Option<f64>, v| Some(m.map_or(v, |m| m.min(v))));
+    summary.push(
+        "occupied.overall.lidar.accuracy.dense_min",
+        worst,
+        None,
+        "fraction",
+        "the LIDAR's lowest occupied accuracy over the dense phase's fused frames (seed: no occupied state information for some dense scenes, section 4.5)",
+    );
+    let blind: Vec<&&FusedFrame> = dense
+        .iter()
+        .filter(|f| {
+            frame_accuracy(f, "lidar", VoxelState::Free, "upper")
+                .is_some_and(|a| a < crate::scorecard::SIMILAR)
+        })
+        .collect();
+    summary.push(
+        "free.upper.lidar_blind_frames.dense",
+        Some(blind.len() as f64),
+        None,
+        "frames",
+        &format!(
+            "dense fused frames in which the LIDAR's upper free accuracy is under {} (the seed's 'LIDAR accuracy was 0%')",
+            crate::scorecard::SIMILAR
+        ),
+    );
+    summary.push(
+        "free.upper.fused.accuracy.dense_lidar_blind",
+        mean(
+            blind
+                .iter()
+                .filter_map(|f| frame_accuracy(f, "fused", VoxelState::Free, "upper")),
+        ),
+        None,
+        "fraction",
+        "mean fused upper free accuracy over those frames (seed: more than 0.4 when the LIDAR's was 0, section 4.5)",
+    );
 }
 
 /// The seed's number for a metric where the seed states one, with its source.
@@ -1131,53 +1197,41 @@ fn hallway_notes(ch4: &Ch4, run: &HallwayRun) -> String {
     ));
     let max_pct = run.frames.iter().filter_map(|f| f.smoke_pct).fold(0.0, f64::max);
     s.push_str(&format!(
-        "- Separation: at most {max_pct:.3}% of a frame's low-attenuation returns were smoke (seed: under 0.4%): {}.\n",
-        if max_pct < 0.4 { "agrees" } else { "higher than the seed's" }
+        "The verdicts on these numbers are the scorecard's (REPORT.md, `scorecard.csv`), which weighs accuracy \
+         and inaccuracy both; each line names its claim. Values are accuracy / inaccuracy.\n\n\
+         - Separation: at most {max_pct:.3}% of a frame's low-attenuation returns were smoke (seed: under 0.4%; \
+         `ch4.separation_under_0_4pct`).\n"
     ));
     let occ = VoxelState::Occupied;
     let free = VoxelState::Free;
-    let (l, w, u) = (
-        g("lidar", occ, "overall", "clear"),
-        g("lwir", occ, "overall", "clear"),
-        g("fused", occ, "overall", "clear"),
-    );
-    let lidar_best = matches!((l, w, u), (Some(l), Some(w), Some(u)) if l >= w && l >= u - 0.05);
+    let both = |sensor: &str, state: VoxelState, region: &str, phase: &str| {
+        let inaccuracy = phase_mean(run, sensor, state, region, phase, |s| s.truth.inaccuracy);
+        format!("{} / {}", f(g(sensor, state, region, phase)), f(inaccuracy))
+    };
     s.push_str(&format!(
         "- Clear air, occupied (overall): LIDAR {}, LWIR {}, fused {}. Seed: LIDAR best, fused within 5% below it, \
-         LWIR far lower: {}.\n",
-        f(l),
-        f(w),
-        f(u),
-        if lidar_best { "agrees" } else { "differs" }
+         LWIR far lower (`ch4.clear_lidar_best_occupied_fused_within_5pct`).\n",
+        both("lidar", occ, "overall", "clear"),
+        both("lwir", occ, "overall", "clear"),
+        both("fused", occ, "overall", "clear"),
     ));
-    for (state, label) in [(occ, "occupied"), (free, "free")] {
-        let (l, w, u) = (
-            g("lidar", state, "overall", "dense"),
-            g("lwir", state, "overall", "dense"),
-            g("fused", state, "overall", "dense"),
-        );
-        let better = matches!((l, w, u), (Some(l), Some(w), Some(u)) if u >= l.max(w) - 1e-9);
+    for (state, label, claim) in [
+        (occ, "occupied", "ch4.dense_fused_better_occupied"),
+        (free, "free", "ch4.free_fused_better_in_smoke"),
+    ] {
         s.push_str(&format!(
-            "- Dense smoke, {label} (overall): LIDAR {}, LWIR {}, fused {}. Seed: fused better than either sensor: {}.\n",
-            f(l),
-            f(w),
-            f(u),
-            if better { "agrees" } else { "differs" }
+            "- Dense smoke, {label} (overall): LIDAR {}, LWIR {}, fused {}. Seed: fused better than either sensor, \
+             inaccuracy similar (`{claim}`).\n",
+            both("lidar", state, "overall", "dense"),
+            both("lwir", state, "overall", "dense"),
+            both("fused", state, "overall", "dense"),
         ));
     }
-    let (l, u) = (
-        g("lidar", free, "upper", "dense"),
-        g("fused", free, "upper", "dense"),
-    );
     s.push_str(&format!(
-        "- Dense smoke, free space in the upper slice: LIDAR {}, fused {} (seed: LIDAR 0, fused above 0.4): {}.\n",
-        f(l),
-        f(u),
-        match (l, u) {
-            (Some(l), Some(u)) if l < 0.05 && u > 0.4 => "agrees".to_string(),
-            (Some(l), Some(u)) if u > l => "same direction, different size".to_string(),
-            _ => "differs".to_string(),
-        }
+        "- Dense smoke, free space in the upper slice: LIDAR {}, fused {} (seed: LIDAR 0, fused above 0.4; \
+         `ch4.upper_free_over_0_4_when_lidar_0`).\n",
+        both("lidar", free, "upper", "dense"),
+        both("fused", free, "upper", "dense"),
     ));
     let per_frame = |sensor: &str| -> String {
         run.fused
@@ -1206,14 +1260,16 @@ fn hallway_notes(ch4: &Ch4, run: &HallwayRun) -> String {
         per_frame("fused"),
         f(seed_protocol),
     ));
-    let (l, u) = (
-        g("lidar", occ, "overall", "thinning"),
-        g("fused", occ, "overall", "thinning"),
-    );
     s.push_str(&format!(
-        "- Thinning smoke, occupied (overall): LIDAR {}, fused {} (seed: fused above the LIDAR by under 5%).\n",
-        f(l),
-        f(u)
+        "- Thinning smoke, occupied (overall): LIDAR {}, fused {}; upper slice: LIDAR {}, fused {}; lower slice: \
+         LIDAR {}, fused {} (seed: fused above the LIDAR overall and upstairs, below it downstairs; \
+         `ch4.thinning_fused_better_overall_and_upper`).\n",
+        both("lidar", occ, "overall", "thinning"),
+        both("fused", occ, "overall", "thinning"),
+        both("lidar", occ, "upper", "thinning"),
+        both("fused", occ, "upper", "thinning"),
+        both("lidar", occ, "lower", "thinning"),
+        both("fused", occ, "lower", "thinning"),
     ));
     s.push_str(
         "\nWhere ours differs, the likely reasons: the smoke histories of this test are assumed (the seed gives \

@@ -9,7 +9,10 @@ use super::{
 use crate::EvalError;
 use crate::experiments::{Experiment, RunOptions};
 use crate::fusion_metrics::smoke_percentage;
-use crate::fusion_view::{compose_grid, occupied_view, slice_compare, write_rgb};
+use crate::fusion_view::{
+    VIEW_SHADE_M, compose_grid, occupied_view, slice_compare, slice_origin, with_distance_scale,
+    with_metre_axes, write_rgb,
+};
 use crate::output::ExperimentOutput;
 use pipeline::ReturnLabel;
 use pipeline::fusion::{
@@ -109,11 +112,14 @@ impl Experiment for Ch4SaffirExperiment {
         let mut cells: Vec<(String, image::RgbImage)> = maps
             .iter()
             .zip(titles)
-            .map(|((_, m), t)| (t.to_string(), occupied_view(space, m, eye, 300, 230, 75.0)))
-            .collect();
+            .map(|((_, m), t)| {
+                with_distance_scale(&occupied_view(space, m, eye, 300, 230, 75.0), VIEW_SHADE_M)
+                    .map(|v| (t.to_string(), v))
+            })
+            .collect::<Result<_, _>>()?;
         cells.push((
             "exact truth".into(),
-            occupied_view(space, &truth, eye, 300, 230, 75.0),
+            with_distance_scale(&occupied_view(space, &truth, eye, 300, 230, 75.0), VIEW_SHADE_M)?,
         ));
         write_rgb(
             &out.path("figure78_occupied_views.png"),
@@ -134,7 +140,11 @@ impl Experiment for Ch4SaffirExperiment {
                 for (name, map) in maps.iter().filter(|(n, _)| *n != "lidar_no_separation") {
                     cells.push((
                         format!("{slice} {}: {name}", state.name()),
-                        slice_compare(space, map, &truth, state, z, 30.0),
+                        with_metre_axes(
+                            &slice_compare(space, map, &truth, state, z, 30.0),
+                            slice_origin(space),
+                            30.0,
+                        )?,
                     ));
                 }
             }
@@ -249,34 +259,27 @@ fn saffir_notes(all: &Scores) -> String {
     );
     s.push_str(&format!(
         "- Without separation the LIDAR indicates {} occupied voxels that are not occupied, with separation {} \
-         (seed: significant errors without separation): {}.\n",
-        without.mismatched,
-        with.mismatched,
-        if without.mismatched > with.mismatched { "agrees" } else { "differs" }
+         (seed: significant errors without separation; scorecard `ch4.saffir_separation_needed`).\n",
+        without.mismatched, with.mismatched,
     ));
     for state in ["occupied", "free"] {
-        let (l, f) = (get("lidar", state, "upper"), get("fused", state, "upper"));
-        s.push_str(&format!(
-            "- Upper slice, {state}: LIDAR {:.3}, fused {:.3} (seed: fusion improves on the LIDAR): {}.\n",
-            l.accuracy,
-            f.accuracy,
-            if f.accuracy > l.accuracy {
-                "agrees"
-            } else {
-                "differs"
-            }
-        ));
-        let (l, f) = (get("lidar", state, "lower"), get("fused", state, "lower"));
-        s.push_str(&format!(
-            "- Lower slice, {state}: LIDAR {:.3}, fused {:.3} (seed: similar to the LIDAR): {}.\n",
-            l.accuracy,
-            f.accuracy,
-            if (f.accuracy - l.accuracy).abs() < 0.1 {
-                "agrees"
-            } else {
-                "differs"
-            }
-        ));
+        for region in ["upper", "lower"] {
+            let (l, f) = (get("lidar", state, region), get("fused", state, region));
+            s.push_str(&format!(
+                "- {} slice, {state} (accuracy / inaccuracy): LIDAR {:.3} / {:.3}, fused {:.3} / {:.3} (seed: {}; \
+                 `ch4.saffir_fused_better_upper_similar_lower`).\n",
+                if region == "upper" { "Upper" } else { "Lower" },
+                l.accuracy,
+                l.inaccuracy,
+                f.accuracy,
+                f.inaccuracy,
+                if region == "upper" {
+                    "fusion improves on the LIDAR"
+                } else {
+                    "similar to the LIDAR"
+                },
+            ));
+        }
     }
     s
 }

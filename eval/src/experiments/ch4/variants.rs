@@ -173,33 +173,38 @@ fn variant_notes(run: &super::hallway::HallwayRun, variants: &[(&str, Variant)])
         );
         s.push_str(&format!(
             "- Occupied inaccuracy ({phase}): ds {}, ds-no-separation {} (seed: without separation, smoke \
-             becomes false occupied voxels): {}.\n",
+             becomes false occupied voxels).\n",
             f(ds),
             f(nosep),
-            match (ds, nosep) {
-                (Some(a), Some(b)) if b > a => "agrees",
-                (Some(_), Some(_)) => "differs",
-                _ => "no data",
-            }
         ));
     }
     for state in [occ, VoxelState::Free] {
-        let best = variants
+        let mut ranked: Vec<(&str, f64)> = variants
             .iter()
             .filter_map(|(n, _)| g(n, state, "accuracy", "all").map(|v| (*n, v)))
-            .fold(None, |b: Option<(&str, f64)>, (n, v)| match b {
-                Some((_, bv)) if bv >= v => b,
-                _ => Some((n, v)),
-            });
-        if let Some((n, v)) = best {
-            s.push_str(&format!(
-                "- Highest {} accuracy over the whole test: {n} ({v:.3}); ds {}, bayes {}, yager {}.\n",
-                state.name(),
-                f(g("ds", state, "accuracy", "all")),
-                f(g("bayes", state, "accuracy", "all")),
-                f(g("yager", state, "accuracy", "all")),
-            ));
-        }
+            .collect();
+        ranked.sort_by(|a, b| b.1.total_cmp(&a.1).then(a.0.cmp(b.0)));
+        let listed: Vec<String> = ranked
+            .iter()
+            .map(|(n, v)| format!("{n} {v:.3} ({})", f(g(n, state, "inaccuracy", "all"))))
+            .collect();
+        let above_ds: Vec<&str> = match g("ds", state, "accuracy", "all") {
+            Some(ds) => ranked.iter().filter(|(_, v)| *v > ds).map(|(n, _)| *n).collect(),
+            None => Vec::new(),
+        };
+        s.push_str(&format!(
+            "- {} accuracy over the whole test, highest first (inaccuracy in brackets): {}. {}\n",
+            if state == occ { "Occupied" } else { "Free" },
+            listed.join(", "),
+            if above_ds.is_empty() {
+                "No variant scores above ds.".to_string()
+            } else {
+                format!(
+                    "Above ds, the seed's method: {} (one seed; the ranking is not replicated).",
+                    above_ds.join(", ")
+                )
+            }
+        ));
     }
     let same_scores = |a: &str, b: &str| {
         run.fused.iter().all(|f| {

@@ -1,0 +1,635 @@
+//! `sensitivity`: each uncertain constant of `scenarios/data/constants.toml` at the low and the
+//! high end of its range, one at a time, with the scorecard's claims re-scored on every run;
+//! the share of runs in which a claim keeps its verdict is its `robust_fraction`.
+//!
+//! Every job is one setting of the constants (job 0: the table as it is). A job re-runs, at
+//! quick scale, the experiments the claims read that the constant can change, scores the claims
+//! on them, and keeps one row per claim. Jobs shard with `--shard K/N` and join with
+//! `smokebench merge` like the chapter 3 sweeps.
+
+use super::{Experiment, RunOptions, Scale};
+use crate::EvalError;
+use crate::figures::{BarPanel, bar_chart};
+use crate::output::ExperimentOutput;
+use crate::scorecard::{Evidence, Scorecard, Verdict};
+use scenarios::constants::{self, Kind};
+use std::collections::BTreeMap;
+use std::path::Path;
+
+/// The `sensitivity` experiment.
+pub struct SensitivityExperiment;
+
+/// One setting of the constants: the baseline or one constant at one end of its range.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Job {
+    /// Constant varied (empty for the baseline).
+    pub constant: String,
+    /// `baseline`, `low` or `high`.
+    pub end: &'static str,
+    /// Its value.
+    pub value: f64,
+}
+
+/// One claim scored in one job.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Row {
+    /// Job number.
+    pub job: usize,
+    /// Claim id.
+    pub claim: String,
+    /// Its verdict in this job.
+    pub verdict: String,
+    /// Checks that hold.
+    pub holding: usize,
+    /// Checks of the claim.
+    pub checks: usize,
+    /// Our values as the checks read them.
+    pub ours: String,
+}
+
+/// The experiments whose metrics the claims read.
+const CLAIM_EXPERIMENTS: [&str; 9] = [
+    "appA-smoke",
+    "ch2-small-scale",
+    "ch2-large-scale",
+    "ch3-alignment",
+    "ch3-filters-object",
+    "ch3-filters-boundary",
+    "ch3-feature",
+    "ch4-hallway",
+    "ch4-saffir",
+];
+
+/// The experiments at `--quick` (the fast ones, so CI exercises the sweep in minutes).
+const QUICK_EXPERIMENTS: [&str; 4] = ["appA-smoke", "ch2-large-scale", "ch3-alignment", "ch3-feature"];
+
+/// The claim-bearing experiments a constant can change (by the scenes and sensors it enters).
+fn affected(constant: &str) -> &'static [&'static str] {
+    match constant.split('.').next().unwrap_or("") {
+        "lidar" => &["ch2-small-scale", "ch2-large-scale", "ch4-hallway", "ch4-saffir"],
+        "lwir" => &[
+            "ch2-small-scale",
+            "ch2-large-scale",
+            "ch3-alignment",
+            "ch3-filters-object",
+            "ch3-filters-boundary",
+            "ch3-feature",
+            "ch4-hallway",
+            "ch4-saffir",
+        ],
+        "thermal" => &[
+            "ch2-large-scale",
+            "ch3-alignment",
+            "ch3-filters-object",
+            "ch3-filters-boundary",
+            "ch3-feature",
+            "ch4-hallway",
+            "ch4-saffir",
+        ],
+        // Smoke and soot enter every scene with smoke.
+        _ => &CLAIM_EXPERIMENTS,
+    }
+}
+
+/// The jobs: the baseline, then every constant that is not a calibration at its low and high end.
+pub fn jobs() -> Vec<Job> {
+    let mut jobs = vec![Job {
+        constant: String::new(),
+        end: "baseline",
+        value: f64::NAN,
+    }];
+    for (name, c) in constants::table() {
+        if c.kind == Kind::Calibration {
+            continue;
+        }
+        for (end, value) in [("low", c.low), ("high", c.high)] {
+            jobs.push(Job {
+                constant: name.clone(),
+                end,
+                value,
+            });
+        }
+    }
+    jobs
+}
+
+/// The experiments each claim reads (from the metric keys its checks ask for).
+fn claim_experiments() -> Vec<(&'static str, std::collections::BTreeSet<String>)> {
+    let empty = Evidence::default();
+    crate::scorecard::all_claims()
+        .into_iter()
+        .map(|claim| {
+            empty.take_read();
+            let _ = (claim.checks)(&empty);
+            let exps = empty
+                .take_read()
+                .iter()
+                .filter_map(|k| k.split_once('/').map(|(e, _)| e.to_string()))
+                .collect();
+            (claim.id, exps)
+        })
+        .collect()
+}
+
+/// Resets the constants' overrides when dropped (so a failed job leaves none behind).
+struct OverrideGuard;
+
+impl Drop for OverrideGuard {
+    fn drop(&mut self) {
+        let _ = constants::set_overrides(&BTreeMap::new());
+    }
+}
+
+/// Runs one job: its experiments at quick scale into `scratch`, scored, then removed.
+fn run_job(k: usize, job: &Job, options: &RunOptions, scratch: &Path) -> Result<Vec<Row>, EvalError> {
+    let mut overrides = BTreeMap::new();
+    if !job.constant.is_empty() {
+        overrides.insert(job.constant.clone(), job.value);
+    }
+    let _guard = OverrideGuard;
+    constants::set_overrides(&overrides).map_err(EvalError::from)?;
+    let pool: &[&str] = if options.scale == Scale::Quick {
+        &QUICK_EXPERIMENTS
+    } else {
+        &CLAIM_EXPERIMENTS
+    };
+    // The claims the constant can change: those reading an experiment it enters. They are
+    // scored on every experiment they read (so a claim reading an affected and an unaffected
+    // experiment sees both); the other claims keep the baseline's verdict by definition.
+    let reads = claim_experiments();
+    let touched: Vec<&str> = reads
+        .iter()
+        .filter(|(_, exps)| {
+            job.constant.is_empty() || exps.iter().any(|e| affected(&job.constant).contains(&e.as_str()))
+        })
+        .map(|(claim, _)| *claim)
+        .collect();
+    let ids: Vec<&str> = pool
+        .iter()
+        .copied()
+        .filter(|id| {
+            reads
+                .iter()
+                .any(|(claim, exps)| touched.contains(claim) && exps.iter().any(|e| e == id))
+        })
+        .collect();
+    let sub = RunOptions {
+        seed: options.seed,
+        scale: Scale::Quick,
+        shard: None,
+    };
+    std::fs::create_dir_all(scratch).map_err(|e| EvalError::io(scratch, e))?;
+    for id in &ids {
+        let experiment =
+            super::find(id).ok_or_else(|| EvalError::Usage(format!("sensitivity: no experiment {id}")))?;
+        super::run_into(experiment, scratch, &sub)?;
+    }
+    let card = Scorecard::score(&Evidence::load(scratch)?);
+    std::fs::remove_dir_all(scratch).map_err(|e| EvalError::io(scratch, e))?;
+    Ok(card
+        .rows
+        .iter()
+        .filter(|r| touched.contains(&r.claim.id))
+        .map(|r| Row {
+            job: k,
+            claim: r.claim.id.to_string(),
+            verdict: r.verdict.name().to_string(),
+            holding: r.checks.iter().filter(|c| c.holds == Some(true)).count(),
+            checks: r.checks.len(),
+            ours: r.ours(),
+        })
+        .collect())
+}
+
+impl Experiment for SensitivityExperiment {
+    fn id(&self) -> &'static str {
+        "sensitivity"
+    }
+
+    fn description(&self) -> &'static str {
+        "Each uncertain constant of constants.toml at the low and high end of its range, one at a time: the claims re-scored (quick-scale runs)"
+    }
+
+    fn run(&self, options: &RunOptions, out: &mut ExperimentOutput) -> Result<(), EvalError> {
+        let all = jobs();
+        let mut rows = Vec::new();
+        for (k, job) in all.iter().enumerate() {
+            if options.shard.is_some_and(|(i, n)| k % n != i - 1) {
+                continue;
+            }
+            let started = std::time::Instant::now();
+            rows.extend(run_job(k, job, options, &out.path(".runs"))?);
+            eprintln!(
+                "sensitivity: job {k} of {} ({} {}) in {:.1} s",
+                all.len(),
+                if job.constant.is_empty() {
+                    "baseline"
+                } else {
+                    &job.constant
+                },
+                job.end,
+                started.elapsed().as_secs_f64()
+            );
+        }
+        write_outputs(&all, &rows, options, out)
+    }
+
+    fn shardable(&self) -> bool {
+        true
+    }
+}
+
+/// The share of the varied runs in which each claim keeps its baseline verdict, over the runs
+/// whose constant can change the claim (`None` when the baseline or every such run is missing,
+/// or the claim is not testable in the baseline).
+pub fn robust_fractions(jobs: &[Job], rows: &[Row]) -> BTreeMap<String, f64> {
+    let baseline: BTreeMap<&str, &str> = rows
+        .iter()
+        .filter(|r| r.job == 0)
+        .map(|r| (r.claim.as_str(), r.verdict.as_str()))
+        .collect();
+    let mut counts: BTreeMap<&str, (usize, usize)> = BTreeMap::new();
+    for r in rows.iter().filter(|r| r.job > 0 && r.job < jobs.len()) {
+        let Some(base) = baseline.get(r.claim.as_str()) else {
+            continue;
+        };
+        if *base == Verdict::NotTestable.name() {
+            continue;
+        }
+        let c = counts.entry(r.claim.as_str()).or_default();
+        c.1 += 1;
+        if r.verdict == *base {
+            c.0 += 1;
+        }
+    }
+    counts
+        .into_iter()
+        .filter(|(_, (_, n))| *n > 0)
+        .map(|(claim, (same, n))| (claim.to_string(), same as f64 / n as f64))
+        .collect()
+}
+
+const RUNS_HEADER: [&str; 9] = [
+    "job", "constant", "end", "value", "claim", "verdict", "holding", "checks", "ours",
+];
+
+/// Writes `runs.csv` (every job's rows, what `merge` joins), `sensitivity.csv`, the summary, the
+/// tornado figures and the notes.
+fn write_outputs(
+    all: &[Job],
+    rows: &[Row],
+    options: &RunOptions,
+    out: &mut ExperimentOutput,
+) -> Result<(), EvalError> {
+    let f = |v: f64| {
+        if v.is_nan() {
+            String::new()
+        } else {
+            crate::summary::format_number(v)
+        }
+    };
+    let job_of = |k: usize| &all[k];
+    out.write_text_csv(
+        "runs.csv",
+        &RUNS_HEADER,
+        &rows
+            .iter()
+            .map(|r| {
+                let j = job_of(r.job);
+                vec![
+                    r.job.to_string(),
+                    j.constant.clone(),
+                    j.end.to_string(),
+                    f(j.value),
+                    r.claim.clone(),
+                    r.verdict.clone(),
+                    r.holding.to_string(),
+                    r.checks.to_string(),
+                    r.ours.clone(),
+                ]
+            })
+            .collect::<Vec<_>>(),
+    )?;
+    out.write_text_csv(
+        "sensitivity.csv",
+        &["constant", "value", "claim", "metric", "verdict"],
+        &rows
+            .iter()
+            .map(|r| {
+                let j = job_of(r.job);
+                vec![
+                    if j.constant.is_empty() {
+                        "baseline".into()
+                    } else {
+                        j.constant.clone()
+                    },
+                    f(j.value),
+                    r.claim.clone(),
+                    r.ours.clone(),
+                    r.verdict.clone(),
+                ]
+            })
+            .collect::<Vec<_>>(),
+    )?;
+    let present: std::collections::BTreeSet<usize> = rows.iter().map(|r| r.job).collect();
+    out.summary.push(
+        "jobs",
+        Some(present.len() as f64),
+        None,
+        "jobs",
+        &format!(
+            "settings of the constants run here, of {} (the baseline and each constant at both ends)",
+            all.len()
+        ),
+    );
+    let base: BTreeMap<&str, &Row> = rows
+        .iter()
+        .filter(|r| r.job == 0)
+        .map(|r| (r.claim.as_str(), r))
+        .collect();
+    for (k, job) in all.iter().enumerate().skip(1) {
+        if !present.contains(&k) {
+            continue;
+        }
+        let changed: Vec<&str> = rows
+            .iter()
+            .filter(|r| r.job == k)
+            .filter(|r| base.get(r.claim.as_str()).is_some_and(|b| b.verdict != r.verdict))
+            .map(|r| r.claim.as_str())
+            .collect();
+        out.summary.push(
+            &format!("{}.{}.changed_verdicts", job.constant, job.end),
+            Some(changed.len() as f64),
+            None,
+            "claims",
+            &format!(
+                "claims whose verdict differs from the baseline's with {} = {}{}",
+                job.constant,
+                f(job.value),
+                if changed.is_empty() {
+                    String::new()
+                } else {
+                    format!(": {}", changed.join(", "))
+                }
+            ),
+        );
+    }
+    let robust = robust_fractions(all, rows);
+    for (claim, fraction) in &robust {
+        out.summary.push(
+            &format!("robust_fraction.{claim}"),
+            Some(*fraction),
+            None,
+            "fraction",
+            "share of the runs varying a constant that can change the claim that keep the baseline run's verdict",
+        );
+    }
+    // Tornado figures: per claim, the change in the share of its checks that hold, constant by
+    // constant, at the low and the high end.
+    let constants: Vec<String> =
+        all.iter()
+            .skip(1)
+            .map(|j| j.constant.clone())
+            .fold(Vec::new(), |mut v, c| {
+                if !v.contains(&c) {
+                    v.push(c);
+                }
+                v
+            });
+    let share = |r: &Row| {
+        if r.checks == 0 {
+            f64::NAN
+        } else {
+            r.holding as f64 / r.checks as f64
+        }
+    };
+    let mut chapters: BTreeMap<String, Vec<BarPanel>> = BTreeMap::new();
+    for (claim, b) in &base {
+        let mut series = Vec::new();
+        for end in ["low", "high"] {
+            let values = constants
+                .iter()
+                .map(|c| {
+                    let k = all.iter().position(|j| j.constant == *c && j.end == end)?;
+                    rows.iter()
+                        .find(|r| r.job == k && r.claim == *claim)
+                        .map(|r| share(r) - share(b))
+                        .filter(|v| v.is_finite())
+                })
+                .collect::<Vec<_>>();
+            series.push((format!("{end} end"), values));
+        }
+        let chapter = claim.split('.').next().unwrap_or("other").to_string();
+        chapters.entry(chapter).or_default().push(BarPanel {
+            title: format!("{claim} ({})", b.verdict),
+            y_label: "change in checks holding".into(),
+            categories: constants
+                .iter()
+                .map(|c| c.split('.').skip(1).collect::<Vec<_>>().join("."))
+                .collect(),
+            series,
+            y_range: Some((-1.0, 1.0)),
+        });
+    }
+    if present.contains(&0) {
+        for (chapter, panels) in &chapters {
+            let cols = 2;
+            let rows_n = panels.len().div_ceil(cols);
+            bar_chart(
+                &out.path(&format!("tornado_{chapter}.png")),
+                panels,
+                rows_n,
+                cols,
+                (1400, 330 * rows_n as u32),
+            )?;
+        }
+    }
+    let mut notes = format!(
+        "Each uncertain constant of `scenarios/data/constants.toml` (kinds literature, datasheet, assumed; \
+         calibrations are the seed's own measurements and are not varied) at the low and the high end of its \
+         range, one at a time, {} jobs. Every job re-runs at quick scale the experiments the constant can change \
+         ({}), and the claims that read them are re-scored; `robust_fraction` is the share of the runs varying a \
+         constant that can change a claim in which the claim keeps the verdict of the baseline run (quick \
+         scale, table values). The quick-scale baseline can \
+         differ from the default-scale scorecard: both are shown in the report's scorecard. A Latin-hypercube \
+         sample of all constants together is not run yet.\n\n",
+        all.len(),
+        if options.scale == Scale::Quick {
+            format!("at --quick only {}", QUICK_EXPERIMENTS.join(", "))
+        } else {
+            "of those the claims read".to_string()
+        }
+    );
+    notes.push_str("| constant | low | value | high | kind |\n|---|---:|---:|---:|---|\n");
+    for (name, c) in constants::table() {
+        notes.push_str(&format!(
+            "| `{name}` | {} | {} | {} | {:?} |\n",
+            f(c.low),
+            f(c.value),
+            f(c.high),
+            c.kind
+        ));
+    }
+    if let Some((i, n)) = options.shard {
+        notes.push_str(&format!(
+            "\nShard {i}/{n}: join the shards with `smokebench merge`.\n"
+        ));
+    }
+    out.note(&notes);
+    Ok(())
+}
+
+/// The rows of a sensitivity folder's `runs.csv`, checked against this smokebench's jobs.
+pub fn read_runs(dir: &Path) -> Result<Vec<Row>, EvalError> {
+    let all = jobs();
+    let mut rows = Vec::new();
+    let path = dir.join("runs.csv");
+    let mut reader = csv::Reader::from_path(&path).map_err(|e| EvalError::io(&path, e))?;
+    for (line, rec) in reader.records().enumerate() {
+        let rec = rec.map_err(|e| EvalError::io(&path, e))?;
+        let bad = |what: &str| EvalError::Usage(format!("{}:{}: bad {what}", path.display(), line + 2));
+        let get = |i: usize| rec.get(i).ok_or_else(|| bad("row"));
+        let job: usize = get(0)?.parse().map_err(|_| bad("job"))?;
+        let Some(j) = all.get(job) else {
+            return Err(bad("job number"));
+        };
+        if get(1)? != j.constant || get(2)? != j.end {
+            return Err(EvalError::Usage(format!(
+                "{}:{}: job {job} is {} {} in the file but {} {} in this smokebench",
+                path.display(),
+                line + 2,
+                get(1)?,
+                get(2)?,
+                j.constant,
+                j.end
+            )));
+        }
+        rows.push(Row {
+            job,
+            claim: get(4)?.to_string(),
+            verdict: get(5)?.to_string(),
+            holding: get(6)?.parse().map_err(|_| bad("holding"))?,
+            checks: get(7)?.parse().map_err(|_| bad("checks"))?,
+            ours: get(8)?.to_string(),
+        });
+    }
+    Ok(rows)
+}
+
+/// `smokebench merge` of sensitivity shards: joins their `runs.csv` into one complete result in
+/// `out_dir/sensitivity/`; fails, writing nothing, when a job is missing.
+pub fn merge(dirs: &[std::path::PathBuf], out_dir: &Path) -> Result<std::path::PathBuf, EvalError> {
+    let all = jobs();
+    let mut rows: Vec<Row> = Vec::new();
+    let mut meta: Option<(String, u64, Scale)> = None;
+    for dir in dirs {
+        let m = super::run_meta(dir)?;
+        if m.0 != "sensitivity" {
+            return Err(EvalError::Usage(format!(
+                "{}: experiment {} is not sensitivity",
+                dir.join("run.toml").display(),
+                m.0
+            )));
+        }
+        if let Some(first) = &meta
+            && *first != m
+        {
+            return Err(EvalError::Usage(format!(
+                "{}: seed {} scale {} differs from the first shard's seed {} scale {}",
+                dir.join("run.toml").display(),
+                m.1,
+                m.2.name(),
+                first.1,
+                first.2.name()
+            )));
+        }
+        meta = Some(m);
+        rows.extend(read_runs(dir)?);
+    }
+    let Some((_, seed, scale)) = meta else {
+        return Err(EvalError::Usage("merge: give the shards' result folders".into()));
+    };
+    let options = &RunOptions {
+        seed,
+        scale,
+        shard: None,
+    };
+    let present: std::collections::BTreeSet<usize> = rows.iter().map(|r| r.job).collect();
+    if let Some(missing) = (0..all.len()).find(|k| !present.contains(k)) {
+        return Err(EvalError::Usage(format!(
+            "merge: {} of the {} jobs of sensitivity are missing, e.g. job {missing}: give every shard",
+            all.len() - present.len(),
+            all.len()
+        )));
+    }
+    rows.sort_by(|a, b| a.job.cmp(&b.job).then(a.claim.cmp(&b.claim)));
+    rows.dedup_by(|a, b| a.job == b.job && a.claim == b.claim);
+    let mut out = ExperimentOutput::begin(out_dir, "sensitivity")?;
+    write_outputs(&all, &rows, options, &mut out)?;
+    out.note(&format!("Merged from {} shard folders.\n", dirs.len()));
+    let info = format!(
+        "experiment = \"sensitivity\"\nseed = {}\nscale = \"{}\"\nshard = \"\"\nmerged_shards = {}\nsmokebench = \"{}\"\n",
+        options.seed,
+        options.scale.name(),
+        dirs.len(),
+        env!("CARGO_PKG_VERSION")
+    );
+    let p = out.path("run.toml");
+    std::fs::write(&p, info).map_err(|e| EvalError::io(&p, e))?;
+    out.commit()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn row(job: usize, claim: &str, verdict: &str) -> Row {
+        Row {
+            job,
+            claim: claim.into(),
+            verdict: verdict.into(),
+            holding: 1,
+            checks: 2,
+            ours: String::new(),
+        }
+    }
+
+    /// Property: the baseline comes first, every non-calibration constant appears at both ends
+    /// with its table range.
+    #[test]
+    fn jobs_cover_every_uncertain_constant() {
+        let jobs = jobs();
+        assert_eq!(jobs[0].end, "baseline");
+        for (name, c) in constants::table() {
+            let ends: Vec<(&str, f64)> = jobs
+                .iter()
+                .filter(|j| j.constant == *name)
+                .map(|j| (j.end, j.value))
+                .collect();
+            if c.kind == Kind::Calibration {
+                assert!(ends.is_empty());
+            } else {
+                assert_eq!(ends, [("low", c.low), ("high", c.high)], "{name}");
+            }
+        }
+    }
+
+    /// Property: robust_fraction is the share of varied runs with the baseline's verdict; claims
+    /// not testable in the baseline get none.
+    #[test]
+    fn robust_fraction_counts_kept_verdicts() {
+        let jobs = jobs();
+        let rows = vec![
+            row(0, "a", "reproduced"),
+            row(1, "a", "reproduced"),
+            row(2, "a", "partly"),
+            row(3, "a", "reproduced"),
+            row(4, "a", "reproduced"),
+            row(0, "b", "not testable"),
+            row(1, "b", "partly"),
+        ];
+        let r = robust_fractions(&jobs, &rows);
+        assert_eq!(r.get("a"), Some(&0.75));
+        assert_eq!(r.get("b"), None);
+    }
+}
