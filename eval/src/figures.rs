@@ -486,7 +486,7 @@ fn draw_bars(
             }
         })
         .y_desc(&panel.y_label)
-        .label_style(("sans-serif", 12))
+        .label_style(("sans-serif", if n > 6 { 10 } else { 12 }))
         .draw()
         .map_err(|e| e.to_string())?;
     let k = panel.series.len().max(1) as f64;

@@ -30,6 +30,8 @@ pub enum Kind {
 #[derive(Clone, Debug, PartialEq, serde::Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Constant {
+    /// A short name for figures.
+    pub label: String,
     /// The value the scenarios use.
     pub value: f64,
     /// Low end of its plausible range.
@@ -166,7 +168,7 @@ mod tests {
     /// naming the file, line and constant.
     #[test]
     fn bad_tables_are_refused() {
-        let base = "[constants.\"a.b\"]\nvalue = 2.0\nlow = 1.0\nhigh = 3.0\nunit = \"\"\nkind = \"assumed\"\nsource = \"x\"\napplies_to = \"y\"\n";
+        let base = "[constants.\"a.b\"]\nlabel = \"ab\"\nvalue = 2.0\nlow = 1.0\nhigh = 3.0\nunit = \"\"\nkind = \"assumed\"\nsource = \"x\"\napplies_to = \"y\"\n";
         assert!(parse(base, "c.toml").is_ok());
         let e = parse(&base.replace("value = 2.0", "value = 4.0"), "c.toml").unwrap_err();
         assert_eq!(
@@ -176,7 +178,7 @@ mod tests {
         let e = parse(&base.replace("source = \"x\"", "source = \" \""), "c.toml").unwrap_err();
         assert!(e.to_string().contains("needs its source"), "{e}");
         let e = parse(&format!("{base}colour = 1\n"), "c.toml").unwrap_err();
-        assert!(e.to_string().starts_with("c.toml:9: "), "{e}");
+        assert!(e.to_string().starts_with("c.toml:10: "), "{e}");
         let e = parse(&base.replace("\"assumed\"", "\"guessed\""), "c.toml").unwrap_err();
         assert!(e.to_string().contains("guessed"), "{e}");
     }

@@ -25,6 +25,12 @@ mod seed {
     pub const WOOD_DRX_RATIO: [f64; 5] = [0.92, 0.89, 0.69, 0.67, 0.58];
 }
 
+/// Distances into the hallway of the ceiling temperature probes of figures 85-87, m.
+const CEILING_X_M: [f64; 4] = [1.0, 3.0, 5.0, 7.0];
+
+/// Height of those probes: 0.1 m below the hallway's 2.44 m ceiling, m.
+const CEILING_PROBE_Z_M: f64 = 2.34;
+
 /// Everything simulated for one smoke.
 struct SmokeRun {
     name: String,
@@ -36,6 +42,8 @@ struct SmokeRun {
     filtered: Vec<f64>,
     drx_mg: Vec<f64>,
     drx_saturated: Vec<bool>,
+    /// Gas temperature 0.1 m below the hallway ceiling at [`CEILING_X_M`], C, per time.
+    ceiling_c: Vec<[f64; 4]>,
     arrival_s: Option<f64>,
     gravimetric_mg: Option<f64>,
     baseline_std: Option<f64>,
@@ -183,8 +191,12 @@ impl Experiment for AppASmokeExperiment {
                 Vec::with_capacity(n),
                 Vec::with_capacity(n),
             );
+            let mut ceiling_c = Vec::with_capacity(n);
             for &t in &times {
                 let smoke = scenario.world.smoke.at(t);
+                ceiling_c.push(CEILING_X_M.map(|x| {
+                    smoke.gas_temperature(glam::DVec3::new(x, 0.0, CEILING_PROBE_Z_M)) - sim::ZERO_CELSIUS_K
+                }));
                 true_ratio.push(laser.true_ratio(&smoke));
                 laminar_ratio.push(laser.true_ratio(&sim::smoke::SmokeSnapshot {
                     state: scenario.world.smoke.field.at(t),
@@ -227,6 +239,7 @@ impl Experiment for AppASmokeExperiment {
                 filtered,
                 drx_mg,
                 drx_saturated,
+                ceiling_c,
                 arrival_s,
                 gravimetric_mg,
                 baseline_std,
@@ -305,6 +318,65 @@ fn write_outputs(runs: &[SmokeRun], exp: &AppASmoke, out: &mut ExperimentOutput)
         panels.len(),
         1,
         (900, 1100),
+    )?;
+
+    // Figures 85-87: the smoke's gas temperature along the hallway ceiling (the scene has no
+    // fire room, so only the hallway's half of each seed figure).
+    let mut t_header = vec!["t_s".to_string()];
+    for r in runs {
+        for x in CEILING_X_M {
+            t_header.push(format!("{}_x{x:.0}m_c", r.name));
+        }
+    }
+    let t_rows: Vec<Vec<Option<f64>>> = (0..runs[0].times.len())
+        .step_by(5)
+        .map(|k| {
+            let mut row = vec![Some(runs[0].times[k])];
+            for r in runs {
+                row.extend(r.ceiling_c[k].iter().map(|v| Some(*v)));
+            }
+            row
+        })
+        .collect();
+    let t_header_refs: Vec<&str> = t_header.iter().map(String::as_str).collect();
+    out.write_csv("figures85_87_ceiling_temperatures.csv", &t_header_refs, &t_rows)?;
+    let t_panels: Vec<Panel> = runs
+        .iter()
+        .enumerate()
+        .map(|(i, r)| Panel {
+            title: format!(
+                "(figure {}) {} smoke: hallway ceiling, {} m below it",
+                85 + i,
+                r.name,
+                2.44 - CEILING_PROBE_Z_M
+            ),
+            x_label: "time [s]".into(),
+            y_label: "gas temperature [C]".into(),
+            series: CEILING_X_M
+                .iter()
+                .enumerate()
+                .map(|(j, x)| Series {
+                    name: format!("{x:.0} m into the hallway"),
+                    points: r
+                        .times
+                        .iter()
+                        .zip(&r.ceiling_c)
+                        .step_by(5)
+                        .map(|(t, c)| (*t, c[j]))
+                        .collect(),
+                    color: j,
+                    ..Default::default()
+                })
+                .collect(),
+            ..Default::default()
+        })
+        .collect();
+    line_chart(
+        &out.path("figures85_87_ceiling_temperatures.png"),
+        &t_panels,
+        t_panels.len(),
+        1,
+        (900, 1000),
     )?;
 
     let mut drx_header = vec!["t_s".to_string()];

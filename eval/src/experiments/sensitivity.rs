@@ -425,7 +425,12 @@ fn write_outputs(
             y_label: "change in checks holding".into(),
             categories: constants
                 .iter()
-                .map(|c| c.split('.').skip(1).collect::<Vec<_>>().join("."))
+                .map(|c| {
+                    constants::table()
+                        .get(c)
+                        .map(|k| k.label.clone())
+                        .unwrap_or_else(|| c.clone())
+                })
                 .collect(),
             series,
             y_range: Some((-1.0, 1.0)),
@@ -460,10 +465,11 @@ fn write_outputs(
             "of those the claims read".to_string()
         }
     );
-    notes.push_str("| constant | low | value | high | kind |\n|---|---:|---:|---:|---|\n");
+    notes.push_str("| constant | label | low | value | high | kind |\n|---|---|---:|---:|---:|---|\n");
     for (name, c) in constants::table() {
         notes.push_str(&format!(
-            "| `{name}` | {} | {} | {} | {:?} |\n",
+            "| `{name}` | {} | {} | {} | {} | {:?} |\n",
+            c.label,
             f(c.low),
             f(c.value),
             f(c.high),

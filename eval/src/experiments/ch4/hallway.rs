@@ -98,6 +98,8 @@ pub struct FusedFrame {
     pub scores: Vec<MapScore>,
     /// The maps by name, when kept.
     pub maps: Vec<(String, StateMap)>,
+    /// The left LWIR camera's raw counts, kept with the maps (figure 62).
+    pub lwir_left: Option<pipeline::Image<f32>>,
 }
 
 /// A frame's returns classified for the smoke-removal figure (figure 59).
@@ -309,6 +311,8 @@ pub fn run_hallway(ch4: &Ch4, options: &HallwayOptions) -> Result<HallwayRun, Ev
         if k % h.fuse_every == 0 {
             let t = Instant::now();
             let lwir = head.frame(world, t0_of(k) + 0.5 * h.frame_s, k as u64)?;
+            let keep = options.keep_figures && keep_maps.contains(&k);
+            let lwir_left = keep.then_some(lwir.raw_left);
             clock.add("lwir simulation + preprocessing", t);
             let t = Instant::now();
             let frame = Frame {
@@ -345,13 +349,13 @@ pub fn run_hallway(ch4: &Ch4, options: &HallwayOptions) -> Result<HallwayRun, Ev
                 }
             }
             clock.add("scoring", t);
-            let keep = options.keep_figures && keep_maps.contains(&k);
             fused_frames.push(FusedFrame {
                 frame: k,
                 phase: phase_of(k, h.dense_frames),
                 lwir_points: lwir.valid,
                 scores: frame_scores,
                 maps: if keep { maps } else { Vec::new() },
+                lwir_left,
             });
         }
         bar.inc(1);
@@ -477,6 +481,33 @@ fn write_hallway(
 ) -> Result<(), EvalError> {
     let h = &ch4.config.hallway;
     let space = &run.fusion.space;
+
+    // Figure 62: the left LWIR camera's raw images at the slice frames, scaled together.
+    let kept: Vec<(&FusedFrame, &pipeline::Image<f32>)> = h
+        .slice_frames
+        .iter()
+        .filter_map(|&k| run.fused.iter().find(|f| f.frame == k))
+        .filter_map(|f| f.lwir_left.as_ref().map(|i| (f, i)))
+        .collect();
+    if !kept.is_empty() {
+        let images: Vec<&pipeline::Image<f32>> = kept.iter().map(|(_, i)| *i).collect();
+        let cells: Vec<(String, image::RgbImage)> = kept
+            .iter()
+            .zip(super::linear_8bit(&images))
+            .map(|((f, _), img)| (format!("frame {} ({})", f.frame, f.phase), img))
+            .collect();
+        write_rgb(
+            &out.path("figure62_lwir_images.png"),
+            &compose_grid(
+                "Raw left LWIR images during the latex foam test, scaled linearly together to 8 bits",
+                &cells,
+                cells.len().min(5),
+            )?,
+        )?;
+    }
+
+    // Figures 53-55: the sensor models of this run's fusion.
+    super::sensor_models::write_sensor_model_figures(&run.fusion.lidar, &run.fusion.lwir, out)?;
 
     // Figure 50: intensity vs distance with the threshold curve.
     let rows: Vec<Vec<Option<f64>>> = run

@@ -78,6 +78,7 @@ impl Experiment for Ch4SaffirExperiment {
         let space = FusionSpace::seed_levels(cloud.origin, Some((c.vertical_m[0], c.vertical_m[1])))?;
         let fusion = fusion_for(space, &ch4.config.fusion);
         let lwir_points = lwir.valid;
+        let filtered_left = lwir.filtered_left;
         let frame = Frame {
             lidar_origin: cloud.origin,
             low: sep.low_points(&cloud),
@@ -99,8 +100,24 @@ impl Experiment for Ch4SaffirExperiment {
         let truth = truth_for(world, &fusion.space, cloud.origin, c.truth_max_range_m);
         timings.push(("truth", t.elapsed().as_secs_f64()));
 
-        // 4. Figures 78-79, scores, summary.
+        // 4. Figures 77-79, scores, summary.
         let t = Instant::now();
+        // Figure 77: the filtered left LWIR image, and its centre enlarged twice.
+        let whole = super::linear_8bit(&[&filtered_left]).remove(0);
+        let (w, h) = whole.dimensions();
+        let centre = image::imageops::crop_imm(&whole, w / 4, h / 4, w / 2, h / 2).to_image();
+        let zoomed = image::imageops::resize(&centre, w, h, image::imageops::FilterType::Nearest);
+        write_rgb(
+            &out.path("figure77_lwir_image.png"),
+            &compose_grid(
+                "SAFFiR: filtered left LWIR image, linear 8-bit scaling",
+                &[
+                    ("(a) filtered".to_string(), whole),
+                    ("(b) centre, enlarged 2x".to_string(), zoomed),
+                ],
+                2,
+            )?,
+        )?;
         let space = &fusion.space;
         let eye = [cloud.origin[0] + 0.45, cloud.origin[1], 1.3];
         let titles = [
