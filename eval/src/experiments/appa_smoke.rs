@@ -345,7 +345,7 @@ fn write_outputs(runs: &[SmokeRun], exp: &AppASmoke, out: &mut ExperimentOutput)
         .enumerate()
         .map(|(i, r)| Panel {
             title: format!(
-                "(figure {}) {} smoke: hallway ceiling, {} m below it",
+                "(figure {}) {} smoke: instantaneous gas temperature {:.1} m below the hallway ceiling",
                 85 + i,
                 r.name,
                 2.44 - CEILING_PROBE_Z_M
@@ -881,7 +881,11 @@ fn write_outputs(runs: &[SmokeRun], exp: &AppASmoke, out: &mut ExperimentOutput)
          interface, a mechanism that could explain part of the seed's laser-DRX disagreement. The point DRX becomes intermittent \
          where the seed's was steady. The seed's instruments also disagreed for propane's filters (24 mg/m^3 \
          where its DRX read 54); the seed attributes this to sub-micron soot passing its 1-um filters, which our \
-         ideal filters do not model. Rows marked as built from the DRX agree by construction in their mean.",
+         ideal filters do not model. Rows marked as built from the DRX agree by construction in their mean.\n\n\
+         Figures 85-87 give the layer's instantaneous gas temperature at points 0.1 m below the hallway ceiling \
+         (the two-zone layer's ceiling temperatures of appA-smoke.toml with the turbulent structure on top, no \
+         thermocouple lag, so the spikes are sharper than a thermocouple's); the scene has no fire room, so only \
+         the hallway half of each seed figure is drawn.",
         exp.runs.first().map_or("hallway-large-scale", |(_, s)| s.name.as_str()),
         crate::summary::format_number(runs[0].path_m),
         match exp.runs.first().and_then(|(_, s)| s.world.smoke.structure.as_ref()) {
