@@ -572,7 +572,59 @@ fn run_sweep(sweep: Sweep, options: &RunOptions, out: &mut ExperimentOutput) -> 
         })
         .collect::<Result<_, _>>()?;
     bar.finish_and_clear();
+    if sweep == Sweep::Boundary {
+        write_figure37(&data, out)?;
+    }
     write_sweep(sweep, &all_jobs, &results, options.scale, options.shard, out)
+}
+
+/// Figure 37: the boundary scenes' left images (undistorted, scaled linearly together to 8 bits)
+/// and the exact truth disparity (lighter = larger disparity, that is closer; black = none).
+fn write_figure37(data: &[SceneData], out: &ExperimentOutput) -> Result<(), EvalError> {
+    let lefts: Vec<Image<f32>> = data
+        .iter()
+        .filter_map(|d| d.left.first().map(|l| d.undistort.0.apply(l, f32::NAN)))
+        .collect();
+    let Some(first) = data.first().filter(|_| lefts.len() == data.len()) else {
+        return Ok(());
+    };
+    // Each scene scaled on its own range (an isothermal scene spans few counts).
+    let mut cells: Vec<(String, image::RgbImage)> = data
+        .iter()
+        .zip(lefts.iter().map(|l| crate::figures::linear_8bit(&[l]).remove(0)))
+        .map(|(d, img)| {
+            (
+                format!(
+                    "({}) {} scene, left",
+                    if d.name == "isothermal" { "a" } else { "b" },
+                    d.name
+                ),
+                img,
+            )
+        })
+        .collect();
+    let (w, h) = (lefts[0].width(), lefts[0].height());
+    let mut disparity = Image::filled(w, h, f32::NAN);
+    for &(i, d, _) in &first.truth {
+        disparity.set(i / w, i % w, d);
+    }
+    // Disparities from 60 (the smallest) to 255 (the largest) grey; no truth black.
+    let mut shown = crate::figures::linear_8bit(&[&disparity]).remove(0);
+    for (p, d) in shown.pixels_mut().zip(disparity.as_slice()) {
+        if d.is_finite() {
+            let g = (60.0 + 195.0 / 255.0 * f32::from(p.0[0])) as u8;
+            *p = image::Rgb([g, g, g]);
+        }
+    }
+    cells.push(("(c) exact truth disparity".to_string(), shown));
+    crate::fusion_view::write_rgb(
+        &out.path("figure37_boundary_scenes.png"),
+        &crate::fusion_view::compose_grid(
+            "Boundary location: left LWIR images (each scaled to 8 bits) and the truth disparity (lighter = closer, black = none)",
+            &cells,
+            3,
+        )?,
+    )
 }
 
 /// Writes a sweep's results (`results`: job index and its result per scene).
@@ -965,6 +1017,20 @@ pub fn merge_sweeps(
     }
     let results: Vec<(usize, Vec<JobResult>)> = found.into_iter().map(|(i, (_, _, r))| (i, r)).collect();
     let mut out = ExperimentOutput::begin(out_dir, &id)?;
+    if sweep == Sweep::Boundary {
+        let seed_value: u64 = seed
+            .parse()
+            .map_err(|_| EvalError::Usage(format!("merge: seed '{seed}' is not a number")))?;
+        let mut scenes = scenes(sweep)?;
+        for (_, s) in &mut scenes {
+            s.set_seed(seed_value);
+        }
+        let data: Vec<SceneData> = scenes
+            .iter()
+            .map(|(n, s)| scene_data(sweep, n, s, seed_value))
+            .collect::<Result<_, _>>()?;
+        write_figure37(&data, &out)?;
+    }
     write_sweep(sweep, &all_jobs, &results, scale, None, &mut out)?;
     out.note(&format!("Merged from {} shard folders.\n", dirs.len()));
     let info = format!(

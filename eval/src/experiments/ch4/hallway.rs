@@ -493,7 +493,7 @@ fn write_hallway(
         let images: Vec<&pipeline::Image<f32>> = kept.iter().map(|(_, i)| *i).collect();
         let cells: Vec<(String, image::RgbImage)> = kept
             .iter()
-            .zip(super::linear_8bit(&images))
+            .zip(crate::figures::linear_8bit(&images))
             .map(|((f, _), img)| (format!("frame {} ({})", f.frame, f.phase), img))
             .collect();
         write_rgb(

@@ -182,37 +182,6 @@ impl<'a> LwirHead<'a> {
     }
 }
 
-/// Grey levels of `images` scaled linearly together from their common smallest to largest
-/// finite value (the seed's "linear scaling to 8-bit data type for viewing").
-pub fn linear_8bit(images: &[&pipeline::Image<f32>]) -> Vec<image::RgbImage> {
-    let (lo, hi) = images
-        .iter()
-        .flat_map(|i| i.as_slice().iter())
-        .filter(|v| v.is_finite())
-        .fold((f32::INFINITY, f32::NEG_INFINITY), |(lo, hi), &v| {
-            (lo.min(v), hi.max(v))
-        });
-    let span = (hi - lo).max(1e-6);
-    images
-        .iter()
-        .map(|img| {
-            let mut out = image::RgbImage::new(img.width() as u32, img.height() as u32);
-            for r in 0..img.height() {
-                for c in 0..img.width() {
-                    let v = img.get(r, c);
-                    let g = if v.is_finite() {
-                        (255.0 * (v - lo) / span).clamp(0.0, 255.0) as u8
-                    } else {
-                        0
-                    };
-                    out.put_pixel(c as u32, r as u32, image::Rgb([g, g, g]));
-                }
-            }
-            out
-        })
-        .collect()
-}
-
 /// The scenario's LIDAR `name`; `field` names the configuration field in the error.
 pub fn find_lidar<'a>(
     scenario: &'a scenarios::Scenario,

@@ -103,7 +103,7 @@ impl Experiment for Ch4SaffirExperiment {
         // 4. Figures 77-79, scores, summary.
         let t = Instant::now();
         // Figure 77: the filtered left LWIR image, and its centre enlarged twice.
-        let whole = super::linear_8bit(&[&filtered_left]).remove(0);
+        let whole = crate::figures::linear_8bit(&[&filtered_left]).remove(0);
         let (w, h) = whole.dimensions();
         let centre = image::imageops::crop_imm(&whole, w / 4, h / 4, w / 2, h / 2).to_image();
         let zoomed = image::imageops::resize(&centre, w, h, image::imageops::FilterType::Nearest);
