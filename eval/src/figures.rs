@@ -156,17 +156,20 @@ fn data_extent(panel: &Panel, axis: usize) -> (f64, f64) {
     (lo, hi)
 }
 
+/// The panel in drawing units: log10 of the data on its logarithmic axes (the flags kept, so a
+/// panel converted once must not be converted again).
+fn in_drawing_units(panel: &Panel) -> std::borrow::Cow<'_, Panel> {
+    if panel.x_log || panel.y_log {
+        std::borrow::Cow::Owned(to_log_axes(panel))
+    } else {
+        std::borrow::Cow::Borrowed(panel)
+    }
+}
+
 /// The x and y ranges a panel is drawn with, in drawing units (log10 of the data on a log axis):
 /// its fixed ranges, widened to hold every finite point, or the data's own.
 pub fn panel_axes(panel: &Panel) -> ((f64, f64), (f64, f64)) {
-    let logged;
-    let panel = if panel.x_log || panel.y_log {
-        logged = to_log_axes(panel);
-        &logged
-    } else {
-        panel
-    };
-    axes_of(panel)
+    axes_of(&in_drawing_units(panel))
 }
 
 /// [`panel_axes`] of a panel already in drawing units.
@@ -185,13 +188,11 @@ fn axes_of(panel: &Panel) -> ((f64, f64), (f64, f64)) {
 /// The corner of the axes whose quarter-box (35% of the width, 30% of the height) holds the
 /// fewest points: where the legend covers the least data (upper right on ties).
 pub fn legend_corner(panel: &Panel) -> SeriesLabelPosition {
-    let logged;
-    let panel = if panel.x_log || panel.y_log {
-        logged = to_log_axes(panel);
-        &logged
-    } else {
-        panel
-    };
+    legend_corner_drawn(&in_drawing_units(panel))
+}
+
+/// [`legend_corner`] of a panel already in drawing units.
+fn legend_corner_drawn(panel: &Panel) -> SeriesLabelPosition {
     let ((x0, x1), (y0, y1)) = axes_of(panel);
     let corners = [
         (SeriesLabelPosition::UpperRight, true, true),
@@ -293,14 +294,9 @@ fn draw_panel(
     panel: &Panel,
     area: &DrawingArea<BitMapBackend, plotters::coord::Shift>,
 ) -> Result<(), String> {
-    let logged;
     let (x_log, y_log) = (panel.x_log, panel.y_log);
-    let panel = if x_log || y_log {
-        logged = to_log_axes(panel);
-        &logged
-    } else {
-        panel
-    };
+    let drawn = in_drawing_units(panel);
+    let panel: &Panel = &drawn;
     let ((x0, x1), (y0, y1)) = axes_of(panel);
     let tick = |v: f64, log: bool| {
         if log {
@@ -403,7 +399,7 @@ fn draw_panel(
             .label_font(("sans-serif", 13))
             .background_style(WHITE.mix(0.85))
             .border_style(BLACK)
-            .position(legend_corner(panel))
+            .position(legend_corner_drawn(panel))
             .draw()
             .map_err(|e| e.to_string())?;
     }
@@ -617,11 +613,22 @@ mod tests {
             .collect();
         pts.extend([(0.0, 5.0), (10.0, 0.0), (5.0, 10.0), (0.0, 10.0), (10.0, 10.0)]);
         pts.push((0.0, 0.0 + 5.0));
-        let p = panel(pts, None, false);
+        let p = panel(pts.clone(), None, false);
         let corner = legend_corner(&p);
         assert!(
             matches!(corner, SeriesLabelPosition::LowerLeft),
             "legend not in the empty corner"
         );
+        // On a log axis the corners are those of the log-scaled data: points crowding the lower
+        // right of a log y axis (small values, large x) leave the upper left free.
+        let mut pts: Vec<(f64, f64)> = (0..20)
+            .map(|k| (9.0 + 0.05 * k as f64, 1.0 + 0.1 * k as f64))
+            .collect();
+        pts.extend([(0.0, 1e4), (10.0, 1e4), (5.0, 1.0), (0.0, 100.0)]);
+        let p = panel(pts, None, true);
+        assert!(matches!(
+            legend_corner(&p),
+            SeriesLabelPosition::UpperLeft | SeriesLabelPosition::LowerLeft
+        ));
     }
 }

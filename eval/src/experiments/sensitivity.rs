@@ -64,30 +64,22 @@ const CLAIM_EXPERIMENTS: [&str; 9] = [
 const QUICK_EXPERIMENTS: [&str; 4] = ["appA-smoke", "ch2-large-scale", "ch3-alignment", "ch3-feature"];
 
 /// The claim-bearing experiments a constant can change (by the scenes and sensors it enters).
-fn affected(constant: &str) -> &'static [&'static str] {
+fn affected(constant: &str) -> Vec<&'static str> {
+    let all_but = |skip: &[&str]| {
+        CLAIM_EXPERIMENTS
+            .iter()
+            .copied()
+            .filter(|e| !skip.contains(e))
+            .collect()
+    };
     match constant.split('.').next().unwrap_or("") {
-        "lidar" => &["ch2-small-scale", "ch2-large-scale", "ch4-hallway", "ch4-saffir"],
-        "lwir" => &[
-            "ch2-small-scale",
-            "ch2-large-scale",
-            "ch3-alignment",
-            "ch3-filters-object",
-            "ch3-filters-boundary",
-            "ch3-feature",
-            "ch4-hallway",
-            "ch4-saffir",
-        ],
-        "thermal" => &[
-            "ch2-large-scale",
-            "ch3-alignment",
-            "ch3-filters-object",
-            "ch3-filters-boundary",
-            "ch3-feature",
-            "ch4-hallway",
-            "ch4-saffir",
-        ],
+        "lidar" => vec!["ch2-small-scale", "ch2-large-scale", "ch4-hallway", "ch4-saffir"],
+        // Appendix A's instruments are a laser, filters and a particle analyser.
+        "lwir" => all_but(&["appA-smoke"]),
+        // The small-scale apparatus's surfaces do not heat (no thermal properties).
+        "thermal" => all_but(&["appA-smoke", "ch2-small-scale"]),
         // Smoke and soot enter every scene with smoke.
-        _ => &CLAIM_EXPERIMENTS,
+        _ => CLAIM_EXPERIMENTS.to_vec(),
     }
 }
 
