@@ -81,11 +81,8 @@ pub fn write_report(out_dir: &Path, header_note: &str) -> Result<(), EvalError> 
     let mut card = Scorecard::score(&evidence);
     let sensitivity = out_dir.join("sensitivity");
     if sensitivity.join("runs.csv").is_file() {
-        let rows = crate::experiments::sensitivity::read_runs(&sensitivity)?;
-        card.attach_robustness(&crate::experiments::sensitivity::robust_fractions(
-            &crate::experiments::sensitivity::jobs(),
-            &rows,
-        ));
+        let (jobs, rows) = crate::experiments::sensitivity::read_runs(&sensitivity)?;
+        card.attach_robustness(&crate::experiments::sensitivity::robust_fractions(&jobs, &rows));
     }
     card.write_csv(&out_dir.join("scorecard.csv"))?;
 

@@ -19,16 +19,22 @@ use std::path::Path;
 /// The `sensitivity` experiment.
 pub struct SensitivityExperiment;
 
-/// One setting of the constants: the baseline or one constant at one end of its range.
+/// One setting of the constants: the baseline, one constant at one end of its range, or (at
+/// `--full`) a Latin-hypercube sample of all of them.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Job {
-    /// Constant varied (empty for the baseline).
+    /// Constant varied (empty for the baseline, `all` for a Latin-hypercube sample).
     pub constant: String,
-    /// `baseline`, `low` or `high`.
-    pub end: &'static str,
-    /// Its value.
+    /// `baseline`, `low`, `high`, or `lhs<k>` for sample `k`.
+    pub end: String,
+    /// The varied constant's value (NaN for the baseline and the samples).
     pub value: f64,
+    /// Every override of the job.
+    pub settings: Vec<(String, f64)>,
 }
+
+/// Samples of the Latin hypercube at `--full`.
+pub const LHS_SAMPLES: usize = 20;
 
 /// One claim scored in one job.
 #[derive(Clone, Debug, PartialEq)]
@@ -83,22 +89,57 @@ fn affected(constant: &str) -> Vec<&'static str> {
     }
 }
 
-/// The jobs: the baseline, then every constant that is not a calibration at its low and high end.
-pub fn jobs() -> Vec<Job> {
+/// The jobs: the baseline, then every constant that is not a calibration at its low and high
+/// end; at `--full` also [`LHS_SAMPLES`] Latin-hypercube samples of all those constants together
+/// (each constant's range cut into as many equal strata, each stratum's midpoint used once, the
+/// strata paired at random from the experiment seed).
+pub fn jobs(options: &RunOptions) -> Vec<Job> {
     let mut jobs = vec![Job {
         constant: String::new(),
-        end: "baseline",
+        end: "baseline".into(),
         value: f64::NAN,
+        settings: Vec::new(),
     }];
-    for (name, c) in constants::table() {
-        if c.kind == Kind::Calibration {
-            continue;
-        }
+    let uncertain: Vec<(&String, &constants::Constant)> = constants::table()
+        .iter()
+        .filter(|(_, c)| c.kind != Kind::Calibration)
+        .collect();
+    for (name, c) in &uncertain {
         for (end, value) in [("low", c.low), ("high", c.high)] {
             jobs.push(Job {
-                constant: name.clone(),
-                end,
+                constant: (*name).clone(),
+                end: end.into(),
                 value,
+                settings: vec![((*name).clone(), value)],
+            });
+        }
+    }
+    if options.scale == Scale::Full {
+        let strata: Vec<Vec<usize>> = uncertain
+            .iter()
+            .map(|(name, _)| {
+                use rand::RngExt;
+                let mut rng = sim::rng::stream(options.seed, 0, &format!("sensitivity lhs {name}"));
+                let mut order: Vec<usize> = (0..LHS_SAMPLES).collect();
+                for i in (1..order.len()).rev() {
+                    order.swap(i, rng.random_range(0..=i));
+                }
+                order
+            })
+            .collect();
+        for k in 0..LHS_SAMPLES {
+            jobs.push(Job {
+                constant: "all".into(),
+                end: format!("lhs{k}"),
+                value: f64::NAN,
+                settings: uncertain
+                    .iter()
+                    .zip(&strata)
+                    .map(|((name, c), order)| {
+                        let u = (order[k] as f64 + 0.5) / LHS_SAMPLES as f64;
+                        ((*name).clone(), c.low + u * (c.high - c.low))
+                    })
+                    .collect(),
             });
         }
     }
@@ -134,10 +175,7 @@ impl Drop for OverrideGuard {
 
 /// Runs one job: its experiments at quick scale into `scratch`, scored, then removed.
 fn run_job(k: usize, job: &Job, options: &RunOptions, scratch: &Path) -> Result<Vec<Row>, EvalError> {
-    let mut overrides = BTreeMap::new();
-    if !job.constant.is_empty() {
-        overrides.insert(job.constant.clone(), job.value);
-    }
+    let overrides: BTreeMap<String, f64> = job.settings.iter().cloned().collect();
     let _guard = OverrideGuard;
     constants::set_overrides(&overrides).map_err(EvalError::from)?;
     let pool: &[&str] = if options.scale == Scale::Quick {
@@ -203,7 +241,7 @@ impl Experiment for SensitivityExperiment {
     }
 
     fn run(&self, options: &RunOptions, out: &mut ExperimentOutput) -> Result<(), EvalError> {
-        let all = jobs();
+        let all = jobs(options);
         let mut rows = Vec::new();
         for (k, job) in all.iter().enumerate() {
             if options.shard.is_some_and(|(i, n)| k % n != i - 1) {
@@ -324,13 +362,26 @@ fn write_outputs(
             .collect::<Vec<_>>(),
     )?;
     let present: std::collections::BTreeSet<usize> = rows.iter().map(|r| r.job).collect();
+    let samples: Vec<Vec<String>> = all
+        .iter()
+        .enumerate()
+        .filter(|(k, j)| j.constant == "all" && present.contains(k))
+        .flat_map(|(k, j)| {
+            j.settings
+                .iter()
+                .map(move |(name, v)| vec![k.to_string(), j.end.clone(), name.clone(), f(*v)])
+        })
+        .collect();
+    if !samples.is_empty() {
+        out.write_text_csv("lhs.csv", &["job", "sample", "constant", "value"], &samples)?;
+    }
     out.summary.push(
         "jobs",
         Some(present.len() as f64),
         None,
         "jobs",
         &format!(
-            "settings of the constants run here, of {} (the baseline and each constant at both ends)",
+            "settings of the constants run here, of {} (the baseline, each constant at both ends, and at --full the Latin-hypercube samples)",
             all.len()
         ),
     );
@@ -355,9 +406,12 @@ fn write_outputs(
             None,
             "claims",
             &format!(
-                "claims whose verdict differs from the baseline's with {} = {}{}",
-                job.constant,
-                f(job.value),
+                "claims whose verdict differs from the baseline's with {}{}",
+                if job.constant == "all" {
+                    format!("Latin-hypercube sample {} (lhs.csv)", &job.end[3..])
+                } else {
+                    format!("{} = {}", job.constant, f(job.value))
+                },
                 if changed.is_empty() {
                     String::new()
                 } else {
@@ -378,16 +432,17 @@ fn write_outputs(
     }
     // Tornado figures: per claim, the change in the share of its checks that hold, constant by
     // constant, at the low and the high end.
-    let constants: Vec<String> =
-        all.iter()
-            .skip(1)
-            .map(|j| j.constant.clone())
-            .fold(Vec::new(), |mut v, c| {
-                if !v.contains(&c) {
-                    v.push(c);
-                }
-                v
-            });
+    let constants: Vec<String> = all
+        .iter()
+        .skip(1)
+        .filter(|j| j.constant != "all")
+        .map(|j| j.constant.clone())
+        .fold(Vec::new(), |mut v, c| {
+            if !v.contains(&c) {
+                v.push(c);
+            }
+            v
+        });
     let share = |r: &Row| {
         if r.checks == 0 {
             f64::NAN
@@ -448,13 +503,21 @@ fn write_outputs(
          ({}), and the claims that read them are re-scored; `robust_fraction` is the share of the runs varying a \
          constant that can change a claim in which the claim keeps the verdict of the baseline run (quick \
          scale, table values). The quick-scale baseline can \
-         differ from the default-scale scorecard: both are shown in the report's scorecard. A Latin-hypercube \
-         sample of all constants together is not run yet.\n\n",
+         differ from the default-scale scorecard: both are shown in the report's scorecard. {}\n\n",
         all.len(),
         if options.scale == Scale::Quick {
             format!("at --quick only {}", QUICK_EXPERIMENTS.join(", "))
         } else {
             "of those the claims read".to_string()
+        },
+        if options.scale == Scale::Full {
+            format!(
+                "At --full, {LHS_SAMPLES} more jobs set all constants together, a Latin-hypercube sample (each \
+                 constant's range cut into {LHS_SAMPLES} strata, each stratum's midpoint used once, `lhs.csv`); they \
+                 count towards `robust_fraction` like the others."
+            )
+        } else {
+            format!("A Latin-hypercube sample of all constants together ({LHS_SAMPLES} jobs) runs at --full.")
         }
     );
     notes.push_str("| constant | label | low | value | high | kind |\n|---|---|---:|---:|---:|---|\n");
@@ -477,9 +540,15 @@ fn write_outputs(
     Ok(())
 }
 
-/// The rows of a sensitivity folder's `runs.csv`, checked against this smokebench's jobs.
-pub fn read_runs(dir: &Path) -> Result<Vec<Row>, EvalError> {
-    let all = jobs();
+/// The jobs of a sensitivity folder (from its run.toml's seed and scale) and the rows of its
+/// `runs.csv`, checked against them.
+pub fn read_runs(dir: &Path) -> Result<(Vec<Job>, Vec<Row>), EvalError> {
+    let (_, seed, scale) = super::run_meta(dir)?;
+    let all = jobs(&RunOptions {
+        seed,
+        scale,
+        shard: None,
+    });
     let mut rows = Vec::new();
     let path = dir.join("runs.csv");
     let mut reader = csv::Reader::from_path(&path).map_err(|e| EvalError::io(&path, e))?;
@@ -511,13 +580,12 @@ pub fn read_runs(dir: &Path) -> Result<Vec<Row>, EvalError> {
             ours: get(8)?.to_string(),
         });
     }
-    Ok(rows)
+    Ok((all, rows))
 }
 
 /// `smokebench merge` of sensitivity shards: joins their `runs.csv` into one complete result in
 /// `out_dir/sensitivity/`; fails, writing nothing, when a job is missing.
 pub fn merge(dirs: &[std::path::PathBuf], out_dir: &Path) -> Result<std::path::PathBuf, EvalError> {
-    let all = jobs();
     let mut rows: Vec<Row> = Vec::new();
     let mut meta: Option<(String, u64, Scale)> = None;
     for dir in dirs {
@@ -542,7 +610,7 @@ pub fn merge(dirs: &[std::path::PathBuf], out_dir: &Path) -> Result<std::path::P
             )));
         }
         meta = Some(m);
-        rows.extend(read_runs(dir)?);
+        rows.extend(read_runs(dir)?.1);
     }
     let Some((_, seed, scale)) = meta else {
         return Err(EvalError::Usage("merge: give the shards' result folders".into()));
@@ -552,6 +620,7 @@ pub fn merge(dirs: &[std::path::PathBuf], out_dir: &Path) -> Result<std::path::P
         scale,
         shard: None,
     };
+    let all = jobs(options);
     let present: std::collections::BTreeSet<usize> = rows.iter().map(|r| r.job).collect();
     if let Some(missing) = (0..all.len()).find(|k| !present.contains(k)) {
         return Err(EvalError::Usage(format!(
@@ -596,13 +665,13 @@ mod tests {
     /// with its table range.
     #[test]
     fn jobs_cover_every_uncertain_constant() {
-        let jobs = jobs();
+        let jobs = jobs(&RunOptions::default());
         assert_eq!(jobs[0].end, "baseline");
         for (name, c) in constants::table() {
             let ends: Vec<(&str, f64)> = jobs
                 .iter()
                 .filter(|j| j.constant == *name)
-                .map(|j| (j.end, j.value))
+                .map(|j| (j.end.as_str(), j.value))
                 .collect();
             if c.kind == Kind::Calibration {
                 assert!(ends.is_empty());
@@ -612,11 +681,55 @@ mod tests {
         }
     }
 
+    /// Property: at --full, the Latin-hypercube samples use each stratum of each constant's range
+    /// exactly once, the same for the same seed and different for another.
+    #[test]
+    fn latin_hypercube_uses_every_stratum_once() {
+        let full = |seed| {
+            jobs(&RunOptions {
+                seed,
+                scale: Scale::Full,
+                shard: None,
+            })
+        };
+        let a = full(1);
+        let samples: Vec<&Job> = a.iter().filter(|j| j.constant == "all").collect();
+        assert_eq!(samples.len(), LHS_SAMPLES);
+        for (name, c) in constants::table()
+            .iter()
+            .filter(|(_, c)| c.kind != Kind::Calibration)
+        {
+            let mut strata: Vec<usize> = samples
+                .iter()
+                .map(|j| {
+                    let v = j
+                        .settings
+                        .iter()
+                        .find(|(n, _)| n == name)
+                        .map(|(_, v)| *v)
+                        .unwrap_or(f64::NAN);
+                    ((v - c.low) / (c.high - c.low) * LHS_SAMPLES as f64).floor() as usize
+                })
+                .collect();
+            strata.sort_unstable();
+            assert_eq!(strata, (0..LHS_SAMPLES).collect::<Vec<_>>(), "{name}");
+        }
+        // (Compared by their settings: the samples' `value` is NaN.)
+        let key = |js: &[Job]| {
+            js.iter()
+                .map(|j| (j.end.clone(), j.settings.clone()))
+                .collect::<Vec<_>>()
+        };
+        assert_eq!(key(&a), key(&full(1)));
+        assert_ne!(key(&a), key(&full(2)));
+        assert!(jobs(&RunOptions::default()).iter().all(|j| j.constant != "all"));
+    }
+
     /// Property: robust_fraction is the share of varied runs with the baseline's verdict; claims
     /// not testable in the baseline get none.
     #[test]
     fn robust_fraction_counts_kept_verdicts() {
-        let jobs = jobs();
+        let jobs = jobs(&RunOptions::default());
         let rows = vec![
             row(0, "a", "reproduced"),
             row(1, "a", "reproduced"),
