@@ -5,12 +5,11 @@ use glam::DVec3;
 use sim::geometry::Viewpoint;
 use sim::lidar::{BeamEcho, LidarModel, beam_echoes, footprint_offsets};
 
-/// A far wall at 6 m and a near plate at 2 m whose edge lies `edge_m` off the beam's axis
-/// (the plate covers the side beyond it), both white, in clear air.
-fn edge_scene(edge_m: f64) -> scenarios::Scenario {
+/// A scenario of white objects (`objects`: their `[[objects]]` tables) in clear air.
+fn white_scene(name: &str, objects: &str) -> scenarios::Scenario {
     let toml = format!(
-        r#"name = "edge"
-description = "a beam split by an edge"
+        r#"name = "{name}"
+description = "white objects in clear air"
 ambient_temperature_c = 20.0
 
 [[materials]]
@@ -19,7 +18,16 @@ emissivity = 0.9
 reflectivity_905 = 0.9
 albedo = 0.9
 
-[[objects]]
+{objects}"#
+    );
+    scenarios::Scenario::from_toml(&toml, &format!("{name}.toml"), &scenarios::EmbeddedSource).unwrap()
+}
+
+/// A far wall at 6 m and a near plate at 2 m whose edge lies `edge_m` off the beam's axis
+/// (the plate covers the side beyond it), both white, in clear air.
+fn edge_scene(edge_m: f64) -> scenarios::Scenario {
+    let objects = format!(
+        r#"[[objects]]
 name = "far"
 material = "white"
 shape = "cuboid"
@@ -35,7 +43,7 @@ center_m = [2.01, {}, 0.0]
 "#,
         edge_m + 0.5
     );
-    scenarios::Scenario::from_toml(&toml, "edge.toml", &scenarios::EmbeddedSource).unwrap()
+    white_scene("edge", &objects)
 }
 
 /// The echoes of one beam along +x with a 2 degree footprint sampled by `n` sub-rays.
@@ -131,24 +139,16 @@ fn seven_sub_rays_are_converged() {
 /// the hard targets' pulses together.
 #[test]
 fn grazing_wall_echo_is_a_surface() {
-    let toml = r#"name = "graze"
-description = "a wall met at grazing incidence"
-ambient_temperature_c = 20.0
-
-[[materials]]
-name = "white"
-emissivity = 0.9
-reflectivity_905 = 0.9
-albedo = 0.9
-
-[[objects]]
+    let s = white_scene(
+        "graze",
+        r#"[[objects]]
 name = "wall"
 material = "white"
 shape = "cuboid"
 size_m = [20.0, 0.1, 4.0]
 center_m = [5.0, 1.05, 0.0]
-"#;
-    let s = scenarios::Scenario::from_toml(toml, "graze.toml", &scenarios::EmbeddedSource).unwrap();
+"#,
+    );
     let mut model = LidarModel::preset("utm30lx_ew").unwrap();
     model.divergence_deg = [2.0, 2.0];
     let world = s.world.at(0.0);

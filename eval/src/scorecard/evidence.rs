@@ -124,21 +124,12 @@ impl Evidence {
 
     /// Holds when `key` is present without a value: the threshold it reports was never crossed.
     pub fn never(&self, what: &str, key: &str) -> Check {
-        let ours = match self.reading(key) {
-            Reading::Absent => None,
-            Reading::Empty => Some(format!("{what}: never")),
-            Reading::Value(v) => Some(format!("{what} {}", num(v))),
+        let (ours, holds) = match self.reading(key) {
+            Reading::Absent => (format!("{what} n/a"), None),
+            Reading::Empty => (format!("{what}: never"), Some(true)),
+            Reading::Value(v) => (format!("{what} {}", num(v)), Some(false)),
         };
-        let holds = match self.reading(key) {
-            Reading::Absent => None,
-            Reading::Empty => Some(true),
-            Reading::Value(_) => Some(false),
-        };
-        Check::new(
-            format!("{what} never"),
-            ours.unwrap_or_else(|| format!("{what} n/a")),
-            holds,
-        )
+        Check::new(format!("{what} never"), ours, holds)
     }
 
     /// Holds when `key` is within a factor `factor` of `seed` (either side).
@@ -183,6 +174,16 @@ impl Evidence {
             format!("{what}: {} at most {} above {}", a.0, num(margin), b.0),
             pair(what, a.0, va, b.0, vb),
             both(va, vb).map(|(x, y)| x <= y + margin),
+        )
+    }
+
+    /// Holds when `a >= factor * b` (e.g. a filter's score at least 90% of the top one's).
+    pub fn at_least_times(&self, what: &str, a: (&str, &str), b: (&str, &str), factor: f64) -> Check {
+        let (va, vb) = (self.value(a.1), self.value(b.1));
+        Check::new(
+            format!("{what}: {} at least {} x {}", a.0, num(factor), b.0),
+            pair(what, a.0, va, b.0, vb),
+            both(va, vb).map(|(x, y)| x >= factor * y),
         )
     }
 
@@ -302,5 +303,13 @@ mod tests {
         );
         assert_eq!(ev.similar("", ("b", "x/b"), ("a", "x/a"), 3.95).holds, Some(true));
         assert_eq!(ev.similar("", ("b", "x/b"), ("e", "x/e"), 3.95).holds, None);
+        assert_eq!(
+            ev.at_least_times("", ("a", "x/a"), ("b", "x/b"), 4.9).holds,
+            Some(true)
+        );
+        assert_eq!(
+            ev.at_least_times("", ("a", "x/a"), ("b", "x/b"), 5.0).holds,
+            Some(false)
+        );
     }
 }

@@ -257,17 +257,7 @@ pub fn beam_echoes(
         .iter()
         .take_while(|t| t.0 + extent <= sampled_to)
         .count();
-    add_target_pulses(scratch, 0..inside, r_lo, h, extent);
-    detect_peaks(
-        &scratch.wave,
-        &scratch.target,
-        &scratch.target_id,
-        r_lo,
-        h,
-        extent,
-        threshold,
-        out,
-    );
+    add_targets_and_detect(scratch, 0..inside, r_lo, h, extent, threshold, out);
     // Targets beyond the sampled stretch are still seen if strong enough.
     pulses_alone(inside, extent, threshold, scratch, out);
 }
@@ -300,19 +290,34 @@ fn pulses_alone(
             let r_hi = targets[targets.len() - 1].0 + extent + h;
             let n = (((r_hi - r_lo) / h).ceil() as usize + 1).min(MAX_ALONE_SAMPLES);
             scratch.reset_samples(n);
-            add_target_pulses(scratch, first..scratch.targets.len(), r_lo, h, extent);
-            detect_peaks(
-                &scratch.wave,
-                &scratch.target,
-                &scratch.target_id,
-                r_lo,
-                h,
-                extent,
-                threshold,
-                out,
-            );
+            let all = first..scratch.targets.len();
+            add_targets_and_detect(scratch, all, r_lo, h, extent, threshold, out);
         }
     }
+}
+
+/// Adds the pulses of `scratch.targets[which]` to the sampled waveform ([`add_target_pulses`])
+/// and appends the echoes its peaks give ([`detect_peaks`]).
+fn add_targets_and_detect(
+    scratch: &mut WaveformScratch,
+    which: std::ops::Range<usize>,
+    r_lo: f64,
+    h: f64,
+    extent: f64,
+    threshold: f64,
+    out: &mut Vec<BeamEcho>,
+) {
+    add_target_pulses(scratch, which, r_lo, h, extent);
+    detect_peaks(
+        &scratch.wave,
+        &scratch.target,
+        &scratch.target_id,
+        r_lo,
+        h,
+        extent,
+        threshold,
+        out,
+    );
 }
 
 /// Adds the pulses of the hard targets `scratch.targets[which]` (`(r0, amplitude, object)`;

@@ -11,9 +11,28 @@ fn large(metric: &str) -> String {
     format!("ch2-large-scale/{metric}")
 }
 
-/// The small-scale experiment's failure criterion for images: below 10% of clear, a 90% change
-/// (`image_failure_fraction` in scenarios/data/experiments/ch2.toml).
-const IMAGE_FAILURE_CHANGE_PCT: f64 = 90.0;
+/// The small-scale experiment's failure criterion for images as a change, % (an image metric
+/// below `image_failure_fraction` of clear, scenarios/data/experiments/ch2.toml: 10%, a 90%
+/// change); `None` if the built-in configuration cannot be read.
+fn image_failure_change_pct() -> Option<f64> {
+    let text = scenarios::builtin_data("experiments/ch2.toml")?;
+    let config: scenarios::experiments::Ch2File = toml::from_str(text).ok()?;
+    Some(100.0 * (1.0 - config.small_scale.image_failure_fraction))
+}
+
+/// Holds when the light test changes the device's signal by the failure criterion or more
+/// ("flooded during the whole light test").
+fn flooded(ev: &Evidence, what: &str, id: &str) -> Check {
+    let key = small(&format!("{id}.light.max_change_pct"));
+    match image_failure_change_pct() {
+        Some(limit) => ev.above(what, &key, limit),
+        None => Check::new(
+            format!("{what} at the failure criterion"),
+            format!("{what} n/a"),
+            None,
+        ),
+    }
+}
 
 fn thresholds(ev: &Evidence, devices: &[(&str, &str)], attenuation_m: f64, failure_m: f64) -> Vec<Check> {
     let mut checks = Vec::new();
@@ -157,11 +176,7 @@ pub(super) const CLAIMS: &[Claim] = &[
                     &small("kinect_depth.dense.failure_visibility_m"),
                     8.0 / VISIBILITY_FACTOR,
                 ),
-                ev.above(
-                    "Kinect depth light-test change %",
-                    &small("kinect_depth.light.max_change_pct"),
-                    IMAGE_FAILURE_CHANGE_PCT,
-                ),
+                flooded(ev, "Kinect depth light-test change %", "kinect_depth"),
             ]
         },
     },
@@ -180,11 +195,7 @@ pub(super) const CLAIMS: &[Claim] = &[
                     4.0,
                     VISIBILITY_FACTOR,
                 ),
-                ev.above(
-                    "night vision light-test change %",
-                    &small("atn_night_vision.light.max_change_pct"),
-                    IMAGE_FAILURE_CHANGE_PCT,
-                ),
+                flooded(ev, "night vision light-test change %", "atn_night_vision"),
             ]
         },
     },

@@ -1,7 +1,7 @@
 //! Chapter 3: intensity alignment (table 4), the filter sweeps (figures 34-40) and feature
 //! distortion (figures 42-43).
 
-use super::{Claim, at_least_times};
+use super::Claim;
 use crate::scorecard::evidence::{Check, Evidence};
 
 fn align(metric: &str) -> String {
@@ -25,8 +25,7 @@ fn wienfc_near_top(ev: &Evidence, experiment: &str, test: &str) -> Vec<Check> {
     SCENES
         .iter()
         .map(|scene| {
-            at_least_times(
-                ev,
+            ev.at_least_times(
                 &format!("{test} {scene}"),
                 (
                     "StereoWienFC",
@@ -142,8 +141,7 @@ pub(super) const CLAIMS: &[Claim] = &[
         by_construction: None,
         rule: "StereoWienFC's combined boundary score at least 3 times the unfiltered one",
         checks: |ev| {
-            vec![at_least_times(
-                ev,
+            vec![ev.at_least_times(
                 "boundary combined",
                 (
                     "StereoWienFC",

@@ -41,26 +41,6 @@ pub fn all() -> Vec<&'static Claim> {
         .collect()
 }
 
-/// Holds when `a >= factor * b` (e.g. a filter's score at least 90% of the top one's).
-pub(crate) fn at_least_times(
-    ev: &Evidence,
-    what: &str,
-    a: (&str, &str),
-    b: (&str, &str),
-    factor: f64,
-) -> Check {
-    let (va, vb) = (ev.value(a.1), ev.value(b.1));
-    let f = |v: Option<f64>| v.map(|v| format!("{v:.3}")).unwrap_or_else(|| "n/a".into());
-    Check::new(
-        format!("{what}: {} at least {factor} x {}", a.0, b.0),
-        format!("{what}: {} {} vs {} {}", a.0, f(va), b.0, f(vb)),
-        match (va, vb) {
-            (Some(x), Some(y)) => Some(x >= factor * y),
-            _ => None,
-        },
-    )
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
