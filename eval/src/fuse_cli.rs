@@ -137,7 +137,7 @@ pub fn run_fuse(args: &FuseArgs) -> Result<Vec<PathBuf>, EvalError> {
     // voxels.csv: every place once (finest level covering it), unknown voxels omitted.
     let path = args.out.join("voxels.csv");
     atomic_write(&path, |p| {
-        let mut text = String::from("level,ix,iy,iz,x,y,z,size,occupied,free,state\n");
+        let mut text = format!("{}\n", crate::score_cli::VOXELS_HEADER);
         for (k, grid) in fusion.space.levels().iter().enumerate() {
             for li in 0..grid.len() {
                 let state = fused.states.levels[k][li];

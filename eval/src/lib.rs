@@ -14,12 +14,15 @@ pub mod figures;
 pub mod fuse_cli;
 pub mod fusion_metrics;
 pub mod fusion_view;
+pub mod harness;
 pub mod output;
 pub mod pipeline_cli;
 pub mod progress;
 pub mod render;
 pub mod report;
+pub mod score_cli;
 pub mod scorecard;
+pub mod suite;
 pub mod summary;
 
 pub use error::EvalError;

@@ -27,8 +27,11 @@ enum Command {
     /// List experiments (or built-in scenarios), one per line: id, tab, description.
     List {
         /// List built-in scenarios instead.
-        #[arg(long)]
+        #[arg(long, conflicts_with = "suites")]
         scenarios: bool,
+        /// List built-in density suites instead.
+        #[arg(long)]
+        suites: bool,
     },
     /// Run one experiment into DIR/<id>/.
     Run {
@@ -49,6 +52,17 @@ enum Command {
         /// Run slice K of N of a sweep's jobs, e.g. 3/8.
         #[arg(long, value_parser = parse_shard)]
         shard: Option<(usize, usize)>,
+        /// A scenario file replacing the experiment's scene (it names the sensors the
+        /// experiment uses; its own smoke replaces the configuration's).
+        #[arg(long)]
+        scenario: Option<PathBuf>,
+        /// An experiment configuration replacing scenarios/data/experiments/<chapter>.toml.
+        #[arg(long)]
+        config: Option<PathBuf>,
+        /// Change one key of the configuration, KEY=VALUE (repeatable), e.g.
+        /// --set hallway.frames=20.
+        #[arg(long = "set", value_parser = parse_set)]
+        set: Vec<(String, String)>,
     },
     /// Run every experiment, then write DIR/REPORT.md.
     Reproduce {
@@ -88,6 +102,34 @@ enum Command {
         /// Results folder.
         #[arg(long, default_value = "results")]
         out: PathBuf,
+    },
+    /// Run a density suite (a built-in name or SUITE.toml) into DIR/<name>/: scores.csv,
+    /// summary.csv, figures; optionally check it against a golden scores.csv.
+    Suite {
+        /// Built-in suite name (`smokebench list --suites`) or path to a suite TOML file.
+        suite: String,
+        /// Results folder.
+        #[arg(long, default_value = "results")]
+        out: PathBuf,
+        /// Seed of the noise and the smoke's turbulence.
+        #[arg(long, default_value_t = 1)]
+        seed: u64,
+        /// Shorter LIDAR clouds (the suite's quick_frame_s).
+        #[arg(long)]
+        quick: bool,
+        /// Run slice K of N of the levels, e.g. 2/3 (join them with `smokebench merge`).
+        #[arg(long, value_parser = parse_shard)]
+        shard: Option<(usize, usize)>,
+        /// A golden scores.csv: exit 3 when any accuracy falls more than the tolerance below
+        /// it or any inaccuracy rises more than the tolerance above it.
+        #[arg(long)]
+        check: Option<PathBuf>,
+        /// Tolerance of --check.
+        #[arg(long, default_value_t = eval::suite::DEFAULT_TOLERANCE, value_parser = parse_tolerance)]
+        tolerance: f64,
+        /// Also write the scores to this file, as a golden for later --check runs.
+        #[arg(long)]
+        write_golden: Option<PathBuf>,
     },
     /// Rewrite DIR/REPORT.md from the experiment folders in DIR.
     Report {
@@ -202,6 +244,37 @@ enum Command {
         #[arg(long)]
         out: PathBuf,
     },
+    /// Score a map (a voxels.csv in the format of `fuse`, from any producer) against the
+    /// exact truth of a scene: accuracy and inaccuracy per state, overall and per slice.
+    Score {
+        /// Built-in scenario name or path to a scenario TOML file.
+        #[arg(long)]
+        scenario: String,
+        /// Scene time, s.
+        #[arg(long, default_value_t = 0.0, allow_negative_numbers = true, value_parser = parse_finite)]
+        time: f64,
+        /// The map: voxels.csv (level,ix,iy,iz,x,y,z,size,occupied,free,state).
+        #[arg(long)]
+        voxels: PathBuf,
+        /// The fusion space's sensor origin X,Y,Z in m (default: the scenario's LIDAR).
+        #[arg(long, value_parser = parse_point, allow_hyphen_values = true)]
+        origin: Option<[f64; 3]>,
+        /// The LIDAR whose position is the origin (default: the first spinning one).
+        #[arg(long)]
+        lidar: Option<String>,
+        /// Height range of the voxel space, LO,HI in m.
+        #[arg(long, value_parser = eval::fuse_cli::parse_range, allow_hyphen_values = true)]
+        vertical: Option<(f64, f64)>,
+        /// Height of a slice scored besides the whole space, m (repeatable).
+        #[arg(long, allow_negative_numbers = true, value_parser = parse_finite)]
+        slice_z: Vec<f64>,
+        /// Truth free voxels lie within this distance of the origin, m.
+        #[arg(long, default_value_t = 12.0, value_parser = parse_finite)]
+        truth_max_range: f64,
+        /// Folder for scores.csv (default: print only).
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
     /// Measure the speed of the hot paths on this machine.
     Bench {
         /// Fewer repetitions.
@@ -216,6 +289,38 @@ fn parse_finite(s: &str) -> Result<f64, String> {
         .ok()
         .filter(|v| v.is_finite())
         .ok_or_else(|| format!("'{s}' is not a finite number"))
+}
+
+fn parse_set(s: &str) -> Result<(String, String), String> {
+    let (k, v) = s
+        .split_once('=')
+        .ok_or_else(|| format!("'{s}' is not KEY=VALUE (a key of the experiment's configuration)"))?;
+    if k.trim().is_empty() {
+        return Err(format!("'{s}' has no key"));
+    }
+    Ok((k.trim().to_string(), v.trim().to_string()))
+}
+
+fn parse_point(s: &str) -> Result<[f64; 3], String> {
+    let v: Vec<&str> = s.split(',').collect();
+    if v.len() != 3 {
+        return Err(format!("'{s}' is not X,Y,Z"));
+    }
+    let mut p = [0.0; 3];
+    for (a, x) in v.iter().enumerate() {
+        p[a] = parse_finite(x)?;
+    }
+    Ok(p)
+}
+
+fn parse_tolerance(s: &str) -> Result<f64, String> {
+    parse_finite(s).and_then(|v| {
+        if (0.0..=1.0).contains(&v) {
+            Ok(v)
+        } else {
+            Err(format!("'{s}' is not a tolerance in [0, 1]"))
+        }
+    })
 }
 
 fn parse_shard(s: &str) -> Result<(usize, usize), String> {
@@ -285,6 +390,10 @@ fn main() -> ExitCode {
     };
     match run(cli) {
         Ok(()) => ExitCode::SUCCESS,
+        Err(e) if e.downcast_ref::<eval::suite::CheckFailed>().is_some() => {
+            eprintln!("check failed: {e}");
+            ExitCode::from(3)
+        }
         Err(e) => {
             let chain: Vec<String> = e.chain().map(|c| c.to_string()).collect();
             eprintln!("error: {}", chain.join(": "));
@@ -312,7 +421,16 @@ fn run(cli: Cli) -> Result<()> {
         scenarios::constants::set_overrides(&overrides)?;
     }
     match cli.command {
-        Command::List { scenarios: true } => {
+        Command::List { suites: true, .. } => {
+            for (name, text) in eval::suite::builtin_suites() {
+                let description = toml::from_str::<toml::Table>(text)
+                    .ok()
+                    .and_then(|t| t.get("description").and_then(|d| d.as_str()).map(str::to_string))
+                    .unwrap_or_default();
+                println!("{name}\t{description}");
+            }
+        }
+        Command::List { scenarios: true, .. } => {
             for b in scenarios::builtin_scenarios() {
                 let description = toml::from_str::<toml::Table>(b.toml)
                     .ok()
@@ -321,7 +439,7 @@ fn run(cli: Cli) -> Result<()> {
                 println!("{}\t{}", b.name, description);
             }
         }
-        Command::List { scenarios: false } => {
+        Command::List { scenarios: false, .. } => {
             for e in experiments::all() {
                 println!("{}\t{}", e.id(), e.description());
             }
@@ -333,6 +451,9 @@ fn run(cli: Cli) -> Result<()> {
             quick,
             full,
             shard,
+            scenario,
+            config,
+            set,
         } => {
             let Some(experiment) = experiments::find(&id) else {
                 let known: Vec<&str> = experiments::all().iter().map(|e| e.id()).collect();
@@ -342,6 +463,11 @@ fn run(cli: Cli) -> Result<()> {
                 seed,
                 scale: scale(quick, full),
                 shard,
+                overrides: experiments::ConfigOverrides {
+                    scenario,
+                    config,
+                    set,
+                },
             };
             let dir = experiments::run_into(experiment, &out, &options)?;
             eprintln!("{id}: wrote {}", dir.display());
@@ -355,7 +481,7 @@ fn run(cli: Cli) -> Result<()> {
             let options = RunOptions {
                 seed,
                 scale: scale(quick, full),
-                shard: None,
+                ..Default::default()
             };
             for experiment in experiments::all() {
                 let started = std::time::Instant::now();
@@ -404,9 +530,104 @@ fn run(cli: Cli) -> Result<()> {
                 Some((id, _, _)) if id == "sensitivity" => {
                     eval::experiments::sensitivity::merge(&shards, &out)?
                 }
+                Some((id, _, _)) if id == "suite" => eval::suite::merge(&shards, &out)?,
                 _ => eval::experiments::ch3::merge_sweeps(&shards, &out)?,
             };
             eprintln!("merged {} shards into {}", shards.len(), path.display());
+        }
+        Command::Suite {
+            suite,
+            out,
+            seed,
+            quick,
+            shard,
+            check,
+            tolerance,
+            write_golden,
+        } => {
+            // The golden is read before the run, so a bad one fails fast.
+            let golden = check
+                .as_ref()
+                .map(|p| eval::suite::read_scores(p).map(|g| (p, g)))
+                .transpose()?;
+            let loaded = eval::suite::Suite::load(&suite)?;
+            let text = match eval::suite::builtin_suites()
+                .into_iter()
+                .find(|(n, _)| *n == suite)
+            {
+                Some((_, t)) => t.to_string(),
+                None => std::fs::read_to_string(&suite).with_context(|| format!("cannot read {suite}"))?,
+            };
+            let options = eval::suite::SuiteOptions { quick, seed, shard };
+            let (dir, scores) = eval::suite::run_into(&loaded, &text, &options, &out)?;
+            eprintln!("suite {}: wrote {}", loaded.file.name, dir.display());
+            if let Some(path) = write_golden {
+                let from = dir.join("scores.csv");
+                eval::output::atomic_write(&path, |p| {
+                    std::fs::copy(&from, p)
+                        .map(|_| ())
+                        .map_err(|e| eval::EvalError::io(p, e))
+                })?;
+                eprintln!("wrote golden {}", path.display());
+            }
+            if let Some((path, golden)) = golden {
+                let regressions = eval::suite::check(&golden, &scores, tolerance);
+                if !regressions.is_empty() {
+                    return Err(eval::suite::CheckFailed {
+                        count: regressions.len(),
+                        golden: path.display().to_string(),
+                        table: eval::suite::table(&regressions),
+                    }
+                    .into());
+                }
+                eprintln!(
+                    "check: every score within {tolerance} of {} ({} rows)",
+                    path.display(),
+                    golden.len()
+                );
+            }
+        }
+        Command::Score {
+            scenario,
+            time,
+            voxels,
+            origin,
+            lidar,
+            vertical,
+            slice_z,
+            truth_max_range,
+            out,
+        } => {
+            if !(truth_max_range > 0.0) {
+                anyhow::bail!("--truth-max-range {truth_max_range} must be positive");
+            }
+            let rows = eval::score_cli::run_score(&eval::score_cli::ScoreArgs {
+                scenario,
+                time_s: time,
+                voxels,
+                origin,
+                lidar,
+                vertical,
+                slice_z,
+                truth_max_range_m: truth_max_range,
+                out: out.clone(),
+            })?;
+            println!("state\tregion\taccuracy\tinaccuracy\ttruth_voxels\tmatched\tmismatched");
+            for r in rows {
+                println!(
+                    "{}\t{}\t{:.5}\t{:.5}\t{}\t{}\t{}",
+                    r.state.name(),
+                    r.region,
+                    r.score.accuracy,
+                    r.score.inaccuracy,
+                    r.score.truth,
+                    r.score.matched,
+                    r.score.mismatched
+                );
+            }
+            if let Some(dir) = out {
+                eprintln!("wrote {}", dir.join("scores.csv").display());
+            }
         }
         Command::Report { out } => {
             eval::report::write_report(

@@ -5,7 +5,7 @@ use crate::file::{
     CameraFile, LaserFile, MaterialFile, ObjectFile, RangefinderFile, ScenarioFile, SmokeFile, ThermalFile,
     TurbulenceFile,
 };
-use crate::{DataSource, ScenarioError, line_of, locate::line_at};
+use crate::{DataSource, EmbeddedSource, ScenarioError, line_of, locate::line_at};
 use glam::{DQuat, DVec3};
 use pipeline::{GridSpec, PinholeCamera};
 use sim::camera::{CameraKind, CameraParams, RawConvention, model_names, preset};
@@ -42,6 +42,8 @@ pub struct Scenario {
     pub laser_extinction: Vec<LaserExtinction>,
     /// The parsed file, for tools that derive variants of it.
     pub raw: ScenarioFile,
+    /// Where its relative data files are read (none: the built-in data).
+    pub data_dir: Option<std::path::PathBuf>,
 }
 
 /// Validation context: the file being read, its text (for line numbers) and where its data
@@ -186,6 +188,42 @@ impl Scenario {
         if let Some(h) = &self.world.heating {
             h.reset();
         }
+    }
+
+    /// Replaces fields of the scenario's `[smoke]` table by those of `overrides` (giving any
+    /// concentration field replaces all of the table's) and rebuilds the smoke; `field` names
+    /// the overrides in errors.
+    ///
+    /// ```
+    /// let mut s = scenarios::load("hallway-large-scale").unwrap();
+    /// let mut clear = toml::Table::new();
+    /// clear.insert("concentration_mg_m3".into(), toml::Value::Float(0.0));
+    /// s.override_smoke(&clear, "level").unwrap();
+    /// assert_eq!(s.raw.smoke.as_ref().unwrap().concentration_mg_m3, Some(0.0));
+    /// ```
+    pub fn override_smoke(&mut self, overrides: &toml::Table, field: &str) -> Result<(), ScenarioError> {
+        let Some(base) = &self.raw.smoke else {
+            return Err(ScenarioError::new(
+                &self.file,
+                None,
+                Some(field),
+                "the scenario has no [smoke] table to change",
+            ));
+        };
+        let merged = crate::experiments::merge_smoke(base, overrides)
+            .map_err(|m| ScenarioError::new(&self.file, None, Some(field), m))?;
+        let dir_source;
+        let source: &dyn DataSource = match &self.data_dir {
+            Some(dir) => {
+                dir_source = crate::DirSource { dir: dir.clone() };
+                &dir_source
+            }
+            None => &EmbeddedSource,
+        };
+        let smoke = build_smoke(&merged, field, self.world.ambient_k, &self.file, "", source)?;
+        self.set_smoke(smoke);
+        self.raw.smoke = Some(merged);
+        Ok(())
     }
 
     /// Draws the smoke's turbulent structure, the surfaces' thermal texture and the flames'
@@ -412,6 +450,7 @@ fn build(raw: ScenarioFile, ctx: &Ctx) -> Result<Scenario, ScenarioError> {
         name: raw.name.clone(),
         description: raw.description.clone(),
         file: ctx.file.to_string(),
+        data_dir: None,
         world: World {
             geometry,
             materials,

@@ -76,6 +76,14 @@ const DATA: &[(&str, &str)] = &[
         include_str!("../data/experiments/appA-smoke.toml"),
     ),
     (
+        "suites/hallway-density.toml",
+        include_str!("../data/suites/hallway-density.toml"),
+    ),
+    (
+        "suites/saffir-density.toml",
+        include_str!("../data/suites/saffir-density.toml"),
+    ),
+    (
         "experiments/ch4.toml",
         include_str!("../data/experiments/ch4.toml"),
     ),

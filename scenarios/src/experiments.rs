@@ -55,7 +55,8 @@ pub struct AppASmokeRunFile {
     pub laser_noise_std: f64,
     /// Gravimetric flow time, minutes (table 10).
     pub gravimetric_flow_min: f64,
-    /// Fields replacing those of the scenario's `[smoke]` table.
+    /// Fields replacing those of the scenario's `[smoke]` table (none: the scenario's smoke).
+    #[serde(default)]
     pub smoke: toml::Table,
 }
 
@@ -168,16 +169,68 @@ impl AppASmoke {
 /// The built-in scenario `name`, loaded; an unknown name is an error on `field` of the
 /// configuration `ctx` reads.
 fn load_builtin(ctx: &Ctx, name: &str, field: &str) -> Result<Scenario, ScenarioError> {
-    let builtin = crate::builtin_scenarios()
+    if let Some(builtin) = crate::builtin_scenarios().iter().find(|b| b.name == name) {
+        return Scenario::from_toml(builtin.toml, &format!("{}.toml", builtin.name), &EmbeddedSource);
+    }
+    // A scenario file: as given, or beside the configuration file.
+    let beside = std::path::Path::new(ctx.file)
+        .parent()
+        .map(|d| d.join(name))
+        .filter(|p| p.is_file());
+    let path = std::path::Path::new(name);
+    match (path.is_file(), beside) {
+        (true, _) => crate::load_file(path),
+        (false, Some(p)) => crate::load_file(&p),
+        (false, None) => Err(ctx.err(
+            field,
+            format!(
+                "'{name}' is neither a built-in scenario ({}) nor a scenario file",
+                crate::builtin_names().join(", ")
+            ),
+        )),
+    }
+}
+
+/// The error for a rig without the sensors an experiment needs: names what is needed and
+/// lists what the scenario has.
+fn missing_sensors(
+    ctx: &Ctx,
+    field: &str,
+    scenario: &Scenario,
+    experiments: &str,
+    lidar: &str,
+    stereo: &str,
+) -> ScenarioError {
+    let lidars: Vec<String> = scenario
+        .rig
+        .lidars
         .iter()
-        .find(|b| b.name == name)
-        .ok_or_else(|| ctx.err(field, format!("unknown built-in scenario '{name}'")))?;
-    Scenario::from_toml(builtin.toml, &format!("{}.toml", builtin.name), &EmbeddedSource)
+        .map(|l| format!("{}{}", l.name, if l.spin.is_some() { " (spinning)" } else { "" }))
+        .collect();
+    let pairs: Vec<String> = scenario
+        .rig
+        .stereo
+        .iter()
+        .map(|p| {
+            let lwir = matches!(p.left.params.kind, sim::camera::CameraKind::Lwir(_));
+            format!("{}{}", p.name, if lwir { " (LWIR)" } else { "" })
+        })
+        .collect();
+    ctx.err(
+        field,
+        format!(
+            "{experiments} needs a spinning LIDAR '{lidar}' and an LWIR stereo pair '{stereo}': scenario {} has \
+             lidars [{}] and stereo [{}] (name them with --set {field}=NAME)",
+            scenario.name,
+            lidars.join(", "),
+            pairs.join(", ")
+        ),
+    )
 }
 
 /// The scenario's smoke with the fields of `overrides` replaced; giving any concentration
 /// field replaces all of the base's concentration fields.
-fn merge_smoke(base: &SmokeFile, overrides: &toml::Table) -> Result<SmokeFile, String> {
+pub(crate) fn merge_smoke(base: &SmokeFile, overrides: &toml::Table) -> Result<SmokeFile, String> {
     let mut table = toml::Table::try_from(base).map_err(|e| e.to_string())?;
     const CONCENTRATION: [&str; 4] = [
         "concentration_mg_m3",
@@ -266,7 +319,8 @@ pub struct Ch4HallwayFile {
     pub slice_frames: Vec<usize>,
     /// Frames drawn as smoke-removal slices.
     pub removal_frames: Vec<usize>,
-    /// Fields replacing those of the scenario's `[smoke]` table.
+    /// Fields replacing those of the scenario's `[smoke]` table (none: the scenario's smoke).
+    #[serde(default)]
     pub smoke: toml::Table,
 }
 
@@ -430,38 +484,58 @@ impl Ch4 {
         ctx.unit("fusion.occupied_threshold", f.occupied_threshold)?;
         ctx.unit("fusion.free_threshold", f.free_threshold)?;
         let mut hallway = load_builtin(&ctx, &h.scenario, "hallway.scenario")?;
-        let Some(base) = hallway.raw.smoke.clone() else {
-            return Err(ctx.err(
-                "hallway.scenario",
-                format!("scenario {} has no [smoke] table", h.scenario),
-            ));
-        };
-        let merged = merge_smoke(&base, &h.smoke).map_err(|m| ctx.err("hallway.smoke", m))?;
-        let smoke = build_smoke(
-            &merged,
-            "hallway.smoke",
-            hallway.world.ambient_k,
-            file,
-            text,
-            &EmbeddedSource,
-        )?;
-        hallway.set_smoke(smoke);
-        hallway.raw.smoke = Some(merged);
-        let saffir = load_builtin(&ctx, &config.saffir.scenario, "saffir.scenario")?;
-        for (scenario, s, field) in [
-            (&hallway, (&h.lidar, &h.stereo), "hallway"),
-            (&saffir, (&config.saffir.lidar, &config.saffir.stereo), "saffir"),
-        ] {
-            if !scenario.rig.lidars.iter().any(|l| &l.name == s.0) {
+        if !h.smoke.is_empty() {
+            let Some(base) = hallway.raw.smoke.clone() else {
                 return Err(ctx.err(
-                    &format!("{field}.lidar"),
-                    format!("scenario has no LIDAR '{}'", s.0),
+                    "hallway.smoke",
+                    format!("scenario {} has no [smoke] table to change", h.scenario),
                 ));
-            }
-            if !scenario.rig.stereo.iter().any(|p| &p.name == s.1) {
-                return Err(ctx.err(
-                    &format!("{field}.stereo"),
-                    format!("scenario has no stereo pair '{}'", s.1),
+            };
+            let merged = merge_smoke(&base, &h.smoke).map_err(|m| ctx.err("hallway.smoke", m))?;
+            let smoke = build_smoke(
+                &merged,
+                "hallway.smoke",
+                hallway.world.ambient_k,
+                file,
+                text,
+                &EmbeddedSource,
+            )?;
+            hallway.set_smoke(smoke);
+            hallway.raw.smoke = Some(merged);
+        }
+        let saffir = load_builtin(&ctx, &config.saffir.scenario, "saffir.scenario")?;
+        for (scenario, s, field, experiments) in [
+            (
+                &hallway,
+                (&h.lidar, &h.stereo),
+                "hallway",
+                "ch4-hallway (and fusion-variants)",
+            ),
+            (
+                &saffir,
+                (&config.saffir.lidar, &config.saffir.stereo),
+                "saffir",
+                "ch4-saffir",
+            ),
+        ] {
+            let lidar_ok = scenario
+                .rig
+                .lidars
+                .iter()
+                .any(|l| &l.name == s.0 && l.spin.is_some());
+            let stereo_ok =
+                scenario.rig.stereo.iter().any(|p| {
+                    &p.name == s.1 && matches!(p.left.params.kind, sim::camera::CameraKind::Lwir(_))
+                });
+            if !lidar_ok || !stereo_ok {
+                let key = if lidar_ok { "stereo" } else { "lidar" };
+                return Err(missing_sensors(
+                    &ctx,
+                    &format!("{field}.{key}"),
+                    scenario,
+                    experiments,
+                    s.0,
+                    s.1,
                 ));
             }
         }

@@ -13,6 +13,7 @@
 
 mod build;
 mod builtin;
+pub mod config_edit;
 pub mod constants;
 mod error;
 pub mod experiments;
@@ -55,5 +56,7 @@ pub fn load_file(path: &Path) -> Result<Scenario, ScenarioError> {
     let text = std::fs::read_to_string(path)
         .map_err(|e| ScenarioError::new(&display, None, None, format!("cannot read: {e}")))?;
     let dir = path.parent().unwrap_or(Path::new(".")).to_path_buf();
-    Scenario::from_toml(&text, &display, &DirSource { dir })
+    let mut scenario = Scenario::from_toml(&text, &display, &DirSource { dir: dir.clone() })?;
+    scenario.data_dir = Some(dir);
+    Ok(scenario)
 }

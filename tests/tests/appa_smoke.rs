@@ -15,6 +15,7 @@ fn run(tag: &str) -> Summary {
             seed: 3,
             scale: Scale::Quick,
             shard: None,
+            ..Default::default()
         },
     )
     .unwrap();

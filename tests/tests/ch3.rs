@@ -16,6 +16,7 @@ fn run(id: &str, out: &Path, shard: Option<(usize, usize)>) -> eval::Summary {
         seed: 1,
         scale: Scale::Quick,
         shard,
+        ..Default::default()
     };
     let dir = run_into(find(id).expect("experiment"), out, &options).expect("run");
     eval::Summary::read(&dir.join("summary.csv")).expect("summary")

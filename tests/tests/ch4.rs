@@ -132,3 +132,101 @@ fn hallway_is_deterministic_across_thread_counts() {
     };
     assert_eq!(scores(&a), scores(&b));
 }
+
+/// Property: one frame of the frame pipeline is exactly the stages composed by hand (the LIDAR
+/// cloud, its separation, the LWIR pair, the fusion of each variant and the scores): the
+/// pipeline adds no step and drops none, so the experiments built on it keep their outputs.
+#[test]
+fn frame_pipeline_is_the_stages_composed() {
+    use eval::fusion_metrics::{Region, score, truth_states};
+    use eval::harness::{
+        Frame, FramePipeline, LwirHead, MapRequest, PipelineSpec, Regions, Stages, clear_curve_of,
+        lidar_frame,
+    };
+    use pipeline::fusion::{FrameFusion, FusionSpace, OutlierFilter, Variant, separate};
+    let mut ch4 = Ch4::builtin().unwrap();
+    ch4.set_seed(4);
+    let h = &ch4.config.hallway;
+    let world = &ch4.hallway.world;
+    let lidar = ch4.hallway.rig.lidars.iter().find(|l| l.name == h.lidar).unwrap();
+    let pair = ch4
+        .hallway
+        .rig
+        .stereo
+        .iter()
+        .find(|p| p.name == h.stereo)
+        .unwrap();
+    let clear = lidar_frame(world, lidar, 20.0, h.frame_s, 5, 4);
+    let (clear, curve) = clear_curve_of(&[(5, clear)]).unwrap();
+    let origin = clear.origin;
+    let head = |cutoff: f64| LwirHead::new(world, pair, &ch4.config.lwir, cutoff, 4).unwrap();
+    let mut stages = Stages::new();
+    let fp = FramePipeline::new(
+        PipelineSpec {
+            world,
+            lidar,
+            head: Some(head(ch4.config.lwir.match_quality_cutoff)),
+            curve: curve.clone(),
+            fusion: &ch4.config.fusion,
+            vertical_m: Some(h.vertical_m),
+            truth_max_range_m: h.truth_max_range_m,
+            regions: Regions::overall_and(&[("upper", 2.0)]),
+            seed: 4,
+        },
+        origin,
+        Some(&clear),
+        &mut stages,
+    )
+    .unwrap();
+    let frame = Frame {
+        number: 25,
+        lidar_t0_s: 120.0,
+        lidar_duration_s: h.frame_s,
+        lwir_t_s: Some(122.5),
+    };
+    let variants = [Variant::LidarOnly, Variant::Ds, Variant::Bayes];
+    let requests: Vec<MapRequest> = variants
+        .iter()
+        .map(|v| MapRequest::variant(v.name(), *v))
+        .collect();
+    let result = fp.run(&frame, &requests, &mut None, &mut stages).unwrap();
+    assert!(stages.entries().iter().any(|(s, _)| *s == "fusion"));
+
+    // By hand.
+    let cloud = lidar_frame(world, lidar, 120.0, h.frame_s, 25, 4);
+    assert_eq!(cloud.points, result.lidar.cloud.points);
+    let sep = separate(&cloud, &OutlierFilter::default(), &curve);
+    assert_eq!(sep.low, result.lidar.separation.low);
+    let lwir = head(ch4.config.lwir.match_quality_cutoff)
+        .frame(world, 122.5, 25)
+        .unwrap();
+    let space = FusionSpace::seed_levels(origin, Some((h.vertical_m[0], h.vertical_m[1]))).unwrap();
+    let fusion = eval::harness::fusion_for(space, &ch4.config.fusion);
+    let input = pipeline::fusion::Frame {
+        lidar_origin: cloud.origin,
+        low: sep.low_points(&cloud),
+        high: sep.high_points(&cloud),
+        lwir: Some(lwir.cloud),
+    };
+    let ff = FrameFusion::new(&fusion, &input);
+    let truth = truth_states(&world.geometry, &fusion.space, origin, h.truth_max_range_m, true);
+    for (v, (name, map)) in variants.iter().zip(&result.maps) {
+        assert_eq!(name, v.name());
+        let by_hand = ff.fuse(*v, &mut None).unwrap().states;
+        assert!(by_hand == *map, "{name}: maps differ");
+        let s = score(
+            &fusion.space,
+            &by_hand,
+            &truth,
+            VoxelState::Occupied,
+            Region::Slice(2.0),
+        );
+        let from_pipeline = result
+            .scores
+            .iter()
+            .find(|m| m.map == *name && m.state == VoxelState::Occupied && m.region == "upper")
+            .unwrap();
+        assert_eq!(s, from_pipeline.truth, "{name}");
+        assert!(from_pipeline.baseline.is_some());
+    }
+}

@@ -158,8 +158,13 @@ impl Experiment for AppASmokeExperiment {
         "Appendix A: laser extinction, gravimetric and DRX concentrations of latex, propane and wood smoke in the hallway (fig. 88, tables 11, 15, 16)"
     }
 
+    fn config_name(&self) -> Option<&'static str> {
+        Some("appA-smoke")
+    }
+
     fn run(&self, options: &RunOptions, out: &mut ExperimentOutput) -> Result<(), EvalError> {
-        let mut exp = AppASmoke::builtin()?;
+        let (text, file) = options.config_text(self)?;
+        let mut exp = AppASmoke::from_toml(&text, &file)?;
         exp.set_seed(options.seed);
         let c = &exp.config;
         let dt = c.sample_interval_s;

@@ -17,6 +17,7 @@ pub use sensitivity::SensitivityExperiment;
 
 use crate::EvalError;
 use crate::output::ExperimentOutput;
+use scenarios::config_edit::{Edit, edited_config};
 use std::path::{Path, PathBuf};
 
 /// How much work a run does.
@@ -41,8 +42,37 @@ impl Scale {
     }
 }
 
-/// Options common to every experiment.
+/// A user's changes to an experiment's configuration and scene (`run --scenario FILE
+/// --config FILE --set KEY=VALUE`).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct ConfigOverrides {
+    /// A scenario file replacing the experiment's scene (its own smoke, its own sensors).
+    pub scenario: Option<PathBuf>,
+    /// A configuration file replacing `scenarios/data/experiments/<chapter>.toml`.
+    pub config: Option<PathBuf>,
+    /// `KEY=VALUE` changes to the configuration, in order.
+    pub set: Vec<(String, String)>,
+}
+
+impl ConfigOverrides {
+    /// No change.
+    pub fn is_empty(&self) -> bool {
+        self.scenario.is_none() && self.config.is_none() && self.set.is_empty()
+    }
+}
+
+/// Where an experiment's scene is named in its configuration.
 #[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SceneKeys {
+    /// The key holding the scenario (set to the user's file).
+    pub scenario: &'static str,
+    /// Tables emptied when the user brings a scene (the configuration's changes to the
+    /// built-in scene's smoke).
+    pub clear: &'static [&'static str],
+}
+
+/// Options common to every experiment.
+#[derive(Clone, Debug, PartialEq)]
 pub struct RunOptions {
     /// Experiment seed: every random draw is seeded from (seed, frame, sensor).
     pub seed: u64,
@@ -50,6 +80,8 @@ pub struct RunOptions {
     pub scale: Scale,
     /// Run only slice `k` of `n` of a sweep's jobs (1-based), for job arrays.
     pub shard: Option<(usize, usize)>,
+    /// The user's changes to the configuration and scene.
+    pub overrides: ConfigOverrides,
 }
 
 impl Default for RunOptions {
@@ -58,8 +90,49 @@ impl Default for RunOptions {
             seed: 1,
             scale: Scale::Default,
             shard: None,
+            overrides: ConfigOverrides::default(),
         }
     }
+}
+
+impl RunOptions {
+    /// The text and file name of `experiment`'s configuration with the user's changes.
+    pub fn config_text(&self, experiment: &dyn Experiment) -> Result<(String, String), EvalError> {
+        let Some(name) = experiment.config_name() else {
+            return Err(EvalError::Usage(format!(
+                "{} has no configuration file",
+                experiment.id()
+            )));
+        };
+        let o = &self.overrides;
+        let mut edits = Vec::new();
+        if let Some(path) = &o.scenario {
+            let Some(keys) = experiment.scene_keys() else {
+                return Err(EvalError::Usage(format!(
+                    "{}: --scenario is not taken (experiments that take a scene: {})",
+                    experiment.id(),
+                    with_scene().join(", ")
+                )));
+            };
+            let absolute = std::fs::canonicalize(path).map_err(|e| EvalError::io(path, e))?;
+            edits.push(Edit::SetPath(
+                keys.scenario.into(),
+                absolute.display().to_string(),
+            ));
+            edits.extend(keys.clear.iter().map(|k| Edit::Clear(k.to_string())));
+        }
+        edits.extend(o.set.iter().map(|(k, v)| Edit::Set(k.clone(), v.clone())));
+        Ok(edited_config(name, o.config.as_deref(), &edits)?)
+    }
+}
+
+/// The experiments that take `--scenario`.
+pub fn with_scene() -> Vec<&'static str> {
+    all()
+        .into_iter()
+        .filter(|e| e.scene_keys().is_some())
+        .map(|e| e.id())
+        .collect()
 }
 
 /// An experiment of the seed, reproduced.
@@ -73,6 +146,15 @@ pub trait Experiment: Sync {
     /// Whether it is a sweep of jobs that `--shard K/N` can split (default: no).
     fn shardable(&self) -> bool {
         false
+    }
+    /// Its configuration file, `scenarios/data/experiments/<name>.toml` (none: it has none,
+    /// and refuses `--config` and `--set`).
+    fn config_name(&self) -> Option<&'static str> {
+        None
+    }
+    /// Where its scene is named in the configuration (none: it refuses `--scenario`).
+    fn scene_keys(&self) -> Option<SceneKeys> {
+        None
     }
 }
 
@@ -149,6 +231,23 @@ pub fn run_into(
             sweeps.join(", ")
         )));
     }
+    let o = &options.overrides;
+    if !o.is_empty() {
+        if experiment.config_name().is_none() {
+            let configurable: Vec<&str> = all()
+                .iter()
+                .filter(|e| e.config_name().is_some())
+                .map(|e| e.id())
+                .collect();
+            return Err(EvalError::Usage(format!(
+                "{}: --config, --set and --scenario are not taken (experiments that take them: {})",
+                experiment.id(),
+                configurable.join(", ")
+            )));
+        }
+        // Checked before any work: a bad key or file fails fast.
+        options.config_text(experiment)?;
+    }
     let mut out = ExperimentOutput::begin(out_dir, experiment.id())?;
     experiment.run(options, &mut out)?;
     let info = format!(
@@ -167,6 +266,27 @@ pub fn run_into(
         info.push_str("\n[constants]\n");
         for (name, v) in overrides {
             info.push_str(&format!("\"{name}\" = {v:?}\n"));
+        }
+        info
+    };
+    let info = if o.is_empty() {
+        info
+    } else {
+        let mut info = info;
+        info.push_str("\n[overrides]\n");
+        if let Some(p) = &o.scenario {
+            info.push_str(&format!("scenario = {:?}\n", p.display().to_string()));
+        }
+        if let Some(p) = &o.config {
+            info.push_str(&format!("config = {:?}\n", p.display().to_string()));
+        }
+        if !o.set.is_empty() {
+            let sets: Vec<String> = o
+                .set
+                .iter()
+                .map(|(k, v)| format!("{:?}", format!("{k}={v}")))
+                .collect();
+            info.push_str(&format!("set = [{}]\n", sets.join(", ")));
         }
         info
     };

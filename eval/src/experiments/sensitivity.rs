@@ -207,6 +207,7 @@ fn run_job(k: usize, job: &Job, options: &RunOptions, scratch: &Path) -> Result<
         seed: options.seed,
         scale: Scale::Quick,
         shard: None,
+        ..Default::default()
     };
     std::fs::create_dir_all(scratch).map_err(|e| EvalError::io(scratch, e))?;
     for id in &ids {
@@ -548,6 +549,7 @@ pub fn read_runs(dir: &Path) -> Result<(Vec<Job>, Vec<Row>), EvalError> {
         seed,
         scale,
         shard: None,
+        ..Default::default()
     });
     let mut rows = Vec::new();
     let path = dir.join("runs.csv");
@@ -619,6 +621,7 @@ pub fn merge(dirs: &[std::path::PathBuf], out_dir: &Path) -> Result<std::path::P
         seed,
         scale,
         shard: None,
+        ..Default::default()
     };
     let all = jobs(options);
     let present: std::collections::BTreeSet<usize> = rows.iter().map(|r| r.job).collect();
@@ -690,6 +693,7 @@ mod tests {
                 seed,
                 scale: Scale::Full,
                 shard: None,
+                ..Default::default()
             })
         };
         let a = full(1);

@@ -288,8 +288,13 @@ impl Experiment for Ch2LargeScaleExperiment {
         "Large-scale hallway in dense latex smoke: thermal and visual stereo (table 2), LIDAR (fig. 16) and radar (fig. 17)"
     }
 
+    fn config_name(&self) -> Option<&'static str> {
+        Some("ch2")
+    }
+
     fn run(&self, options: &RunOptions, out: &mut ExperimentOutput) -> Result<(), EvalError> {
-        let mut ch2 = Ch2::builtin()?;
+        let (text, file) = options.config_text(self)?;
+        let mut ch2 = Ch2::from_toml(&text, &file)?;
         ch2.set_seed(options.seed);
         let l = &ch2.config.large_scale;
         let s = &ch2.hallway;

@@ -652,8 +652,13 @@ impl Experiment for Ch2SmallScaleExperiment {
         "Eleven sensors in the small-scale apparatus through dense latex and light propane smoke (section 2.3.1, table 3)"
     }
 
+    fn config_name(&self) -> Option<&'static str> {
+        Some("ch2")
+    }
+
     fn run(&self, options: &RunOptions, out: &mut ExperimentOutput) -> Result<(), EvalError> {
-        let mut ch2 = Ch2::builtin()?;
+        let (text, file) = options.config_text(self)?;
+        let mut ch2 = Ch2::from_toml(&text, &file)?;
         ch2.set_seed(options.seed);
         let run = run_small_scale(&ch2, options.seed, options.scale == Scale::Quick)?;
         write_small_scale(&ch2, &run, out)

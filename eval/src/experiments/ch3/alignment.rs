@@ -63,8 +63,13 @@ impl Experiment for Ch3AlignmentExperiment {
         "Intensity alignment (offset and linear means fitting) on isothermal, thermally diverse and fire scenes (table 4, figures 25-30)"
     }
 
+    fn config_name(&self) -> Option<&'static str> {
+        Some("ch3")
+    }
+
     fn run(&self, options: &RunOptions, out: &mut ExperimentOutput) -> Result<(), EvalError> {
-        let mut ch3 = Ch3::builtin()?;
+        let (text, file) = options.config_text(self)?;
+        let mut ch3 = Ch3::from_toml(&text, &file)?;
         ch3.set_seed(options.seed);
         let mut rows = Vec::new();
         let mut notes = String::from(

@@ -7,23 +7,18 @@
 //! LWIR pair pre-processed, the sensor models, the fusion variants, and the scores against
 //! exact truth and against the baseline.
 
-use super::{
-    LwirHead, REGIONS, SENSORS, STATES, clear_clouds, clear_curve_of, find_lidar, find_pair, fusion_for,
-    lidar_frame, mean, scores, truth_for,
-};
+use super::{REGIONS, SENSORS, STATES, clear_clouds, find_lidar, find_pair, mean, regions, test_frame};
 use crate::EvalError;
 use crate::experiments::{Experiment, RunOptions, Scale};
 use crate::figures::{Panel, Series, line_chart};
-use crate::fusion_metrics::{StateScore, smoke_percentage};
+use crate::fusion_metrics::smoke_percentage;
 use crate::fusion_view::{
     VIEW_SHADE_M, compose_grid, occupied_view, slice_compare, slice_origin, with_distance_scale,
     with_metre_axes, write_rgb,
 };
+use crate::harness::{FramePipeline, LwirHead, MapRequest, MapScore, PipelineSpec, Stages, clear_curve_of};
 use crate::output::ExperimentOutput;
-use pipeline::fusion::{
-    Frame, FrameFusion, Fusion, FusionSpace, OutlierFilter, StateMap, ThresholdCurve, Variant, VoxelState,
-    separate,
-};
+use pipeline::fusion::{Fusion, StateMap, ThresholdCurve, Variant, VoxelState};
 use pipeline::{PointCloud, ReturnLabel};
 use scenarios::experiments::Ch4;
 use std::time::Instant;
@@ -68,21 +63,6 @@ pub struct HallwayFrame {
     pub outliers: usize,
     /// Percentage of smoke returns among the low-attenuation returns (figure 60).
     pub smoke_pct: Option<f64>,
-}
-
-/// One map's scores at a fused frame.
-#[derive(Clone, Debug, PartialEq)]
-pub struct MapScore {
-    /// Map name (`lidar`, `lwir`, `fused`, or a variant name).
-    pub map: String,
-    /// State scored.
-    pub state: VoxelState,
-    /// Region (`overall`, `upper`, `lower`).
-    pub region: &'static str,
-    /// Against exact truth.
-    pub truth: StateScore,
-    /// Against the seed's baseline (thresholded clear-frame LIDAR).
-    pub baseline: StateScore,
 }
 
 /// A fused frame: the maps' scores, and the maps when kept for figures.
@@ -149,7 +129,7 @@ pub struct HallwayRun {
     /// Clear-frame returns near the two slice heights, for figure 59's boundary (when kept).
     pub removal_baseline: Vec<[f64; 3]>,
     /// Wall-clock seconds per stage (for the log, never for results).
-    pub timings: Vec<(&'static str, f64)>,
+    pub timings: Stages,
 }
 
 /// The phase of frame `k` given the dense range.
@@ -169,77 +149,21 @@ const REMOVAL_BAND_M: f64 = 0.05;
 /// The phases of the summary, `all` last.
 pub const PHASES: [&str; 4] = ["clear", "dense", "thinning", "all"];
 
-struct Stopwatch(Vec<(&'static str, f64)>);
-
-impl Stopwatch {
-    fn add(&mut self, stage: &'static str, since: Instant) {
-        let s = since.elapsed().as_secs_f64();
-        match self.0.iter_mut().find(|(n, _)| *n == stage) {
-            Some(e) => e.1 += s,
-            None => self.0.push((stage, s)),
-        }
-    }
-}
-
 /// Runs the hallway test of `ch4` (sections 4.3.2, 4.4.1).
 pub fn run_hallway(ch4: &Ch4, options: &HallwayOptions) -> Result<HallwayRun, EvalError> {
     let h = &ch4.config.hallway;
     let scenario = &ch4.hallway;
     let world = &scenario.world;
-    let mut clock = Stopwatch(Vec::new());
+    let mut stages = Stages::new();
     let lidar = find_lidar(scenario, &h.lidar, "hallway.lidar")?;
     let pair = find_pair(scenario, &h.stereo, "hallway.stereo")?;
     let frames = options.frames.clamp(1, h.frames);
-    let t0_of = |k: usize| h.frame_s * (k - 1) as f64;
-    let cloud_of = |k: usize| lidar_frame(world, lidar, t0_of(k), h.frame_s, k as u64, options.seed);
 
-    // 1. The clear frames: the separation curve (section 4.2.4.1) and the seed's baseline.
-    let t = Instant::now();
-    let clear_clouds = clear_clouds(ch4, frames, options.seed)?;
-    clock.add("lidar simulation", t);
-    let t = Instant::now();
-    let (union, curve) = clear_curve_of(&clear_clouds)?;
+    // 1. The clear frames: the separation curve (section 4.2.4.1), the seed's baseline and
+    // exact truth, in the frame pipeline.
+    let clear_clouds = stages.time("lidar simulation", || clear_clouds(ch4, frames, options.seed))?;
+    let (union, curve) = stages.time("separation", || clear_curve_of(&clear_clouds))?;
     let origin = union.origin;
-    let filter = OutlierFilter::default();
-    let union_sep = separate(&union, &filter, &curve);
-    clock.add("separation", t);
-    let t = Instant::now();
-    let space = FusionSpace::seed_levels(origin, Some((h.vertical_m[0], h.vertical_m[1])))?;
-    let fusion = fusion_for(space, &ch4.config.fusion);
-    let baseline_frame = Frame {
-        lidar_origin: origin,
-        low: union_sep.low_points(&union),
-        high: union_sep.high_points(&union),
-        lwir: None,
-    };
-    let baseline = FrameFusion::new(&fusion, &baseline_frame)
-        .fuse(Variant::LidarOnly, &mut None)?
-        .states;
-    drop(baseline_frame);
-    clock.add("fusion", t);
-    let t = Instant::now();
-    let truth = truth_for(world, &fusion.space, origin, h.truth_max_range_m);
-    clock.add("truth", t);
-    let mut intensity = Vec::new();
-    let mut removal_baseline = Vec::new();
-    if options.keep_figures {
-        sample_intensity(&union, None, 0, 3000, &mut intensity);
-        for z in [h.upper_slice_z_m, h.lower_slice_z_m] {
-            let near: Vec<[f64; 3]> = union
-                .points
-                .iter()
-                .zip(&union_sep.low)
-                .filter(|(p, low)| **low && (p.position[2] - z).abs() <= REMOVAL_BAND_M)
-                .map(|(p, _)| p.position)
-                .collect();
-            let stride = near.len().div_ceil(4000).max(1);
-            removal_baseline.extend(near.into_iter().step_by(stride));
-        }
-    }
-    drop(union);
-
-    // 2. Every frame: cloud, separation, smoke percentage; every fuse_every-th: the whole
-    // pipeline.
     let head = LwirHead::new(
         world,
         pair,
@@ -247,6 +171,43 @@ pub fn run_hallway(ch4: &Ch4, options: &HallwayOptions) -> Result<HallwayRun, Ev
         ch4.config.lwir.match_quality_cutoff,
         options.seed,
     )?;
+    let frame_pipeline = FramePipeline::new(
+        PipelineSpec {
+            world,
+            lidar,
+            head: Some(head),
+            curve,
+            fusion: &ch4.config.fusion,
+            vertical_m: Some(h.vertical_m),
+            truth_max_range_m: h.truth_max_range_m,
+            regions: regions(h.upper_slice_z_m, h.lower_slice_z_m),
+            seed: options.seed,
+        },
+        origin,
+        Some(&union),
+        &mut stages,
+    )?;
+    let mut intensity = Vec::new();
+    let mut removal_baseline = Vec::new();
+    if options.keep_figures {
+        let union_sep = frame_pipeline.separate(union, &mut stages);
+        sample_intensity(&union_sep.cloud, None, 0, 3000, &mut intensity);
+        for z in [h.upper_slice_z_m, h.lower_slice_z_m] {
+            let near: Vec<[f64; 3]> = union_sep
+                .cloud
+                .points
+                .iter()
+                .zip(&union_sep.separation.low)
+                .filter(|(p, low)| **low && (p.position[2] - z).abs() <= REMOVAL_BAND_M)
+                .map(|(p, _)| p.position)
+                .collect();
+            let stride = near.len().div_ceil(4000).max(1);
+            removal_baseline.extend(near.into_iter().step_by(stride));
+        }
+    }
+
+    // 2. Every frame: cloud, separation, smoke percentage; every fuse_every-th: the whole
+    // frame pipeline.
     let intensity_frame = h
         .removal_frames
         .get(1)
@@ -254,6 +215,11 @@ pub fn run_hallway(ch4: &Ch4, options: &HallwayOptions) -> Result<HallwayRun, Ev
         .filter(|&k| k <= frames)
         .or_else(|| (frames > h.dense_frames[0]).then_some(h.dense_frames[1].min(frames)));
     let keep_maps: Vec<usize> = h.view_frames.iter().chain(&h.slice_frames).copied().collect();
+    let maps: Vec<MapRequest> = options
+        .variants
+        .iter()
+        .map(|(name, v)| MapRequest::variant(name, *v))
+        .collect();
     let mut out_frames = Vec::with_capacity(frames);
     let mut fused_frames = Vec::new();
     let mut removal = Vec::new();
@@ -261,18 +227,15 @@ pub fn run_hallway(ch4: &Ch4, options: &HallwayOptions) -> Result<HallwayRun, Ev
     let mut clear_cache = clear_clouds;
     let bar = crate::progress::bar(frames as u64, "ch4 hallway frames");
     for k in 1..=frames {
-        let t = Instant::now();
-        let cloud = match clear_cache.iter().position(|(f, _)| *f == k) {
-            Some(i) => clear_cache.swap_remove(i).1,
-            None => cloud_of(k),
+        let frame = test_frame(k, h.frame_s, k % h.fuse_every == 0);
+        let lidar = match clear_cache.iter().position(|(f, _)| *f == k) {
+            Some(i) => frame_pipeline.separate(clear_cache.swap_remove(i).1, &mut stages),
+            None => frame_pipeline.lidar(&frame, &mut stages),
         };
-        clock.add("lidar simulation", t);
-        let t = Instant::now();
-        let sep = separate(&cloud, &filter, &curve);
-        let smoke_pct = smoke_percentage(&cloud, &sep);
+        let (cloud, sep) = (&lidar.cloud, &lidar.separation);
         out_frames.push(HallwayFrame {
             frame: k,
-            t0_s: t0_of(k),
+            t0_s: frame.lidar_t0_s,
             points: cloud.points.len(),
             smoke_returns: cloud
                 .points
@@ -281,12 +244,12 @@ pub fn run_hallway(ch4: &Ch4, options: &HallwayOptions) -> Result<HallwayRun, Ev
                 .count(),
             low: sep.low.iter().filter(|&&l| l).count(),
             outliers: sep.outlier.iter().filter(|&&o| o).count(),
-            smoke_pct,
+            smoke_pct: smoke_percentage(cloud, sep),
         });
         if options.keep_figures {
             if Some(k) == intensity_frame {
-                sample_intensity(&cloud, None, 1, 3000, &mut intensity);
-                sample_intensity(&cloud, Some(&sep.low), 2, 3000, &mut intensity);
+                sample_intensity(cloud, None, 1, 3000, &mut intensity);
+                sample_intensity(cloud, Some(&sep.low), 2, 3000, &mut intensity);
             }
             if h.removal_frames.contains(&k) {
                 removal.push(RemovalFrame {
@@ -307,60 +270,24 @@ pub fn run_hallway(ch4: &Ch4, options: &HallwayOptions) -> Result<HallwayRun, Ev
                 });
             }
         }
-        clock.add("separation", t);
-        if k % h.fuse_every == 0 {
-            let t = Instant::now();
-            let lwir = head.frame(world, t0_of(k) + 0.5 * h.frame_s, k as u64)?;
+        if frame.lwir_t_s.is_some() {
+            let result = frame_pipeline.complete(lidar, &frame, &maps, &mut accumulated, &mut stages)?;
             let keep = options.keep_figures && keep_maps.contains(&k);
-            let lwir_left = keep.then_some(lwir.raw_left);
-            clock.add("lwir simulation + preprocessing", t);
-            let t = Instant::now();
-            let frame = Frame {
-                lidar_origin: cloud.origin,
-                low: sep.low_points(&cloud),
-                high: sep.high_points(&cloud),
-                lwir: Some(lwir.cloud),
-            };
-            let ff = FrameFusion::new(&fusion, &frame);
-            let mut maps = Vec::with_capacity(options.variants.len());
-            for &(name, variant) in options.variants {
-                maps.push((name.to_string(), ff.fuse(variant, &mut accumulated)?.states));
-            }
-            clock.add("fusion", t);
-            let t = Instant::now();
-            let mut frame_scores = Vec::new();
-            for (name, map) in &maps {
-                let against_truth = scores(&fusion.space, map, &truth, h.upper_slice_z_m, h.lower_slice_z_m);
-                let against_baseline = scores(
-                    &fusion.space,
-                    map,
-                    &baseline,
-                    h.upper_slice_z_m,
-                    h.lower_slice_z_m,
-                );
-                for ((state, region, t), (_, _, b)) in against_truth.into_iter().zip(against_baseline) {
-                    frame_scores.push(MapScore {
-                        map: name.clone(),
-                        state,
-                        region,
-                        truth: t,
-                        baseline: b,
-                    });
-                }
-            }
-            clock.add("scoring", t);
+            let lwir = result.lwir;
             fused_frames.push(FusedFrame {
                 frame: k,
                 phase: phase_of(k, h.dense_frames),
-                lwir_points: lwir.valid,
-                scores: frame_scores,
-                maps: if keep { maps } else { Vec::new() },
-                lwir_left,
+                lwir_points: lwir.as_ref().map_or(0, |l| l.valid),
+                scores: result.scores,
+                maps: if keep { result.maps } else { Vec::new() },
+                lwir_left: if keep { lwir.map(|l| l.raw_left) } else { None },
             });
         }
         bar.inc(1);
     }
     bar.finish_and_clear();
+    let (curve, fusion, truth, baseline) = frame_pipeline.into_parts();
+    let baseline = baseline.ok_or_else(|| EvalError::Usage("hallway: the baseline was not made".into()))?;
     Ok(HallwayRun {
         frames: out_frames,
         fused: fused_frames,
@@ -373,7 +300,7 @@ pub fn run_hallway(ch4: &Ch4, options: &HallwayOptions) -> Result<HallwayRun, Ev
         intensity_frame,
         removal,
         removal_baseline,
-        timings: clock.0,
+        timings: stages,
     })
 }
 
@@ -435,8 +362,20 @@ impl Experiment for Ch4HallwayExperiment {
         "Hallway latex foam fire test: smoke separation, LWIR stereo, Dempster-Shafer fusion, scored per frame (section 4.4.1)"
     }
 
+    fn config_name(&self) -> Option<&'static str> {
+        Some("ch4")
+    }
+
+    fn scene_keys(&self) -> Option<crate::experiments::SceneKeys> {
+        Some(crate::experiments::SceneKeys {
+            scenario: "hallway.scenario",
+            clear: &["hallway.smoke"],
+        })
+    }
+
     fn run(&self, options: &RunOptions, out: &mut ExperimentOutput) -> Result<(), EvalError> {
-        let mut ch4 = Ch4::builtin()?;
+        let (text, file) = options.config_text(self)?;
+        let mut ch4 = Ch4::from_toml(&text, &file)?;
         ch4.set_seed(options.seed);
         let h = &ch4.config.hallway;
         let frames = match options.scale {
@@ -456,20 +395,10 @@ impl Experiment for Ch4HallwayExperiment {
         let t = Instant::now();
         write_hallway(&ch4, &run, options.seed, out)?;
         let mut timings = run.timings.clone();
-        timings.push(("figures and files", t.elapsed().as_secs_f64()));
-        log_timings("ch4-hallway", &timings, started);
+        timings.add("figures and files", t.elapsed().as_secs_f64());
+        timings.log("ch4-hallway", started);
         Ok(())
     }
-}
-
-/// Prints the stage timings to stderr (they are not results: they vary between runs).
-pub fn log_timings(id: &str, timings: &[(&'static str, f64)], started: Instant) {
-    let parts: Vec<String> = timings.iter().map(|(n, s)| format!("{n} {s:.1} s")).collect();
-    eprintln!(
-        "{id}: {:.1} s in all: {}",
-        started.elapsed().as_secs_f64(),
-        parts.join(", ")
-    );
 }
 
 /// Writes the hallway figures, CSVs, summary and notes.
@@ -912,9 +841,13 @@ fn write_hallway(
                 s.truth.truth.to_string(),
                 s.truth.matched.to_string(),
                 s.truth.mismatched.to_string(),
-                format!("{:.5}", s.baseline.accuracy),
-                format!("{:.5}", s.baseline.inaccuracy),
-                s.baseline.truth.to_string(),
+                s.baseline
+                    .map(|b| format!("{:.5}", b.accuracy))
+                    .unwrap_or_default(),
+                s.baseline
+                    .map(|b| format!("{:.5}", b.inaccuracy))
+                    .unwrap_or_default(),
+                s.baseline.map(|b| b.truth.to_string()).unwrap_or_default(),
             ]);
         }
     }
@@ -1109,9 +1042,9 @@ fn write_hallway(
                     let name = format!("seed_protocol.{}.overall.{sensor}.{metric}.{phase}", state.name());
                     let ours = phase_mean(run, sensor, state, "overall", phase, |s| {
                         if metric == "accuracy" {
-                            s.baseline.accuracy
+                            s.baseline.map_or(f64::NAN, |b| b.accuracy)
                         } else {
-                            s.baseline.inaccuracy
+                            s.baseline.map_or(f64::NAN, |b| b.inaccuracy)
                         }
                     });
                     out.summary.push(
@@ -1277,7 +1210,9 @@ fn hallway_notes(ch4: &Ch4, run: &HallwayRun) -> String {
             .collect::<Vec<_>>()
             .join(", ")
     };
-    let seed_protocol = phase_mean(run, "fused", free, "upper", "dense", |s| s.baseline.accuracy);
+    let seed_protocol = phase_mean(run, "fused", free, "upper", "dense", |s| {
+        s.baseline.map_or(f64::NAN, |b| b.accuracy)
+    });
     s.push_str(&format!(
         "  Per dense frame (frame: accuracy), LIDAR {}; LWIR {}; fused {}. The LIDAR's phase mean comes from the \
          frames before the layer has come down past it (its returns still clear the upper voxels); it has no \

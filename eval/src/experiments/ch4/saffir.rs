@@ -1,11 +1,7 @@
 //! `ch4-saffir`: the SAFFiR shipboard compartment (sections 4.3.3, 4.4.2): one 5-s cloud and
 //! one LWIR pair with the fire established, through the chapter 4 pipeline.
 
-use super::hallway::log_timings;
-use super::{
-    LwirHead, STATES, clear_clouds, clear_curve_of, find_lidar, find_pair, fusion_for, lidar_frame, scores,
-    truth_for,
-};
+use super::{STATES, clear_clouds, find_lidar, find_pair, regions};
 use crate::EvalError;
 use crate::experiments::{Experiment, RunOptions};
 use crate::fusion_metrics::smoke_percentage;
@@ -13,11 +9,12 @@ use crate::fusion_view::{
     VIEW_SHADE_M, compose_grid, occupied_view, slice_compare, slice_origin, with_distance_scale,
     with_metre_axes, write_rgb,
 };
+use crate::harness::{
+    Frame, FramePipeline, LwirHead, MapKind, MapRequest, PipelineSpec, Stages, clear_curve_of,
+};
 use crate::output::ExperimentOutput;
 use pipeline::ReturnLabel;
-use pipeline::fusion::{
-    Frame, FrameFusion, FusionSpace, OutlierFilter, StateMap, ThresholdCurve, Variant, separate,
-};
+use pipeline::fusion::{ThresholdCurve, Variant};
 use scenarios::experiments::Ch4;
 use std::time::Instant;
 
@@ -39,10 +36,22 @@ impl Experiment for Ch4SaffirExperiment {
         "SAFFiR compartment: one LIDAR cloud and one LWIR pair in the fire's smoke, with and without separation (section 4.4.2)"
     }
 
+    fn config_name(&self) -> Option<&'static str> {
+        Some("ch4")
+    }
+
+    fn scene_keys(&self) -> Option<crate::experiments::SceneKeys> {
+        Some(crate::experiments::SceneKeys {
+            scenario: "saffir.scenario",
+            clear: &[],
+        })
+    }
+
     fn run(&self, options: &RunOptions, out: &mut ExperimentOutput) -> Result<(), EvalError> {
         let started = Instant::now();
-        let mut timings = Vec::new();
-        let mut ch4 = Ch4::builtin()?;
+        let mut stages = Stages::new();
+        let (text, file) = options.config_text(self)?;
+        let mut ch4 = Ch4::from_toml(&text, &file)?;
         ch4.set_seed(options.seed);
         let c = &ch4.config.saffir;
         let scenario = &ch4.saffir;
@@ -51,18 +60,9 @@ impl Experiment for Ch4SaffirExperiment {
         let pair = find_pair(scenario, &c.stereo, "saffir.stereo")?;
         let frame_s = ch4.config.hallway.frame_s;
 
-        // 1. The separation curve (hallway clear frames) and the compartment's cloud.
-        let t = Instant::now();
-        let curve = clear_curve(&ch4, options.seed)?;
-        let cloud = lidar_frame(world, lidar, c.time_s, frame_s, 1, options.seed);
-        timings.push(("lidar simulation", t.elapsed().as_secs_f64()));
-        let t = Instant::now();
-        let sep = separate(&cloud, &OutlierFilter::default(), &curve);
-        let smoke_pct = smoke_percentage(&cloud, &sep);
-        timings.push(("separation", t.elapsed().as_secs_f64()));
-
-        // 2. The LWIR pair with the higher SAD cutoff.
-        let t = Instant::now();
+        // 1. The separation curve (hallway clear frames), and the frame pipeline on the
+        // compartment with the higher SAD cutoff; no baseline (smoke is in view from the start).
+        let curve = stages.time("lidar simulation", || clear_curve(&ch4, options.seed))?;
         let head = LwirHead::new(
             world,
             pair,
@@ -70,40 +70,55 @@ impl Experiment for Ch4SaffirExperiment {
             c.match_quality_cutoff,
             options.seed,
         )?;
-        let lwir = head.frame(world, c.time_s + 0.5 * frame_s, 1)?;
-        timings.push(("lwir simulation + preprocessing", t.elapsed().as_secs_f64()));
+        let frame_pipeline = FramePipeline::new(
+            PipelineSpec {
+                world,
+                lidar,
+                head: Some(head),
+                curve,
+                fusion: &ch4.config.fusion,
+                vertical_m: Some(c.vertical_m),
+                truth_max_range_m: c.truth_max_range_m,
+                regions: regions(c.upper_slice_z_m, c.lower_slice_z_m),
+                seed: options.seed,
+            },
+            lidar.origin_in_world().to_array(),
+            None,
+            &mut stages,
+        )?;
 
-        // 3. Models and fusion.
-        let t = Instant::now();
-        let space = FusionSpace::seed_levels(cloud.origin, Some((c.vertical_m[0], c.vertical_m[1])))?;
-        let fusion = fusion_for(space, &ch4.config.fusion);
-        let lwir_points = lwir.valid;
-        let filtered_left = lwir.filtered_left;
+        // 2. One 5-s cloud and one pair with the fire established, through the pipeline.
         let frame = Frame {
-            lidar_origin: cloud.origin,
-            low: sep.low_points(&cloud),
-            high: sep.high_points(&cloud),
-            lwir: Some(lwir.cloud),
+            number: 1,
+            lidar_t0_s: c.time_s,
+            lidar_duration_s: frame_s,
+            lwir_t_s: Some(c.time_s + 0.5 * frame_s),
         };
-        let ff = FrameFusion::new(&fusion, &frame);
-        let maps: Vec<(&str, StateMap)> = vec![
-            ("lidar", ff.fuse(Variant::LidarOnly, &mut None)?.states),
-            (
-                "lidar_no_separation",
-                ff.lidar_without_separation().0.states(&fusion.thresholds),
-            ),
-            ("lwir", ff.fuse(Variant::LwirOnly, &mut None)?.states),
-            ("fused", ff.fuse(Variant::Ds, &mut None)?.states),
+        let requests = [
+            MapRequest::variant("lidar", Variant::LidarOnly),
+            MapRequest {
+                name: "lidar_no_separation".into(),
+                kind: MapKind::LidarWithoutSeparation,
+            },
+            MapRequest::variant("lwir", Variant::LwirOnly),
+            MapRequest::variant("fused", Variant::Ds),
         ];
-        timings.push(("fusion", t.elapsed().as_secs_f64()));
-        let t = Instant::now();
-        let truth = truth_for(world, &fusion.space, cloud.origin, c.truth_max_range_m);
-        timings.push(("truth", t.elapsed().as_secs_f64()));
+        let result = frame_pipeline.run(&frame, &requests, &mut None, &mut stages)?;
+        let cloud = &result.lidar.cloud;
+        let smoke_pct = smoke_percentage(cloud, &result.lidar.separation);
+        let Some(lwir) = &result.lwir else {
+            return Err(EvalError::Usage("saffir: the frame has no LWIR pair".into()));
+        };
+        let lwir_points = lwir.valid;
+        let filtered_left = &lwir.filtered_left;
+        let maps = &result.maps;
+        let fusion = &frame_pipeline.fusion;
+        let truth = &frame_pipeline.truth;
 
         // 4. Figures 77-79, scores, summary.
         let t = Instant::now();
         // Figure 77: the filtered left LWIR image, and its centre enlarged twice.
-        let whole = crate::figures::linear_8bit(&[&filtered_left]).remove(0);
+        let whole = crate::figures::linear_8bit(&[filtered_left]).remove(0);
         let (w, h) = whole.dimensions();
         let centre = image::imageops::crop_imm(&whole, w / 4, h / 4, w / 2, h / 2).to_image();
         let zoomed = image::imageops::resize(&centre, w, h, image::imageops::FilterType::Nearest);
@@ -148,13 +163,19 @@ impl Experiment for Ch4SaffirExperiment {
         )?;
         let mut cells = Vec::new();
         let mut rows = Vec::new();
-        let all_scores: Vec<(&str, Vec<_>)> = maps
+        let all_scores: Vec<(String, Vec<_>)> = maps
             .iter()
-            .map(|(n, m)| (*n, scores(space, m, &truth, c.upper_slice_z_m, c.lower_slice_z_m)))
+            .map(|(n, _)| {
+                let of_map = result.scores.iter().filter(|s| &s.map == n);
+                (
+                    n.clone(),
+                    of_map.map(|s| (s.state, s.region.clone(), s.truth)).collect(),
+                )
+            })
             .collect();
         for (slice, z) in [("upper", c.upper_slice_z_m), ("lower", c.lower_slice_z_m)] {
             for state in STATES {
-                for (name, map) in maps.iter().filter(|(n, _)| *n != "lidar_no_separation") {
+                for (name, map) in maps.iter().filter(|(n, _)| n != "lidar_no_separation") {
                     cells.push((
                         format!("{slice} {}: {name}", state.name()),
                         with_metre_axes(
@@ -243,17 +264,17 @@ impl Experiment for Ch4SaffirExperiment {
             }
         }
         out.note(&saffir_notes(&all_scores));
-        timings.push(("figures and files", t.elapsed().as_secs_f64()));
-        log_timings("ch4-saffir", &timings, started);
+        stages.add("figures and files", t.elapsed().as_secs_f64());
+        stages.log("ch4-saffir", started);
         Ok(())
     }
 }
 
-type Scores<'a> = [(
-    &'a str,
+type Scores = [(
+    String,
     Vec<(
         pipeline::fusion::VoxelState,
-        &'static str,
+        String,
         crate::fusion_metrics::StateScore,
     )>,
 )];

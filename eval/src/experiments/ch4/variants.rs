@@ -2,7 +2,7 @@
 //! issue's comparison: the seed's Dempster-Shafer fusion against single sensors, no
 //! separation, Bayesian log-odds, Yager's rule, and accumulation over frames).
 
-use super::hallway::{HallwayOptions, PHASES, log_timings, phase_mean, run_hallway};
+use super::hallway::{HallwayOptions, PHASES, phase_mean, run_hallway};
 use super::{REGIONS, STATES};
 use crate::EvalError;
 use crate::experiments::{Experiment, RunOptions, Scale};
@@ -24,9 +24,21 @@ impl Experiment for FusionVariantsExperiment {
         "The hallway fire test's fused frames through every fusion variant (DS, no separation, Bayes, Yager, accumulated)"
     }
 
+    fn config_name(&self) -> Option<&'static str> {
+        Some("ch4")
+    }
+
+    fn scene_keys(&self) -> Option<crate::experiments::SceneKeys> {
+        Some(crate::experiments::SceneKeys {
+            scenario: "hallway.scenario",
+            clear: &["hallway.smoke"],
+        })
+    }
+
     fn run(&self, options: &RunOptions, out: &mut ExperimentOutput) -> Result<(), EvalError> {
         let started = Instant::now();
-        let mut ch4 = Ch4::builtin()?;
+        let (text, file) = options.config_text(self)?;
+        let mut ch4 = Ch4::from_toml(&text, &file)?;
         ch4.set_seed(options.seed);
         let h = &ch4.config.hallway;
         let frames = match options.scale {
@@ -49,7 +61,7 @@ impl Experiment for FusionVariantsExperiment {
             for state in STATES {
                 for region in REGIONS {
                     for phase in PHASES {
-                        let get = |pick: fn(&super::hallway::MapScore) -> f64| {
+                        let get = |pick: fn(&crate::harness::MapScore) -> f64| {
                             phase_mean(&run, name, state, region, phase, pick)
                                 .map(|v| format!("{v:.5}"))
                                 .unwrap_or_default()
@@ -61,8 +73,8 @@ impl Experiment for FusionVariantsExperiment {
                             phase.to_string(),
                             get(|s| s.truth.accuracy),
                             get(|s| s.truth.inaccuracy),
-                            get(|s| s.baseline.accuracy),
-                            get(|s| s.baseline.inaccuracy),
+                            get(|s| s.baseline.map_or(f64::NAN, |b| b.accuracy)),
+                            get(|s| s.baseline.map_or(f64::NAN, |b| b.inaccuracy)),
                         ]);
                     }
                 }
@@ -140,8 +152,8 @@ impl Experiment for FusionVariantsExperiment {
         }
         out.note(&variant_notes(&run, &variants));
         let mut timings = run.timings.clone();
-        timings.push(("figures and files", t.elapsed().as_secs_f64()));
-        log_timings("fusion-variants", &timings, started);
+        timings.add("figures and files", t.elapsed().as_secs_f64());
+        timings.log("fusion-variants", started);
         Ok(())
     }
 }
