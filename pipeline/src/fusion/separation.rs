@@ -30,9 +30,15 @@ impl Default for OutlierFilter {
 impl OutlierFilter {
     /// For each point, whether it is kept (not an outlier). Non-finite points are outliers.
     pub fn keep(&self, points: &[[f64; 3]]) -> Vec<bool> {
+        self.keep_at(points.len(), |i| points[i])
+    }
+
+    /// [`OutlierFilter::keep`] for the `n` points `at(0..n)` (a cloud's positions without
+    /// copying them out).
+    pub fn keep_at<F: Fn(usize) -> [f64; 3] + Sync>(&self, n: usize, at: F) -> Vec<bool> {
         let r = self.radius_m;
         if !(r > 0.0 && r.is_finite()) || self.min_neighbors == 0 {
-            return points.iter().map(|p| p.iter().all(|x| x.is_finite())).collect();
+            return (0..n).map(|i| at(i).iter().all(|x| x.is_finite())).collect();
         }
         let r2 = r * r;
         let finite = |p: &[f64; 3]| p.iter().all(|x| x.is_finite());
@@ -40,16 +46,16 @@ impl OutlierFilter {
         // other, so most surface points already have enough neighbours among the points just
         // before and after them in the input. Only the others need the cell search.
         const WINDOW: usize = 4;
-        let proven: Vec<bool> = (0..points.len())
+        let proven: Vec<bool> = (0..n)
             .into_par_iter()
             .map(|i| {
-                let p = &points[i];
+                let p = &at(i);
                 if !finite(p) {
                     return false;
                 }
                 let mut count = 0;
-                for j in i.saturating_sub(WINDOW)..(i + WINDOW + 1).min(points.len()) {
-                    let q = &points[j];
+                for j in i.saturating_sub(WINDOW)..(i + WINDOW + 1).min(n) {
+                    let q = &at(j);
                     if j != i && (p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2) + (p[2] - q[2]).powi(2) <= r2 {
                         count += 1;
                     }
@@ -57,20 +63,36 @@ impl OutlierFilter {
                 count >= self.min_neighbors
             })
             .collect();
-        if proven.iter().zip(points).all(|(&k, p)| k || !finite(p)) {
+        if proven.iter().enumerate().all(|(i, &k)| k || !finite(&at(i))) {
             return proven;
         }
-        // Cells of edge r, packed into sortable keys; points sorted by cell so each cell is a
-        // run of the sorted array, found through a hash map of runs.
+        // Cells of edge r, packed into sortable keys. Only the points in the 27 cells around an
+        // unproven point can be its neighbours: those are indexed, sorted by cell so each cell
+        // is a run of the sorted array, found through a hash map of runs.
         let pack = |p: &[f64; 3]| -> u64 {
             let c = |x: f64| (floor_i64(x / r).clamp(-(1 << 20), (1 << 20) - 1) + (1 << 20)) as u64;
             (c(p[0]) << 42) | (c(p[1]) << 21) | c(p[2])
         };
-        let mut order: Vec<(u64, u32)> = points
-            .iter()
-            .enumerate()
-            .filter(|(_, p)| finite(p))
-            .map(|(i, p)| (pack(p), i as u32))
+        let offset = |key: u64, (dx, dy, dz): (i64, i64, i64)| -> u64 {
+            let add = |v: u64, d: i64| (v as i64 + d) as u64;
+            (add(key >> 42, dx) << 42) | (add((key >> 21) & 0x1f_ffff, dy) << 21) | add(key & 0x1f_ffff, dz)
+        };
+        let mut own: Vec<u64> = (0..n)
+            .filter(|&i| !proven[i])
+            .map(&at)
+            .filter(|p| finite(p))
+            .map(|p| pack(&p))
+            .collect();
+        own.sort_unstable();
+        own.dedup();
+        let needed = CellSet::around(&own);
+        let mut order: Vec<(u64, u32)> = (0..n)
+            .into_par_iter()
+            .filter_map(|i| {
+                let p = at(i);
+                let key = if finite(&p) { pack(&p) } else { return None };
+                needed.contains(key).then_some((key, i as u32))
+            })
             .collect();
         order.par_sort_unstable();
         let mut runs: HashMap<u64, (u32, u32), BuildCellHasher> = HashMap::default();
@@ -81,11 +103,7 @@ impl OutlierFilter {
                 start = k;
             }
         }
-        let sorted: Vec<[f64; 3]> = order.iter().map(|&(_, i)| points[i as usize]).collect();
-        let offset = |key: u64, (dx, dy, dz): (i64, i64, i64)| -> u64 {
-            let add = |v: u64, d: i64| (v as i64 + d) as u64;
-            (add(key >> 42, dx) << 42) | (add((key >> 21) & 0x1f_ffff, dy) << 21) | add(key & 0x1f_ffff, dz)
-        };
+        let sorted: Vec<[f64; 3]> = order.iter().map(|&(_, i)| at(i as usize)).collect();
         let keep_sorted: Vec<bool> = (0..order.len())
             .into_par_iter()
             .map(|k| {
@@ -116,11 +134,100 @@ impl OutlierFilter {
                 false
             })
             .collect();
-        let mut keep = vec![false; points.len()];
+        // Points outside the indexed cells are proven (or not finite).
+        let mut keep = proven;
         for (&(_, i), &k) in order.iter().zip(&keep_sorted) {
             keep[i as usize] = k;
         }
         keep
+    }
+}
+
+/// The cells of packed keys (21 bits per axis, as `OutlierFilter::keep_at` packs them) around
+/// a set of cells: a bitmap over their bounding box when it is small, a hash set otherwise.
+enum CellSet {
+    /// Bits over the box `lo..lo + dims` of cell coordinates.
+    Dense {
+        lo: [u64; 3],
+        dims: [u64; 3],
+        bits: Vec<u64>,
+    },
+    /// Any extent.
+    Sparse(std::collections::HashSet<u64, BuildCellHasher>),
+}
+
+impl CellSet {
+    /// Largest bitmap, cells (2 MiB).
+    const MAX_DENSE: u64 = 1 << 24;
+
+    fn axes(key: u64) -> [u64; 3] {
+        [key >> 42, (key >> 21) & 0x1f_ffff, key & 0x1f_ffff]
+    }
+
+    /// The 27 cells around each of `cells` (sorted, unique).
+    fn around(cells: &[u64]) -> Self {
+        let mut lo = [u64::MAX; 3];
+        let mut hi = [0u64; 3];
+        for &c in cells {
+            let a = Self::axes(c);
+            for k in 0..3 {
+                lo[k] = lo[k].min(a[k].saturating_sub(1));
+                hi[k] = hi[k].max(a[k] + 1);
+            }
+        }
+        let dims: [u64; 3] = std::array::from_fn(|k| hi[k].saturating_sub(lo[k]) + 1);
+        let volume = dims[0].saturating_mul(dims[1]).saturating_mul(dims[2]);
+        if !cells.is_empty() && volume <= Self::MAX_DENSE {
+            let mut bits = vec![0u64; volume.div_ceil(64) as usize];
+            for &c in cells {
+                let a = Self::axes(c);
+                for dz in 0..3 {
+                    for dy in 0..3 {
+                        for dx in 0..3 {
+                            let (x, y, z) = (
+                                a[0] + dx - 1 - lo[0],
+                                a[1] + dy - 1 - lo[1],
+                                a[2] + dz - 1 - lo[2],
+                            );
+                            let i = x + dims[0] * (y + dims[1] * z);
+                            bits[(i / 64) as usize] |= 1 << (i % 64);
+                        }
+                    }
+                }
+            }
+            return Self::Dense { lo, dims, bits };
+        }
+        let mut set: std::collections::HashSet<u64, BuildCellHasher> = Default::default();
+        for &c in cells {
+            let a = Self::axes(c);
+            for d in std::iter::once((0, 0, 0)).chain(NEIGHBOUR_CELLS) {
+                let add = |v: u64, d: i64| (v as i64 + d) as u64;
+                set.insert((add(a[0], d.0) << 42) | (add(a[1], d.1) << 21) | add(a[2], d.2));
+            }
+        }
+        Self::Sparse(set)
+    }
+
+    #[inline]
+    fn contains(&self, key: u64) -> bool {
+        match self {
+            Self::Dense { lo, dims, bits } => {
+                let a = Self::axes(key);
+                let (Some(x), Some(y), Some(z)) = (
+                    a[0].checked_sub(lo[0]),
+                    a[1].checked_sub(lo[1]),
+                    a[2].checked_sub(lo[2]),
+                ) else {
+                    return false;
+                };
+                if x >= dims[0] || y >= dims[1] || z >= dims[2] {
+                    return false;
+                }
+                let i = x + dims[0] * (y + dims[1] * z);
+                bits[(i / 64) as usize] & (1 << (i % 64)) != 0
+            }
+            Self::Sparse(set) => set.contains(&key),
+        }
     }
 }
 
@@ -156,7 +263,9 @@ struct CellHasher(u64);
 
 impl std::hash::Hasher for CellHasher {
     fn finish(&self) -> u64 {
-        self.0
+        // The multiply leaves the low bits depending on the key's low bits only (one cell
+        // axis): fold the well-mixed high bits down, since hash tables index by the low bits.
+        self.0 ^ (self.0 >> 29)
     }
     fn write(&mut self, bytes: &[u8]) {
         for &b in bytes {
@@ -453,8 +562,7 @@ impl Separation {
 /// Figure 51: spatial outlier removal, then the threshold curve. Outliers are dropped from both
 /// clouds (they are neither trusted as surfaces nor used for free space).
 pub fn separate(cloud: &PointCloud, filter: &OutlierFilter, curve: &ThresholdCurve) -> Separation {
-    let positions: Vec<[f64; 3]> = cloud.points.iter().map(|p| p.position).collect();
-    let keep = filter.keep(&positions);
+    let keep = filter.keep_at(cloud.points.len(), |i| cloud.points[i].position);
     let low = cloud
         .points
         .par_iter()
@@ -586,5 +694,77 @@ mod tests {
         let keep = OutlierFilter::default().keep(&pts);
         assert!(keep[..50].iter().all(|&k| k));
         assert!(!keep[50] && !keep[51]);
+    }
+
+    /// Property: the filter keeps exactly the points a brute-force count keeps, on a cloud of
+    /// scan lines (mostly proven by their neighbours in order) mixed with scattered points at
+    /// distances around the radius, in shuffled blocks (so the cell search does the work),
+    /// including points on cell faces and negative coordinates.
+    #[test]
+    fn outlier_filter_equals_brute_force() {
+        let mut s = 7u64;
+        let mut next = move || {
+            s = s
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (s >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let mut pts: Vec<[f64; 3]> = Vec::new();
+        for line in 0..40 {
+            for k in 0..60 {
+                pts.push([k as f64 * 0.03 - 0.9, line as f64 * 0.07 - 1.4, 0.5]);
+            }
+        }
+        for _ in 0..1500 {
+            let c = [next() * 3.0 - 1.5, next() * 3.0 - 1.5, next() * 0.6];
+            pts.push(c);
+            if next() < 0.5 {
+                // A companion at about the radius.
+                pts.push([c[0] + 0.09 + 0.02 * next(), c[1], c[2]]);
+            }
+        }
+        pts.push([0.1, 0.2, 0.3]);
+        pts.push([0.2, 0.2, 0.3]);
+        pts.push([-0.1, 0.2, 0.3]);
+        // Shuffle blocks of 7 so order-neighbours are often not space-neighbours.
+        let mut blocks: Vec<Vec<[f64; 3]>> = pts.chunks(7).map(|c| c.to_vec()).collect();
+        for i in (1..blocks.len()).rev() {
+            let j = (next() * (i + 1) as f64) as usize;
+            blocks.swap(i, j);
+        }
+        let pts: Vec<[f64; 3]> = blocks.into_iter().flatten().collect();
+        let f = OutlierFilter::default();
+        let brute = |pts: &[[f64; 3]]| -> Vec<bool> {
+            let r2 = f.radius_m * f.radius_m;
+            pts.iter()
+                .enumerate()
+                .map(|(i, p)| {
+                    let n = pts
+                        .iter()
+                        .enumerate()
+                        .filter(|(j, q)| *j != i && (0..3).map(|a| (p[a] - q[a]).powi(2)).sum::<f64>() <= r2)
+                        .count();
+                    n >= f.min_neighbors
+                })
+                .collect()
+        };
+        let keep = f.keep(&pts);
+        assert_eq!(keep, brute(&pts), "dense cell set");
+        let kept = keep.iter().filter(|k| **k).count();
+        // The same cloud twice, 50 km apart: the cells to search span too much for a bitmap.
+        let far: Vec<[f64; 3]> = pts
+            .iter()
+            .chain(pts.iter())
+            .enumerate()
+            .map(|(i, p)| {
+                if i < pts.len() {
+                    *p
+                } else {
+                    [p[0] + 50_000.0, p[1], p[2]]
+                }
+            })
+            .collect();
+        assert_eq!(f.keep(&far), brute(&far), "sparse cell set");
+        assert!(kept > 2400 && kept < pts.len() - 300, "{kept} of {}", pts.len());
     }
 }
