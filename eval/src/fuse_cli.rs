@@ -30,6 +30,8 @@ pub struct FuseArgs {
     pub vertical: Option<(f64, f64)>,
     /// Heights of the PNG slices.
     pub slice_z: Vec<f64>,
+    /// Fuse clouds that fall mostly outside the fusion space (refused otherwise).
+    pub allow_outside: bool,
     /// Output folder.
     pub out: PathBuf,
 }
@@ -81,7 +83,8 @@ pub fn run_fuse(args: &FuseArgs) -> Result<Vec<PathBuf>, EvalError> {
     };
     let cloud = read_lidar(&args.lidar)?;
     let mut written = Vec::new();
-    std::fs::create_dir_all(&args.out).map_err(|e| EvalError::io(&args.out, e))?;
+    // (Nothing is written until the inputs have passed every check.)
+    let mut fitted = false;
     let curve = match (&args.curve, &args.baseline) {
         (Some(_), Some(_)) => return Err(EvalError::Usage("give --curve or --baseline, not both".into())),
         (Some(path), None) => Some(ThresholdCurve::load(path)?),
@@ -89,9 +92,7 @@ pub fn run_fuse(args: &FuseArgs) -> Result<Vec<PathBuf>, EvalError> {
             let baseline = read_lidar(path)?;
             let curve = ThresholdCurve::fit(&baseline, &CurveFit::default())
                 .map_err(|e| EvalError::Usage(format!("{}: {e}", path.display())))?;
-            let out = args.out.join("curve.csv");
-            curve.save(&out)?;
-            written.push(out);
+            fitted = true;
             Some(curve)
         }
         (None, None) => None,
@@ -134,6 +135,46 @@ pub fn run_fuse(args: &FuseArgs) -> Result<Vec<PathBuf>, EvalError> {
     };
     let ff = FrameFusion::new(&fusion, &frame);
     let fused = ff.fuse(variant, &mut None)?;
+    // A cloud mostly outside the fusion space is in another frame: refuse it, naming the
+    // transform that is likely missing.
+    if let Some(path) = args.lwir.as_ref().filter(|_| !args.allow_outside) {
+        let report = ff.lwir().1;
+        if report.used > 0 && report.outside * 2 > report.used {
+            return Err(EvalError::Usage(format!(
+                "{}: {} of {} LWIR points fall outside the fusion space (the seed's levels ahead of the LIDAR at \
+                 {:?}): the cloud is likely in the camera frame; give --world-from-camera M16 (or make it with \
+                 `stereo --sensors sensors.toml --pair NAME`, which writes it in the world frame; --allow-outside \
+                 fuses it as it is)",
+                path.display(),
+                report.outside,
+                report.used,
+                cloud.origin
+            )));
+        }
+    }
+    if variant != Variant::LwirOnly && !args.allow_outside {
+        let report = if matches!(variant, Variant::DsNoSeparation) {
+            ff.lidar_without_separation().1
+        } else {
+            ff.lidar().1
+        };
+        if report.used > 0 && report.outside * 10 > report.used * 9 {
+            return Err(EvalError::Usage(format!(
+                "{}: {} of {} LIDAR points fall outside the fusion space around its origin {:?}: the cloud is likely \
+                 in another frame than its origin; give --world-from-lidar M16 (--allow-outside fuses it as it is)",
+                args.lidar.display(),
+                report.outside,
+                report.used,
+                cloud.origin
+            )));
+        }
+    }
+    std::fs::create_dir_all(&args.out).map_err(|e| EvalError::io(&args.out, e))?;
+    if let (true, Some(curve)) = (fitted, &curve) {
+        let out = args.out.join("curve.csv");
+        curve.save(&out)?;
+        written.push(out);
+    }
     // voxels.csv: every place once (finest level covering it), unknown voxels omitted.
     let path = args.out.join("voxels.csv");
     atomic_write(&path, |p| {

@@ -22,6 +22,7 @@ pub mod render;
 pub mod report;
 pub mod score_cli;
 pub mod scorecard;
+pub mod sensors_file;
 pub mod suite;
 pub mod summary;
 

@@ -187,6 +187,13 @@ enum Command {
         /// Focal length, px.
         #[arg(long)]
         focal: Option<f64>,
+        /// A sensors.toml (written by render): undistort the images with the pair's camera
+        /// models and write cloud.ply in the world frame. Needs --pair.
+        #[arg(long, requires = "pair")]
+        sensors: Option<PathBuf>,
+        /// The stereo pair of --sensors.
+        #[arg(long, requires = "sensors")]
+        pair: Option<String>,
         /// Output folder.
         #[arg(long)]
         out: PathBuf,
@@ -240,6 +247,10 @@ enum Command {
         /// Height of a PNG slice, m (repeatable; default the LIDAR's height).
         #[arg(long, allow_negative_numbers = true, value_parser = parse_finite)]
         slice_z: Vec<f64>,
+        /// Fuse clouds even when most of their points fall outside the fusion space (by
+        /// default refused as being in another frame).
+        #[arg(long)]
+        allow_outside: bool,
         /// Output folder.
         #[arg(long)]
         out: PathBuf,
@@ -653,6 +664,8 @@ fn run(cli: Cli) -> Result<()> {
             fill_threshold,
             baseline,
             focal,
+            sensors,
+            pair,
             out,
         } => {
             if filter.is_none() && !params.is_empty() {
@@ -676,6 +689,7 @@ fn run(cli: Cli) -> Result<()> {
                 sobel: match_on == "sobel",
                 fill_in: fill_in.then_some((fill_radius, fill_threshold)),
                 geometry,
+                sensors: sensors.zip(pair),
                 out,
             };
             for f in eval::pipeline_cli::run_stereo(&args)? {
@@ -707,6 +721,7 @@ fn run(cli: Cli) -> Result<()> {
             vertical,
             slice_z,
             out,
+            allow_outside,
         } => {
             let args = eval::fuse_cli::FuseArgs {
                 lidar,
@@ -718,6 +733,7 @@ fn run(cli: Cli) -> Result<()> {
                 world_from_camera,
                 vertical,
                 slice_z,
+                allow_outside,
                 out,
             };
             for f in eval::fuse_cli::run_fuse(&args)? {

@@ -63,12 +63,17 @@ pub struct StereoArgs {
     pub fill_in: Option<(usize, f64)>,
     /// Baseline (m) and focal length (px) for the cloud.
     pub geometry: Option<(f64, f64)>,
+    /// A `sensors.toml` and the pair in it: the images are undistorted with its cameras'
+    /// models and the cloud is written in the world frame.
+    pub sensors: Option<(PathBuf, String)>,
     /// Output folder.
     pub out: PathBuf,
 }
 
-/// Runs the stereo pipeline on a rectified pair: align, filter, (Sobel), bi-directional SAD,
-/// (fill-in); writes `disparity.pfm`, `cost.pfm` and, with baseline and focal, `cloud.ply`.
+/// Runs the stereo pipeline on a rectified pair: (undistort, with `--sensors`), align, filter,
+/// (Sobel), bi-directional SAD, (fill-in); writes `disparity.pfm`, `cost.pfm` and, with
+/// baseline and focal (in the camera frame) or the pair's sensors (in the world frame),
+/// `cloud.ply`.
 pub fn run_stereo(args: &StereoArgs) -> Result<Vec<PathBuf>, EvalError> {
     let left = read_image(&args.left)?;
     let right = read_image(&args.right)?;
@@ -83,6 +88,41 @@ pub fn run_stereo(args: &StereoArgs) -> Result<Vec<PathBuf>, EvalError> {
             right.height()
         )));
     }
+    // With the pair's sensors: undistort both images, and the cloud's geometry and frame.
+    let mut frame = None;
+    let (left, right) = match &args.sensors {
+        Some((path, name)) => {
+            if args.geometry.is_some() {
+                return Err(EvalError::Usage(
+                    "give --sensors or --baseline and --focal, not both (the sensors file has both)".into(),
+                ));
+            }
+            let file = crate::sensors_file::SensorsFile::read(path)?;
+            let (pair, l, r) = file.pair(name)?;
+            for (c, image, p) in [(l, &left, &args.left), (r, &right, &args.right)] {
+                if (image.width(), image.height()) != (c.width, c.height) {
+                    return Err(EvalError::Usage(format!(
+                        "{} is {}x{} but camera {} of {} is {}x{}",
+                        p.display(),
+                        image.width(),
+                        image.height(),
+                        c.name,
+                        path.display(),
+                        c.width,
+                        c.height
+                    )));
+                }
+            }
+            let (ml, mr) = (l.model()?, r.model()?);
+            frame = Some((ml.camera, pair.baseline_m, l.world_from_camera()?));
+            let (ul, ur) = rayon::join(
+                || pipeline::calibration::undistort_map(&ml).apply(&left, 0.0),
+                || pipeline::calibration::undistort_map(&mr).apply(&right, 0.0),
+            );
+            (ul, ur)
+        }
+        None => (left, right),
+    };
     let right = align(&left, &right, args.align, &AlignOptions::default())?.right;
     let (left, right) = match &args.filter {
         Some((name, params)) => {
@@ -117,16 +157,18 @@ pub fn run_stereo(args: &StereoArgs) -> Result<Vec<PathBuf>, EvalError> {
         })?;
         written.push(path);
     }
-    if let Some((baseline, focal)) = args.geometry {
-        let camera = PinholeCamera::new(left.width(), left.height(), focal, focal)?;
-        let cost = d.cost.map(|c| if c.is_finite() { c } else { 0.0 });
-        let cloud = disparity_to_cloud(
-            &d.disparity,
-            &cost,
-            &camera,
+    let geometry = match (frame, args.geometry) {
+        (Some(f), _) => Some(f),
+        (None, Some((baseline, focal))) => Some((
+            PinholeCamera::new(left.width(), left.height(), focal, focal)?,
             baseline,
-            &nalgebra::Isometry3::identity(),
-        );
+            nalgebra::Isometry3::identity(),
+        )),
+        (None, None) => None,
+    };
+    if let Some((camera, baseline, frame_from_camera)) = geometry {
+        let cost = d.cost.map(|c| if c.is_finite() { c } else { 0.0 });
+        let cloud = disparity_to_cloud(&d.disparity, &cost, &camera, baseline, &frame_from_camera);
         let path = args.out.join("cloud.ply");
         atomic_write(&path, |p| {
             pipeline::io::write_stereo_ply(p, &cloud).map_err(EvalError::from)

@@ -14,7 +14,8 @@ const MAX_RANGE_M: f64 = 200.0;
 /// sensor output (LWIR raw counts as 16-bit PNG and, in the camera's raw convention, PFM;
 /// an 8-bit display image scaled with the same limits for both images of a stereo pair;
 /// visual 8-bit PNG), the exact truth depth of every camera and truth disparity of every
-/// stereo pair (in the undistorted pinhole geometry), and the laser extinction readings.
+/// stereo pair (in the undistorted pinhole geometry), the laser extinction readings, and
+/// `sensors.toml` (every sensor's pose, intrinsics and distortion, [`crate::sensors_file`]).
 /// Noise and the smoke's turbulent structure are drawn from `seed` (frame 0). Returns the files
 /// written, the main camera's first. The files are written into a staging folder inside
 /// `out_dir` and moved into place only when every one is complete, so a failed render leaves
@@ -267,6 +268,10 @@ fn render_into(
         })?;
         written.push(path);
     }
+    let sensors = out_dir.join("sensors.toml");
+    let text = crate::sensors_file::SensorsFile::of(scenario, t).to_toml()?;
+    std::fs::write(&sensors, text).map_err(|e| EvalError::io(&sensors, e))?;
+    written.push(sensors);
     Ok(written)
 }
 

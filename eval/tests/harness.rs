@@ -469,3 +469,92 @@ fn score_counts_known_errors_exactly() {
         text(&o)
     );
 }
+
+/// Property: the recorded-data path on a user's scene needs no hand-made transform: `render`
+/// writes `sensors.toml`, `stereo --sensors --pair` undistorts and writes the cloud in the
+/// world frame, `fuse` takes it; the same pair's cloud in the camera frame is refused with the
+/// missing transform named and nothing written; `score` scores the fused map.
+#[test]
+fn recorded_data_path_with_sensors_file() {
+    let dir = temp_dir("sensors");
+    let scene = dir.join("l-corridor.toml");
+    std::fs::write(&scene, l_corridor(true)).unwrap();
+    let p = |n: &str| dir.join(n).display().to_string();
+    let o = smokebench(&["render", scene.to_str().unwrap(), "--out", &p("render")]);
+    assert!(o.status.success(), "{}", text(&o));
+    let sensors = read(&dir.join("render/sensors.toml"));
+    assert!(
+        sensors.contains("name = \"lwir_left\"") && sensors.contains("world_from_camera"),
+        "{sensors}"
+    );
+    assert!(sensors.contains("points_in = \"world\""));
+    let stereo = |extra: &[&str], out: &str| {
+        let mut args = vec![
+            "stereo".to_string(),
+            "--left".into(),
+            p("render/lwir_left_lwir_raw.pfm"),
+            "--right".into(),
+            p("render/lwir_right_lwir_raw.pfm"),
+            "--max-disparity".into(),
+            "64".into(),
+            "--box".into(),
+            "5".into(),
+            "--cutoff".into(),
+            "20".into(),
+            "--fill-in".into(),
+            "--out".into(),
+            p(out),
+        ];
+        args.extend(extra.iter().map(|s| s.to_string()));
+        let refs: Vec<&str> = args.iter().map(String::as_str).collect();
+        smokebench(&refs)
+    };
+    let o = stereo(
+        &["--sensors", &p("render/sensors.toml"), "--pair", "lwir"],
+        "world",
+    );
+    assert!(o.status.success(), "{}", text(&o));
+    let o = stereo(&["--baseline", "0.168", "--focal", "360"], "camera");
+    assert!(o.status.success(), "{}", text(&o));
+    let fuse = |lwir: &str, out: &str| {
+        smokebench(&[
+            "fuse",
+            "--lidar",
+            &p("render/lidar_spin_lidar.ply"),
+            "--lwir",
+            &p(lwir),
+            "--variant",
+            "ds-no-separation",
+            "--vertical",
+            "0,2.4",
+            "--out",
+            &p(out),
+        ])
+    };
+    let o = fuse("world/cloud.ply", "fused");
+    assert!(o.status.success(), "{}", text(&o));
+    let o = fuse("camera/cloud.ply", "refused");
+    assert!(!o.status.success());
+    assert!(text(&o).contains("--world-from-camera"), "{}", text(&o));
+    assert!(!dir.join("refused").exists(), "a refused fuse wrote files");
+    let o = smokebench(&[
+        "score",
+        "--scenario",
+        scene.to_str().unwrap(),
+        "--voxels",
+        &p("fused/voxels.csv"),
+        "--vertical",
+        "0,2.4",
+        "--out",
+        &p("score"),
+    ]);
+    assert!(o.status.success(), "{}", text(&o));
+    let scores = read(&dir.join("score/scores.csv"));
+    let occupied: f64 = scores
+        .lines()
+        .find(|l| l.starts_with("occupied,overall,"))
+        .and_then(|l| l.split(',').nth(2))
+        .and_then(|v| v.parse().ok())
+        .unwrap();
+    assert!(occupied > 0.5, "{scores}");
+}

@@ -190,27 +190,32 @@ impl Scenario {
         }
     }
 
-    /// Replaces fields of the scenario's `[smoke]` table by those of `overrides` (giving any
-    /// concentration field replaces all of the table's) and rebuilds the smoke; `field` names
-    /// the overrides in errors.
+    /// Replaces fields of every `[smoke]` table of the scenario by those of `overrides`
+    /// (giving any concentration field replaces all of a table's) and rebuilds the smoke;
+    /// `field` names the overrides in errors.
     ///
     /// ```
     /// let mut s = scenarios::load("hallway-large-scale").unwrap();
     /// let mut clear = toml::Table::new();
     /// clear.insert("concentration_mg_m3".into(), toml::Value::Float(0.0));
     /// s.override_smoke(&clear, "level").unwrap();
-    /// assert_eq!(s.raw.smoke.as_ref().unwrap().concentration_mg_m3, Some(0.0));
+    /// assert_eq!(s.raw.smoke[0].concentration_mg_m3, Some(0.0));
     /// ```
     pub fn override_smoke(&mut self, overrides: &toml::Table, field: &str) -> Result<(), ScenarioError> {
-        let Some(base) = &self.raw.smoke else {
+        if self.raw.smoke.is_empty() {
             return Err(ScenarioError::new(
                 &self.file,
                 None,
                 Some(field),
                 "the scenario has no [smoke] table to change",
             ));
-        };
-        let merged = crate::experiments::merge_smoke(base, overrides)
+        }
+        let merged: Vec<SmokeFile> = self
+            .raw
+            .smoke
+            .iter()
+            .map(|base| crate::experiments::merge_smoke(base, overrides))
+            .collect::<Result<_, _>>()
             .map_err(|m| ScenarioError::new(&self.file, None, Some(field), m))?;
         let dir_source;
         let source: &dyn DataSource = match &self.data_dir {
@@ -220,9 +225,17 @@ impl Scenario {
             }
             None => &EmbeddedSource,
         };
-        let smoke = build_smoke(&merged, field, self.world.ambient_k, &self.file, "", source)?;
+        let ctx = Ctx {
+            file: &self.file,
+            text: "",
+            source,
+        };
+        let smoke = scene_smoke(&merged, self.world.ambient_k, &ctx).map_err(|mut e| {
+            e.field = Some(field.to_string());
+            e
+        })?;
         self.set_smoke(smoke);
-        self.raw.smoke = Some(merged);
+        self.raw.smoke = merged;
         Ok(())
     }
 
@@ -262,13 +275,7 @@ fn build(raw: ScenarioFile, ctx: &Ctx) -> Result<Scenario, ScenarioError> {
         specs.push(object(o, k, &raw.materials, ctx)?);
     }
     let geometry = Geometry::new(specs).map_err(|e| sim_error(ctx.file, e))?;
-    let smoke = match &raw.smoke {
-        Some(s) => build_smoke_ctx(s, "smoke", ambient_k, ctx)?,
-        None => Smoke::laminar(
-            Box::new(NoSmoke { ambient_k }),
-            SmokeOptics::for_kind(SmokeKind::Latex),
-        ),
-    };
+    let smoke = scene_smoke(&raw.smoke, ambient_k, ctx)?;
     let flames = flames(&raw, ambient_k, &smoke.optics, ctx)?;
     let heating = heating(&raw, &geometry, &materials, &flames, ambient_k, ctx)?;
     let luminaires = luminaires(&raw, &geometry, ctx)?;
@@ -1157,6 +1164,43 @@ fn laser(l: &LaserFile, k: usize, ctx: &Ctx) -> Result<LaserExtinction, Scenario
     ))
 }
 
+/// The scene's smoke from its `[smoke]` tables: none (clear air), one, or several superposed
+/// (they must share one particulate's optics).
+fn scene_smoke(tables: &[SmokeFile], ambient_k: f64, ctx: &Ctx) -> Result<Smoke, ScenarioError> {
+    match tables {
+        [] => Ok(Smoke::laminar(
+            Box::new(NoSmoke { ambient_k }),
+            SmokeOptics::for_kind(SmokeKind::Latex),
+        )),
+        [one] => build_smoke_ctx(one, "smoke", ambient_k, ctx),
+        [first, rest @ ..] => {
+            let base = build_smoke_ctx(first, "smoke[0]", ambient_k, ctx)?;
+            let optics = base.optics.clone();
+            let mut fields = vec![(base.field, base.structure)];
+            for (k, table) in rest.iter().enumerate() {
+                let field = format!("smoke[{}]", k + 1);
+                let smoke = build_smoke_ctx(table, &field, ambient_k, ctx)?;
+                if smoke.optics != optics {
+                    return Err(ctx.err(
+                        &format!("{field}.kind"),
+                        format!(
+                            "superposed smoke fields must share one particulate's optics: smoke[0] is {} ({} m^2/g), \
+                             this one {} ({} m^2/g) or has other particle parameters",
+                            first.kind, optics.sigma_s_m2_per_g, table.kind, smoke.optics.sigma_s_m2_per_g
+                        ),
+                    ));
+                }
+                fields.push((smoke.field, smoke.structure));
+            }
+            Ok(Smoke {
+                field: Box::new(sim::smoke::SuperposedField::new(fields, ambient_k)),
+                optics,
+                structure: None,
+            })
+        }
+    }
+}
+
 /// Builds a smoke from a `[smoke]` table found at `field` of the TOML `text` of `file`.
 pub fn build_smoke(
     smoke: &SmokeFile,
@@ -1638,6 +1682,49 @@ look_at_m = [1.0, 0.0, 0.0]
 
     fn load(text: &str) -> Result<Scenario, ScenarioError> {
         Scenario::from_toml(text, "t.toml", &EmbeddedSource)
+    }
+
+    /// Property: `[[smoke]]` tables superpose (optical depth exactly the sum of the fields'),
+    /// the single `[smoke]` table still loads, a second table of other optics is refused with
+    /// its field and line named, and a suite-style override changes every table.
+    #[test]
+    fn smoke_tables_superpose() {
+        let layer = |lo: f64, hi: f64, mg: f64, kind: &str| {
+            format!(
+                "[[smoke]]\nkind = \"{kind}\"\nfield = \"uniform-layer\"\nconcentration_mg_m3 = {mg}\n\
+                 region_min_m = [-10.0, -10.0, {lo}]\nregion_max_m = [10.0, 10.0, {hi}]\n"
+            )
+        };
+        let start = GOOD.find("[smoke]").unwrap();
+        let end = GOOD.find("[[cameras]]").unwrap();
+        let with = |tables: &str| format!("{}{tables}\n{}", &GOOD[..start], &GOOD[end..]);
+        let one = load(&GOOD.replace("concentration_mg_m3 = 100.0", "concentration_mg_m3 = 30.0")).unwrap();
+        let two = load(&with(
+            &(layer(0.5, 2.0, 30.0, "latex") + &layer(1.0, 3.0, 50.0, "latex")),
+        ))
+        .unwrap();
+        assert_eq!(two.raw.smoke.len(), 2);
+        let (a, b) = (DVec3::new(0.0, 0.0, 0.0), DVec3::new(3.0, 1.0, 4.0));
+        let single = |mg: f64, lo: f64, hi: f64| {
+            let s = load(&with(&layer(lo, hi, mg, "latex"))).unwrap();
+            s.world.smoke.at(0.0).optical_depth(a, b, 0.6328)
+        };
+        let sum = single(30.0, 0.5, 2.0) + single(50.0, 1.0, 3.0);
+        let tau = two.world.smoke.at(0.0).optical_depth(a, b, 0.6328);
+        assert!((tau - sum).abs() < 1e-12 * sum.max(1.0), "{tau} vs {sum}");
+        assert!((one.world.smoke.at(0.0).optical_depth(a, b, 0.6328) - single(30.0, 0.5, 2.0)).abs() < 1e-12);
+        let e = load(&with(
+            &(layer(0.5, 2.0, 30.0, "latex") + &layer(1.0, 3.0, 50.0, "propane")),
+        ))
+        .unwrap_err()
+        .to_string();
+        assert!(e.contains("smoke[1].kind") && e.contains("t.toml:"), "{e}");
+        let mut two = two;
+        let mut clear = toml::Table::new();
+        clear.insert("concentration_mg_m3".into(), toml::Value::Float(0.0));
+        two.override_smoke(&clear, "level").unwrap();
+        assert_eq!(two.world.smoke.at(0.0).optical_depth(a, b, 0.6328), 0.0);
+        assert!(two.raw.smoke.iter().all(|s| s.concentration_mg_m3 == Some(0.0)));
     }
 
     /// Property: a turbulence table gives the smoke a structure with the file's parameters (the

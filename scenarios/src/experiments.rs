@@ -139,12 +139,7 @@ impl AppASmoke {
                     format!("scenario {} has no laser '{}'", config.scenario, config.laser),
                 ));
             }
-            let Some(base) = scenario.raw.smoke.clone() else {
-                return Err(ctx.err(
-                    "scenario",
-                    format!("scenario {} has no [smoke] table", config.scenario),
-                ));
-            };
+            let base = single_smoke(&ctx, "scenario", &scenario)?;
             let merged =
                 merge_smoke(&base, &run.smoke).map_err(|m| ctx.err(&format!("smokes[{k}].smoke"), m))?;
             let smoke = build_smoke(
@@ -186,6 +181,26 @@ fn load_builtin(ctx: &Ctx, name: &str, field: &str) -> Result<Scenario, Scenario
             format!(
                 "'{name}' is neither a built-in scenario ({}) nor a scenario file",
                 crate::builtin_names().join(", ")
+            ),
+        )),
+    }
+}
+
+/// The scenario's one `[smoke]` table, which a configuration changes; `field` names the
+/// configuration's key in errors.
+fn single_smoke(ctx: &Ctx, field: &str, scenario: &Scenario) -> Result<SmokeFile, ScenarioError> {
+    match scenario.raw.smoke.as_slice() {
+        [one] => Ok(one.clone()),
+        [] => Err(ctx.err(
+            field,
+            format!("scenario {} has no [smoke] table to change", scenario.name),
+        )),
+        many => Err(ctx.err(
+            field,
+            format!(
+                "the configuration changes one [smoke] table; scenario {} has {} superposed",
+                scenario.name,
+                many.len()
             ),
         )),
     }
@@ -485,12 +500,7 @@ impl Ch4 {
         ctx.unit("fusion.free_threshold", f.free_threshold)?;
         let mut hallway = load_builtin(&ctx, &h.scenario, "hallway.scenario")?;
         if !h.smoke.is_empty() {
-            let Some(base) = hallway.raw.smoke.clone() else {
-                return Err(ctx.err(
-                    "hallway.smoke",
-                    format!("scenario {} has no [smoke] table to change", h.scenario),
-                ));
-            };
+            let base = single_smoke(&ctx, "hallway.smoke", &hallway)?;
             let merged = merge_smoke(&base, &h.smoke).map_err(|m| ctx.err("hallway.smoke", m))?;
             let smoke = build_smoke(
                 &merged,
@@ -501,7 +511,7 @@ impl Ch4 {
                 &EmbeddedSource,
             )?;
             hallway.set_smoke(smoke);
-            hallway.raw.smoke = Some(merged);
+            hallway.raw.smoke = vec![merged];
         }
         let saffir = load_builtin(&ctx, &config.saffir.scenario, "saffir.scenario")?;
         for (scenario, s, field, experiments) in [
@@ -761,12 +771,7 @@ impl Ch2 {
                     no_flame: bool|
          -> Result<Scenario, ScenarioError> {
             let mut scenario = load_builtin(&ctx, &s.scenario, "small_scale.scenario")?;
-            let Some(base) = scenario.raw.smoke.clone() else {
-                return Err(ctx.err(
-                    "small_scale.scenario",
-                    format!("scenario {} has no [smoke] table", s.scenario),
-                ));
-            };
+            let base = single_smoke(&ctx, "small_scale.scenario", &scenario)?;
             let mut overrides = t.smoke.clone();
             if gas_ambient {
                 overrides.insert(
@@ -785,7 +790,7 @@ impl Ch2 {
                 &EmbeddedSource,
             )?;
             scenario.set_smoke(smoke);
-            scenario.raw.smoke = Some(merged);
+            scenario.raw.smoke = vec![merged];
             for (name, value) in &t.fire_temperatures {
                 let f = format!("{field}.fire_temperatures.{name}");
                 let Some(m) = scenario.world.materials.iter_mut().find(|m| &m.name == name) else {
@@ -1002,7 +1007,7 @@ mod tests {
     fn builtin_loads_with_merged_smoke() {
         let ch4 = Ch4::builtin().unwrap();
         assert_eq!(ch4.config.hallway.frames, 121);
-        let smoke = ch4.hallway.raw.smoke.as_ref().unwrap();
+        let smoke = &ch4.hallway.raw.smoke[0];
         assert_eq!(smoke.front_start_time_s, Some(55.0));
         assert!(smoke.interface_height_m.is_none() && smoke.interface_timeline.is_some());
     }

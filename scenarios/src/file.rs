@@ -19,8 +19,10 @@ pub struct ScenarioFile {
     /// Scene objects.
     #[serde(default)]
     pub objects: Vec<ObjectFile>,
-    /// The smoke field (none when absent).
-    pub smoke: Option<SmokeFile>,
+    /// The smoke fields: one `[smoke]` table, or several `[[smoke]]` tables superposed (their
+    /// concentrations add; they must share one particulate's optics). None when absent.
+    #[serde(default, deserialize_with = "one_or_many")]
+    pub smoke: Vec<SmokeFile>,
     /// Single cameras.
     #[serde(default)]
     pub cameras: Vec<CameraFile>,
@@ -425,4 +427,24 @@ pub struct LaserFile {
     pub to_m: [f64; 3],
     /// Standard deviation of the photodiode's I/I0 reading.
     pub noise_std: f64,
+}
+
+/// `[smoke]` (one table) or `[[smoke]]` (an array of tables), as a list.
+fn one_or_many<'de, D: serde::Deserializer<'de>>(d: D) -> Result<Vec<SmokeFile>, D::Error> {
+    struct V;
+    impl<'de> serde::de::Visitor<'de> for V {
+        type Value = Vec<SmokeFile>;
+        fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+            f.write_str("a [smoke] table or [[smoke]] tables")
+        }
+        fn visit_map<A: serde::de::MapAccess<'de>>(self, map: A) -> Result<Self::Value, A::Error> {
+            Ok(vec![SmokeFile::deserialize(
+                serde::de::value::MapAccessDeserializer::new(map),
+            )?])
+        }
+        fn visit_seq<A: serde::de::SeqAccess<'de>>(self, seq: A) -> Result<Self::Value, A::Error> {
+            Vec::<SmokeFile>::deserialize(serde::de::value::SeqAccessDeserializer::new(seq))
+        }
+    }
+    d.deserialize_any(V)
 }

@@ -162,6 +162,13 @@ impl Experiment for AppASmokeExperiment {
         Some("appA-smoke")
     }
 
+    fn scene_keys(&self) -> Option<crate::experiments::SceneKeys> {
+        Some(crate::experiments::SceneKeys {
+            scenario: "scenario",
+            clear: &[],
+        })
+    }
+
     fn run(&self, options: &RunOptions, out: &mut ExperimentOutput) -> Result<(), EvalError> {
         let (text, file) = options.config_text(self)?;
         let mut exp = AppASmoke::from_toml(&text, &file)?;

@@ -155,21 +155,26 @@ fn sensors<'a>(
     }
 }
 
-/// The suite's scenario with its layer set to `level` (`None`: smoke removed) and its
-/// turbulence drawn from `seed`; returns the concentration set, mg/m^3.
+/// The suite's scenario with every smoke layer set to `level` (`None`: smoke removed) and its
+/// turbulence drawn from `seed`; returns the concentration set, mg/m^3 (of each layer).
 fn scene_at(suite: &Suite, level: Option<f64>, seed: u64) -> Result<(Scenario, f64), EvalError> {
     let mut scenario = scenarios::load(&suite.resolve(&suite.file.scenario))?;
-    let Some(smoke) = &scenario.raw.smoke else {
+    let Some(smoke) = scenario.raw.smoke.first() else {
         return Err(EvalError::Usage(format!(
             "{}: scenario {}: the levels set the smoke's concentration, and the scenario has no [smoke] table",
             suite.source, scenario.name
         )));
     };
-    if !matches!(smoke.field.as_str(), "uniform-layer" | "two-zone") {
+    if let Some(other) = scenario
+        .raw
+        .smoke
+        .iter()
+        .find(|s| !matches!(s.field.as_str(), "uniform-layer" | "two-zone"))
+    {
         return Err(EvalError::Usage(format!(
-            "{}: scenario {}: the levels set a layer's concentration; its smoke field is '{}' (uniform-layer or \
-             two-zone needed)",
-            suite.source, scenario.name, smoke.field
+            "{}: scenario {}: the levels set every smoke layer's concentration; one of its smoke fields is '{}' \
+             (uniform-layer or two-zone needed)",
+            suite.source, scenario.name, other.field
         )));
     }
     let concentration_mg_m3 = match (level, suite.level_kind) {

@@ -54,6 +54,10 @@ pub trait SmokeField: Send + Sync + std::fmt::Debug {
     fn mean_velocity_m_s(&self) -> DVec3 {
         DVec3::ZERO
     }
+
+    /// Draws the structures the field holds itself (a superposition's) from `seed`; nothing
+    /// to do for a field without any.
+    fn set_seed(&mut self, _seed: u64) {}
 }
 
 /// Clear air at a fixed temperature.
@@ -118,6 +122,7 @@ impl Smoke {
         if let Some(s) = &mut self.structure {
             s.set_seed(seed);
         }
+        self.field.set_seed(seed);
     }
 }
 

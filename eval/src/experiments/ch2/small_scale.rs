@@ -656,6 +656,13 @@ impl Experiment for Ch2SmallScaleExperiment {
         Some("ch2")
     }
 
+    fn scene_keys(&self) -> Option<crate::experiments::SceneKeys> {
+        Some(crate::experiments::SceneKeys {
+            scenario: "small_scale.scenario",
+            clear: &[],
+        })
+    }
+
     fn run(&self, options: &RunOptions, out: &mut ExperimentOutput) -> Result<(), EvalError> {
         let (text, file) = options.config_text(self)?;
         let mut ch2 = Ch2::from_toml(&text, &file)?;
