@@ -401,17 +401,28 @@ impl Experiment for Ch4HallwayExperiment {
     }
 }
 
-/// Writes the hallway figures, CSVs, summary and notes.
+/// Writes the hallway figures, CSVs, summary and notes: one call per figure or table.
 fn write_hallway(
     ch4: &Ch4,
     run: &HallwayRun,
     seed: u64,
     out: &mut ExperimentOutput,
 ) -> Result<(), EvalError> {
-    let h = &ch4.config.hallway;
-    let space = &run.fusion.space;
+    figure62_lwir_images(ch4, run, out)?;
+    super::sensor_models::write_sensor_model_figures(&run.fusion.lidar, &run.fusion.lwir, out)?;
+    figure50_intensity_distance(run, out)?;
+    figure59_smoke_removal(ch4, run, out)?;
+    figure60_smoke_percentage(run, out)?;
+    figures63_65_occupied_views(ch4, run, out)?;
+    figures66_70_slices(ch4, run, out)?;
+    figures71_76_scores(run, out)?;
+    summary(ch4, run, seed, out)?;
+    Ok(())
+}
 
-    // Figure 62: the left LWIR camera's raw images at the slice frames, scaled together.
+/// Figure 62: the left LWIR camera's raw images at the slice frames, scaled together.
+fn figure62_lwir_images(ch4: &Ch4, run: &HallwayRun, out: &mut ExperimentOutput) -> Result<(), EvalError> {
+    let h = &ch4.config.hallway;
     let kept: Vec<(&FusedFrame, &pipeline::Image<f32>)> = h
         .slice_frames
         .iter()
@@ -434,11 +445,11 @@ fn write_hallway(
             )?,
         )?;
     }
+    Ok(())
+}
 
-    // Figures 53-55: the sensor models of this run's fusion.
-    super::sensor_models::write_sensor_model_figures(&run.fusion.lidar, &run.fusion.lwir, out)?;
-
-    // Figure 50: intensity vs distance with the threshold curve.
+/// Figure 50: intensity against distance with the threshold curve.
+fn figure50_intensity_distance(run: &HallwayRun, out: &mut ExperimentOutput) -> Result<(), EvalError> {
     let rows: Vec<Vec<Option<f64>>> = run
         .intensity
         .iter()
@@ -533,8 +544,12 @@ fn write_hallway(
         n,
         (520 * n as u32, 420),
     )?;
+    Ok(())
+}
 
-    // Figure 59: smoke removal in the upper and lower slices.
+/// Figure 59: smoke removal in the upper and lower slices.
+fn figure59_smoke_removal(ch4: &Ch4, run: &HallwayRun, out: &mut ExperimentOutput) -> Result<(), EvalError> {
+    let h = &ch4.config.hallway;
     let band = REMOVAL_BAND_M;
     let mut rows = Vec::new();
     let mut panels = Vec::new();
@@ -633,8 +648,11 @@ fn write_hallway(
             (480 * cols as u32, 760),
         )?;
     }
+    Ok(())
+}
 
-    // Figure 60: smoke percentage per frame.
+/// Figure 60: the smoke percentage per frame.
+fn figure60_smoke_percentage(run: &HallwayRun, out: &mut ExperimentOutput) -> Result<(), EvalError> {
     let rows: Vec<Vec<Option<f64>>> = run
         .frames
         .iter()
@@ -689,8 +707,17 @@ fn write_hallway(
         1,
         (800, 450),
     )?;
+    Ok(())
+}
 
-    // Figures 63-65: occupied views.
+/// Figures 63-65: occupied views.
+fn figures63_65_occupied_views(
+    ch4: &Ch4,
+    run: &HallwayRun,
+    out: &mut ExperimentOutput,
+) -> Result<(), EvalError> {
+    let h = &ch4.config.hallway;
+    let space = &run.fusion.space;
     let eye = [run.lidar_origin[0] - 1.0, run.lidar_origin[1], 1.3];
     let view = |m: &StateMap| -> Result<image::RgbImage, EvalError> {
         with_distance_scale(&occupied_view(space, m, eye, 260, 200, 75.0), VIEW_SHADE_M)
@@ -761,8 +788,13 @@ fn write_hallway(
         ],
         &view_rows,
     )?;
+    Ok(())
+}
 
-    // Figures 66-70: slice views against truth.
+/// Figures 66-70: slice views against truth.
+fn figures66_70_slices(ch4: &Ch4, run: &HallwayRun, out: &mut ExperimentOutput) -> Result<(), EvalError> {
+    let h = &ch4.config.hallway;
+    let space = &run.fusion.space;
     let mut slice_rows = Vec::new();
     for (n, &k) in h.slice_frames.iter().enumerate() {
         let Some(f) = run.fused.iter().find(|f| f.frame == k && !f.maps.is_empty()) else {
@@ -825,8 +857,11 @@ fn write_hallway(
         ],
         &slice_rows,
     )?;
+    Ok(())
+}
 
-    // Figures 71-76 and the per-frame table.
+/// Figures 71-76 (scores per frame) and the per-frame table.
+fn figures71_76_scores(run: &HallwayRun, out: &mut ExperimentOutput) -> Result<(), EvalError> {
     let mut rows = Vec::new();
     for f in &run.fused {
         for s in &f.scores {
@@ -923,8 +958,12 @@ fn write_hallway(
             fig += 1;
         }
     }
+    Ok(())
+}
 
-    // Summary.
+/// The summary: separation, mixed edge returns, phase means against truth and the seed's baseline, the dense frames, the notes.
+fn summary(ch4: &Ch4, run: &HallwayRun, seed: u64, out: &mut ExperimentOutput) -> Result<(), EvalError> {
+    let h = &ch4.config.hallway;
     let max_pct = run
         .frames
         .iter()
