@@ -505,6 +505,23 @@ fn run(cli: Cli) -> Result<()> {
                     started.elapsed().as_secs_f64()
                 );
             }
+            // The built-in density suites, into DIR/suites/.
+            for (name, text) in eval::suite::builtin_suites() {
+                let started = std::time::Instant::now();
+                let suite = eval::suite::Suite::parse(text, &format!("suites/{name}.toml"), None)?;
+                let options = eval::suite::SuiteOptions {
+                    quick,
+                    seed,
+                    shard: None,
+                };
+                let (dir, _) = eval::suite::run_into(&suite, text, &options, &out.join("suites"))
+                    .with_context(|| format!("suite {name}"))?;
+                eprintln!(
+                    "suite {name}: wrote {} in {:.1} s",
+                    dir.display(),
+                    started.elapsed().as_secs_f64()
+                );
+            }
             eval::report::write_report(
                 &out,
                 &format!(

@@ -130,6 +130,7 @@ pub fn write_report(out_dir: &Path, header_note: &str) -> Result<(), EvalError> 
     for (id, summary) in &summaries {
         md.push_str(&experiment_section(out_dir, id, summary)?);
     }
+    md.push_str(&suites_section(out_dir)?);
     md.push_str("## Scorecard rules\n\n");
     md.push_str(&card.markdown_details());
     let timings: Vec<(&str, &SummaryRow)> = summaries
@@ -160,6 +161,76 @@ pub fn write_report(out_dir: &Path, header_note: &str) -> Result<(), EvalError> 
     atomic_write(&path, |tmp| {
         std::fs::write(tmp, &md).map_err(|e| EvalError::io(&path, e))
     })
+}
+
+/// The density suites under `DIR/suites/` (`reproduce` runs the built-in ones): per suite, the
+/// whole-space scores of every variant at every level, and its figures. Empty without suites.
+fn suites_section(out_dir: &Path) -> Result<String, EvalError> {
+    let dir = out_dir.join("suites");
+    let Ok(entries) = std::fs::read_dir(&dir) else {
+        return Ok(String::new());
+    };
+    let mut names: Vec<String> = entries
+        .flatten()
+        .filter(|e| e.path().join("scores.csv").is_file())
+        .map(|e| e.file_name().to_string_lossy().to_string())
+        .filter(|n| !n.starts_with('.'))
+        .collect();
+    if names.is_empty() {
+        return Ok(String::new());
+    }
+    names.sort();
+    let mut s = String::from(
+        "## Density suites\n\nThe built-in regression suites (`smokebench suite NAME`): one frame of the scene per smoke \
+         level through the frame pipeline, every variant scored over the whole fusion space against exact truth \
+         (accuracy / inaccuracy; the slices are in each suite's `scores.csv`). The separation curve and the seed's \
+         baseline come from a clear frame of the same scene.\n\n",
+    );
+    for name in names {
+        let d = dir.join(&name);
+        let scores = crate::suite::read_scores(&d.join("scores.csv"))?;
+        let description = std::fs::read_to_string(d.join("suite.toml"))
+            .ok()
+            .and_then(|t| toml::from_str::<toml::Table>(&t).ok())
+            .and_then(|t| t.get("description").and_then(|v| v.as_str()).map(str::to_string))
+            .unwrap_or_default();
+        let _ = writeln!(s, "### suite {name}\n\n{description}\n");
+        s.push_str("| level | variant | occupied accuracy | occupied inaccuracy | free accuracy | free inaccuracy |\n");
+        s.push_str("|---|---|---:|---:|---:|---:|\n");
+        let mut keys: Vec<(String, String)> = Vec::new();
+        for r in scores.iter().filter(|r| r.region == "overall") {
+            let k = (r.level.clone(), r.variant.clone());
+            if !keys.contains(&k) {
+                keys.push(k);
+            }
+        }
+        for (level, variant) in keys {
+            let get = |state: &str| {
+                scores
+                    .iter()
+                    .find(|r| {
+                        r.level == level && r.variant == variant && r.state == state && r.region == "overall"
+                    })
+                    .map(|r| (format!("{:.3}", r.accuracy), format!("{:.3}", r.inaccuracy)))
+                    .unwrap_or_default()
+            };
+            let (oa, oi) = get("occupied");
+            let (fa, fi) = get("free");
+            let _ = writeln!(s, "| {level} | {variant} | {oa} | {oi} | {fa} | {fi} |");
+        }
+        let mut figures: Vec<String> = std::fs::read_dir(&d)
+            .map_err(|e| EvalError::io(&d, e))?
+            .flatten()
+            .map(|e| e.file_name().to_string_lossy().to_string())
+            .filter(|n| n.ends_with(".png") && !n.starts_with('.'))
+            .collect();
+        figures.sort();
+        s.push('\n');
+        for f in figures {
+            let _ = writeln!(s, "![suites/{name}/{f}](suites/{name}/{f})\n");
+        }
+    }
+    Ok(s)
 }
 
 fn experiment_section(out_dir: &Path, id: &str, summary: &Summary) -> Result<String, EvalError> {
