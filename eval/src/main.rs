@@ -92,6 +92,9 @@ enum Command {
         /// Seed of the sensor noise and the smoke's turbulence.
         #[arg(long, default_value_t = 1)]
         seed: u64,
+        /// Also write every LWIR camera's raw counts undistorted (PFM).
+        #[arg(long)]
+        undistort: bool,
     },
     /// Join the result folders of the shards of one sweep (`run ... --shard K/N`) into one
     /// complete result in DIR/<id>/.
@@ -543,8 +546,9 @@ fn run(cli: Cli) -> Result<()> {
             time,
             out,
             seed,
+            undistort,
         } => {
-            let files = eval::render::render(&scenario, time, seed, &out)?;
+            let files = eval::render::render_with(&scenario, time, seed, &out, undistort)?;
             for f in files {
                 println!("{}", f.display());
             }

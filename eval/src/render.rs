@@ -21,6 +21,19 @@ const MAX_RANGE_M: f64 = 200.0;
 /// `out_dir` and moved into place only when every one is complete, so a failed render leaves
 /// no file behind (and an output folder it created is removed again).
 pub fn render(scenario: &str, t: f64, seed: u64, out_dir: &Path) -> Result<Vec<PathBuf>, EvalError> {
+    render_with(scenario, t, seed, out_dir, false)
+}
+
+/// [`render`], with `undistort`: also every LWIR camera's raw counts with the lens's radial
+/// distortion removed (`<camera>_lwir_raw_undistorted.pfm`, the pinhole geometry of the truth
+/// depth and disparity; pixels that map from outside the image are 0).
+pub fn render_with(
+    scenario: &str,
+    t: f64,
+    seed: u64,
+    out_dir: &Path,
+    undistort: bool,
+) -> Result<Vec<PathBuf>, EvalError> {
     if !(t.is_finite() && t >= 0.0) {
         return Err(EvalError::Usage(format!(
             "--time {t}: must be a finite number of seconds >= 0 (scenario time starts at 0)"
@@ -33,7 +46,7 @@ pub fn render(scenario: &str, t: f64, seed: u64, out_dir: &Path) -> Result<Vec<P
     let staging = out_dir.join(format!(".render.partial-{}", crate::output::unique_suffix()));
     let outcome = std::fs::create_dir_all(&staging)
         .map_err(|e| EvalError::io(&staging, e))
-        .and_then(|()| render_into(&scenario, t, seed, &staging))
+        .and_then(|()| render_into(&scenario, t, seed, &staging, undistort))
         .and_then(|files| {
             files
                 .into_iter()
@@ -58,6 +71,7 @@ fn render_into(
     t: f64,
     seed: u64,
     out_dir: &Path,
+    undistort: bool,
 ) -> Result<Vec<PathBuf>, EvalError> {
     let world = scenario.world.at(t);
     let mut written = Vec::new();
@@ -88,6 +102,21 @@ fn render_into(
                 })?;
                 written.push(png);
                 written.push(pfm);
+                if undistort {
+                    let model = pipeline::calibration::CameraModel {
+                        camera: camera.camera,
+                        distortion: pipeline::calibration::RadialDistortion {
+                            k1: camera.params.lens.k1,
+                            k2: camera.params.lens.k2,
+                        },
+                    };
+                    let image = pipeline::calibration::undistort_map(&model).apply(&frame.values(), 0.0);
+                    let path = out_dir.join(format!("{}_lwir_raw_undistorted.pfm", camera.name));
+                    atomic_write(&path, |f| {
+                        pipeline::io::write_pfm(f, &image).map_err(EvalError::from)
+                    })?;
+                    written.push(path);
+                }
                 lwir_frames.push((camera.name.clone(), frame));
             }
             CameraKind::Visual(p) => {

@@ -480,7 +480,13 @@ fn recorded_data_path_with_sensors_file() {
     let scene = dir.join("l-corridor.toml");
     std::fs::write(&scene, l_corridor(true)).unwrap();
     let p = |n: &str| dir.join(n).display().to_string();
-    let o = smokebench(&["render", scene.to_str().unwrap(), "--out", &p("render")]);
+    let o = smokebench(&[
+        "render",
+        scene.to_str().unwrap(),
+        "--undistort",
+        "--out",
+        &p("render"),
+    ]);
     assert!(o.status.success(), "{}", text(&o));
     let sensors = read(&dir.join("render/sensors.toml"));
     assert!(
@@ -516,6 +522,30 @@ fn recorded_data_path_with_sensors_file() {
     assert!(o.status.success(), "{}", text(&o));
     let o = stereo(&["--baseline", "0.168", "--focal", "360"], "camera");
     assert!(o.status.success(), "{}", text(&o));
+    // The pair undistorted by render, matched as a rectified pair, gives exactly the
+    // disparities of the distorted pair matched with --sensors (one undistortion, one model).
+    let o = smokebench(&[
+        "stereo",
+        "--left",
+        &p("render/lwir_left_lwir_raw_undistorted.pfm"),
+        "--right",
+        &p("render/lwir_right_lwir_raw_undistorted.pfm"),
+        "--max-disparity",
+        "64",
+        "--box",
+        "5",
+        "--cutoff",
+        "20",
+        "--fill-in",
+        "--out",
+        &p("undistorted"),
+    ]);
+    assert!(o.status.success(), "{}", text(&o));
+    assert!(
+        std::fs::read(dir.join("undistorted/disparity.pfm")).unwrap()
+            == std::fs::read(dir.join("world/disparity.pfm")).unwrap(),
+        "undistorted disparities differ"
+    );
     let fuse = |lwir: &str, out: &str| {
         smokebench(&[
             "fuse",
