@@ -117,50 +117,15 @@ impl Experiment for Ch4SaffirExperiment {
 
         // 4. Figures 77-79, scores, summary.
         let t = Instant::now();
-        // Figure 77: the filtered left LWIR image, and its centre enlarged twice.
-        let whole = crate::figures::linear_8bit(&[filtered_left]).remove(0);
-        let (w, h) = whole.dimensions();
-        let centre = image::imageops::crop_imm(&whole, w / 4, h / 4, w / 2, h / 2).to_image();
-        let zoomed = image::imageops::resize(&centre, w, h, image::imageops::FilterType::Nearest);
-        write_rgb(
-            &out.path("figure77_lwir_image.png"),
-            &compose_grid(
-                "SAFFiR: filtered left LWIR image, linear 8-bit scaling",
-                &[
-                    ("(a) filtered".to_string(), whole),
-                    ("(b) centre, enlarged 2x".to_string(), zoomed),
-                ],
-                2,
-            )?,
+        figure77_lwir_image(filtered_left, out)?;
+        figure78_occupied_views(
+            &fusion.space,
+            maps,
+            truth,
+            [cloud.origin[0] + 0.45, cloud.origin[1], 1.3],
+            out,
         )?;
         let space = &fusion.space;
-        let eye = [cloud.origin[0] + 0.45, cloud.origin[1], 1.3];
-        let titles = [
-            "(a) LIDAR, separated",
-            "(b) LIDAR, no separation",
-            "(c) LWIR stereo",
-            "(d) fused",
-        ];
-        let mut cells: Vec<(String, image::RgbImage)> = maps
-            .iter()
-            .zip(titles)
-            .map(|((_, m), t)| {
-                with_distance_scale(&occupied_view(space, m, eye, 300, 230, 75.0), VIEW_SHADE_M)
-                    .map(|v| (t.to_string(), v))
-            })
-            .collect::<Result<_, _>>()?;
-        cells.push((
-            "exact truth".into(),
-            with_distance_scale(&occupied_view(space, &truth, eye, 300, 230, 75.0), VIEW_SHADE_M)?,
-        ));
-        write_rgb(
-            &out.path("figure78_occupied_views.png"),
-            &compose_grid(
-                "SAFFiR compartment, occupied state (viewpoint 0.45 m ahead of the LIDAR)",
-                &cells,
-                3,
-            )?,
-        )?;
         let mut cells = Vec::new();
         let mut rows = Vec::new();
         let all_scores: Vec<(String, Vec<_>)> = maps
@@ -179,7 +144,7 @@ impl Experiment for Ch4SaffirExperiment {
                     cells.push((
                         format!("{slice} {}: {name}", state.name()),
                         with_metre_axes(
-                            &slice_compare(space, map, &truth, state, z, 30.0),
+                            &slice_compare(space, map, truth, state, z, 30.0),
                             slice_origin(space),
                             30.0,
                         )?,
@@ -268,6 +233,66 @@ impl Experiment for Ch4SaffirExperiment {
         stages.log("ch4-saffir", started);
         Ok(())
     }
+}
+
+/// Figure 77: the filtered left LWIR image, and its centre enlarged twice.
+fn figure77_lwir_image(
+    filtered_left: &pipeline::Image<f32>,
+    out: &mut ExperimentOutput,
+) -> Result<(), EvalError> {
+    let whole = crate::figures::linear_8bit(&[filtered_left]).remove(0);
+    let (w, h) = whole.dimensions();
+    let centre = image::imageops::crop_imm(&whole, w / 4, h / 4, w / 2, h / 2).to_image();
+    let zoomed = image::imageops::resize(&centre, w, h, image::imageops::FilterType::Nearest);
+    write_rgb(
+        &out.path("figure77_lwir_image.png"),
+        &compose_grid(
+            "SAFFiR: filtered left LWIR image, linear 8-bit scaling",
+            &[
+                ("(a) filtered".to_string(), whole),
+                ("(b) centre, enlarged 2x".to_string(), zoomed),
+            ],
+            2,
+        )?,
+    )?;
+    Ok(())
+}
+
+/// Figure 78: the occupied views of the maps and of exact truth from `eye`.
+fn figure78_occupied_views(
+    space: &pipeline::fusion::FusionSpace,
+    maps: &[(String, pipeline::fusion::StateMap)],
+    truth: &pipeline::fusion::StateMap,
+    eye: [f64; 3],
+    out: &mut ExperimentOutput,
+) -> Result<(), EvalError> {
+    let titles = [
+        "(a) LIDAR, separated",
+        "(b) LIDAR, no separation",
+        "(c) LWIR stereo",
+        "(d) fused",
+    ];
+    let mut cells: Vec<(String, image::RgbImage)> = maps
+        .iter()
+        .zip(titles)
+        .map(|((_, m), t)| {
+            with_distance_scale(&occupied_view(space, m, eye, 300, 230, 75.0), VIEW_SHADE_M)
+                .map(|v| (t.to_string(), v))
+        })
+        .collect::<Result<_, _>>()?;
+    cells.push((
+        "exact truth".into(),
+        with_distance_scale(&occupied_view(space, truth, eye, 300, 230, 75.0), VIEW_SHADE_M)?,
+    ));
+    write_rgb(
+        &out.path("figure78_occupied_views.png"),
+        &compose_grid(
+            "SAFFiR compartment, occupied state (viewpoint 0.45 m ahead of the LIDAR)",
+            &cells,
+            3,
+        )?,
+    )?;
+    Ok(())
 }
 
 type Scores = [(
