@@ -588,3 +588,50 @@ fn recorded_data_path_with_sensors_file() {
         .unwrap();
     assert!(occupied > 0.5, "{scores}");
 }
+
+/// Property: the built-in suites are listed; an unknown suite, a bad golden file and a bad
+/// suite value are one clear error each, with no result folder left behind.
+#[test]
+fn suite_listing_and_bad_input() {
+    let o = smokebench(&["list", "--suites"]);
+    assert!(o.status.success());
+    let listed = String::from_utf8_lossy(&o.stdout).to_string();
+    assert!(
+        listed.lines().any(|l| l.starts_with("hallway-density\t")),
+        "{listed}"
+    );
+    assert!(
+        listed.lines().any(|l| l.starts_with("saffir-density\t")),
+        "{listed}"
+    );
+    let dir = temp_dir("bad-suite");
+    let out = dir.join("out");
+    let o = smokebench(&["suite", "no-such-suite", "--out", out.to_str().unwrap()]);
+    assert!(
+        !o.status.success() && text(&o).contains("hallway-density"),
+        "{}",
+        text(&o)
+    );
+    let golden = dir.join("golden.csv");
+    std::fs::write(&golden, "level,variant\n1,ds\n").unwrap();
+    let o = smokebench(&[
+        "suite",
+        "hallway-density",
+        "--quick",
+        "--check",
+        golden.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(!o.status.success() && text(&o).contains("header"), "{}", text(&o));
+    std::fs::write(dir.join("l-corridor.toml"), l_corridor(true)).unwrap();
+    let suite = dir.join("bad.toml");
+    std::fs::write(&suite, suite_toml().replace("[30, 3, 0.5]", "[30, 0, 0.5]")).unwrap();
+    let o = smokebench(&["suite", suite.to_str().unwrap(), "--out", out.to_str().unwrap()]);
+    let t = text(&o);
+    assert!(
+        !o.status.success() && t.contains("visibility_m[1]") && t.contains("bad.toml"),
+        "{t}"
+    );
+    assert!(!out.join("l-density").exists(), "a refused suite left a result");
+}
