@@ -1,25 +1,14 @@
 //! The command line end to end: listings, runs, renders, and every kind of bad input giving
 //! one clear line, a non-zero exit and no result files.
 
+mod common;
+
+use common::{smokebench, stderr};
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
-fn smokebench(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_smokebench"))
-        .args(args)
-        .output()
-        .expect("the smokebench binary runs")
-}
-
 fn temp_dir(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("smokebench-cli-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).to_string()
+    common::temp_dir("cli", name)
 }
 
 /// Every file under `dir`, recursively.

@@ -3,29 +3,13 @@
 //! failing one with exit 3), a chapter 4 experiment with `--scenario`, `--set` checks, and
 //! `score` on a map with known errors.
 
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+mod common;
 
-fn smokebench(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_smokebench"))
-        .args(args)
-        .output()
-        .expect("the smokebench binary runs")
-}
+use common::{smokebench, text};
+use std::path::Path;
 
-fn temp_dir(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("smokebench-harness-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
-}
-
-fn text(o: &Output) -> String {
-    format!(
-        "{}{}",
-        String::from_utf8_lossy(&o.stdout),
-        String::from_utf8_lossy(&o.stderr)
-    )
+fn temp_dir(name: &str) -> std::path::PathBuf {
+    common::temp_dir("harness", name)
 }
 
 /// An L-shaped corridor: 6 m along +x, then 4 m along +y at the far end; a warm radiator, a

@@ -190,6 +190,27 @@ impl Scenario {
         }
     }
 
+    /// The rig's LIDARs and stereo pairs for messages: `lidars [a (spinning), b] and stereo
+    /// [c (LWIR)]`.
+    pub fn sensor_inventory(&self) -> String {
+        let lidars: Vec<String> = self
+            .rig
+            .lidars
+            .iter()
+            .map(|l| format!("{}{}", l.name, if l.spin.is_some() { " (spinning)" } else { "" }))
+            .collect();
+        let pairs: Vec<String> = self
+            .rig
+            .stereo
+            .iter()
+            .map(|p| {
+                let lwir = matches!(p.left.params.kind, CameraKind::Lwir(_));
+                format!("{}{}", p.name, if lwir { " (LWIR)" } else { "" })
+            })
+            .collect();
+        format!("lidars [{}] and stereo [{}]", lidars.join(", "), pairs.join(", "))
+    }
+
     /// Replaces fields of every `[smoke]` table of the scenario by those of `overrides`
     /// (giving any concentration field replaces all of a table's) and rebuilds the smoke;
     /// `field` names the overrides in errors.

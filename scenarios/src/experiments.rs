@@ -216,29 +216,13 @@ fn missing_sensors(
     lidar: &str,
     stereo: &str,
 ) -> ScenarioError {
-    let lidars: Vec<String> = scenario
-        .rig
-        .lidars
-        .iter()
-        .map(|l| format!("{}{}", l.name, if l.spin.is_some() { " (spinning)" } else { "" }))
-        .collect();
-    let pairs: Vec<String> = scenario
-        .rig
-        .stereo
-        .iter()
-        .map(|p| {
-            let lwir = matches!(p.left.params.kind, sim::camera::CameraKind::Lwir(_));
-            format!("{}{}", p.name, if lwir { " (LWIR)" } else { "" })
-        })
-        .collect();
     ctx.err(
         field,
         format!(
             "{experiments} needs a spinning LIDAR '{lidar}' and an LWIR stereo pair '{stereo}': scenario {} has \
-             lidars [{}] and stereo [{}] (name them with --set {field}=NAME)",
+             {} (name them with --set {field}=NAME)",
             scenario.name,
-            lidars.join(", "),
-            pairs.join(", ")
+            scenario.sensor_inventory()
         ),
     )
 }

@@ -122,36 +122,18 @@ fn sensors<'a>(
     match (lidar, pair) {
         (Some(l), None) => Ok((l, None)),
         (Some(l), Some(Some(p))) => Ok((l, Some(p))),
-        _ => {
-            let lidars: Vec<String> = scenario
-                .rig
-                .lidars
-                .iter()
-                .map(|l| format!("{}{}", l.name, if l.spin.is_some() { " (spinning)" } else { "" }))
-                .collect();
-            let stereo: Vec<String> = scenario
-                .rig
-                .stereo
-                .iter()
-                .map(|p| {
-                    let lwir = matches!(p.left.params.kind, CameraKind::Lwir(_));
-                    format!("{}{}", p.name, if lwir { " (LWIR)" } else { "" })
-                })
-                .collect();
-            Err(EvalError::Usage(format!(
-                "{}: suite {} needs a spinning LIDAR '{}'{}: scenario {} has lidars [{}] and stereo [{}]",
-                suite.source,
-                f.name,
-                f.lidar,
-                f.stereo
-                    .as_ref()
-                    .map(|s| format!(" and an LWIR stereo pair '{s}'"))
-                    .unwrap_or_default(),
-                scenario.name,
-                lidars.join(", "),
-                stereo.join(", ")
-            )))
-        }
+        _ => Err(EvalError::Usage(format!(
+            "{}: suite {} needs a spinning LIDAR '{}'{}: scenario {} has {}",
+            suite.source,
+            f.name,
+            f.lidar,
+            f.stereo
+                .as_ref()
+                .map(|s| format!(" and an LWIR stereo pair '{s}'"))
+                .unwrap_or_default(),
+            scenario.name,
+            scenario.sensor_inventory()
+        ))),
     }
 }
 

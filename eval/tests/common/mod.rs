@@ -1,0 +1,32 @@
+//! Helpers shared by the command-line suites: running the binary and scratch folders.
+
+#![allow(dead_code)]
+
+use std::path::PathBuf;
+use std::process::{Command, Output};
+
+/// Runs `smokebench` with `args`.
+pub fn smokebench(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_smokebench"))
+        .args(args)
+        .output()
+        .expect("the smokebench binary runs")
+}
+
+/// A fresh scratch folder named after the suite, the process and `name`.
+pub fn temp_dir(suite: &str, name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("smokebench-{suite}-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).expect("scratch folder");
+    dir
+}
+
+/// Standard error as text.
+pub fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).to_string()
+}
+
+/// Standard output then standard error, as text.
+pub fn text(o: &Output) -> String {
+    format!("{}{}", String::from_utf8_lossy(&o.stdout), stderr(o))
+}
