@@ -508,7 +508,7 @@ fn run(cli: Cli) -> Result<()> {
                     started.elapsed().as_secs_f64()
                 );
             }
-            // The built-in density suites, into DIR/suites/.
+            // The built-in density suites, into DIR/<name>/ as `smokebench suite` writes them.
             for (name, text) in eval::suite::builtin_suites() {
                 let started = std::time::Instant::now();
                 let suite = eval::suite::Suite::parse(text, &format!("suites/{name}.toml"), None)?;
@@ -517,7 +517,7 @@ fn run(cli: Cli) -> Result<()> {
                     seed,
                     shard: None,
                 };
-                let (dir, _) = eval::suite::run_into(&suite, text, &options, &out.join("suites"))
+                let (dir, _) = eval::suite::run_into(&suite, text, &options, &out)
                     .with_context(|| format!("suite {name}"))?;
                 eprintln!(
                     "suite {name}: wrote {} in {:.1} s",

@@ -70,7 +70,7 @@ pub fn write_report(out_dir: &Path, header_note: &str) -> Result<(), EvalError> 
     let mut others: Vec<String> = std::fs::read_dir(out_dir)
         .map_err(|e| EvalError::io(out_dir, e))?
         .flatten()
-        .filter(|d| d.path().join("summary.csv").is_file())
+        .filter(|d| d.path().join("summary.csv").is_file() && !is_suite(&d.path()))
         .map(|d| d.file_name().to_string_lossy().to_string())
         .filter(|id| !ids.contains(id) && !id.starts_with('.'))
         .collect();
@@ -163,16 +163,21 @@ pub fn write_report(out_dir: &Path, header_note: &str) -> Result<(), EvalError> 
     })
 }
 
-/// The density suites under `DIR/suites/` (`reproduce` runs the built-in ones): per suite, the
+/// Whether a result folder is a density suite's (it holds the suite it ran).
+fn is_suite(dir: &Path) -> bool {
+    dir.join("suite.toml").is_file() && dir.join("scores.csv").is_file()
+}
+
+/// The density suites in `DIR/<name>/` (`reproduce` runs the built-in ones): per suite, the
 /// whole-space scores of every variant at every level, and its figures. Empty without suites.
 fn suites_section(out_dir: &Path) -> Result<String, EvalError> {
-    let dir = out_dir.join("suites");
+    let dir = out_dir.to_path_buf();
     let Ok(entries) = std::fs::read_dir(&dir) else {
         return Ok(String::new());
     };
     let mut names: Vec<String> = entries
         .flatten()
-        .filter(|e| e.path().join("scores.csv").is_file())
+        .filter(|e| is_suite(&e.path()))
         .map(|e| e.file_name().to_string_lossy().to_string())
         .filter(|n| !n.starts_with('.'))
         .collect();
@@ -227,7 +232,7 @@ fn suites_section(out_dir: &Path) -> Result<String, EvalError> {
         figures.sort();
         s.push('\n');
         for f in figures {
-            let _ = writeln!(s, "![suites/{name}/{f}](suites/{name}/{f})\n");
+            let _ = writeln!(s, "![{name}/{f}]({name}/{f})\n");
         }
     }
     Ok(s)
