@@ -426,7 +426,41 @@ pub fn run(quick: bool) -> Result<Vec<BenchFigure>, EvalError> {
     let hallway_s = start.elapsed().as_secs_f64();
     let _ = std::fs::remove_dir_all(&dir);
     ran?;
+    // The built-in hallway density suite (a clear frame and 5 levels, 4 variants), once.
+    let suite_dir = std::env::temp_dir().join(format!("smokebench-bench-suite-{}", std::process::id()));
+    let Some((_, suite_text)) = crate::suite::builtin_suites()
+        .into_iter()
+        .find(|(n, _)| *n == "hallway-density")
+    else {
+        return Err(EvalError::Usage("no built-in suite hallway-density".into()));
+    };
+    let suite = crate::suite::Suite::parse(suite_text, "suites/hallway-density.toml", None)?;
+    let start = Instant::now();
+    let ran = crate::suite::run_into(
+        &suite,
+        suite_text,
+        &crate::suite::SuiteOptions {
+            quick,
+            seed: 1,
+            shard: None,
+        },
+        &suite_dir,
+    );
+    let suite_s = start.elapsed().as_secs_f64();
+    let _ = std::fs::remove_dir_all(&suite_dir);
+    ran?;
     Ok(vec![
+        BenchFigure {
+            name: "hallway-density suite".into(),
+            value: suite_s,
+            unit: "s".into(),
+            detail: format!(
+                "clear frame + {} levels x {} variants, {} clouds, files written; one run, {threads} threads",
+                suite.levels.len(),
+                suite.variants.len(),
+                if quick { "2-s (--quick)" } else { "5-s" }
+            ),
+        },
         BenchFigure {
             name: "ch4-hallway run".into(),
             value: hallway_s,
