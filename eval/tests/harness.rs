@@ -350,6 +350,44 @@ fn experiments_on_a_user_scene_and_set_overrides() {
             text(&e)
         );
     }
+    // A configuration file of the user's replaces the built-in one.
+    let config = dir.join("my-ch4.toml");
+    let builtin = scenarios::builtin_data("experiments/ch4.toml").unwrap();
+    std::fs::write(
+        &config,
+        builtin.replace("match_quality_cutoff = 60.0", "match_quality_cutoff = 80.0"),
+    )
+    .unwrap();
+    let run = smokebench(&[
+        "run",
+        "ch4-saffir",
+        "--quick",
+        "--config",
+        config.to_str().unwrap(),
+        "--out",
+        o,
+    ]);
+    assert!(run.status.success(), "{}", text(&run));
+    assert!(read(&out.join("ch4-saffir/run.toml")).contains("my-ch4.toml"));
+    std::fs::write(
+        &config,
+        builtin.replace("match_quality_cutoff = 60.0", "match_quality_cutoff = -1.0"),
+    )
+    .unwrap();
+    let e = smokebench(&[
+        "run",
+        "ch4-saffir",
+        "--quick",
+        "--config",
+        config.to_str().unwrap(),
+        "--out",
+        o,
+    ]);
+    assert!(
+        !e.status.success() && text(&e).contains("saffir.match_quality_cutoff"),
+        "{}",
+        text(&e)
+    );
     let e = smokebench(&["run", "ch3-feature", "--quick", "--set", "a.b=1", "--out", o]);
     assert!(
         !e.status.success() && text(&e).contains("not taken"),
