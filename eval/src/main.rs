@@ -630,7 +630,7 @@ fn run(cli: Cli) -> Result<()> {
             truth_max_range,
             out,
         } => {
-            if !(truth_max_range > 0.0) {
+            if truth_max_range <= 0.0 {
                 anyhow::bail!("--truth-max-range {truth_max_range} must be positive");
             }
             let rows = eval::score_cli::run_score(&eval::score_cli::ScoreArgs {
