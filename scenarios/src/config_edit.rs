@@ -108,10 +108,18 @@ fn apply(table: &mut toml::Table, edit: &Edit, shown: &str) -> Result<(), Scenar
                 (toml::Value::Float(_), toml::Value::Integer(i)) => toml::Value::Float(i as f64),
                 (o, n) if std::mem::discriminant(o) == std::mem::discriminant(&n) => n,
                 (o, n) => {
+                    let a = |t: &str| {
+                        if t.starts_with(['a', 'e', 'i', 'o', 'u']) {
+                            "an"
+                        } else {
+                            "a"
+                        }
+                    };
+                    let (nt, ot) = (n.type_str(), o.type_str());
                     return Err(err(format!(
-                        "'{raw}' is a {}, the key takes a {}",
-                        n.type_str(),
-                        o.type_str()
+                        "'{raw}' is {} {nt}, the key takes {} {ot}",
+                        a(nt),
+                        a(ot)
                     )));
                 }
             }

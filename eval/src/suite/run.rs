@@ -140,7 +140,8 @@ fn sensors<'a>(
 /// The suite's scenario with every smoke layer set to `level` (`None`: smoke removed) and its
 /// turbulence drawn from `seed`; returns the concentration set, mg/m^3 (of each layer).
 fn scene_at(suite: &Suite, level: Option<f64>, seed: u64) -> Result<(Scenario, f64), EvalError> {
-    let mut scenario = scenarios::load(&suite.resolve(&suite.file.scenario))?;
+    let mut scenario = scenarios::load(&suite.resolve(&suite.file.scenario))
+        .map_err(|e| EvalError::Usage(format!("{}: field scenario: {e}", suite.source)))?;
     let Some(smoke) = scenario.raw.smoke.first() else {
         return Err(EvalError::Usage(format!(
             "{}: scenario {}: the levels set the smoke's concentration, and the scenario has no [smoke] table",
@@ -493,6 +494,10 @@ pub fn run_into(
     {
         return Err(EvalError::Usage(format!("--shard {k}/{n}: needs 1 <= K <= N")));
     }
+    // The scene, its smoke and its sensors are checked before anything is created.
+    let (scene, _) = scene_at(suite, None, options.seed)?;
+    sensors(suite, &scene)?;
+    drop(scene);
     let mut out = ExperimentOutput::begin(out_dir, &suite.file.name)?;
     let scores = run_suite(suite, suite_text, options, &mut out)?;
     let p = out.path("run.toml");
