@@ -40,6 +40,7 @@ pub fn render_with(
         )));
     }
     let mut scenario = scenarios::load(scenario)?;
+    scenario.check_time(t, "--time")?;
     scenario.set_seed(seed);
     let created = !out_dir.exists();
     std::fs::create_dir_all(out_dir).map_err(|e| EvalError::io(out_dir, e))?;

@@ -657,3 +657,60 @@ fn suite_listing_and_bad_input() {
     );
     assert!(!out.join("l-density").exists(), "a refused suite left a result");
 }
+
+/// Property: a scene time the heated surfaces cannot be recorded to (memory bounded before it
+/// is allocated) is refused at once, naming the field, for `render`, a suite's `time_s` and
+/// an experiment's frames; nothing is written.
+#[test]
+fn scene_times_beyond_the_heating_horizon_are_refused() {
+    let dir = temp_dir("horizon");
+    let out = dir.join("out");
+    let o = out.to_str().unwrap();
+    let started = std::time::Instant::now();
+    let e = smokebench(&["render", "hallway-large-scale", "--time", "1e9", "--out", o]);
+    assert!(
+        !e.status.success() && text(&e).contains("--time") && text(&e).contains("beyond"),
+        "{}",
+        text(&e)
+    );
+    let e = smokebench(&[
+        "run",
+        "ch4-hallway",
+        "--quick",
+        "--set",
+        "hallway.frames=100000",
+        "--out",
+        o,
+    ]);
+    assert!(
+        !e.status.success() && text(&e).contains("hallway.frames"),
+        "{}",
+        text(&e)
+    );
+    let suite = dir.join("late.toml");
+    let builtin = scenarios::builtin_data("suites/hallway-density.toml").unwrap();
+    std::fs::write(&suite, builtin.replace("time_s = 120.0", "time_s = 1e8")).unwrap();
+    let e = smokebench(&["suite", suite.to_str().unwrap(), "--quick", "--out", o]);
+    assert!(!e.status.success() && text(&e).contains("time_s"), "{}", text(&e));
+    assert!(
+        started.elapsed().as_secs() < 60,
+        "the refusals took {:?}",
+        started.elapsed()
+    );
+    let left: Vec<_> = walk(&out);
+    assert!(left.is_empty(), "a refused run left files: {left:?}");
+}
+
+/// Every file under `dir` (none when it does not exist).
+fn walk(dir: &Path) -> Vec<std::path::PathBuf> {
+    let mut out = Vec::new();
+    for e in std::fs::read_dir(dir).into_iter().flatten().flatten() {
+        let p = e.path();
+        if p.is_dir() {
+            out.extend(walk(&p));
+        } else {
+            out.push(p);
+        }
+    }
+    out
+}

@@ -190,6 +190,30 @@ impl Scenario {
         }
     }
 
+    /// Checks that scene time `t` (s) can be simulated: its surfaces' heating is recorded up to
+    /// [`sim::thermal::SurfaceHeating::horizon_s`] (memory bounded before it is allocated);
+    /// `field` names the time in the error.
+    pub fn check_time(&self, t: f64, field: &str) -> Result<(), ScenarioError> {
+        if let Some(h) = &self.world.heating {
+            let horizon = h.horizon_s();
+            if t > horizon {
+                return Err(ScenarioError::new(
+                    &self.file,
+                    None,
+                    Some(field),
+                    format!(
+                        "{t} s is beyond the {horizon:.0} s this scene's heated surfaces can be simulated to ({} \
+                         patches recorded every {} s, at most {} patch-records)",
+                        h.patches().patches().len(),
+                        h.config().record_interval_s,
+                        sim::thermal::MAX_HEAT_RECORD_VALUES
+                    ),
+                ));
+            }
+        }
+        Ok(())
+    }
+
     /// The rig's LIDARs and stereo pairs for messages: `lidars [a (spinning), b] and stereo
     /// [c (LWIR)]`.
     pub fn sensor_inventory(&self) -> String {

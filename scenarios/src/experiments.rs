@@ -498,6 +498,15 @@ impl Ch4 {
             hallway.raw.smoke = vec![merged];
         }
         let saffir = load_builtin(&ctx, &config.saffir.scenario, "saffir.scenario")?;
+        // The scenes must be simulable over the test's times (heating memory is bounded).
+        for (scenario, t, field) in [
+            (&hallway, h.frame_s * h.frames as f64, "hallway.frames"),
+            (&saffir, config.saffir.time_s + h.frame_s, "saffir.time_s"),
+        ] {
+            scenario
+                .check_time(t, field)
+                .map_err(|e| ctx.err(field, e.message))?;
+        }
         for (scenario, s, field, experiments) in [
             (
                 &hallway,

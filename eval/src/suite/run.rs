@@ -497,6 +497,15 @@ pub fn run_into(
     // The scene, its smoke and its sensors are checked before anything is created.
     let (scene, _) = scene_at(suite, None, options.seed)?;
     sensors(suite, &scene)?;
+    let f = &suite.file;
+    let frame_s = if options.quick {
+        f.quick_frame_s.unwrap_or(2.0)
+    } else {
+        f.frame_s.unwrap_or(5.0)
+    };
+    scene
+        .check_time(f.time_s + frame_s, "time_s")
+        .map_err(|e| EvalError::Usage(format!("{}: {e}", suite.source)))?;
     drop(scene);
     let mut out = ExperimentOutput::begin(out_dir, &suite.file.name)?;
     let scores = run_suite(suite, suite_text, options, &mut out)?;

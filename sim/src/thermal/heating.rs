@@ -104,6 +104,11 @@ pub fn natural_convection_h(vertical: bool, delta_t: f64) -> f64 {
     c * delta_t.abs().cbrt()
 }
 
+/// Most patch-records a heating history may hold (two `f32` each: 512 MiB; extending a
+/// history copies it, so 1 GiB at the peak). It bounds how far in time a scene with heated
+/// surfaces can be simulated ([`SurfaceHeating::horizon_s`]).
+pub const MAX_HEAT_RECORD_VALUES: usize = 1 << 26;
+
 /// The record of a heating run: face temperatures and incident LWIR radiance per patch at
 /// regular times, and the state to continue from.
 #[derive(Clone, Debug)]
@@ -420,6 +425,16 @@ impl SurfaceHeating {
             history,
             slot,
         }
+    }
+
+    /// The latest scene time the heating can be simulated to within
+    /// [`MAX_HEAT_RECORD_VALUES`] (with the minute of margin [`SurfaceHeating::history_until`]
+    /// integrates beyond what is asked), s.
+    pub fn horizon_s(&self) -> f64 {
+        let records = MAX_HEAT_RECORD_VALUES / self.patches.patches().len().max(1);
+        self.config.start_s + records.saturating_sub(1) as f64 * self.config.record_interval_s
+            - 60.0
+            - self.config.record_interval_s
     }
 
     /// The record, extended to at least `t` (in whole minutes beyond what is asked, so a run

@@ -12,7 +12,8 @@ mod texture;
 
 pub use conduction::{FaceFlux, Slab, SlabGrid, SlabScratch, erfc};
 pub use heating::{
-    HeatAt, HeatHistory, HeatingConfig, MAX_SOURCE_PAIRS, SurfaceHeating, natural_convection_h,
+    HeatAt, HeatHistory, HeatingConfig, MAX_HEAT_RECORD_VALUES, MAX_SOURCE_PAIRS, SurfaceHeating,
+    natural_convection_h,
 };
 pub use patches::{MAX_PATCHES, Patch, SurfacePatches};
 pub use properties::{BackFace, PRESETS, ThermalPreset, ThermalProperties};
