@@ -291,16 +291,9 @@ pub fn run(quick: bool) -> Result<Vec<BenchFigure>, EvalError> {
         });
     // Chapter 4 LWIR preprocessing: align, undistort, WienerFC (boundary settings of table 19:
     // box 3, noise 32, 5 passes), Sobel, bi-SAD, fill-in, cloud.
-    let model = |m: &sim::CameraMount| pipeline::calibration::CameraModel {
-        camera: m.camera,
-        distortion: pipeline::calibration::RadialDistortion {
-            k1: m.params.lens.k1,
-            k2: m.params.lens.k2,
-        },
-    };
     let (map_l, map_r) = (
-        pipeline::calibration::undistort_map(&model(&pair.left)),
-        pipeline::calibration::undistort_map(&model(&pair.right)),
+        pipeline::calibration::undistort_map(&pair.left.camera_model()),
+        pipeline::calibration::undistort_map(&pair.right.camera_model()),
     );
     let ch4_filter = pipeline::filter::build(
         "StereoWienFC",

@@ -126,6 +126,33 @@ pub fn run_fuse(args: &FuseArgs) -> Result<Vec<PathBuf>, EvalError> {
         return Err(EvalError::Usage("variant lwir-only needs --lwir".into()));
     }
     let space = FusionSpace::seed_levels(cloud.origin, args.vertical)?;
+    // A cloud mostly outside the fusion space is in another frame: refuse it, naming the
+    // transform that is likely missing.
+    if let (Some(path), Some(c), false) = (&args.lwir, &lwir, args.allow_outside) {
+        let (outside, finite) = outside_of(&space, c.points.iter().map(|p| p.position));
+        if finite > 0 && outside * 2 > finite {
+            return Err(EvalError::Usage(format!(
+                "{}: {outside} of {finite} LWIR points fall outside the fusion space (the seed's levels ahead of the \
+                 LIDAR at {:?}): the cloud is likely in the camera frame; give --world-from-camera M16 (or make it \
+                 with `stereo --sensors sensors.toml --pair NAME`, which writes it in the world frame; \
+                 --allow-outside fuses it as it is)",
+                path.display(),
+                cloud.origin
+            )));
+        }
+    }
+    if variant != Variant::LwirOnly && !args.allow_outside {
+        let (outside, finite) = outside_of(&space, cloud.points.iter().map(|p| p.position));
+        if finite > 0 && outside * 10 > finite * 9 {
+            return Err(EvalError::Usage(format!(
+                "{}: {outside} of {finite} LIDAR points fall outside the fusion space around its origin {:?}: the \
+                 cloud is likely in another frame than its origin; give --world-from-lidar M16 (--allow-outside \
+                 fuses it as it is)",
+                args.lidar.display(),
+                cloud.origin
+            )));
+        }
+    }
     let fusion = Fusion::new(space);
     let frame = Frame {
         lidar_origin: cloud.origin,
@@ -135,40 +162,6 @@ pub fn run_fuse(args: &FuseArgs) -> Result<Vec<PathBuf>, EvalError> {
     };
     let ff = FrameFusion::new(&fusion, &frame);
     let fused = ff.fuse(variant, &mut None)?;
-    // A cloud mostly outside the fusion space is in another frame: refuse it, naming the
-    // transform that is likely missing.
-    if let Some(path) = args.lwir.as_ref().filter(|_| !args.allow_outside) {
-        let report = ff.lwir().1;
-        if report.used > 0 && report.outside * 2 > report.used {
-            return Err(EvalError::Usage(format!(
-                "{}: {} of {} LWIR points fall outside the fusion space (the seed's levels ahead of the LIDAR at \
-                 {:?}): the cloud is likely in the camera frame; give --world-from-camera M16 (or make it with \
-                 `stereo --sensors sensors.toml --pair NAME`, which writes it in the world frame; --allow-outside \
-                 fuses it as it is)",
-                path.display(),
-                report.outside,
-                report.used,
-                cloud.origin
-            )));
-        }
-    }
-    if variant != Variant::LwirOnly && !args.allow_outside {
-        let report = if matches!(variant, Variant::DsNoSeparation) {
-            ff.lidar_without_separation().1
-        } else {
-            ff.lidar().1
-        };
-        if report.used > 0 && report.outside * 10 > report.used * 9 {
-            return Err(EvalError::Usage(format!(
-                "{}: {} of {} LIDAR points fall outside the fusion space around its origin {:?}: the cloud is likely \
-                 in another frame than its origin; give --world-from-lidar M16 (--allow-outside fuses it as it is)",
-                args.lidar.display(),
-                report.outside,
-                report.used,
-                cloud.origin
-            )));
-        }
-    }
     std::fs::create_dir_all(&args.out).map_err(|e| EvalError::io(&args.out, e))?;
     if let (true, Some(curve)) = (fitted, &curve) {
         let out = args.out.join("curve.csv");
@@ -228,6 +221,18 @@ pub fn run_fuse(args: &FuseArgs) -> Result<Vec<PathBuf>, EvalError> {
         written.push(path);
     }
     Ok(written)
+}
+
+/// Of the finite `points`, how many lie outside every level of `space`, and how many there are.
+fn outside_of(space: &FusionSpace, points: impl Iterator<Item = [f64; 3]>) -> (usize, usize) {
+    let (mut outside, mut finite) = (0, 0);
+    for p in points.filter(|p| p.iter().all(|x| x.is_finite())) {
+        finite += 1;
+        if space.levels().iter().all(|g| g.index_of(p).is_none()) {
+            outside += 1;
+        }
+    }
+    (outside, finite)
 }
 
 #[cfg(test)]

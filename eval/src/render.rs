@@ -104,14 +104,8 @@ fn render_into(
                 written.push(png);
                 written.push(pfm);
                 if undistort {
-                    let model = pipeline::calibration::CameraModel {
-                        camera: camera.camera,
-                        distortion: pipeline::calibration::RadialDistortion {
-                            k1: camera.params.lens.k1,
-                            k2: camera.params.lens.k2,
-                        },
-                    };
-                    let image = pipeline::calibration::undistort_map(&model).apply(&frame.values(), 0.0);
+                    let image = pipeline::calibration::undistort_map(&camera.camera_model())
+                        .apply(&frame.values(), 0.0);
                     let path = out_dir.join(format!("{}_lwir_raw_undistorted.pfm", camera.name));
                     atomic_write(&path, |f| {
                         pipeline::io::write_pfm(f, &image).map_err(EvalError::from)

@@ -163,6 +163,18 @@ pub fn write_report(out_dir: &Path, header_note: &str) -> Result<(), EvalError> 
     })
 }
 
+/// The PNG figures of a result folder, by name.
+fn figures_in(dir: &Path) -> Result<Vec<String>, EvalError> {
+    let mut figures: Vec<String> = std::fs::read_dir(dir)
+        .map_err(|e| EvalError::io(dir, e))?
+        .flatten()
+        .map(|e| e.file_name().to_string_lossy().to_string())
+        .filter(|n| n.ends_with(".png") && !n.starts_with('.'))
+        .collect();
+    figures.sort();
+    Ok(figures)
+}
+
 /// Whether a result folder is a density suite's (it holds the suite it ran).
 fn is_suite(dir: &Path) -> bool {
     dir.join("suite.toml").is_file() && dir.join("scores.csv").is_file()
@@ -171,8 +183,7 @@ fn is_suite(dir: &Path) -> bool {
 /// The density suites in `DIR/<name>/` (`reproduce` runs the built-in ones): per suite, the
 /// whole-space scores of every variant at every level, and its figures. Empty without suites.
 fn suites_section(out_dir: &Path) -> Result<String, EvalError> {
-    let dir = out_dir.to_path_buf();
-    let Ok(entries) = std::fs::read_dir(&dir) else {
+    let Ok(entries) = std::fs::read_dir(out_dir) else {
         return Ok(String::new());
     };
     let mut names: Vec<String> = entries
@@ -192,7 +203,7 @@ fn suites_section(out_dir: &Path) -> Result<String, EvalError> {
          baseline come from a clear frame of the same scene.\n\n",
     );
     for name in names {
-        let d = dir.join(&name);
+        let d = out_dir.join(&name);
         let scores = crate::suite::read_scores(&d.join("scores.csv"))?;
         let description = std::fs::read_to_string(d.join("suite.toml"))
             .ok()
@@ -223,15 +234,8 @@ fn suites_section(out_dir: &Path) -> Result<String, EvalError> {
             let (fa, fi) = get("free");
             let _ = writeln!(s, "| {level} | {variant} | {oa} | {oi} | {fa} | {fi} |");
         }
-        let mut figures: Vec<String> = std::fs::read_dir(&d)
-            .map_err(|e| EvalError::io(&d, e))?
-            .flatten()
-            .map(|e| e.file_name().to_string_lossy().to_string())
-            .filter(|n| n.ends_with(".png") && !n.starts_with('.'))
-            .collect();
-        figures.sort();
         s.push('\n');
-        for f in figures {
+        for f in figures_in(&d)? {
             let _ = writeln!(s, "![{name}/{f}]({name}/{f})\n");
         }
     }
@@ -317,13 +321,7 @@ fn experiment_section(out_dir: &Path, id: &str, summary: &Summary) -> Result<Str
     if let Ok(notes) = std::fs::read_to_string(dir.join("notes.md")) {
         let _ = writeln!(s, "\n{}", notes.trim_end());
     }
-    let mut figures: Vec<String> = std::fs::read_dir(&dir)
-        .map_err(|e| EvalError::io(&dir, e))?
-        .flatten()
-        .map(|e| e.file_name().to_string_lossy().to_string())
-        .filter(|n| n.ends_with(".png") && !n.starts_with('.'))
-        .collect();
-    figures.sort();
+    let figures = figures_in(&dir)?;
     if !figures.is_empty() {
         s.push_str("\n### Figures\n\n");
         for f in figures {

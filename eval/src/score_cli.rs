@@ -4,8 +4,8 @@
 //! producer.
 
 use crate::EvalError;
-use crate::fusion_metrics::{Region, StateScore, score, truth_states};
-use crate::harness::STATES;
+use crate::fusion_metrics::{StateScore, truth_states};
+use crate::harness::{Regions, score_states};
 use pipeline::fusion::{FusionSpace, StateMap, VoxelState};
 use std::path::{Path, PathBuf};
 
@@ -154,23 +154,15 @@ pub fn read_voxels(path: &Path, space: &FusionSpace) -> Result<StateMap, EvalErr
 
 /// Scores `map` against `truth` per state over the whole space and each slice.
 pub fn score_all(space: &FusionSpace, map: &StateMap, truth: &StateMap, slice_z: &[f64]) -> Vec<MapScoreRow> {
-    let mut regions = vec![("overall".to_string(), Region::Overall)];
-    regions.extend(
-        slice_z
-            .iter()
-            .map(|&z| (crate::suite::slice_name(z), Region::Slice(z))),
-    );
-    let mut out = Vec::new();
-    for state in STATES {
-        for (name, r) in &regions {
-            out.push(MapScoreRow {
-                state,
-                region: name.clone(),
-                score: score(space, map, truth, state, *r),
-            });
-        }
-    }
-    out
+    let slices: Vec<(String, f64)> = slice_z
+        .iter()
+        .map(|&z| (crate::suite::slice_name(z), z))
+        .collect();
+    let names: Vec<(&str, f64)> = slices.iter().map(|(n, z)| (n.as_str(), *z)).collect();
+    score_states(space, map, truth, &Regions::overall_and(&names))
+        .into_iter()
+        .map(|(state, region, score)| MapScoreRow { state, region, score })
+        .collect()
 }
 
 /// Runs `smokebench score`: the truth of the scene at the time, the map read, the scores

@@ -3,28 +3,12 @@
 
 mod common;
 
-use common::{smokebench, stderr};
+use common::{files_under, smokebench, stderr};
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
 fn temp_dir(name: &str) -> PathBuf {
     common::temp_dir("cli", name)
-}
-
-/// Every file under `dir`, recursively.
-fn files_under(dir: &Path) -> Vec<PathBuf> {
-    let mut out = Vec::new();
-    if let Ok(entries) = std::fs::read_dir(dir) {
-        for e in entries.flatten() {
-            let p = e.path();
-            if p.is_dir() {
-                out.extend(files_under(&p));
-            } else {
-                out.push(p);
-            }
-        }
-    }
-    out
 }
 
 /// Asserts a failure: non-zero exit, exactly one line on stderr containing `expected`.

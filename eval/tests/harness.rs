@@ -697,20 +697,6 @@ fn scene_times_beyond_the_heating_horizon_are_refused() {
         "the refusals took {:?}",
         started.elapsed()
     );
-    let left: Vec<_> = walk(&out);
+    let left = common::files_under(&out);
     assert!(left.is_empty(), "a refused run left files: {left:?}");
-}
-
-/// Every file under `dir` (none when it does not exist).
-fn walk(dir: &Path) -> Vec<std::path::PathBuf> {
-    let mut out = Vec::new();
-    for e in std::fs::read_dir(dir).into_iter().flatten().flatten() {
-        let p = e.path();
-        if p.is_dir() {
-            out.extend(walk(&p));
-        } else {
-            out.push(p);
-        }
-    }
-    out
 }

@@ -214,6 +214,22 @@ impl Scenario {
         Ok(())
     }
 
+    /// The rig's spinning LIDAR `name` (what builds a cloud of a fusion space).
+    pub fn spinning_lidar(&self, name: &str) -> Option<&sim::lidar::Lidar> {
+        self.rig
+            .lidars
+            .iter()
+            .find(|l| l.name == name && l.spin.is_some())
+    }
+
+    /// The rig's LWIR stereo pair `name`.
+    pub fn lwir_pair(&self, name: &str) -> Option<&StereoRig> {
+        self.rig
+            .stereo
+            .iter()
+            .find(|p| p.name == name && matches!(p.left.params.kind, CameraKind::Lwir(_)))
+    }
+
     /// The rig's LIDARs and stereo pairs for messages: `lidars [a (spinning), b] and stereo
     /// [c (LWIR)]`.
     pub fn sensor_inventory(&self) -> String {

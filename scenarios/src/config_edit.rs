@@ -125,7 +125,7 @@ fn apply(table: &mut toml::Table, edit: &Edit, shown: &str) -> Result<(), Scenar
             }
         }
     };
-    if let Some(toml::Value::Float(v)) = Some(&new)
+    if let toml::Value::Float(v) = &new
         && !v.is_finite()
     {
         return Err(err(format!("{v} is not a finite number")));

@@ -521,15 +521,8 @@ impl Ch4 {
                 "ch4-saffir",
             ),
         ] {
-            let lidar_ok = scenario
-                .rig
-                .lidars
-                .iter()
-                .any(|l| &l.name == s.0 && l.spin.is_some());
-            let stereo_ok =
-                scenario.rig.stereo.iter().any(|p| {
-                    &p.name == s.1 && matches!(p.left.params.kind, sim::camera::CameraKind::Lwir(_))
-                });
+            let lidar_ok = scenario.spinning_lidar(s.0).is_some();
+            let stereo_ok = scenario.lwir_pair(s.1).is_some();
             if !lidar_ok || !stereo_ok {
                 let key = if lidar_ok { "stereo" } else { "lidar" };
                 return Err(missing_sensors(

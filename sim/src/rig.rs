@@ -25,6 +25,18 @@ impl CameraMount {
     pub fn origin_in_world(&self) -> DVec3 {
         self.world_from_camera.translation
     }
+
+    /// The camera's pinhole intrinsics with its lens's radial distortion (section 3.2.3), as
+    /// the pipeline's calibration takes them.
+    pub fn camera_model(&self) -> pipeline::calibration::CameraModel {
+        pipeline::calibration::CameraModel {
+            camera: self.camera,
+            distortion: pipeline::calibration::RadialDistortion {
+                k1: self.params.lens.k1,
+                k2: self.params.lens.k2,
+            },
+        }
+    }
 }
 
 /// A rectified stereo pair: the right camera is the left one moved by the baseline along the

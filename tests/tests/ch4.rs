@@ -174,10 +174,11 @@ fn frame_pipeline_is_the_stages_composed() {
             seed: 4,
         },
         origin,
-        Some(&clear),
         &mut stages,
     )
     .unwrap();
+    let clear = fp.separate(clear, &mut stages);
+    let fp = fp.with_baseline(&clear, &mut stages).unwrap();
     let frame = Frame {
         number: 25,
         lidar_t0_s: 120.0,

@@ -174,32 +174,11 @@ pub struct PipelineSpec<'a> {
 }
 
 impl<'a> FramePipeline<'a> {
-    /// Builds the fusion space at `origin` (the LIDAR's emitter), exact truth, and, from
-    /// `baseline_cloud`, the seed's baseline (its LIDAR-only states).
-    pub fn new(
-        spec: PipelineSpec<'a>,
-        origin: [f64; 3],
-        baseline_cloud: Option<&PointCloud>,
-        stages: &mut Stages,
-    ) -> Result<Self, EvalError> {
-        let filter = OutlierFilter::default();
+    /// Builds the fusion space at `origin` (the LIDAR's emitter) and exact truth; no baseline
+    /// yet ([`FramePipeline::with_baseline`]).
+    pub fn new(spec: PipelineSpec<'a>, origin: [f64; 3], stages: &mut Stages) -> Result<Self, EvalError> {
         let space = FusionSpace::seed_levels(origin, spec.vertical_m.map(|v| (v[0], v[1])))?;
         let fusion = fusion_for(space, spec.fusion);
-        let baseline = match baseline_cloud {
-            Some(cloud) => Some(stages.time("fusion", || -> Result<StateMap, EvalError> {
-                let sep = separate(cloud, &filter, &spec.curve);
-                let frame = pipeline::fusion::Frame {
-                    lidar_origin: origin,
-                    low: sep.low_points(cloud),
-                    high: sep.high_points(cloud),
-                    lwir: None,
-                };
-                Ok(FrameFusion::new(&fusion, &frame)
-                    .fuse(Variant::LidarOnly, &mut None)?
-                    .states)
-            })?),
-            None => None,
-        };
         let truth = stages.time("truth", || {
             truth_states(
                 &spec.world.geometry,
@@ -214,23 +193,42 @@ impl<'a> FramePipeline<'a> {
             lidar: spec.lidar,
             head: spec.head,
             curve: spec.curve,
-            filter,
+            filter: OutlierFilter::default(),
             fusion,
             truth,
-            baseline,
+            baseline: None,
             regions: spec.regions,
             seed: spec.seed,
         })
     }
 
+    /// The pipeline with the seed's baseline: the LIDAR-only states of `clear`, a clear cloud
+    /// separated by [`FramePipeline::separate`].
+    pub fn with_baseline(mut self, clear: &LidarResult, stages: &mut Stages) -> Result<Self, EvalError> {
+        let baseline = stages.time("fusion", || -> Result<StateMap, EvalError> {
+            let frame = pipeline::fusion::Frame {
+                lidar_origin: clear.cloud.origin,
+                low: clear.separation.low_points(&clear.cloud),
+                high: clear.separation.high_points(&clear.cloud),
+                lwir: None,
+            };
+            Ok(FrameFusion::new(&self.fusion, &frame)
+                .fuse(Variant::LidarOnly, &mut None)?
+                .states)
+        })?;
+        self.baseline = Some(baseline);
+        Ok(self)
+    }
+
+    /// The pipeline with a baseline made before (by another pipeline on the same space).
+    pub fn with_baseline_map(mut self, baseline: StateMap) -> Self {
+        self.baseline = Some(baseline);
+        self
+    }
+
     /// The separation curve, fusion, truth and baseline, the pipeline done with.
     pub fn into_parts(self) -> (ThresholdCurve, Fusion, StateMap, Option<StateMap>) {
         (self.curve, self.fusion, self.truth, self.baseline)
-    }
-
-    /// The separation curve.
-    pub fn curve(&self) -> &ThresholdCurve {
-        &self.curve
     }
 
     /// The frame's LIDAR cloud, simulated and separated.
@@ -283,13 +281,15 @@ impl<'a> FramePipeline<'a> {
             })?),
             _ => None,
         };
+        let mut lwir = lwir;
         let made = stages.time("fusion", || -> Result<Vec<(String, StateMap)>, EvalError> {
             let cloud = &lidar.cloud;
-            let input = pipeline::fusion::Frame {
+            // The LWIR cloud moves into the fusion's frame and back out of it (no copy).
+            let mut input = pipeline::fusion::Frame {
                 lidar_origin: cloud.origin,
                 low: lidar.separation.low_points(cloud),
                 high: lidar.separation.high_points(cloud),
-                lwir: lwir.as_ref().map(|l| l.cloud.clone()),
+                lwir: lwir.as_mut().map(|l| std::mem::take(&mut l.cloud)),
             };
             let ff = FrameFusion::new(&self.fusion, &input);
             let mut out = Vec::with_capacity(maps.len());
@@ -301,6 +301,10 @@ impl<'a> FramePipeline<'a> {
                     }
                 };
                 out.push((m.name.clone(), states));
+            }
+            drop(ff);
+            if let (Some(l), Some(c)) = (lwir.as_mut(), input.lwir.take()) {
+                l.cloud = c;
             }
             Ok(out)
         })?;
@@ -315,23 +319,43 @@ impl<'a> FramePipeline<'a> {
 
     /// Scores maps against truth (and the baseline) per state and region.
     pub fn score_maps(&self, maps: &[(String, StateMap)]) -> Vec<MapScore> {
+        let space = &self.fusion.space;
         let mut out = Vec::new();
         for (name, map) in maps {
-            for state in STATES {
-                for (region, r) in &self.regions.0 {
-                    out.push(MapScore {
-                        map: name.clone(),
-                        state,
-                        region: region.clone(),
-                        truth: score(&self.fusion.space, map, &self.truth, state, *r),
-                        baseline: self
-                            .baseline
-                            .as_ref()
-                            .map(|b| score(&self.fusion.space, map, b, state, *r)),
-                    });
-                }
+            let baseline = self
+                .baseline
+                .as_ref()
+                .map(|b| score_states(space, map, b, &self.regions));
+            for (k, (state, region, truth)) in score_states(space, map, &self.truth, &self.regions)
+                .into_iter()
+                .enumerate()
+            {
+                out.push(MapScore {
+                    map: name.clone(),
+                    state,
+                    region,
+                    truth,
+                    baseline: baseline.as_ref().map(|b| b[k].2),
+                });
             }
         }
         out
     }
+}
+
+/// The scores of `map` against `reference` for every state of [`STATES`] and region, in that
+/// order (state outer).
+pub fn score_states(
+    space: &FusionSpace,
+    map: &StateMap,
+    reference: &StateMap,
+    regions: &Regions,
+) -> Vec<(VoxelState, String, StateScore)> {
+    let mut out = Vec::with_capacity(STATES.len() * regions.0.len());
+    for state in STATES {
+        for (region, r) in &regions.0 {
+            out.push((state, region.clone(), score(space, map, reference, state, *r)));
+        }
+    }
+    out
 }

@@ -2,7 +2,7 @@
 
 use crate::EvalError;
 use pipeline::alignment::{AlignMethod, AlignOptions, align};
-use pipeline::calibration::{CameraModel, RadialDistortion, Remap, undistort_map};
+use pipeline::calibration::{Remap, undistort_map};
 use pipeline::stereo::{BiSad, StereoCloud, disparity_to_cloud, fill_in_diamond, sobel_magnitude};
 use scenarios::experiments::Ch4LwirFile;
 use sim::camera::{CameraKind, CameraRenderer, Microbolometer};
@@ -55,13 +55,6 @@ impl<'a> LwirHead<'a> {
             )),
             _ => Err(EvalError::Usage(format!("stereo pair {} is not LWIR", pair.name))),
         };
-        let model = |m: &sim::CameraMount| CameraModel {
-            camera: m.camera,
-            distortion: RadialDistortion {
-                k1: m.params.lens.k1,
-                k2: m.params.lens.k2,
-            },
-        };
         let params: Vec<(String, String)> = lwir
             .filter_params
             .iter()
@@ -73,8 +66,8 @@ impl<'a> LwirHead<'a> {
             right: CameraRenderer::new(&world.geometry, &pair.right),
             bolometers: (bolometer(&pair.left)?, bolometer(&pair.right)?),
             undistort: (
-                undistort_map(&model(&pair.left)),
-                undistort_map(&model(&pair.right)),
+                undistort_map(&pair.left.camera_model()),
+                undistort_map(&pair.right.camera_model()),
             ),
             align: AlignMethod::parse(&lwir.align)?,
             filter: pipeline::filter::build(&lwir.filter, &params)?,

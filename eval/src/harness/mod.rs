@@ -13,7 +13,7 @@ mod stages;
 
 pub use frame::{
     Frame, FramePipeline, FrameResult, LidarResult, MapKind, MapRequest, MapScore, PipelineSpec, Regions,
-    STATES, fusion_for,
+    STATES, fusion_for, score_states,
 };
 pub use lidar_frame::{clear_curve_of, lidar_frame};
 pub use lwir_head::{LwirFrame, LwirHead};

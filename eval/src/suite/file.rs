@@ -262,6 +262,15 @@ impl Suite {
         }
     }
 
+    /// Length of each level's LIDAR cloud, s (`quick_frame_s` with `--quick`).
+    pub fn frame_s(&self, quick: bool) -> f64 {
+        if quick {
+            self.file.quick_frame_s.unwrap_or(2.0)
+        } else {
+            self.file.frame_s.unwrap_or(5.0)
+        }
+    }
+
     /// The level's label in results (`30`, `1.2`...).
     pub fn level_label(v: f64) -> String {
         format!("{v}")

@@ -70,7 +70,9 @@ pub fn merge(shards: &[PathBuf], out_dir: &Path) -> Result<PathBuf, EvalError> {
             missing.join(", ")
         )));
     }
-    let suite = Suite::parse(&suite_text, "suite.toml", None)?;
+    // Named by the file the shards ran (their run.toml's `source`).
+    let source = run.get("source").and_then(|v| v.as_str()).unwrap_or("suite.toml");
+    let suite = Suite::parse(&suite_text, source, None)?;
     let labels: Vec<String> = suite.levels.iter().map(|&l| Suite::level_label(l)).collect();
     for l in &labels {
         if facts.iter().filter(|f| &f.level == l).count() != 1 {
@@ -94,11 +96,7 @@ pub fn merge(shards: &[PathBuf], out_dir: &Path) -> Result<PathBuf, EvalError> {
     write_facts(&out, &facts)?;
     write_outputs(&suite, &scores, &mut out)?;
     let p = out.path("run.toml");
-    let mut meta = run_toml(&suite, &options);
-    if let Some(source) = run.get("source").and_then(|v| v.as_str()) {
-        meta = meta.replace("source = \"suite.toml\"", &format!("source = {source:?}"));
-    }
-    std::fs::write(&p, meta).map_err(|e| EvalError::io(&p, e))?;
+    std::fs::write(&p, run_toml(&suite, &options)).map_err(|e| EvalError::io(&p, e))?;
     out.commit()
 }
 

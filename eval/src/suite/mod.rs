@@ -15,7 +15,7 @@ pub use file::{LevelKind, MAX_LEVELS, Suite, SuiteFile, builtin_suites};
 pub use golden::{DEFAULT_TOLERANCE, Regression, check, table};
 pub use merge::merge;
 pub use run::{
-    LevelFacts, LevelScore, SCORES_HEADER, SuiteOptions, read_scores, run_into, run_suite, run_toml,
+    LevelFacts, LevelScore, SCORES_HEADER, SuiteOptions, prepare, read_scores, run_into, run_suite, run_toml,
     shard_levels, slice_name, write_facts, write_outputs,
 };
 

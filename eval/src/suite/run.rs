@@ -12,11 +12,10 @@ use crate::harness::{
 };
 use crate::output::ExperimentOutput;
 use pipeline::PointCloud;
-use pipeline::fusion::{ThresholdCurve, VoxelState};
+use pipeline::fusion::{StateMap, ThresholdCurve};
 use scenarios::Scenario;
 use scenarios::experiments::Ch4;
 use sim::StereoRig;
-use sim::camera::CameraKind;
 use sim::lidar::Lidar;
 
 /// How a suite is run.
@@ -107,18 +106,8 @@ fn sensors<'a>(
     scenario: &'a Scenario,
 ) -> Result<(&'a Lidar, Option<&'a StereoRig>), EvalError> {
     let f = &suite.file;
-    let lidar = scenario
-        .rig
-        .lidars
-        .iter()
-        .find(|l| l.name == f.lidar && l.spin.is_some());
-    let pair = f.stereo.as_ref().map(|name| {
-        scenario
-            .rig
-            .stereo
-            .iter()
-            .find(|p| &p.name == name && matches!(p.left.params.kind, CameraKind::Lwir(_)))
-    });
+    let lidar = scenario.spinning_lidar(&f.lidar);
+    let pair = f.stereo.as_ref().map(|name| scenario.lwir_pair(name));
     match (lidar, pair) {
         (Some(l), None) => Ok((l, None)),
         (Some(l), Some(Some(p))) => Ok((l, Some(p))),
@@ -196,23 +185,20 @@ fn config(suite: &Suite) -> Result<Ch4, EvalError> {
     }
 }
 
-/// Runs the suite's levels (those of the shard), writing `scores.csv`, the summary, the
-/// figures and `suite.toml` through `out`; returns the scores.
+/// Runs the suite's levels (those of the shard) from its clear scene ([`prepare`]), writing
+/// `scores.csv`, the summary, the figures and `suite.toml` through `out`; returns the scores.
 pub fn run_suite(
     suite: &Suite,
     suite_text: &str,
     options: &SuiteOptions,
+    clear_scene: Scenario,
     out: &mut ExperimentOutput,
 ) -> Result<Vec<LevelScore>, EvalError> {
     let started = std::time::Instant::now();
     let mut stages = Stages::new();
     let f = &suite.file;
     let ch4 = config(suite)?;
-    let frame_s = if options.quick {
-        f.quick_frame_s.unwrap_or(2.0)
-    } else {
-        f.frame_s.unwrap_or(5.0)
-    };
+    let frame_s = suite.frame_s(options.quick);
     let slices: Vec<(String, f64)> = f.slices_z_m.iter().map(|&z| (slice_name(z), z)).collect();
     let slice_refs: Vec<(&str, f64)> = slices.iter().map(|(n, z)| (n.as_str(), *z)).collect();
     let cutoff = f
@@ -225,7 +211,6 @@ pub fn run_suite(
         .collect();
 
     // 1. The clear frame (the scene with its smoke removed): separation curve and baseline.
-    let (clear_scene, _) = scene_at(suite, None, options.seed)?;
     let (lidar, _) = sensors(suite, &clear_scene)?;
     let clear_cloud: PointCloud = stages.time("lidar simulation", || {
         lidar_frame(&clear_scene.world, lidar, f.time_s, frame_s, 0, options.seed)
@@ -233,6 +218,9 @@ pub fn run_suite(
     let (clear_cloud, curve): (PointCloud, ThresholdCurve) =
         stages.time("separation", || clear_curve_of(&[(0, clear_cloud)]))?;
     drop(clear_scene);
+    // The baseline is the same at every level (same space, same clear cloud): made once.
+    let mut clear_cloud = Some(clear_cloud);
+    let mut baseline: Option<StateMap> = None;
 
     // 2. Every level of the shard: the scene with that smoke, one frame through the pipeline.
     let mut scores = Vec::new();
@@ -260,9 +248,18 @@ pub fn run_suite(
                 seed: options.seed,
             },
             lidar.origin_in_world().to_array(),
-            Some(&clear_cloud),
             &mut stages,
         )?;
+        let frame_pipeline = match (&baseline, clear_cloud.take()) {
+            (Some(b), _) => frame_pipeline.with_baseline_map(b.clone()),
+            (None, Some(cloud)) => {
+                let clear = frame_pipeline.separate(cloud, &mut stages);
+                let fp = frame_pipeline.with_baseline(&clear, &mut stages)?;
+                baseline = fp.baseline.clone();
+                fp
+            }
+            (None, None) => frame_pipeline,
+        };
         // The same noise streams at every level (frame 1): levels differ by their smoke only.
         let frame = Frame {
             number: 1,
@@ -399,7 +396,7 @@ pub fn write_outputs(
                 y_log: false,
             });
         }
-        let name = format!("{}_vs_level", state_file(state));
+        let name = format!("{}_vs_level", state.name());
         line_chart(&out.path(&format!("{name}.png")), &panels, 1, 2, (1040, 420))?;
         out.write_text_csv(
             &format!("{name}.csv"),
@@ -408,10 +405,6 @@ pub fn write_outputs(
         )?;
     }
     Ok(())
-}
-
-fn state_file(state: VoxelState) -> &'static str {
-    state.name()
 }
 
 /// Reads a `scores.csv`.
@@ -481,6 +474,17 @@ pub fn run_toml(suite: &Suite, options: &SuiteOptions) -> String {
     )
 }
 
+/// The suite's clear scene (smoke removed), with the scene, its smoke, its sensors and the
+/// frame's time checked: done before anything is written.
+pub fn prepare(suite: &Suite, options: &SuiteOptions) -> Result<Scenario, EvalError> {
+    let (scene, _) = scene_at(suite, None, options.seed)?;
+    sensors(suite, &scene)?;
+    scene
+        .check_time(suite.file.time_s + suite.frame_s(options.quick), "time_s")
+        .map_err(|e| EvalError::Usage(format!("{}: {e}", suite.source)))?;
+    Ok(scene)
+}
+
 /// Runs `suite` into `out_dir/<name>/`, atomically (nothing is left behind on failure and an
 /// older result stays in place); returns the folder and the scores.
 pub fn run_into(
@@ -494,21 +498,9 @@ pub fn run_into(
     {
         return Err(EvalError::Usage(format!("--shard {k}/{n}: needs 1 <= K <= N")));
     }
-    // The scene, its smoke and its sensors are checked before anything is created.
-    let (scene, _) = scene_at(suite, None, options.seed)?;
-    sensors(suite, &scene)?;
-    let f = &suite.file;
-    let frame_s = if options.quick {
-        f.quick_frame_s.unwrap_or(2.0)
-    } else {
-        f.frame_s.unwrap_or(5.0)
-    };
-    scene
-        .check_time(f.time_s + frame_s, "time_s")
-        .map_err(|e| EvalError::Usage(format!("{}: {e}", suite.source)))?;
-    drop(scene);
+    let clear_scene = prepare(suite, options)?;
     let mut out = ExperimentOutput::begin(out_dir, &suite.file.name)?;
-    let scores = run_suite(suite, suite_text, options, &mut out)?;
+    let scores = run_suite(suite, suite_text, options, clear_scene, &mut out)?;
     let p = out.path("run.toml");
     std::fs::write(&p, run_toml(suite, options)).map_err(|e| EvalError::io(&p, e))?;
     Ok((out.commit()?, scores))

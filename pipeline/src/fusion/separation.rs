@@ -73,10 +73,6 @@ impl OutlierFilter {
             let c = |x: f64| (floor_i64(x / r).clamp(-(1 << 20), (1 << 20) - 1) + (1 << 20)) as u64;
             (c(p[0]) << 42) | (c(p[1]) << 21) | c(p[2])
         };
-        let offset = |key: u64, (dx, dy, dz): (i64, i64, i64)| -> u64 {
-            let add = |v: u64, d: i64| (v as i64 + d) as u64;
-            (add(key >> 42, dx) << 42) | (add((key >> 21) & 0x1f_ffff, dy) << 21) | add(key & 0x1f_ffff, dz)
-        };
         let mut own: Vec<u64> = (0..n)
             .filter(|&i| !proven[i])
             .map(&at)
@@ -115,7 +111,7 @@ impl OutlierFilter {
                 let mut count = 0;
                 // The point's own cell first: on a surface it usually holds enough neighbours.
                 for d in std::iter::once((0, 0, 0)).chain(NEIGHBOUR_CELLS) {
-                    let Some(&(a, b)) = runs.get(&offset(key, d)) else {
+                    let Some(&(a, b)) = runs.get(&CellSet::neighbour(key, d)) else {
                         continue;
                     };
                     for (j, q) in sorted[a as usize..b as usize].iter().enumerate() {
@@ -164,6 +160,14 @@ impl CellSet {
         [key >> 42, (key >> 21) & 0x1f_ffff, key & 0x1f_ffff]
     }
 
+    /// The key of the cell `(dx, dy, dz)` away from cell `key`.
+    #[inline]
+    fn neighbour(key: u64, (dx, dy, dz): (i64, i64, i64)) -> u64 {
+        let a = Self::axes(key);
+        let add = |v: u64, d: i64| (v as i64 + d) as u64;
+        (add(a[0], dx) << 42) | (add(a[1], dy) << 21) | add(a[2], dz)
+    }
+
     /// The 27 cells around each of `cells` (sorted, unique).
     fn around(cells: &[u64]) -> Self {
         let mut lo = [u64::MAX; 3];
@@ -199,10 +203,8 @@ impl CellSet {
         }
         let mut set: std::collections::HashSet<u64, BuildCellHasher> = Default::default();
         for &c in cells {
-            let a = Self::axes(c);
             for d in std::iter::once((0, 0, 0)).chain(NEIGHBOUR_CELLS) {
-                let add = |v: u64, d: i64| (v as i64 + d) as u64;
-                set.insert((add(a[0], d.0) << 42) | (add(a[1], d.1) << 21) | add(a[2], d.2));
+                set.insert(Self::neighbour(c, d));
             }
         }
         Self::Sparse(set)

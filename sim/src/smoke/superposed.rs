@@ -17,16 +17,6 @@ impl SuperposedField {
     pub fn new(fields: Vec<(Box<dyn SmokeField>, Option<Turbulence>)>, ambient_k: f64) -> Self {
         Self { fields, ambient_k }
     }
-
-    /// How many fields.
-    pub fn len(&self) -> usize {
-        self.fields.len()
-    }
-
-    /// True with no field.
-    pub fn is_empty(&self) -> bool {
-        self.fields.is_empty()
-    }
 }
 
 struct SuperposedState<'a> {

@@ -11,7 +11,7 @@ use crate::output::ExperimentOutput;
 use glam::DVec3;
 use pipeline::Image;
 use pipeline::alignment::{AlignMethod, AlignOptions, align};
-use pipeline::calibration::{CameraModel, RadialDistortion, undistort_map};
+use pipeline::calibration::undistort_map;
 use pipeline::stereo::BiSad;
 use scenarios::experiments::{Ch2, Ch2LargeFile};
 use sim::StereoRig;
@@ -42,20 +42,13 @@ fn stereo_distances(
         }
     };
     let (raw_l, raw_r) = (to_f32(&frame.left), to_f32(&frame.right));
-    let model = |m: &sim::CameraMount| CameraModel {
-        camera: m.camera,
-        distortion: RadialDistortion {
-            k1: m.params.lens.k1,
-            k2: m.params.lens.k2,
-        },
-    };
     let right = if thermal {
         align(&raw_l, &raw_r, AlignMethod::Offset, &AlignOptions::default())?.right
     } else {
         raw_r
     };
-    let ul = undistort_map(&model(&pair.left)).apply(&raw_l, 0.0);
-    let ur = undistort_map(&model(&pair.right)).apply(&right, 0.0);
+    let ul = undistort_map(&pair.left.camera_model()).apply(&raw_l, 0.0);
+    let ur = undistort_map(&pair.right.camera_model()).apply(&right, 0.0);
     let (fl, fr) = if thermal {
         let filter = pipeline::filter::build(&l.ir_filter, &[])?;
         let (a, b, _) = pipeline::filter::apply_to_pair(filter.as_ref(), &[&ul], &[&ur])?;

@@ -10,7 +10,7 @@ use crate::output::ExperimentOutput;
 use glam::DVec3;
 use pipeline::Image;
 use pipeline::alignment::{AlignMethod, AlignOptions, align};
-use pipeline::calibration::{CameraModel, RadialDistortion, undistort_map};
+use pipeline::calibration::undistort_map;
 use scenarios::experiments::Ch3;
 use sim::camera::{CameraImage, StereoRenderer};
 
@@ -99,15 +99,8 @@ impl Experiment for Ch3AlignmentExperiment {
                     scene.stereo
                 )));
             };
-            let model = |m: &sim::CameraMount| CameraModel {
-                camera: m.camera,
-                distortion: RadialDistortion {
-                    k1: m.params.lens.k1,
-                    k2: m.params.lens.k2,
-                },
-            };
-            let left = undistort_map(&model(&pair.left)).apply(&l.values(), 0.0);
-            let right = undistort_map(&model(&pair.right)).apply(&r.values(), 0.0);
+            let left = undistort_map(&pair.left.camera_model()).apply(&l.values(), 0.0);
+            let right = undistort_map(&pair.right.camera_model()).apply(&r.values(), 0.0);
             let project = |m: &sim::CameraMount, p: [f64; 3]| {
                 m.camera.project(
                     m.world_from_camera
@@ -302,8 +295,8 @@ impl Experiment for Ch3AlignmentExperiment {
                     let (CameraImage::Lwir(l), CameraImage::Lwir(r)) = (&frame.left, &frame.right) else {
                         continue;
                     };
-                    let left = undistort_map(&model(&pair.left)).apply(&l.values(), 0.0);
-                    let right = undistort_map(&model(&pair.right)).apply(&r.values(), 0.0);
+                    let left = undistort_map(&pair.left.camera_model()).apply(&l.values(), 0.0);
+                    let right = undistort_map(&pair.right.camera_model()).apply(&r.values(), 0.0);
                     for (method_name, method) in METHODS {
                         let aligned = align(&left, &right, method, &AlignOptions::default())?;
                         for (f, point) in scene.features.iter().zip(&points) {

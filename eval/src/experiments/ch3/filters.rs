@@ -12,7 +12,7 @@ use crate::output::ExperimentOutput;
 use glam::DVec3;
 use pipeline::Image;
 use pipeline::alignment::{AlignMethod, AlignOptions, align};
-use pipeline::calibration::{CameraModel, RadialDistortion, undistort_map};
+use pipeline::calibration::undistort_map;
 use pipeline::filter::{FilterInfo, filter_infos};
 use pipeline::stereo::{BiSad, sobel_magnitude};
 use rayon::prelude::*;
@@ -291,13 +291,6 @@ fn scene_data(
         left.push(l);
         right.push(r);
     }
-    let model = |m: &sim::CameraMount| CameraModel {
-        camera: m.camera,
-        distortion: RadialDistortion {
-            k1: m.params.lens.k1,
-            k2: m.params.lens.k2,
-        },
-    };
     let cam = &pair.left.camera;
     let bf = (pair.baseline_m * cam.fx) as f32;
     let depth = sim::truth::depth_image(&scenario.world.geometry, &pair.left, 50.0);
@@ -358,8 +351,8 @@ fn scene_data(
         left,
         right,
         undistort: (
-            undistort_map(&model(&pair.left)),
-            undistort_map(&model(&pair.right)),
+            undistort_map(&pair.left.camera_model()),
+            undistort_map(&pair.right.camera_model()),
         ),
         targets,
         truth,

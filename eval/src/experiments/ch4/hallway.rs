@@ -184,13 +184,13 @@ pub fn run_hallway(ch4: &Ch4, options: &HallwayOptions) -> Result<HallwayRun, Ev
             seed: options.seed,
         },
         origin,
-        Some(&union),
         &mut stages,
     )?;
+    let union_sep = frame_pipeline.separate(union, &mut stages);
+    let frame_pipeline = frame_pipeline.with_baseline(&union_sep, &mut stages)?;
     let mut intensity = Vec::new();
     let mut removal_baseline = Vec::new();
     if options.keep_figures {
-        let union_sep = frame_pipeline.separate(union, &mut stages);
         sample_intensity(&union_sep.cloud, None, 0, 3000, &mut intensity);
         for z in [h.upper_slice_z_m, h.lower_slice_z_m] {
             let near: Vec<[f64; 3]> = union_sep

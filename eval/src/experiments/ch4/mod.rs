@@ -92,17 +92,16 @@ pub fn clear_clouds(
     Ok(clear
         .iter()
         .map(|&k| {
-            (
-                k,
-                lidar_frame(
-                    &ch4.hallway.world,
-                    lidar,
-                    h.frame_s * (k - 1) as f64,
-                    h.frame_s,
-                    k as u64,
-                    seed,
-                ),
-            )
+            let f = test_frame(k, h.frame_s, false);
+            let cloud = lidar_frame(
+                &ch4.hallway.world,
+                lidar,
+                f.lidar_t0_s,
+                f.lidar_duration_s,
+                f.number,
+                seed,
+            );
+            (k, cloud)
         })
         .collect())
 }

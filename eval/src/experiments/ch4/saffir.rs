@@ -83,7 +83,6 @@ impl Experiment for Ch4SaffirExperiment {
                 seed: options.seed,
             },
             lidar.origin_in_world().to_array(),
-            None,
             &mut stages,
         )?;
 
