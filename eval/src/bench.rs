@@ -224,6 +224,33 @@ pub fn run(quick: bool) -> Result<Vec<BenchFigure>, EvalError> {
         beams = (5.0 * lidar.model.scan_hz) as usize * lidar.model.azimuths().len();
         cloud.points.len() as f64
     });
+    // The same LIDAR on a base driving down the hallway at 0.5 m/s: every beam from its own
+    // pose (BVH casts from arbitrary origins instead of a light buffer), 1-s cloud.
+    let start_pose = crate::harness::MovingHead::base_under(lidar, 0.0);
+    let base_from_lidar = start_pose.inverse() * lidar.world_from_lidar;
+    let path = sim::robot::Trajectory {
+        samples: (0..=200)
+            .map(|k| {
+                let t = 300.0 + 0.01 * k as f64;
+                let ahead =
+                    sim::RigidTransform::from_translation(DVec3::new(0.5 * 0.01 * k as f64, 0.0, 0.0));
+                (t, ahead * start_pose)
+            })
+            .collect(),
+    };
+    let world_from_base = |t: f64| path.world_from_base(t);
+    let moving_seconds = median_seconds(trials.min(5), trial_seconds, || {
+        let cloud = lidar.cloud_moving(
+            &scenario.world,
+            &world_from_base,
+            base_from_lidar,
+            300.0,
+            1.0,
+            0,
+            1,
+        );
+        cloud.points.len() as f64
+    });
     // The LWIR pipeline on that pair (raw 14-bit frames of the A35 pair in dense smoke).
     let (ll, rr) = (left.lwir_radiance(&world), right.lwir_radiance(&world));
     let (Some(ll), Some(rr)) = (ll, rr) else {
@@ -371,6 +398,7 @@ pub fn run(quick: bool) -> Result<Vec<BenchFigure>, EvalError> {
             low: sep.low_points(&smoky),
             high: sep.high_points(&smoky),
             lwir: Some(stereo.clone()),
+            ..Default::default()
         };
         let ff = pipeline::fusion::FrameFusion::new(&fusion, &frame);
         let Ok(fused) = ff.fuse(pipeline::fusion::Variant::Ds, &mut None) else {
@@ -419,6 +447,19 @@ pub fn run(quick: bool) -> Result<Vec<BenchFigure>, EvalError> {
     let hallway_s = start.elapsed().as_secs_f64();
     let _ = std::fs::remove_dir_all(&dir);
     ran?;
+    // The whole moving-robot experiment, once.
+    let start = Instant::now();
+    let ran = crate::experiments::run_into(
+        &crate::experiments::MovingRobotExperiment,
+        &dir,
+        &crate::experiments::RunOptions {
+            scale,
+            ..Default::default()
+        },
+    );
+    let moving_s = start.elapsed().as_secs_f64();
+    let _ = std::fs::remove_dir_all(&dir);
+    ran?;
     // The built-in hallway density suite (a clear frame and 5 levels, 4 variants), once.
     let suite_dir = std::env::temp_dir().join(format!("smokebench-bench-suite-{}", std::process::id()));
     let Some((_, suite_text)) = crate::suite::builtin_suites()
@@ -459,6 +500,15 @@ pub fn run(quick: bool) -> Result<Vec<BenchFigure>, EvalError> {
             value: hallway_s,
             unit: "s".into(),
             detail: format!("{scale_name}, simulation included, figures and files written; one run, {threads} threads; stage times on stderr"),
+        },
+        BenchFigure {
+            name: "moving-robot run".into(),
+            value: moving_s,
+            unit: "s".into(),
+            detail: format!(
+                "{}, drive, clouds per beam, LWIR pairs, 4 views x 2 maps accumulated, figures and files written; one run, {threads} threads",
+                if quick { "--quick (1.5 m)" } else { "default (8.2 m, 22 frames)" }
+            ),
         },
         BenchFigure {
             name: "closest hit, light buffer (cameras)".into(),
@@ -529,6 +579,16 @@ pub fn run(quick: bool) -> Result<Vec<BenchFigure>, EvalError> {
             detail: format!(
                 "{beams} beams ({:.2} M beams/s) of {sub_rays} sub-rays each over the footprint: waveform with smoke backscatter, up to 3 echoes, noise; hallway-large-scale t = 300 s, {threads} threads",
                 beams as f64 / cloud_seconds / 1e6
+            ),
+        },
+        BenchFigure {
+            name: "spinning LIDAR 1-s cloud, moving base, dense smoke".into(),
+            value: moving_seconds,
+            unit: "s".into(),
+            detail: format!(
+                "the same LIDAR on a base at 0.5 m/s: each of {} beams ({:.2} M beams/s) cast from its own pose through the BVH; {threads} threads",
+                beams / 5,
+                (beams / 5) as f64 / moving_seconds / 1e6
             ),
         },
         BenchFigure {

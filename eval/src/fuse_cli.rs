@@ -32,6 +32,9 @@ pub struct FuseArgs {
     pub slice_z: Vec<f64>,
     /// Fuse clouds that fall mostly outside the fusion space (refused otherwise).
     pub allow_outside: bool,
+    /// A moving platform's poses (`world_from_base` over time): the LIDAR cloud is then in the
+    /// base frame with beam times, deskewed beam by beam before separation.
+    pub poses: Option<PathBuf>,
     /// Output folder.
     pub out: PathBuf,
 }
@@ -82,6 +85,30 @@ pub fn run_fuse(args: &FuseArgs) -> Result<Vec<PathBuf>, EvalError> {
         })
     };
     let cloud = read_lidar(&args.lidar)?;
+    // A moving platform's cloud: each return placed by the pose at its beam time, each with
+    // its own emitter.
+    let (cloud, origins) = match &args.poses {
+        Some(path) => {
+            let poses = pipeline::motion::PoseStream::load(path)?;
+            let (t0, t1) = poses.span();
+            let (lo, hi) = cloud
+                .points
+                .iter()
+                .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), p| {
+                    (a.min(p.time_s), b.max(p.time_s))
+                });
+            if lo < t0 - 1.0 || hi > t1 + 1.0 {
+                return Err(EvalError::Usage(format!(
+                    "{}: beam times {lo}..{hi} s fall outside the poses of {} ({t0}..{t1} s): the cloud needs a                      `time` property on the poses' clock",
+                    args.lidar.display(),
+                    path.display()
+                )));
+            }
+            let moving = pipeline::motion::deskew(&cloud, &poses, pipeline::motion::Deskew::PerBeam);
+            (moving.cloud, Some(moving.origins))
+        }
+        None => (cloud, None),
+    };
     let mut written = Vec::new();
     // (Nothing is written until the inputs have passed every check.)
     let mut fitted = false;
@@ -101,9 +128,18 @@ pub fn run_fuse(args: &FuseArgs) -> Result<Vec<PathBuf>, EvalError> {
     let frame_points = match (&curve, needs_curve) {
         (Some(curve), _) => {
             let sep = separate(&cloud, &OutlierFilter::default(), curve);
-            (sep.low_points(&cloud), sep.high_points(&cloud))
+            let (lo, ho) = match &origins {
+                Some(o) => (sep.low_of(o), sep.high_of(o)),
+                None => (Vec::new(), Vec::new()),
+            };
+            (sep.low_points(&cloud), sep.high_points(&cloud), lo, ho)
         }
-        (None, false) => (cloud.points.iter().map(|p| p.position).collect(), Vec::new()),
+        (None, false) => (
+            cloud.points.iter().map(|p| p.position).collect(),
+            Vec::new(),
+            origins.clone().unwrap_or_default(),
+            Vec::new(),
+        ),
         (None, true) => {
             return Err(EvalError::Usage(format!(
                 "variant {} separates high-attenuation returns: give --baseline CLEAR.ply or --curve CURVE.csv \
@@ -158,6 +194,8 @@ pub fn run_fuse(args: &FuseArgs) -> Result<Vec<PathBuf>, EvalError> {
         lidar_origin: cloud.origin,
         low: frame_points.0,
         high: frame_points.1,
+        low_origins: frame_points.2,
+        high_origins: frame_points.3,
         lwir,
     };
     let ff = FrameFusion::new(&fusion, &frame);

@@ -254,6 +254,11 @@ enum Command {
         /// default refused as being in another frame).
         #[arg(long)]
         allow_outside: bool,
+        /// The moving platform's poses (CSV t_s,x_m,y_m,z_m,qw,qx,qy,qz of world_from_base):
+        /// the LIDAR cloud is then in the base frame (after --world-from-lidar, which is then
+        /// base_from_lidar) with per-point `time`, and is deskewed beam by beam.
+        #[arg(long)]
+        poses: Option<PathBuf>,
         /// Output folder.
         #[arg(long)]
         out: PathBuf,
@@ -743,6 +748,7 @@ fn run(cli: Cli) -> Result<()> {
             slice_z,
             out,
             allow_outside,
+            poses,
         } => {
             let args = eval::fuse_cli::FuseArgs {
                 lidar,
@@ -755,6 +761,7 @@ fn run(cli: Cli) -> Result<()> {
                 vertical,
                 slice_z,
                 allow_outside,
+                poses,
                 out,
             };
             for f in eval::fuse_cli::run_fuse(&args)? {

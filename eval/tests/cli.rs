@@ -861,3 +861,139 @@ fn sensitivity_shards_and_merge_refuses_a_partial_set() {
     assert!(!merged.join("sensitivity").exists());
     std::fs::remove_dir_all(&dir).ok();
 }
+
+/// Property: `fuse --poses` deskews a moving platform's cloud: a wall at x = 3 m seen from a
+/// base driving along +x at 1 m/s (its returns at x = 3 - t in the base frame) is mapped as
+/// one wall at 3 m with the poses, smeared over a metre without them; a bad pose file or beam
+/// times outside the poses are one clear error each, and nothing is written.
+#[test]
+fn fuse_deskews_with_poses() {
+    use nalgebra::Isometry3;
+    use pipeline::motion::PoseStream;
+    use pipeline::{LidarPoint, PointCloud, ReturnLabel};
+    let dir = temp_dir("fuse-poses");
+    let mut points = Vec::new();
+    for k in 0..4000 {
+        let t = k as f64 / 4000.0;
+        let (y, z) = (
+            -0.6 + 1.2 * ((k * 37) % 100) as f64 / 100.0,
+            0.1 + 0.7 * ((k * 53) % 100) as f64 / 100.0,
+        );
+        let position = [3.0 - t, y, z];
+        let range_m = ((3.0 - t) * (3.0 - t) + y * y + (z - 0.48) * (z - 0.48)).sqrt();
+        points.push(LidarPoint {
+            position,
+            range_m,
+            intensity: 3000.0,
+            echo: 0,
+            scan: k as u32 / 100,
+            beam: k as u32 % 100,
+            time_s: t,
+            label: ReturnLabel::Unknown,
+        });
+    }
+    let cloud = PointCloud {
+        points,
+        origin: [0.0, 0.0, 0.48],
+    };
+    let ply = dir.join("moving.ply");
+    pipeline::io::write_lidar_ply(&ply, &cloud).unwrap();
+    let poses = dir.join("poses.csv");
+    PoseStream::new(vec![
+        (0.0, Isometry3::identity()),
+        (1.0, Isometry3::translation(1.0, 0.0, 0.0)),
+    ])
+    .unwrap()
+    .save(&poses)
+    .unwrap();
+    let occupied_x = |out: &Path| -> Vec<f64> {
+        std::fs::read_to_string(out.join("voxels.csv"))
+            .unwrap()
+            .lines()
+            .skip(1)
+            .filter(|l| l.ends_with(",occupied"))
+            .map(|l| l.split(',').nth(4).unwrap().parse::<f64>().unwrap())
+            .collect()
+    };
+    let with = dir.join("with");
+    let o = smokebench(&[
+        "fuse",
+        "--lidar",
+        ply.to_str().unwrap(),
+        "--poses",
+        poses.to_str().unwrap(),
+        "--variant",
+        "ds-no-separation",
+        "--out",
+        with.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let xs = occupied_x(&with);
+    assert!(!xs.is_empty());
+    assert!(
+        xs.iter().all(|x| (x - 3.0).abs() <= 0.21),
+        "deskewed wall voxels at {xs:?}"
+    );
+    let without = dir.join("without");
+    let o = smokebench(&[
+        "fuse",
+        "--lidar",
+        ply.to_str().unwrap(),
+        "--variant",
+        "ds-no-separation",
+        "--out",
+        without.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let xs = occupied_x(&without);
+    let spread = xs.iter().cloned().fold(f64::NEG_INFINITY, f64::max)
+        - xs.iter().cloned().fold(f64::INFINITY, f64::min);
+    assert!(
+        spread > 0.7,
+        "without poses the wall smears over about a metre: {spread} m"
+    );
+    // A bad pose file: named with its line and field.
+    let bad = dir.join("bad.csv");
+    std::fs::write(
+        &bad,
+        "t_s,x_m,y_m,z_m,qw,qx,qy,qz\n0,0,0,0,1,0,0,0\n1,x,0,0,1,0,0,0\n",
+    )
+    .unwrap();
+    let out = dir.join("bad-out");
+    let o = smokebench(&[
+        "fuse",
+        "--lidar",
+        ply.to_str().unwrap(),
+        "--poses",
+        bad.to_str().unwrap(),
+        "--variant",
+        "ds-no-separation",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_one_line_error(&o, "bad.csv: line 3: x_m 'x' is not a finite number");
+    assert!(!out.exists(), "nothing written");
+    // Poses on another clock.
+    let late = dir.join("late.csv");
+    PoseStream::new(vec![
+        (100.0, Isometry3::identity()),
+        (101.0, Isometry3::identity()),
+    ])
+    .unwrap()
+    .save(&late)
+    .unwrap();
+    let o = smokebench(&[
+        "fuse",
+        "--lidar",
+        ply.to_str().unwrap(),
+        "--poses",
+        late.to_str().unwrap(),
+        "--variant",
+        "ds-no-separation",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_one_line_error(&o, "fall outside the poses");
+    assert!(!out.exists(), "nothing written");
+    std::fs::remove_dir_all(&dir).ok();
+}

@@ -15,6 +15,7 @@ pub mod grid;
 pub mod image;
 pub mod io;
 pub mod lidar;
+pub mod motion;
 mod simd;
 pub mod stereo;
 

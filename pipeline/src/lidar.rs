@@ -47,6 +47,9 @@ pub struct LidarPoint {
     pub scan: u32,
     /// Beam number within the scan.
     pub beam: u32,
+    /// When the beam was fired, s on the scene clock (0 where the source does not say): the
+    /// time a moving sensor's pose is looked up at ([`crate::motion::deskew`]).
+    pub time_s: f64,
     /// Evaluation-only label.
     pub label: ReturnLabel,
 }
@@ -67,7 +70,7 @@ impl PointCloud {
     ///
     /// ```
     /// use pipeline::{LidarPoint, PointCloud, ReturnLabel};
-    /// let p = |beam, range_m| LidarPoint { position: [range_m, 0.0, 0.0], range_m, intensity: 1.0, echo: 0, scan: 0, beam, label: ReturnLabel::Unknown };
+    /// let p = |beam, range_m| LidarPoint { position: [range_m, 0.0, 0.0], range_m, intensity: 1.0, echo: 0, scan: 0, beam, time_s: 0.0, label: ReturnLabel::Unknown };
     /// let cloud = PointCloud { points: vec![p(0, 1.0), p(0, 3.0), p(1, 2.0)], origin: [0.0; 3] };
     /// let f = cloud.furthest_per_beam();
     /// assert_eq!(f.points.iter().map(|p| p.range_m).collect::<Vec<_>>(), vec![3.0, 2.0]);

@@ -280,6 +280,57 @@ pub struct Ch4File {
     pub fusion: Ch4FusionFile,
     /// The SAFFiR demonstration.
     pub saffir: Ch4SaffirFile,
+    /// The moving robot in the hallway test (`moving-robot`; none: that experiment refuses
+    /// the configuration).
+    #[serde(default)]
+    pub robot: Option<Ch4RobotFile>,
+}
+
+/// The moving robot of `moving-robot` (the seed's section 5.2): a wheeled base carrying the
+/// hallway test's head (its spinning LIDAR and LWIR pair) into the hallway during the fire.
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct Ch4RobotFile {
+    /// Scene time the robot starts to drive, s.
+    pub enter_time_s: f64,
+    /// Height of the floor under the head, m (the base frame's origin).
+    pub floor_z_m: f64,
+    /// Waypoints (world x, y) from the head's position, m.
+    pub waypoints_m: Vec<[f64; 2]>,
+    /// Waypoints of a `--quick` run (a short traversal).
+    pub quick_waypoints_m: Vec<[f64; 2]>,
+    /// A waypoint is reached within this distance, m.
+    pub waypoint_tolerance_m: f64,
+    /// Longest drive, s.
+    pub max_duration_s: f64,
+    /// Physics step, s.
+    pub dt_s: f64,
+    /// Largest forward speed, m/s.
+    pub max_speed_m_s: f64,
+    /// Largest forward acceleration, m/s^2.
+    pub max_accel_m_s2: f64,
+    /// Largest yaw rate, deg/s.
+    pub max_yaw_rate_deg_s: f64,
+    /// Largest yaw acceleration, deg/s^2.
+    pub max_yaw_accel_deg_s2: f64,
+    /// Length of a mapping frame, s.
+    pub frame_s: f64,
+    /// Odometry: systematic distance error, fraction.
+    pub odometry_scale_error: f64,
+    /// Odometry: systematic heading drift, deg/m.
+    pub odometry_heading_drift_deg_per_m: f64,
+    /// Odometry: random distance error, m per sqrt(m).
+    pub odometry_distance_noise_m_per_sqrt_m: f64,
+    /// Odometry: random heading error, deg per sqrt(m).
+    pub odometry_heading_noise_deg_per_sqrt_m: f64,
+    /// The fusion space: one level of cubic voxels of this size over the box below, m.
+    pub voxel_m: f64,
+    /// Minimum corner of the fusion space, m.
+    pub space_lo_m: [f64; 3],
+    /// Maximum corner of the fusion space, m.
+    pub space_hi_m: [f64; 3],
+    /// Truth free voxels within this distance of the LIDAR at some frame, m.
+    pub truth_max_range_m: f64,
 }
 
 /// The hallway test of section 4.3.2.
@@ -482,6 +533,80 @@ impl Ch4 {
         ctx.unit("fusion.lwir_free_per_point", f.lwir_free_per_point)?;
         ctx.unit("fusion.occupied_threshold", f.occupied_threshold)?;
         ctx.unit("fusion.free_threshold", f.free_threshold)?;
+        if let Some(r) = &config.robot {
+            for (name, v) in [
+                ("robot.waypoint_tolerance_m", r.waypoint_tolerance_m),
+                ("robot.max_duration_s", r.max_duration_s),
+                ("robot.dt_s", r.dt_s),
+                ("robot.max_speed_m_s", r.max_speed_m_s),
+                ("robot.max_accel_m_s2", r.max_accel_m_s2),
+                ("robot.max_yaw_rate_deg_s", r.max_yaw_rate_deg_s),
+                ("robot.max_yaw_accel_deg_s2", r.max_yaw_accel_deg_s2),
+                ("robot.frame_s", r.frame_s),
+                ("robot.voxel_m", r.voxel_m),
+                ("robot.truth_max_range_m", r.truth_max_range_m),
+            ] {
+                ctx.positive(name, v)?;
+            }
+            ctx.non_negative("robot.enter_time_s", r.enter_time_s)?;
+            ctx.finite("robot.floor_z_m", r.floor_z_m)?;
+            for (name, v) in [
+                ("robot.odometry_scale_error", r.odometry_scale_error),
+                (
+                    "robot.odometry_heading_drift_deg_per_m",
+                    r.odometry_heading_drift_deg_per_m,
+                ),
+            ] {
+                ctx.finite(name, v)?;
+            }
+            ctx.non_negative(
+                "robot.odometry_distance_noise_m_per_sqrt_m",
+                r.odometry_distance_noise_m_per_sqrt_m,
+            )?;
+            ctx.non_negative(
+                "robot.odometry_heading_noise_deg_per_sqrt_m",
+                r.odometry_heading_noise_deg_per_sqrt_m,
+            )?;
+            if !(r.odometry_scale_error > -1.0) {
+                return Err(ctx.err("robot.odometry_scale_error", "must be > -1"));
+            }
+            if r.dt_s > 0.1 {
+                return Err(ctx.err(
+                    "robot.dt_s",
+                    "must be at most 0.1 s (the contact solver needs small steps)",
+                ));
+            }
+            if r.max_duration_s / r.dt_s > 1e6 {
+                return Err(ctx.err("robot.max_duration_s", "more than a million physics steps"));
+            }
+            for (name, w) in [
+                ("robot.waypoints_m", &r.waypoints_m),
+                ("robot.quick_waypoints_m", &r.quick_waypoints_m),
+            ] {
+                if w.is_empty() || w.len() > 1000 || w.iter().flatten().any(|v| !v.is_finite()) {
+                    return Err(ctx.err(name, "needs 1 to 1000 finite [x, y] points"));
+                }
+            }
+            if (0..3).any(|a| {
+                !(r.space_lo_m[a].is_finite()
+                    && r.space_hi_m[a].is_finite()
+                    && r.space_hi_m[a] > r.space_lo_m[a])
+            }) {
+                return Err(ctx.err(
+                    "robot.space_hi_m",
+                    "must exceed space_lo_m on every axis, both finite",
+                ));
+            }
+            let voxels: f64 = (0..3)
+                .map(|a| ((r.space_hi_m[a] - r.space_lo_m[a]) / r.voxel_m).ceil())
+                .product();
+            if voxels > 16e6 {
+                return Err(ctx.err(
+                    "robot.voxel_m",
+                    format!("{voxels:.0} voxels: more than 16 million"),
+                ));
+            }
+        }
         let mut hallway = load_builtin(&ctx, &h.scenario, "hallway.scenario")?;
         if !h.smoke.is_empty() {
             let base = single_smoke(&ctx, "hallway.smoke", &hallway)?;
@@ -498,6 +623,11 @@ impl Ch4 {
             hallway.raw.smoke = vec![merged];
         }
         let saffir = load_builtin(&ctx, &config.saffir.scenario, "saffir.scenario")?;
+        if let Some(r) = &config.robot {
+            hallway
+                .check_time(r.enter_time_s + r.max_duration_s, "robot.max_duration_s")
+                .map_err(|e| ctx.err("robot.max_duration_s", e.message))?;
+        }
         // The scenes must be simulable over the test's times (heating memory is bounded).
         for (scenario, t, field) in [
             (&hallway, h.frame_s * h.frames as f64, "hallway.frames"),

@@ -21,6 +21,7 @@ pub mod random_field;
 pub mod rangefinder;
 pub mod rig;
 pub mod rng;
+pub mod robot;
 pub mod smoke;
 pub mod thermal;
 pub mod timeline;

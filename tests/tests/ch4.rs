@@ -208,6 +208,7 @@ fn frame_pipeline_is_the_stages_composed() {
         low: sep.low_points(&cloud),
         high: sep.high_points(&cloud),
         lwir: Some(lwir.cloud),
+        ..Default::default()
     };
     let ff = FrameFusion::new(&fusion, &input);
     let truth = truth_states(&world.geometry, &fusion.space, origin, h.truth_max_range_m, true);

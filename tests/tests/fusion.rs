@@ -40,6 +40,7 @@ fn frame(cloud: &pipeline::PointCloud, curve: &ThresholdCurve) -> (Frame, f64) {
             low: sep.low_points(cloud),
             high: sep.high_points(cloud),
             lwir: None,
+            ..Default::default()
         },
         pct,
     )

@@ -5,6 +5,7 @@ mod appa_smoke;
 pub mod ch2;
 pub mod ch3;
 pub mod ch4;
+pub mod moving_robot;
 pub mod sensitivity;
 
 pub use appa_smoke::AppASmokeExperiment;
@@ -13,6 +14,7 @@ pub use ch3::{
     Ch3AlignmentExperiment, Ch3FeatureExperiment, Ch3FiltersBoundaryExperiment, Ch3FiltersObjectExperiment,
 };
 pub use ch4::{Ch4HallwayExperiment, Ch4SaffirExperiment, FusionVariantsExperiment};
+pub use moving_robot::MovingRobotExperiment;
 pub use sensitivity::SensitivityExperiment;
 
 use crate::EvalError;
@@ -169,6 +171,7 @@ static CH3_BOUNDARY: Ch3FiltersBoundaryExperiment = Ch3FiltersBoundaryExperiment
 static CH4_HALLWAY: Ch4HallwayExperiment = Ch4HallwayExperiment;
 static CH4_SAFFIR: Ch4SaffirExperiment = Ch4SaffirExperiment;
 static FUSION_VARIANTS: FusionVariantsExperiment = FusionVariantsExperiment;
+static MOVING_ROBOT: MovingRobotExperiment = MovingRobotExperiment;
 
 /// Every experiment, in report order.
 pub fn all() -> Vec<&'static dyn Experiment> {
@@ -183,6 +186,7 @@ pub fn all() -> Vec<&'static dyn Experiment> {
         &CH4_HALLWAY,
         &CH4_SAFFIR,
         &FUSION_VARIANTS,
+        &MOVING_ROBOT,
         &SENSITIVITY,
     ]
 }

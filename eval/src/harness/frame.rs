@@ -211,6 +211,7 @@ impl<'a> FramePipeline<'a> {
                 low: clear.separation.low_points(&clear.cloud),
                 high: clear.separation.high_points(&clear.cloud),
                 lwir: None,
+                ..Default::default()
             };
             Ok(FrameFusion::new(&self.fusion, &frame)
                 .fuse(Variant::LidarOnly, &mut None)?
@@ -290,6 +291,7 @@ impl<'a> FramePipeline<'a> {
                 low: lidar.separation.low_points(cloud),
                 high: lidar.separation.high_points(cloud),
                 lwir: lwir.as_mut().map(|l| std::mem::take(&mut l.cloud)),
+                ..Default::default()
             };
             let ff = FrameFusion::new(&self.fusion, &input);
             let mut out = Vec::with_capacity(maps.len());

@@ -1,5 +1,5 @@
 //! The frame pipeline of every chapter 4 experiment, the density suites and the moving robot
-//! to come: a scene at time t with its rig goes through the LIDAR cloud, the separation, the
+//! ([`MovingHead`]): a scene at time t with its rig goes through the LIDAR cloud, the separation, the
 //! LWIR stereo pre-processing, the fusion variants and the scores against exact truth.
 //!
 //! One frame reads top-down in [`FramePipeline::run`]: [`FramePipeline::lidar`] (cloud and
@@ -9,6 +9,7 @@
 mod frame;
 mod lidar_frame;
 mod lwir_head;
+mod moving_head;
 mod stages;
 
 pub use frame::{
@@ -17,4 +18,5 @@ pub use frame::{
 };
 pub use lidar_frame::{clear_curve_of, lidar_frame};
 pub use lwir_head::{LwirFrame, LwirHead};
+pub use moving_head::MovingHead;
 pub use stages::Stages;

@@ -73,18 +73,43 @@ impl LidarSensorModel {
         low: &[[f64; 3]],
         high: &[[f64; 3]],
     ) -> (EvidenceMap, ModelReport) {
+        self.apply_from(space, Origins::One(origin), low, high)
+    }
+
+    /// [`LidarSensorModel::apply`] with the rays' emitters given by `origins`: one for the
+    /// whole cloud, or one per return (a moving sensor's, [`crate::motion::deskew`]).
+    pub fn apply_from(
+        &self,
+        space: &FusionSpace,
+        origins: Origins<'_>,
+        low: &[[f64; 3]],
+        high: &[[f64; 3]],
+    ) -> (EvidenceMap, ModelReport) {
         let levels = space.levels();
         let new_acc = || Acc {
             occupied: levels.iter().map(|g| vec![0.0; g.len()]).collect(),
             free: levels.iter().map(|g| vec![false; g.len()]).collect(),
             report: ModelReport::default(),
         };
-        let jobs: Vec<(&[[f64; 3]], bool)> = split(low, true).chain(split(high, false)).collect();
+        let (low_o, high_o): (&[[f64; 3]], &[[f64; 3]]) = match origins {
+            Origins::One(_) => (&[], &[]),
+            Origins::PerReturn { low, high } => (low, high),
+        };
+        // A return without its emitter (a short origins list) is skipped as invalid.
+        let fixed = match origins {
+            Origins::One(o) => o,
+            Origins::PerReturn { .. } => [f64::NAN; 3],
+        };
+        let jobs: Vec<(usize, &[[f64; 3]], &[[f64; 3]], bool)> = split(low, true)
+            .map(|(start, c, f)| (start, c, low_o, f))
+            .chain(split(high, false).map(|(start, c, f)| (start, c, high_o, f)))
+            .collect();
         let accs: Vec<Acc> = jobs
             .into_par_iter()
-            .map(|(points, is_low)| {
+            .map(|(start, points, origins, is_low)| {
                 let mut acc = new_acc();
-                for &p in points {
+                for (k, &p) in points.iter().enumerate() {
+                    let origin = origins.get(start + k).copied().unwrap_or(fixed);
                     self.trace(space, origin, p, is_low, &mut acc);
                 }
                 acc
@@ -188,11 +213,28 @@ impl LidarSensorModel {
     }
 }
 
-/// Slices of a cloud for the worker threads (a fixed split: the result does not depend on it).
-pub(crate) fn split<T>(points: &[T], flag: bool) -> impl Iterator<Item = (&[T], bool)> {
+/// Slices of a cloud for the worker threads, with their first index (a fixed split: the
+/// result does not depend on it).
+pub(crate) fn split<T>(points: &[T], flag: bool) -> impl Iterator<Item = (usize, &[T], bool)> {
+    let size = points.len().div_ceil(8).max(1024);
     points
-        .chunks(points.len().div_ceil(8).max(1024))
-        .map(move |c| (c, flag))
+        .chunks(size)
+        .enumerate()
+        .map(move |(k, c)| (k * size, c, flag))
+}
+
+/// Where a cloud's rays start.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Origins<'a> {
+    /// Every ray at one emitter (a stationary sensor).
+    One([f64; 3]),
+    /// One emitter per return, in the order of the low and high clouds (a moving sensor).
+    PerReturn {
+        /// Emitters of the low-attenuation returns.
+        low: &'a [[f64; 3]],
+        /// Emitters of the high-attenuation returns.
+        high: &'a [[f64; 3]],
+    },
 }
 
 /// The standard normal distribution function, from the complementary error function of
@@ -214,6 +256,53 @@ pub(crate) fn normal_cdf(x: f64) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Property: with one emitter per return, each return's free space starts at its own
+    /// emitter (a moving sensor), and per-return emitters that are all the same give the map of
+    /// the one emitter.
+    #[test]
+    fn per_return_origins() {
+        let space = FusionSpace::new(&[super::super::LevelSpec {
+            voxel_size: 0.1,
+            lo: [0.0, 0.0, 0.0],
+            hi: [2.4, 0.1, 0.1],
+        }])
+        .unwrap();
+        let grid = &space.levels()[0];
+        let voxel = |x: f64| grid.linear(grid.index_of([x, 0.05, 0.05]).unwrap());
+        let model = LidarSensorModel::default();
+        let p = [[2.002, 0.05, 0.05]];
+        let (one, _) = model.apply(&space, [0.0, 0.05, 0.05], &p, &[]);
+        let same = [[0.0, 0.05, 0.05]];
+        let (per, _) = model.apply_from(
+            &space,
+            Origins::PerReturn {
+                low: &same,
+                high: &[],
+            },
+            &p,
+            &[],
+        );
+        assert_eq!(one.occupied, per.occupied);
+        assert_eq!(one.free, per.free);
+        let moved = [[1.0, 0.05, 0.05]];
+        let (m, rep) = model.apply_from(
+            &space,
+            Origins::PerReturn {
+                low: &moved,
+                high: &[],
+            },
+            &p,
+            &[],
+        );
+        assert_eq!(rep.skipped_invalid, 0);
+        assert_eq!(one.free[0][voxel(0.55)], 0.99, "free from the origin at 0");
+        assert_eq!(m.free[0][voxel(0.55)], 0.0, "nothing before the emitter at 1 m");
+        assert_eq!(m.free[0][voxel(1.55)], 0.99);
+        // A return without its emitter is skipped, not cast from the origin.
+        let (_, rep) = model.apply_from(&space, Origins::PerReturn { low: &[], high: &[] }, &p, &[]);
+        assert_eq!(rep.skipped_invalid, 1);
+    }
     use crate::fusion::LevelSpec;
 
     fn row() -> FusionSpace {

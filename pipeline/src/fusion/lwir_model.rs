@@ -82,7 +82,7 @@ impl LwirSensorModel {
         let accs: Vec<Acc> = split(&cloud.points, true)
             .collect::<Vec<_>>()
             .into_par_iter()
-            .map(|(points, _)| {
+            .map(|(_, points, _)| {
                 let mut acc = Acc {
                     cost: zeros_f(),
                     disparity: zeros_f(),

@@ -24,7 +24,7 @@ mod yager;
 pub use alignment::{isometry_from_matrix, transform_lidar, transform_stereo};
 pub use dempster::dempster;
 pub use evidence::{EvidenceMap, StateMap};
-pub use lidar_model::LidarSensorModel;
+pub use lidar_model::{LidarSensorModel, Origins};
 pub use log_odds::LogOdds;
 pub use lwir_model::LwirSensorModel;
 pub use mass::{Mass, Thresholds, VoxelState};

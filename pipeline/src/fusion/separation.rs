@@ -549,6 +549,28 @@ impl Separation {
             .collect()
     }
 
+    /// Per-point values (a moving sensor's emitters, say) of the low-attenuation points, in
+    /// the order of [`Separation::low_points`].
+    pub fn low_of<T: Copy>(&self, values: &[T]) -> Vec<T> {
+        values
+            .iter()
+            .zip(&self.low)
+            .filter(|&(_, &l)| l)
+            .map(|(v, _)| *v)
+            .collect()
+    }
+
+    /// Per-point values of the high-attenuation points, in the order of
+    /// [`Separation::high_points`].
+    pub fn high_of<T: Copy>(&self, values: &[T]) -> Vec<T> {
+        values
+            .iter()
+            .zip(self.low.iter().zip(&self.outlier))
+            .filter(|&(_, (&l, &o))| !l && !o)
+            .map(|(v, _)| *v)
+            .collect()
+    }
+
     /// Positions of the high-attenuation points (below the curve, not outliers).
     pub fn high_points(&self, cloud: &PointCloud) -> Vec<[f64; 3]> {
         cloud
@@ -596,6 +618,7 @@ mod tests {
             echo: 0,
             scan: 0,
             beam: 0,
+            time_s: 0.0,
             label,
         }
     }

@@ -3,8 +3,8 @@
 use super::log_odds::logit;
 use super::raycast::cast;
 use super::{
-    EvidenceMap, FusionSpace, LidarSensorModel, LogOdds, LwirSensorModel, ModelReport, StateMap, Thresholds,
-    VoxelState, dempster, yager,
+    EvidenceMap, FusionSpace, LidarSensorModel, LogOdds, LwirSensorModel, ModelReport, Origins, StateMap,
+    Thresholds, VoxelState, dempster, yager,
 };
 use crate::PipelineError;
 use crate::stereo::StereoCloud;
@@ -111,8 +111,31 @@ pub struct Frame {
     pub low: Vec<[f64; 3]>,
     /// High-attenuation returns (not outliers).
     pub high: Vec<[f64; 3]>,
+    /// A moving LIDAR's emitter per low-attenuation return (empty: all at `lidar_origin`).
+    pub low_origins: Vec<[f64; 3]>,
+    /// A moving LIDAR's emitter per high-attenuation return (empty: all at `lidar_origin`).
+    pub high_origins: Vec<[f64; 3]>,
     /// The stereo cloud, if any.
     pub lwir: Option<StereoCloud>,
+}
+
+impl Frame {
+    /// Whether the LIDAR returns carry their own emitters (a moving sensor).
+    pub fn is_moving(&self) -> bool {
+        !self.low_origins.is_empty() || !self.high_origins.is_empty()
+    }
+
+    /// Where the LIDAR rays start.
+    pub fn origins(&self) -> Origins<'_> {
+        if self.is_moving() {
+            Origins::PerReturn {
+                low: &self.low_origins,
+                high: &self.high_origins,
+            }
+        } else {
+            Origins::One(self.lidar_origin)
+        }
+    }
 }
 
 /// One frame through the fusion process, each sensor's evidence computed once and shared by
@@ -150,12 +173,9 @@ impl<'a> FrameFusion<'a> {
     pub fn lidar(&self) -> &(EvidenceMap, ModelReport) {
         self.lidar.get_or_init(|| {
             let f = self.fusion;
-            let (mut map, rep) = f.lidar.apply(
-                &f.space,
-                self.frame.lidar_origin,
-                &self.frame.low,
-                &self.frame.high,
-            );
+            let (mut map, rep) =
+                f.lidar
+                    .apply_from(&f.space, self.frame.origins(), &self.frame.low, &self.frame.high);
             map.scale(f.pre_fusion_scale);
             (map, rep)
         })
@@ -165,8 +185,18 @@ impl<'a> FrameFusion<'a> {
     pub fn lidar_without_separation(&self) -> &(EvidenceMap, ModelReport) {
         self.lidar_all.get_or_init(|| {
             let f = self.fusion;
-            let all: Vec<[f64; 3]> = self.frame.low.iter().chain(&self.frame.high).copied().collect();
-            let (mut map, rep) = f.lidar.apply(&f.space, self.frame.lidar_origin, &all, &[]);
+            let fr = self.frame;
+            let all: Vec<[f64; 3]> = fr.low.iter().chain(&fr.high).copied().collect();
+            let (mut map, rep) = if fr.is_moving() {
+                let origins: Vec<[f64; 3]> = fr.low_origins.iter().chain(&fr.high_origins).copied().collect();
+                let o = Origins::PerReturn {
+                    low: &origins,
+                    high: &[],
+                };
+                f.lidar.apply_from(&f.space, o, &all, &[])
+            } else {
+                f.lidar.apply(&f.space, fr.lidar_origin, &all, &[])
+            };
             map.scale(f.pre_fusion_scale);
             (map, rep)
         })
@@ -235,9 +265,9 @@ impl<'a> FrameFusion<'a> {
         let mut l: Vec<Vec<f32>> = levels.iter().map(|g| vec![0.0; g.len()]).collect();
         let mut touched: Vec<Vec<bool>> = levels.iter().map(|g| vec![false; g.len()]).collect();
         // One sensor's scan: per voxel, hit (2) beats miss (1) beats nothing (0).
-        let mut scan = |origin: [f64; 3], hits: &mut dyn Iterator<Item = ([f64; 3], bool)>| {
+        let mut scan = |hits: &mut dyn Iterator<Item = ([f64; 3], [f64; 3], bool)>| {
             let mut mark: Vec<Vec<u8>> = levels.iter().map(|g| vec![0; g.len()]).collect();
-            for (p, is_hit) in hits {
+            for (origin, p, is_hit) in hits {
                 let d: [f64; 3] = std::array::from_fn(|a| p[a] - origin[a]);
                 let r = (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt();
                 if !(r.is_finite() && r > 1e-9) {
@@ -267,22 +297,28 @@ impl<'a> FrameFusion<'a> {
             }
         };
         let fr = self.frame;
+        let o = fr.lidar_origin;
+        let origin_of = |origins: &[[f64; 3]], k: usize| origins.get(k).copied().unwrap_or(o);
         scan(
-            fr.lidar_origin,
             &mut fr
                 .low
                 .iter()
-                .map(|&p| (p, true))
-                .chain(fr.high.iter().map(|&p| (p, false))),
+                .enumerate()
+                .map(|(k, &p)| (origin_of(&fr.low_origins, k), p, true))
+                .chain(
+                    fr.high
+                        .iter()
+                        .enumerate()
+                        .map(|(k, &p)| (origin_of(&fr.high_origins, k), p, false)),
+                ),
         );
         if let Some(cloud) = &fr.lwir {
             scan(
-                cloud.origin,
                 &mut cloud
                     .points
                     .iter()
                     .filter(|p| p.disparity > 0.0)
-                    .map(|p| (p.position, true)),
+                    .map(|p| (cloud.origin, p.position, true)),
             );
         }
         let threshold = logit(b.threshold);
@@ -347,6 +383,7 @@ mod tests {
             low: wall.clone(),
             high: smoke.clone(),
             lwir: None,
+            ..Default::default()
         };
         let ff = FrameFusion::new(&fusion, &frame);
         let grid = &fusion.space.levels()[0];

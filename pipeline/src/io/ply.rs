@@ -7,16 +7,17 @@ use std::io::Write;
 use std::path::Path;
 
 /// Writes a LIDAR cloud as binary PLY with the vertex properties `x y z` (float),
-/// `intensity` (float), `echo` (uchar) and `truth` (int: object id, -1 smoke, -2 unknown).
+/// `intensity` (float), `echo` (uchar), `truth` (int: object id, -1 smoke, -2 unknown) and
+/// `time` (double: when the beam was fired, s).
 /// The emitter origin is recorded in a `comment origin x y z` line.
 pub fn write_lidar_ply(path: &Path, cloud: &PointCloud) -> Result<(), PipelineError> {
-    let mut bytes: Vec<u8> = Vec::with_capacity(64 + cloud.points.len() * 21);
+    let mut bytes: Vec<u8> = Vec::with_capacity(64 + cloud.points.len() * 29);
     let o = cloud.origin;
     write!(
         bytes,
         "ply\nformat binary_little_endian 1.0\ncomment smokebench LIDAR cloud\ncomment origin {} {} {}\n\
          element vertex {}\nproperty float x\nproperty float y\nproperty float z\nproperty float intensity\n\
-         property uchar echo\nproperty int truth\nend_header\n",
+         property uchar echo\nproperty int truth\nproperty double time\nend_header\n",
         o[0],
         o[1],
         o[2],
@@ -30,6 +31,7 @@ pub fn write_lidar_ply(path: &Path, cloud: &PointCloud) -> Result<(), PipelineEr
         bytes.extend_from_slice(&p.intensity.to_le_bytes());
         bytes.push(p.echo);
         bytes.extend_from_slice(&p.label.code().to_le_bytes());
+        bytes.extend_from_slice(&p.time_s.to_le_bytes());
     }
     std::fs::write(path, bytes).map_err(|e| PipelineError::file(path, e))
 }
@@ -241,7 +243,7 @@ pub fn read_ply(path: &Path) -> Result<PlyTable, PipelineError> {
 }
 
 /// Reads a LIDAR cloud written by [`write_lidar_ply`] (or any PLY with `x y z intensity`;
-/// `echo` and `truth` are optional).
+/// `echo`, `truth` and `time` are optional).
 pub fn read_lidar_ply(path: &Path) -> Result<PointCloud, PipelineError> {
     let t = read_ply(path)?;
     let (x, y, z, i) = (
@@ -252,6 +254,7 @@ pub fn read_lidar_ply(path: &Path) -> Result<PointCloud, PipelineError> {
     );
     let echo = t.names.iter().position(|n| n == "echo");
     let truth = t.names.iter().position(|n| n == "truth");
+    let time = t.names.iter().position(|n| n == "time");
     let origin = origin_comment(&t).unwrap_or([0.0; 3]);
     let points = t
         .rows
@@ -269,6 +272,7 @@ pub fn read_lidar_ply(path: &Path) -> Result<PointCloud, PipelineError> {
                 echo: echo.map_or(0, |e| r[e] as u8),
                 scan: 0,
                 beam: 0,
+                time_s: time.map_or(0.0, |c| r[c]),
                 label: truth.map_or(ReturnLabel::Unknown, |c| ReturnLabel::from_code(r[c] as i32)),
             }
         })
@@ -335,6 +339,7 @@ mod tests {
                 echo: 2,
                 scan: 0,
                 beam: 0,
+                time_s: 92.125,
                 label: ReturnLabel::Smoke,
             }],
             origin: [0.5, 0.0, 0.48],
@@ -346,6 +351,10 @@ mod tests {
         assert_eq!(back.points[0].position, cloud.points[0].position);
         assert_eq!(back.points[0].echo, 2);
         assert_eq!(back.points[0].label, ReturnLabel::Smoke);
+        assert_eq!(
+            back.points[0].time_s, 92.125,
+            "the beam time survives the round trip"
+        );
         let a = dir.join("a.ply");
         std::fs::write(&a, "ply\nformat ascii 1.0\nelement vertex 2\nproperty float x\nproperty float y\nproperty float z\nend_header\n1 2 3\n4 5 6\n").unwrap();
         let t = read_ply(&a).unwrap();

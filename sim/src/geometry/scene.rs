@@ -52,6 +52,12 @@ impl std::fmt::Debug for SceneObject {
 }
 
 impl SceneObject {
+    /// The parry3d shape and its world pose (one source of geometry for the ray caster and the
+    /// robot platform's colliders).
+    pub fn parry_shape(&self) -> (&SharedShape, Pose3) {
+        (&self.parry, self.world_from_parry)
+    }
+
     /// World-space bounding box (min, max).
     pub fn aabb(&self) -> (DVec3, DVec3) {
         (self.aabb_min, self.aabb_max)

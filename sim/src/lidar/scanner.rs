@@ -3,7 +3,7 @@
 use super::footprint_offsets;
 use super::waveform::{BeamEcho, EchoSource, SubRay, WaveformScratch, beam_echoes};
 use super::{EchoSelection, LidarModel};
-use crate::geometry::Viewpoint;
+use crate::geometry::{RayCaster, RaysFrom, Viewpoint};
 use crate::rng::stream;
 use crate::smoke::wavelengths;
 use crate::{RigidTransform, World};
@@ -48,20 +48,15 @@ impl Lidar {
             elevation.cos() * azimuth.sin(),
             elevation.sin(),
         );
-        let d = match self.spin {
-            Some(s) => DQuat::from_axis_angle(s.axis_in_lidar, std::f64::consts::TAU * s.rev_per_s * t) * d,
-            None => d,
-        };
-        self.world_from_lidar.transform_vector(d)
+        self.world_from_lidar.transform_vector(self.spin_at(t) * d)
     }
 
-    /// The rotation from the device's frame (spun to time `t`) to the world.
-    fn world_rotation(&self, t: f64) -> DQuat {
-        let spin = match self.spin {
+    /// The spin mount's rotation at time `t` (in the LIDAR frame; identity without a spin).
+    fn spin_at(&self, t: f64) -> DQuat {
+        match self.spin {
             Some(s) => DQuat::from_axis_angle(s.axis_in_lidar, std::f64::consts::TAU * s.rev_per_s * t),
             None => DQuat::IDENTITY,
-        };
-        self.world_from_lidar.rotation * spin
+        }
     }
 
     /// The returns of scan number `scan` starting at `t_start`: every beam of every layer, the
@@ -75,6 +70,58 @@ impl Lidar {
         t_start: f64,
         scan: u32,
         seed: u64,
+    ) -> Vec<LidarPoint> {
+        let world_from_lidar = self.world_from_lidar;
+        self.scan_with(
+            world,
+            t_start,
+            scan,
+            seed,
+            |_| world_from_lidar,
+            |_| view,
+            |_, p| p.to_array(),
+        )
+    }
+
+    /// [`Lidar::scan`] of a LIDAR carried by a moving platform: each beam leaves from the pose
+    /// `path` gives at its own time (`world_from_base(t) * base_from_lidar`, spun), its
+    /// closest hits found from that emitter through the BVH, and each return is reported in the
+    /// base frame at its beam time, as the platform's driver reports it (the motion distortion
+    /// of a real spinning LIDAR on a moving robot).
+    pub fn scan_moving(
+        &self,
+        world: &World,
+        path: &dyn Fn(f64) -> RigidTransform,
+        base_from_lidar: RigidTransform,
+        t_start: f64,
+        scan: u32,
+        seed: u64,
+    ) -> Vec<LidarPoint> {
+        let geometry = &world.geometry;
+        self.scan_with(
+            world,
+            t_start,
+            scan,
+            seed,
+            |t| path(t) * base_from_lidar,
+            |origin| RaysFrom { geometry, origin },
+            |t, p| path(t).inverse().transform_point(p).to_array(),
+        )
+    }
+
+    /// One scan with the LIDAR frame's pose at each beam time (`world_from_lidar_at`), a ray
+    /// caster from each emitter position (`caster_at`) and each return's position in the
+    /// output frame (`report`, from its beam time and world position).
+    #[allow(clippy::too_many_arguments)]
+    fn scan_with<C: RayCaster>(
+        &self,
+        world: &World,
+        t_start: f64,
+        scan: u32,
+        seed: u64,
+        world_from_lidar_at: impl Fn(f64) -> RigidTransform,
+        caster_at: impl Fn(DVec3) -> C,
+        report: impl Fn(f64, DVec3) -> [f64; 3],
     ) -> Vec<LidarPoint> {
         let m = &self.model;
         let at = world.at(t_start);
@@ -97,15 +144,19 @@ impl Lidar {
             .collect();
         let mut sub_rays: Vec<SubRay> = Vec::with_capacity(footprint.len());
         let p_ref = 1.0 / std::f64::consts::PI;
-        let origin = self.origin_in_world();
         for (layer, elevation) in m.layers_deg.iter().enumerate() {
             for (k, az) in azimuths.iter().enumerate() {
                 let t = t_start + sweep_s * k as f64 / azimuths.len().max(1) as f64;
                 let el = elevation.to_radians();
-                let dir = self.beam_direction(*az, el, t);
+                let world_from_lidar = world_from_lidar_at(t);
+                let spin = self.spin_at(t);
+                let local = DVec3::new(el.cos() * az.cos(), el.cos() * az.sin(), el.sin());
+                let dir = world_from_lidar.transform_vector(spin * local);
+                let origin = world_from_lidar.translation;
+                let caster = caster_at(origin);
                 sub_rays.clear();
                 if footprint.len() > 1 {
-                    let world_from_beam = self.world_rotation(t);
+                    let world_from_beam = world_from_lidar.rotation * spin;
                     let ((sa, ca), (se, ce)) = (az.sin_cos(), el.sin_cos());
                     sub_rays.extend(footprint.iter().map(|&[cda, sda, cde, sde, share]| {
                         let (c_az, s_az) = (ca * cda - sa * sda, sa * cda + ca * sda);
@@ -116,7 +167,7 @@ impl Lidar {
                 }
                 beam_echoes(
                     &at,
-                    view,
+                    &caster,
                     dir,
                     &sub_rays,
                     m,
@@ -151,12 +202,13 @@ impl Lidar {
                         * (1.0 + m.intensity_noise * z))
                         .clamp(0.0, m.intensity_max);
                     points.push(LidarPoint {
-                        position: (origin + dir * range).to_array(),
+                        position: report(t, origin + dir * range),
                         range_m: range,
                         intensity: intensity as f32,
                         echo: e as u8,
                         scan,
                         beam: (layer * azimuths.len() + k) as u32,
+                        time_s: t,
                         label: match echo.source {
                             EchoSource::Surface(id) => ReturnLabel::Surface(id),
                             EchoSource::Smoke => ReturnLabel::Smoke,
@@ -189,6 +241,41 @@ impl Lidar {
         PointCloud {
             points: scans.into_iter().flatten().collect(),
             origin: self.origin_in_world().to_array(),
+        }
+    }
+
+    /// Every scan that starts in `[t0, t0 + duration)` of the LIDAR carried along `path`
+    /// (`world_from_base(t)`) at `base_from_lidar` ([`Lidar::scan_moving`]), in the base frame
+    /// with beam times; the cloud's origin is the emitter in the base frame. Scans in parallel;
+    /// the same seed gives the same cloud for any number of threads.
+    #[allow(clippy::too_many_arguments)]
+    pub fn cloud_moving(
+        &self,
+        world: &World,
+        path: &(dyn Fn(f64) -> RigidTransform + Sync),
+        base_from_lidar: RigidTransform,
+        t0: f64,
+        duration: f64,
+        first_scan: u32,
+        seed: u64,
+    ) -> PointCloud {
+        let n = (duration * self.model.scan_hz).round().max(1.0) as u32;
+        let scans: Vec<Vec<LidarPoint>> = (0..n)
+            .into_par_iter()
+            .map(|k| {
+                self.scan_moving(
+                    world,
+                    path,
+                    base_from_lidar,
+                    t0 + f64::from(k) / self.model.scan_hz,
+                    first_scan + k,
+                    seed,
+                )
+            })
+            .collect();
+        PointCloud {
+            points: scans.into_iter().flatten().collect(),
+            origin: base_from_lidar.translation.to_array(),
         }
     }
 }

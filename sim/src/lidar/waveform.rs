@@ -18,7 +18,7 @@
 
 use super::LidarModel;
 use crate::WorldAt;
-use crate::geometry::Viewpoint;
+use crate::geometry::RayCaster;
 use glam::DVec3;
 
 /// Speed of light, m/s.
@@ -110,9 +110,9 @@ fn pulse(x: f64, extent: f64) -> f64 {
 /// target alone (or sub-rays meeting one surface within one sample of range) analytically.
 /// `mass_extinction` (m^2/g) and `mass_backscatter` (m^2/(g sr)) are the smoke's at 905 nm.
 #[allow(clippy::too_many_arguments)]
-pub fn beam_echoes(
+pub fn beam_echoes<C: RayCaster>(
     world: &WorldAt,
-    view: &Viewpoint,
+    view: &C,
     dir: DVec3,
     sub_rays: &[SubRay],
     model: &LidarModel,
