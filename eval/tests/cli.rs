@@ -997,3 +997,31 @@ fn fuse_deskews_with_poses() {
     assert!(!out.exists(), "nothing written");
     std::fs::remove_dir_all(&dir).ok();
 }
+
+/// Property: bad `[robot]` values are refused before anything runs, each naming its field, and
+/// nothing is written.
+#[test]
+fn moving_robot_refuses_bad_robot_settings() {
+    let dir = temp_dir("robot-bad");
+    for (set, field) in [
+        ("robot.frame_s=-1", "robot.frame_s"),
+        ("robot.dt_s=0.5", "robot.dt_s"),
+        ("robot.voxel_m=0.0001", "robot.voxel_m"),
+        ("robot.max_duration_s=1e9", "robot.max_duration_s"),
+        ("robot.gait_sway_m=-0.1", "robot.gait_sway_m"),
+    ] {
+        let out = dir.join("out");
+        let o = smokebench(&[
+            "run",
+            "moving-robot",
+            "--quick",
+            "--set",
+            set,
+            "--out",
+            out.to_str().unwrap(),
+        ]);
+        assert_one_line_error(&o, field);
+        assert!(files_under(&out).is_empty(), "{set}: nothing written");
+    }
+    std::fs::remove_dir_all(&dir).ok();
+}

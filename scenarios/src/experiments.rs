@@ -331,6 +331,12 @@ pub struct Ch4RobotFile {
     pub space_hi_m: [f64; 3],
     /// Truth free voxels within this distance of the LIDAR at some frame, m.
     pub truth_max_range_m: f64,
+    /// A legged gait's lateral sway, half of peak to peak, m (0 or absent: a wheeled base).
+    #[serde(default)]
+    pub gait_sway_m: f64,
+    /// The gait's sway cycles per second at the speed limit, Hz (with `gait_sway_m`).
+    #[serde(default)]
+    pub gait_sway_hz: f64,
 }
 
 /// The hallway test of section 4.3.2.
@@ -549,6 +555,10 @@ impl Ch4 {
                 ctx.positive(name, v)?;
             }
             ctx.non_negative("robot.enter_time_s", r.enter_time_s)?;
+            ctx.non_negative("robot.gait_sway_m", r.gait_sway_m)?;
+            if r.gait_sway_m > 0.0 {
+                ctx.positive("robot.gait_sway_hz", r.gait_sway_hz)?;
+            }
             ctx.finite("robot.floor_z_m", r.floor_z_m)?;
             for (name, v) in [
                 ("robot.odometry_scale_error", r.odometry_scale_error),

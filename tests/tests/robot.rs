@@ -31,8 +31,31 @@ fn clear_drive(ch4: &Ch4) -> (sim::robot::DriveResult, sim::RigidTransform) {
         t_start_s: 4.0,
         max_duration_s: 4.0,
         dt_s: 0.01,
+        sway: None,
     };
     (drive(&ch4.hallway.world.geometry, &spec).expect("drive"), start)
+}
+
+/// The hallway's head (its spinning LIDAR and A35 pair) on the base of [`clear_drive`].
+fn head<'a>(ch4: &'a Ch4, start: sim::RigidTransform) -> (MovingHead<'a>, &'a sim::lidar::Lidar) {
+    let lidar = ch4
+        .hallway
+        .rig
+        .lidars
+        .iter()
+        .find(|l| l.name == "lidar_spin")
+        .expect("lidar_spin");
+    let pair = ch4
+        .hallway
+        .rig
+        .stereo
+        .iter()
+        .find(|p| p.name == "a35")
+        .expect("a35");
+    (
+        MovingHead::new(&ch4.hallway.world, lidar, pair, &ch4.config.lwir, 0.5, start, 3),
+        lidar,
+    )
 }
 
 /// Property: a cloud of a static scene from a moving robot, deskewed with the true poses, lies

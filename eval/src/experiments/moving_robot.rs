@@ -126,6 +126,10 @@ fn drive_spec(r: &Ch4RobotFile, quick: bool, start: sim::RigidTransform) -> Resu
         t_start_s: r.enter_time_s,
         max_duration_s: r.max_duration_s,
         dt_s: r.dt_s,
+        sway: (r.gait_sway_m > 0.0).then_some(sim::robot::GaitSway {
+            amplitude_m: r.gait_sway_m,
+            step_hz: r.gait_sway_hz,
+        }),
     })
 }
 
@@ -398,10 +402,7 @@ impl Experiment for MovingRobotExperiment {
     }
 
     fn scene_keys(&self) -> Option<crate::experiments::SceneKeys> {
-        Some(crate::experiments::SceneKeys {
-            scenario: "hallway.scenario",
-            clear: &["hallway.smoke"],
-        })
+        Some(super::ch4::HALLWAY_SCENE)
     }
 
     fn run(&self, options: &RunOptions, out: &mut ExperimentOutput) -> Result<(), EvalError> {

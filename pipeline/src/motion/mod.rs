@@ -6,4 +6,4 @@ mod deskew;
 mod pose_stream;
 
 pub use deskew::{Deskew, MovingCloud, deskew};
-pub use pose_stream::{MAX_POSES, PoseStream};
+pub use pose_stream::{Bracket, MAX_POSES, PoseStream, bracket};

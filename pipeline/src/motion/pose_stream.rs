@@ -11,6 +11,32 @@ pub const MAX_POSES: usize = 10_000_000;
 /// The CSV header of a pose file: time, position and unit quaternion of `world_from_base`.
 const HEADER: &str = "t_s,x_m,y_m,z_m,qw,qx,qy,qz";
 
+/// Where a time falls among samples at increasing times.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Bracket {
+    /// On sample `k` (at its time, or held before the first or after the last).
+    At(usize),
+    /// Between samples `k` and `k + 1`, at weight `u` in (0, 1) toward `k + 1`.
+    Between(usize, f64),
+}
+
+/// Where `t` falls among `samples` (times increasing); `None` when there are none.
+pub fn bracket<T>(samples: &[(f64, T)], t: f64) -> Option<Bracket> {
+    if samples.is_empty() {
+        return None;
+    }
+    let k = samples.partition_point(|(ts, _)| *ts <= t);
+    Some(if k == 0 {
+        Bracket::At(0)
+    } else if k == samples.len() {
+        Bracket::At(k - 1)
+    } else if t == samples[k - 1].0 {
+        Bracket::At(k - 1)
+    } else {
+        Bracket::Between(k - 1, (t - samples[k - 1].0) / (samples[k].0 - samples[k - 1].0))
+    })
+}
+
 /// `world_from_base` sampled at increasing times, interpolated linearly in position and by
 /// spherical linear interpolation in rotation; held constant before the first and after the
 /// last sample.
@@ -72,21 +98,16 @@ impl PoseStream {
     /// `world_from_base` at time `t`: exactly a sample's pose at its time.
     pub fn at(&self, t: f64) -> Isometry3<f64> {
         let s = &self.samples;
-        let k = s.partition_point(|(ts, _)| *ts <= t);
-        if k == 0 {
-            return s[0].1;
+        match bracket(s, t) {
+            None => Isometry3::identity(),
+            Some(Bracket::At(k)) => s[k].1,
+            Some(Bracket::Between(k, u)) => {
+                let (a, b) = (s[k].1, s[k + 1].1);
+                let translation = a.translation.vector.lerp(&b.translation.vector, u);
+                let rotation = a.rotation.try_slerp(&b.rotation, u, 1e-12).unwrap_or(a.rotation);
+                Isometry3::from_parts(Translation3::from(translation), rotation)
+            }
         }
-        if k == s.len() {
-            return s[k - 1].1;
-        }
-        let ((t0, a), (t1, b)) = (s[k - 1], s[k]);
-        if t == t0 {
-            return a;
-        }
-        let u = (t - t0) / (t1 - t0);
-        let translation = a.translation.vector.lerp(&b.translation.vector, u);
-        let rotation = a.rotation.try_slerp(&b.rotation, u, 1e-12).unwrap_or(a.rotation);
-        Isometry3::from_parts(Translation3::from(translation), rotation)
     }
 
     /// Writes the stream as CSV (`t_s,x_m,y_m,z_m,qw,qx,qy,qz`).

@@ -225,23 +225,29 @@ impl Lidar {
     /// cloud for any number of threads. Scan numbers count from `first_scan`.
     pub fn cloud(&self, world: &World, t0: f64, duration: f64, first_scan: u32, seed: u64) -> PointCloud {
         let view = Viewpoint::new(&world.geometry, self.origin_in_world());
+        PointCloud {
+            points: self.scans(t0, duration, first_scan, |t, scan| {
+                self.scan(world, &view, t, scan, seed)
+            }),
+            origin: self.origin_in_world().to_array(),
+        }
+    }
+
+    /// The returns of every scan that starts in `[t0, t0 + duration)`, made by `scan(start,
+    /// number)` in parallel and concatenated in scan order.
+    fn scans(
+        &self,
+        t0: f64,
+        duration: f64,
+        first_scan: u32,
+        scan: impl Fn(f64, u32) -> Vec<LidarPoint> + Sync,
+    ) -> Vec<LidarPoint> {
         let n = (duration * self.model.scan_hz).round().max(1.0) as u32;
         let scans: Vec<Vec<LidarPoint>> = (0..n)
             .into_par_iter()
-            .map(|k| {
-                self.scan(
-                    world,
-                    &view,
-                    t0 + f64::from(k) / self.model.scan_hz,
-                    first_scan + k,
-                    seed,
-                )
-            })
+            .map(|k| scan(t0 + f64::from(k) / self.model.scan_hz, first_scan + k))
             .collect();
-        PointCloud {
-            points: scans.into_iter().flatten().collect(),
-            origin: self.origin_in_world().to_array(),
-        }
+        scans.into_iter().flatten().collect()
     }
 
     /// Every scan that starts in `[t0, t0 + duration)` of the LIDAR carried along `path`
@@ -259,22 +265,10 @@ impl Lidar {
         first_scan: u32,
         seed: u64,
     ) -> PointCloud {
-        let n = (duration * self.model.scan_hz).round().max(1.0) as u32;
-        let scans: Vec<Vec<LidarPoint>> = (0..n)
-            .into_par_iter()
-            .map(|k| {
-                self.scan_moving(
-                    world,
-                    path,
-                    base_from_lidar,
-                    t0 + f64::from(k) / self.model.scan_hz,
-                    first_scan + k,
-                    seed,
-                )
-            })
-            .collect();
         PointCloud {
-            points: scans.into_iter().flatten().collect(),
+            points: self.scans(t0, duration, first_scan, |t, scan| {
+                self.scan_moving(world, path, base_from_lidar, t, scan, seed)
+            }),
             origin: base_from_lidar.translation.to_array(),
         }
     }

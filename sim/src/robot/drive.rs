@@ -20,6 +20,22 @@ pub struct DriveSpec {
     pub max_duration_s: f64,
     /// Physics step, s.
     pub dt_s: f64,
+    /// A legged gait's side-to-side sway of the body (none: a wheeled base).
+    pub sway: Option<GaitSway>,
+}
+
+/// The lateral sway of a walking body: the base frame is offset along its own y by
+/// `amplitude_m sin(phase)`, the phase advancing at `step_hz` steps per second scaled by the
+/// forward speed's share of the speed limit (no sway standing still), on top of the rigid
+/// body's planar motion (which alone meets the walls). Human walking moves the centre of mass
+/// side to side by about 4-7 cm peak to peak, less at higher speed (M. S. Orendurff et al.,
+/// J. Rehabil. Res. Dev. 41(6A), 829-834 (2004)).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct GaitSway {
+    /// Half of the peak-to-peak lateral excursion, m.
+    pub amplitude_m: f64,
+    /// Sway cycles per second at the speed limit (one per stride: two steps), Hz.
+    pub step_hz: f64,
 }
 
 /// What a drive gave.
@@ -55,7 +71,22 @@ pub fn drive(geometry: &Geometry, spec: &DriveSpec) -> Result<DriveResult, SimEr
             "more than 10 million physics steps",
         ));
     }
+    if let Some(g) = &spec.sway {
+        if !(g.amplitude_m.is_finite() && g.amplitude_m >= 0.0 && g.amplitude_m < 1.0) {
+            return Err(SimError::invalid(
+                "robot.sway.amplitude_m",
+                g.amplitude_m,
+                "must be in [0, 1) m",
+            ));
+        }
+        crate::error::check_positive("robot.sway.step_hz", g.step_hz)?;
+    }
     let mut platform = Platform::new(geometry, &spec.base, spec.start, spec.dt_s)?;
+    let mut phase = 0.0_f64;
+    let swayed = |pose: RigidTransform, phase: f64| match &spec.sway {
+        Some(g) => pose * RigidTransform::from_translation(glam::DVec3::Y * (g.amplitude_m * phase.sin())),
+        None => pose,
+    };
     let mut controller = spec.controller.clone();
     let mut command = (0.0, 0.0);
     let mut samples = Vec::with_capacity(steps as usize + 1);
@@ -74,7 +105,14 @@ pub fn drive(geometry: &Geometry, spec: &DriveSpec) -> Result<DriveResult, SimEr
         if now {
             deepest = deepest.max(platform.penetration_m());
         }
-        samples.push((spec.t_start_s + k as f64 * spec.dt_s, platform.world_from_base()));
+        if let Some(g) = &spec.sway {
+            let share = (platform.velocity().0.abs() / spec.limits.max_speed_m_s).min(1.0);
+            phase += std::f64::consts::TAU * g.step_hz * share * spec.dt_s;
+        }
+        samples.push((
+            spec.t_start_s + k as f64 * spec.dt_s,
+            swayed(platform.world_from_base(), phase),
+        ));
         if controller.done() && command.0.abs() < 1e-6 && command.1.abs() < 1e-6 {
             finished = true;
             break;
@@ -119,6 +157,7 @@ mod tests {
             t_start_s: 10.0,
             max_duration_s: duration,
             dt_s: 0.01,
+            sway: None,
         }
     }
 
@@ -194,6 +233,69 @@ mod tests {
         assert!(
             err > 1e-3 && err < 0.1 * truth.path_length_m(),
             "end error {err} m"
+        );
+    }
+}
+
+#[cfg(test)]
+mod sway_tests {
+    use super::*;
+    use crate::{ObjectSpec, ShapeKind};
+    use glam::DVec3;
+
+    /// Property: a walking body sways side to side by its amplitude at its step rate while it
+    /// moves (about 0.9 Hz x the time at speed cycles), and not while it stands.
+    #[test]
+    fn gait_sway_while_walking_only() {
+        let g = Geometry::new(vec![ObjectSpec {
+            name: "floor".into(),
+            shape: ShapeKind::Cuboid {
+                half_extents: DVec3::new(20.0, 5.0, 0.05),
+            },
+            world_from_object: RigidTransform::from_translation(DVec3::new(0.0, 0.0, -0.05)),
+            material: 0,
+        }])
+        .unwrap();
+        let sway = GaitSway {
+            amplitude_m: 0.03,
+            step_hz: 0.9,
+        };
+        let spec = DriveSpec {
+            base: BaseSpec::default(),
+            limits: MotionLimits::default(),
+            controller: Controller::Velocity {
+                forward_m_s: 0.5,
+                yaw_rate_rad_s: 0.0,
+            },
+            start: RigidTransform::IDENTITY,
+            t_start_s: 0.0,
+            max_duration_s: 12.0,
+            dt_s: 0.01,
+            sway: Some(sway),
+        };
+        let r = drive(&g, &spec).unwrap();
+        let ys: Vec<f64> = r
+            .trajectory
+            .samples
+            .iter()
+            .map(|(_, p)| p.translation.y)
+            .collect();
+        let peak = ys.iter().fold(0.0_f64, |m, y| m.max(y.abs()));
+        assert!((peak - 0.03).abs() < 0.002, "sway peak {peak} m");
+        let crossings = ys.windows(2).filter(|w| w[0] < 0.0 && w[1] >= 0.0).count();
+        // About 10 s at full speed after the 1.7-s ramp: 9-11 cycles.
+        assert!((8..=11).contains(&crossings), "{crossings} cycles");
+        let standing = DriveSpec {
+            controller: Controller::Velocity {
+                forward_m_s: 0.0,
+                yaw_rate_rad_s: 0.0,
+            },
+            ..spec
+        };
+        let r = drive(&g, &standing).unwrap();
+        assert!(
+            r.trajectory.samples.iter().all(|(_, p)| p.translation.y == 0.0),
+            "no sway standing"
         );
     }
 }

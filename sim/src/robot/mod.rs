@@ -13,7 +13,7 @@ mod platform;
 mod trajectory;
 
 pub use controller::{Controller, MotionLimits, WaypointController};
-pub use drive::{DriveResult, DriveSpec, drive};
+pub use drive::{DriveResult, DriveSpec, GaitSway, drive};
 pub use odometry::{OdometryModel, odometry};
 pub use platform::{BaseSpec, Platform};
 pub use trajectory::Trajectory;

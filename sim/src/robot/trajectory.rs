@@ -26,26 +26,19 @@ impl Trajectory {
     /// assert_eq!(path.world_from_base(1.0), path.samples[1].1);
     /// ```
     pub fn world_from_base(&self, t: f64) -> RigidTransform {
+        use pipeline::motion::{Bracket, bracket};
         let s = &self.samples;
-        if s.is_empty() {
-            return RigidTransform::IDENTITY;
+        match bracket(s, t) {
+            None => RigidTransform::IDENTITY,
+            Some(Bracket::At(k)) => s[k].1,
+            Some(Bracket::Between(k, u)) => {
+                let (a, b) = (s[k].1, s[k + 1].1);
+                RigidTransform::new(
+                    a.rotation.slerp(b.rotation, u).normalize(),
+                    a.translation.lerp(b.translation, u),
+                )
+            }
         }
-        let k = s.partition_point(|(ts, _)| *ts <= t);
-        if k == 0 {
-            return s[0].1;
-        }
-        if k == s.len() {
-            return s[k - 1].1;
-        }
-        let ((t0, a), (t1, b)) = (s[k - 1], s[k]);
-        if t == t0 {
-            return a;
-        }
-        let u = (t - t0) / (t1 - t0);
-        RigidTransform::new(
-            a.rotation.slerp(b.rotation, u).normalize(),
-            a.translation.lerp(b.translation, u),
-        )
     }
 
     /// Length of the path in the floor plane, m.

@@ -367,10 +367,7 @@ impl Experiment for Ch4HallwayExperiment {
     }
 
     fn scene_keys(&self) -> Option<crate::experiments::SceneKeys> {
-        Some(crate::experiments::SceneKeys {
-            scenario: "hallway.scenario",
-            clear: &["hallway.smoke"],
-        })
+        Some(super::HALLWAY_SCENE)
     }
 
     fn run(&self, options: &RunOptions, out: &mut ExperimentOutput) -> Result<(), EvalError> {

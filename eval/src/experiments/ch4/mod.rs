@@ -23,6 +23,13 @@ use sim::lidar::Lidar;
 
 pub use crate::harness::STATES;
 
+/// Where the hallway scene is named in `ch4.toml`, for the experiments on it (`--scenario`
+/// replaces it, and the test's smoke changes are dropped for the user's own).
+pub const HALLWAY_SCENE: crate::experiments::SceneKeys = crate::experiments::SceneKeys {
+    scenario: "hallway.scenario",
+    clear: &["hallway.smoke"],
+};
+
 /// The sensors scored per frame, in table order.
 pub const SENSORS: [&str; 3] = ["lidar", "lwir", "fused"];
 /// The regions scored.
