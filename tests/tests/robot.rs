@@ -9,7 +9,7 @@ use pipeline::motion::{Deskew, deskew};
 use scenarios::experiments::Ch4;
 use sim::robot::{BaseSpec, Controller, DriveSpec, MotionLimits, drive};
 
-/// A 2-s drive at 0.5 m/s down the hallway from the chapter 4 rig, entering at 5 s (clear air:
+/// A 4-s drive at up to 0.5 m/s down the hallway from the chapter 4 rig, from 4 s (clear air:
 /// the test's smoke leaves the fire room at 55 s).
 fn clear_drive(ch4: &Ch4) -> (sim::robot::DriveResult, sim::RigidTransform) {
     let lidar = &ch4
@@ -67,23 +67,9 @@ fn head<'a>(ch4: &'a Ch4, start: sim::RigidTransform) -> (MovingHead<'a>, &'a si
 fn deskewed_moving_cloud_lies_on_the_surfaces() {
     let ch4 = Ch4::builtin().expect("built-in ch4");
     let world = &ch4.hallway.world;
-    let lidar = ch4
-        .hallway
-        .rig
-        .lidars
-        .iter()
-        .find(|l| l.name == "lidar_spin")
-        .expect("lidar_spin");
-    let pair = ch4
-        .hallway
-        .rig
-        .stereo
-        .iter()
-        .find(|p| p.name == "a35")
-        .expect("a35");
     let (d, start) = clear_drive(&ch4);
     assert_eq!(d.collisions, 0);
-    let head = MovingHead::new(world, lidar, pair, &ch4.config.lwir, 0.5, start, 3);
+    let (head, lidar) = head(&ch4, start);
     let path = &d.trajectory;
     // A frame while the base cruises at 0.5 m/s (after its 1.7-s ramp).
     let (t0, duration) = (6.0, 1.0);
@@ -126,23 +112,8 @@ fn deskewed_moving_cloud_lies_on_the_surfaces() {
 #[test]
 fn returns_carry_their_beam_times() {
     let ch4 = Ch4::builtin().expect("built-in ch4");
-    let world = &ch4.hallway.world;
-    let lidar = ch4
-        .hallway
-        .rig
-        .lidars
-        .iter()
-        .find(|l| l.name == "lidar_spin")
-        .expect("lidar_spin");
-    let pair = ch4
-        .hallway
-        .rig
-        .stereo
-        .iter()
-        .find(|p| p.name == "a35")
-        .expect("a35");
     let (d, start) = clear_drive(&ch4);
-    let head = MovingHead::new(world, lidar, pair, &ch4.config.lwir, 0.5, start, 3);
+    let (head, _) = head(&ch4, start);
     let cloud = head.cloud(&d.trajectory, 6.0, 0.1, 1);
     let (lo, hi) = cloud
         .points

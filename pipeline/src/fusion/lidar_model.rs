@@ -100,7 +100,9 @@ impl LidarSensorModel {
             Origins::One(o) => o,
             Origins::PerReturn { .. } => [f64::NAN; 3],
         };
-        let jobs: Vec<(usize, &[[f64; 3]], &[[f64; 3]], bool)> = split(low, true)
+        // (first index, points, their emitters, low-attenuation)
+        type Job<'p> = (usize, &'p [[f64; 3]], &'p [[f64; 3]], bool);
+        let jobs: Vec<Job> = split(low, true)
             .map(|(start, c, f)| (start, c, low_o, f))
             .chain(split(high, false).map(|(start, c, f)| (start, c, high_o, f)))
             .collect();

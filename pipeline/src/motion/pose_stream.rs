@@ -28,9 +28,7 @@ pub fn bracket<T>(samples: &[(f64, T)], t: f64) -> Option<Bracket> {
     let k = samples.partition_point(|(ts, _)| *ts <= t);
     Some(if k == 0 {
         Bracket::At(0)
-    } else if k == samples.len() {
-        Bracket::At(k - 1)
-    } else if t == samples[k - 1].0 {
+    } else if k == samples.len() || t == samples[k - 1].0 {
         Bracket::At(k - 1)
     } else {
         Bracket::Between(k - 1, (t - samples[k - 1].0) / (samples[k].0 - samples[k - 1].0))

@@ -64,7 +64,7 @@ pub fn drive(geometry: &Geometry, spec: &DriveSpec) -> Result<DriveResult, SimEr
         ));
     }
     let steps = (spec.max_duration_s / spec.dt_s).ceil();
-    if !(steps <= 10_000_000.0) {
+    if steps.is_nan() || steps > 10_000_000.0 {
         return Err(SimError::invalid(
             "robot.max_duration_s",
             spec.max_duration_s,
