@@ -2,6 +2,7 @@
 //! sampled per beam along it, deskewing in the pipeline, and the `moving-robot` experiment's
 //! run deterministic for any thread count.
 
+use eval::experiments::ch4::{find_lidar, find_pair};
 use eval::experiments::moving_robot::{SENSORS, VIEWS, run_moving};
 use eval::harness::MovingHead;
 use pipeline::ReturnLabel;
@@ -12,13 +13,7 @@ use sim::robot::{BaseSpec, Controller, DriveSpec, MotionLimits, drive};
 /// A 4-s drive at up to 0.5 m/s down the hallway from the chapter 4 rig, from 4 s (clear air:
 /// the test's smoke leaves the fire room at 55 s).
 fn clear_drive(ch4: &Ch4) -> (sim::robot::DriveResult, sim::RigidTransform) {
-    let lidar = &ch4
-        .hallway
-        .rig
-        .lidars
-        .iter()
-        .find(|l| l.name == "lidar_spin")
-        .expect("lidar_spin");
+    let lidar = find_lidar(&ch4.hallway, "lidar_spin", "test").expect("lidar_spin");
     let start = MovingHead::base_under(lidar, 0.0);
     let spec = DriveSpec {
         base: BaseSpec::default(),
@@ -38,20 +33,8 @@ fn clear_drive(ch4: &Ch4) -> (sim::robot::DriveResult, sim::RigidTransform) {
 
 /// The hallway's head (its spinning LIDAR and A35 pair) on the base of [`clear_drive`].
 fn head<'a>(ch4: &'a Ch4, start: sim::RigidTransform) -> (MovingHead<'a>, &'a sim::lidar::Lidar) {
-    let lidar = ch4
-        .hallway
-        .rig
-        .lidars
-        .iter()
-        .find(|l| l.name == "lidar_spin")
-        .expect("lidar_spin");
-    let pair = ch4
-        .hallway
-        .rig
-        .stereo
-        .iter()
-        .find(|p| p.name == "a35")
-        .expect("a35");
+    let lidar = find_lidar(&ch4.hallway, "lidar_spin", "test").expect("lidar_spin");
+    let pair = find_pair(&ch4.hallway, "a35", "test").expect("a35");
     (
         MovingHead::new(&ch4.hallway.world, lidar, pair, &ch4.config.lwir, 0.5, start, 3),
         lidar,

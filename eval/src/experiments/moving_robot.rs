@@ -241,7 +241,7 @@ pub fn run_moving(ch4: &Ch4, quick: bool, seed: u64) -> Result<MovingRun, EvalEr
     let (t_enter, t_end) = truth_path.span();
     let frames = ((t_end - t_enter) / r.frame_s).ceil().max(1.0) as usize;
     let mut acc: Vec<[Option<EvidenceMap>; 2]> = VIEWS.iter().map(|_| [None, None]).collect();
-    let mut truth_moving: Option<StateMap> = None;
+    let mut truth_moving = StateMap::filled(&space, VoxelState::Unknown);
     let mut scores = Vec::new();
     let mut skew_m = Vec::with_capacity(frames);
     let mut points = 0;
@@ -313,13 +313,8 @@ pub fn run_moving(ch4: &Ch4, quick: bool, seed: u64) -> Result<MovingRun, EvalEr
                 true,
             )
         });
-        match &mut truth_moving {
-            Some(t) => union(t, &seen),
-            None => truth_moving = Some(seen),
-        }
-        let Some(moving_truth) = &truth_moving else {
-            return Err(EvalError::Usage("moving-robot: no truth".into()));
-        };
+        union(&mut truth_moving, &seen);
+        let moving_truth = &truth_moving;
         stages.time("scoring", || {
             for (v, view) in VIEWS.iter().enumerate() {
                 let truth = if *view == View::Stationary {
@@ -353,8 +348,6 @@ pub fn run_moving(ch4: &Ch4, quick: bool, seed: u64) -> Result<MovingRun, EvalEr
                 .filter_map(|(sensor, e)| e.as_ref().map(|e| (*view, *sensor, e.states(&fusion.thresholds))))
         })
         .collect();
-    let truth_moving =
-        truth_moving.ok_or_else(|| EvalError::Usage("moving-robot: no frame was run".into()))?;
     Ok(MovingRun {
         drive: drive_result,
         odometry: believed,
@@ -442,8 +435,7 @@ fn final_score(
 
 /// Yaw of a pose, deg.
 fn yaw_deg(p: &sim::RigidTransform) -> f64 {
-    let x = p.transform_vector(glam::DVec3::X);
-    x.y.atan2(x.x).to_degrees()
+    sim::robot::yaw_of(p.rotation).to_degrees()
 }
 
 /// `trajectory.csv` and `trajectory.png`: the true path and the odometry's, every 0.1 s.
@@ -654,15 +646,18 @@ fn write_final_slices(run: &MovingRun, ch4: &Ch4, out: &mut ExperimentOutput) ->
     )
 }
 
+/// The odometry's position error in the floor plane at the end of the drive, m.
+fn odometry_end_error(run: &MovingRun) -> Option<f64> {
+    let (a, b) = (run.drive.trajectory.samples.last()?, run.odometry.samples.last()?);
+    Some((a.1.translation - b.1.translation).truncate().length())
+}
+
 /// `summary.csv`.
 fn write_summary(run: &MovingRun, out: &mut ExperimentOutput) {
     let d = &run.drive;
     let path = &d.trajectory;
     let (t0, t1) = path.span();
-    let end_error = match (path.samples.last(), run.odometry.samples.last()) {
-        (Some(a), Some(b)) => Some((a.1.translation - b.1.translation).truncate().length()),
-        _ => None,
-    };
+    let end_error = odometry_end_error(run);
     let s = &mut out.summary;
     s.push(
         "robot.path_length_m",
@@ -825,10 +820,7 @@ fn notes(run: &MovingRun) -> String {
         get(View::TruePose, "fused", VoxelState::Occupied),
         get(View::Odometry, "fused", VoxelState::Occupied),
     );
-    let err = match (d.trajectory.samples.last(), run.odometry.samples.last()) {
-        (Some(a), Some(b)) => (a.1.translation - b.1.translation).truncate().length(),
-        _ => f64::NAN,
-    };
+    let err = odometry_end_error(run).unwrap_or(f64::NAN);
     s.push_str(&format!(
         "- Odometry: its position error reaches {err:.3} m at the end of the drive; the fused occupied accuracy is \
          {:.3} with true poses and {:.3} with odometry poses (inaccuracy {:.3} and {:.3}).\n",

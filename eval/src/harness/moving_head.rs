@@ -56,10 +56,9 @@ impl<'a> MovingHead<'a> {
     /// The base frame under the scenario's LIDAR: on the floor at `floor_z`, heading along the
     /// LIDAR's forward axis.
     pub fn base_under(lidar: &Lidar, floor_z: f64) -> RigidTransform {
-        let forward = lidar.world_from_lidar.transform_vector(glam::DVec3::X);
         let o = lidar.origin_in_world();
         RigidTransform::new(
-            glam::DQuat::from_rotation_z(forward.y.atan2(forward.x)),
+            glam::DQuat::from_rotation_z(sim::robot::yaw_of(lidar.world_from_lidar.rotation)),
             glam::DVec3::new(o.x, o.y, floor_z),
         )
     }

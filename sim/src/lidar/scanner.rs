@@ -72,15 +72,7 @@ impl Lidar {
         seed: u64,
     ) -> Vec<LidarPoint> {
         let world_from_lidar = self.world_from_lidar;
-        self.scan_with(
-            world,
-            t_start,
-            scan,
-            seed,
-            |_| world_from_lidar,
-            |_| view,
-            |_, p| p.to_array(),
-        )
+        self.scan_with(world, t_start, scan, seed, |_| (world_from_lidar, None), |_| view)
     }
 
     /// [`Lidar::scan`] of a LIDAR carried by a moving platform: each beam leaves from the pose
@@ -103,25 +95,25 @@ impl Lidar {
             t_start,
             scan,
             seed,
-            |t| path(t) * base_from_lidar,
+            |t| {
+                let world_from_base = path(t);
+                (world_from_base * base_from_lidar, Some(world_from_base.inverse()))
+            },
             |origin| RaysFrom { geometry, origin },
-            |t, p| path(t).inverse().transform_point(p).to_array(),
         )
     }
 
-    /// One scan with the LIDAR frame's pose at each beam time (`world_from_lidar_at`), a ray
-    /// caster from each emitter position (`caster_at`) and each return's position in the
-    /// output frame (`report`, from its beam time and world position).
-    #[allow(clippy::too_many_arguments)]
+    /// One scan with, at each beam time, the LIDAR frame's pose and the frame the returns are
+    /// reported in (`frames_at`: `world_from_lidar` and `output_from_world`, none: the world),
+    /// found once per beam, and a ray caster from each emitter position (`caster_at`).
     fn scan_with<C: RayCaster>(
         &self,
         world: &World,
         t_start: f64,
         scan: u32,
         seed: u64,
-        world_from_lidar_at: impl Fn(f64) -> RigidTransform,
+        frames_at: impl Fn(f64) -> (RigidTransform, Option<RigidTransform>),
         caster_at: impl Fn(DVec3) -> C,
-        report: impl Fn(f64, DVec3) -> [f64; 3],
     ) -> Vec<LidarPoint> {
         let m = &self.model;
         let at = world.at(t_start);
@@ -148,7 +140,7 @@ impl Lidar {
             for (k, az) in azimuths.iter().enumerate() {
                 let t = t_start + sweep_s * k as f64 / azimuths.len().max(1) as f64;
                 let el = elevation.to_radians();
-                let world_from_lidar = world_from_lidar_at(t);
+                let (world_from_lidar, output_from_world) = frames_at(t);
                 let spin = self.spin_at(t);
                 let local = DVec3::new(el.cos() * az.cos(), el.cos() * az.sin(), el.sin());
                 let dir = world_from_lidar.transform_vector(spin * local);
@@ -202,7 +194,10 @@ impl Lidar {
                         * (1.0 + m.intensity_noise * z))
                         .clamp(0.0, m.intensity_max);
                     points.push(LidarPoint {
-                        position: report(t, origin + dir * range),
+                        position: match &output_from_world {
+                            Some(f) => f.transform_point(origin + dir * range).to_array(),
+                            None => (origin + dir * range).to_array(),
+                        },
                         range_m: range,
                         intensity: intensity as f32,
                         echo: e as u8,

@@ -15,5 +15,5 @@ mod trajectory;
 pub use controller::{Controller, MotionLimits, WaypointController};
 pub use drive::{DriveResult, DriveSpec, GaitSway, drive};
 pub use odometry::{OdometryModel, odometry};
-pub use platform::{BaseSpec, Platform};
+pub use platform::{BaseSpec, Platform, yaw_of};
 pub use trajectory::Trajectory;

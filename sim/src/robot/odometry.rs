@@ -93,16 +93,12 @@ pub fn odometry(truth: &Trajectory, model: &OdometryModel, seed: u64) -> Traject
         let measured_d = d * (1.0 + model.scale_error) + model.distance_noise_m_per_sqrt_m * d.sqrt() * zd;
         let measured_yaw =
             dyaw + model.heading_drift_rad_per_m * d + model.heading_noise_rad_per_sqrt_m * d.sqrt() * zh;
-        let measured = if model == &OdometryModel::PERFECT {
-            step
+        let dir = if d > 0.0 {
+            step.translation / d
         } else {
-            let dir = if d > 0.0 {
-                step.translation / d
-            } else {
-                DVec3::ZERO
-            };
-            RigidTransform::new(DQuat::from_rotation_z(measured_yaw), dir * measured_d)
+            DVec3::ZERO
         };
+        let measured = RigidTransform::new(DQuat::from_rotation_z(measured_yaw), dir * measured_d);
         believed = believed * measured;
         out.push((t, believed));
     }

@@ -13,7 +13,8 @@ pub struct BaseSpec {
     /// Half of the body's length, width and height, m (default: a Pioneer 3-DX-sized base,
     /// 455 x 381 x 237 mm, Adept MobileRobots datasheet).
     pub half_extents_m: DVec3,
-    /// Gap between the floor and the body's underside, m (the wheels carry it).
+    /// Gap between the floor and the body's underside, m (the wheels carry it; assumed, it
+    /// only keeps the body off the floor collider).
     pub clearance_m: f64,
     /// Mass, kg (Pioneer 3-DX: 9 kg).
     pub mass_kg: f64,
@@ -193,8 +194,8 @@ impl Platform {
     }
 }
 
-/// The heading (rotation about world z) of a rotation, rad.
-pub(crate) fn yaw_of(q: DQuat) -> f64 {
+/// The heading of a rotation: the angle of its image of x in the world's x-y plane, rad.
+pub fn yaw_of(q: DQuat) -> f64 {
     let x = q * DVec3::X;
     x.y.atan2(x.x)
 }
