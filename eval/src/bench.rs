@@ -421,6 +421,34 @@ pub fn run(quick: bool) -> Result<Vec<BenchFigure>, EvalError> {
         }
         acc
     });
+    // One chapter 4 frame into an MCAP recording (zstd): the dense-smoke 5-s cloud, the A35
+    // pair's raw counts with their camera models, the stereo cloud; written and finished.
+    let record_path = std::env::temp_dir().join(format!("smokebench-bench-{}.mcap", std::process::id()));
+    let sensors = crate::sensors_file::SensorsFile::of(&scenario, 300.0);
+    let mut record_bytes = 0u64;
+    let record_s = median_seconds(trials.min(5), trial_seconds, || {
+        let run = || -> Result<u64, EvalError> {
+            let options = crate::recording::RecordingOptions {
+                path: record_path.clone(),
+                compression: crate::recording::Compression::Zstd,
+            };
+            let recorder = crate::recording::Recorder::create(&options)?;
+            let mut rig = crate::recording::RigRecorder::new(recorder, sensors.clone(), None, 300.0)?;
+            rig.lidar(
+                &lidar.name,
+                &smoky,
+                300.0,
+                crate::recording::beams_per_layer(&lidar.model),
+            )?;
+            rig.camera_counts("a35_left", &raw_l, 302.5)?;
+            rig.camera_counts("a35_right", &raw_r, 302.5)?;
+            rig.stereo("a35", &stereo, 302.5)?;
+            Ok(rig.finish()?.bytes)
+        };
+        record_bytes = run().unwrap_or(0);
+        record_bytes as f64
+    });
+    let _ = std::fs::remove_file(&record_path);
     let smoke_detail = format!(
         "{per_frame}; plus the exact optical depth camera-to-hit of the laminar two-zone layer (8-14 um band mean), t = 300 s"
     );
@@ -635,6 +663,19 @@ pub fn run(quick: bool) -> Result<Vec<BenchFigure>, EvalError> {
                 stereo.points.len(),
                 fusion.space.voxel_count(),
                 visits as f64 / fusion_s / 1e6
+            ),
+        },
+        BenchFigure {
+            name: "MCAP recording of a chapter 4 frame".into(),
+            value: record_s * 1e3,
+            unit: "ms".into(),
+            detail: format!(
+                "{} LIDAR points (PointCloud2), the A35 pair (mono16 + CameraInfo), {} stereo points, /tf_static: \
+                 CDR-encoded, zstd chunks, summary, file closed; {:.1} MB on disk ({:.0} MB/s)",
+                smoky.points.len(),
+                stereo.points.len(),
+                record_bytes as f64 / 1e6,
+                record_bytes as f64 / 1e6 / record_s
             ),
         },
         BenchFigure {

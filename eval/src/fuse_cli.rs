@@ -12,8 +12,10 @@ use std::path::{Path, PathBuf};
 /// What `smokebench fuse` does.
 #[derive(Clone, Debug)]
 pub struct FuseArgs {
-    /// LIDAR cloud (PLY with x y z intensity).
-    pub lidar: PathBuf,
+    /// LIDAR cloud (PLY with x y z intensity); none with a recording.
+    pub lidar: Option<PathBuf>,
+    /// Clouds from an MCAP recording instead of PLY files.
+    pub recording: Option<RecordingInput>,
     /// A clear-condition cloud to fit the separation curve from.
     pub baseline: Option<PathBuf>,
     /// A stored separation curve (CSV written by an earlier run).
@@ -65,67 +67,184 @@ pub fn parse_range(s: &str) -> Result<(f64, f64), String> {
     Ok((a, b))
 }
 
+/// Where `smokebench fuse` takes its clouds from a recording (`--mcap`).
+#[derive(Clone, Debug)]
+pub struct RecordingInput {
+    /// The MCAP file.
+    pub path: PathBuf,
+    /// The LIDAR's `PointCloud2` topic (one frame per message).
+    pub lidar_topic: String,
+    /// The LWIR stereo cloud's `PointCloud2` topic (fields x y z disparity cost), if any: each
+    /// LIDAR frame takes the stereo cloud stamped within it.
+    pub lwir_topic: Option<String>,
+    /// Fit the separation curve from the first this many LIDAR frames (clear frames), unless
+    /// `--curve` or `--baseline` gives it.
+    pub baseline_frames: usize,
+}
+
+/// One frame's clouds in the fusion frame, with what names them in errors.
+struct FrameInput {
+    cloud: pipeline::PointCloud,
+    /// Each return's emitter (a moving platform's deskewed cloud).
+    origins: Option<Vec<[f64; 3]>>,
+    lwir: Option<pipeline::stereo::StereoCloud>,
+    lidar_name: String,
+    lwir_name: String,
+}
+
+/// A fused frame, ready to write.
+struct FusedFrame {
+    fusion: Fusion,
+    fused: pipeline::fusion::Fused,
+    origin: [f64; 3],
+}
+
 /// Runs the fusion process of figure 49 on recorded clouds; writes `voxels.csv`, one PNG per
 /// slice height and, when the curve was fitted here, `curve.csv` (reuse it with `--curve`).
+/// With a recording (`args.recording`), every LIDAR frame of it is fused into
+/// `frame_NNNN/` (see [`run_fuse_recording`]).
 pub fn run_fuse(args: &FuseArgs) -> Result<Vec<PathBuf>, EvalError> {
+    if let Some(input) = &args.recording {
+        return run_fuse_recording(args, input);
+    }
+    let Some(lidar_path) = &args.lidar else {
+        return Err(EvalError::Usage(
+            "fuse needs --lidar CLOUD.ply or --mcap RECORDING.mcap".into(),
+        ));
+    };
     let variant = Variant::from_name(&args.variant)?;
     let world_from_lidar = args.world_from_lidar.map(isometry_from_matrix).transpose()?;
     let world_from_camera = args.world_from_camera.map(isometry_from_matrix).transpose()?;
-    let read_lidar = |path: &Path| -> Result<pipeline::PointCloud, EvalError> {
-        let cloud = pipeline::io::read_lidar_ply(path)?;
-        if cloud.points.is_empty() {
-            return Err(EvalError::Usage(format!(
-                "{}: the cloud has no points",
-                path.display()
-            )));
-        }
-        Ok(match &world_from_lidar {
-            Some(t) => transform_lidar(&cloud, t),
-            None => cloud,
-        })
-    };
-    let cloud = read_lidar(&args.lidar)?;
+    let cloud = read_lidar(lidar_path, world_from_lidar.as_ref())?;
     // A moving platform's cloud: each return placed by the pose at its beam time, each with
     // its own emitter.
     let (cloud, origins) = match &args.poses {
         Some(path) => {
             let poses = pipeline::motion::PoseStream::load(path)?;
-            let (t0, t1) = poses.span();
-            let (lo, hi) = cloud
-                .points
-                .iter()
-                .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), p| {
-                    (a.min(p.time_s), b.max(p.time_s))
-                });
-            if lo < t0 - 1.0 || hi > t1 + 1.0 {
-                return Err(EvalError::Usage(format!(
-                    "{}: beam times {lo}..{hi} s fall outside the poses of {} ({t0}..{t1} s): the cloud needs a                      `time` property on the poses' clock",
-                    args.lidar.display(),
-                    path.display()
-                )));
-            }
-            let moving = pipeline::motion::deskew(&cloud, &poses, pipeline::motion::Deskew::PerBeam);
+            let what = format!("{} and {}", lidar_path.display(), path.display());
+            let moving = deskew_checked(&cloud, &poses, &what)?;
             (moving.cloud, Some(moving.origins))
         }
         None => (cloud, None),
     };
-    let mut written = Vec::new();
     // (Nothing is written until the inputs have passed every check.)
-    let mut fitted = false;
-    let curve = match (&args.curve, &args.baseline) {
-        (Some(_), Some(_)) => return Err(EvalError::Usage("give --curve or --baseline, not both".into())),
-        (Some(path), None) => Some(ThresholdCurve::load(path)?),
-        (None, Some(path)) => {
-            let baseline = read_lidar(path)?;
-            let curve = ThresholdCurve::fit(&baseline, &CurveFit::default())
-                .map_err(|e| EvalError::Usage(format!("{}: {e}", path.display())))?;
-            fitted = true;
-            Some(curve)
+    let (curve, fitted) = curve_of(args, None)?;
+    let lwir = match &args.lwir {
+        Some(path) => {
+            let c = pipeline::io::read_stereo_ply(path)?;
+            Some(match &world_from_camera {
+                Some(t) => transform_stereo(&c, t),
+                None => c,
+            })
         }
-        (None, None) => None,
+        None => None,
     };
+    let input = FrameInput {
+        cloud,
+        origins,
+        lwir,
+        lidar_name: lidar_path.display().to_string(),
+        lwir_name: args
+            .lwir
+            .as_ref()
+            .map(|p| p.display().to_string())
+            .unwrap_or_default(),
+    };
+    let frame = fuse_frame(args, variant, input, curve.as_ref())?;
+    std::fs::create_dir_all(&args.out).map_err(|e| EvalError::io(&args.out, e))?;
+    let mut written = Vec::new();
+    if let (true, Some(curve)) = (fitted, &curve) {
+        let out = args.out.join("curve.csv");
+        curve.save(&out)?;
+        written.push(out);
+    }
+    written.extend(write_fused(args, &frame, &args.out)?);
+    Ok(written)
+}
+
+/// A LIDAR PLY, mapped by `world_from_lidar` when given; an empty cloud is an error.
+fn read_lidar(
+    path: &Path,
+    world_from_lidar: Option<&nalgebra::Isometry3<f64>>,
+) -> Result<pipeline::PointCloud, EvalError> {
+    let cloud = pipeline::io::read_lidar_ply(path)?;
+    if cloud.points.is_empty() {
+        return Err(EvalError::Usage(format!(
+            "{}: the cloud has no points",
+            path.display()
+        )));
+    }
+    Ok(match world_from_lidar {
+        Some(t) => transform_lidar(&cloud, t),
+        None => cloud,
+    })
+}
+
+/// `cloud_in_base` deskewed beam by beam with `poses`; beam times outside the poses' span (by
+/// more than 1 s) are an error naming `what`.
+fn deskew_checked(
+    cloud_in_base: &pipeline::PointCloud,
+    poses: &pipeline::motion::PoseStream,
+    what: &str,
+) -> Result<pipeline::motion::MovingCloud, EvalError> {
+    let (t0, t1) = poses.span();
+    let (lo, hi) = cloud_in_base
+        .points
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), p| {
+            (a.min(p.time_s), b.max(p.time_s))
+        });
+    if lo < t0 - 1.0 || hi > t1 + 1.0 {
+        return Err(EvalError::Usage(format!(
+            "{what}: beam times {lo}..{hi} s fall outside the poses ({t0}..{t1} s): the cloud needs a `time` \
+             property on the poses' clock"
+        )));
+    }
+    Ok(pipeline::motion::deskew(
+        cloud_in_base,
+        poses,
+        pipeline::motion::Deskew::PerBeam,
+    ))
+}
+
+/// The separation curve from `--curve`, `--baseline`, or (with a recording) the union of its
+/// first clear frames in `clear`; whether it was fitted here.
+fn curve_of(
+    args: &FuseArgs,
+    clear: Option<(&pipeline::PointCloud, &str)>,
+) -> Result<(Option<ThresholdCurve>, bool), EvalError> {
+    let fit = |cloud: &pipeline::PointCloud, what: &str| {
+        ThresholdCurve::fit(cloud, &CurveFit::default()).map_err(|e| EvalError::Usage(format!("{what}: {e}")))
+    };
+    match (&args.curve, &args.baseline, clear) {
+        (Some(_), Some(_), _) => Err(EvalError::Usage("give --curve or --baseline, not both".into())),
+        (Some(path), None, _) => Ok((Some(ThresholdCurve::load(path)?), false)),
+        (None, Some(path), _) => {
+            let baseline = read_lidar(path, None)?;
+            Ok((Some(fit(&baseline, &path.display().to_string())?), true))
+        }
+        (None, None, Some((cloud, what))) => Ok((Some(fit(cloud, what)?), true)),
+        (None, None, None) => Ok((None, false)),
+    }
+}
+
+/// Checks one frame's clouds against the fusion space, separates and fuses them (nothing is
+/// written).
+fn fuse_frame(
+    args: &FuseArgs,
+    variant: Variant,
+    input: FrameInput,
+    curve: Option<&ThresholdCurve>,
+) -> Result<FusedFrame, EvalError> {
+    let FrameInput {
+        cloud,
+        origins,
+        lwir,
+        lidar_name,
+        lwir_name,
+    } = input;
     let needs_curve = !matches!(variant, Variant::DsNoSeparation | Variant::LwirOnly);
-    let frame_points = match (&curve, needs_curve) {
+    let frame_points = match (curve, needs_curve) {
         (Some(curve), _) => {
             let sep = separate(&cloud, &OutlierFilter::default(), curve);
             let (lo, ho) = match &origins {
@@ -148,31 +267,20 @@ pub fn run_fuse(args: &FuseArgs) -> Result<Vec<PathBuf>, EvalError> {
             )));
         }
     };
-    let lwir = match &args.lwir {
-        Some(path) => {
-            let c = pipeline::io::read_stereo_ply(path)?;
-            Some(match &world_from_camera {
-                Some(t) => transform_stereo(&c, t),
-                None => c,
-            })
-        }
-        None => None,
-    };
     if lwir.is_none() && variant == Variant::LwirOnly {
         return Err(EvalError::Usage("variant lwir-only needs --lwir".into()));
     }
     let space = FusionSpace::seed_levels(cloud.origin, args.vertical)?;
     // A cloud mostly outside the fusion space is in another frame: refuse it, naming the
     // transform that is likely missing.
-    if let (Some(path), Some(c), false) = (&args.lwir, &lwir, args.allow_outside) {
+    if let (Some(c), false) = (&lwir, args.allow_outside) {
         let (outside, finite) = outside_of(&space, c.points.iter().map(|p| p.position));
         if finite > 0 && outside * 2 > finite {
             return Err(EvalError::Usage(format!(
-                "{}: {outside} of {finite} LWIR points fall outside the fusion space (the seed's levels ahead of the \
+                "{lwir_name}: {outside} of {finite} LWIR points fall outside the fusion space (the seed's levels ahead of the \
                  LIDAR at {:?}): the cloud is likely in the camera frame; give --world-from-camera M16 (or make it \
                  with `stereo --sensors sensors.toml --pair NAME`, which writes it in the world frame; \
                  --allow-outside fuses it as it is)",
-                path.display(),
                 cloud.origin
             )));
         }
@@ -181,10 +289,9 @@ pub fn run_fuse(args: &FuseArgs) -> Result<Vec<PathBuf>, EvalError> {
         let (outside, finite) = outside_of(&space, cloud.points.iter().map(|p| p.position));
         if finite > 0 && outside * 10 > finite * 9 {
             return Err(EvalError::Usage(format!(
-                "{}: {outside} of {finite} LIDAR points fall outside the fusion space around its origin {:?}: the \
+                "{lidar_name}: {outside} of {finite} LIDAR points fall outside the fusion space around its origin {:?}: the \
                  cloud is likely in another frame than its origin; give --world-from-lidar M16 (--allow-outside \
                  fuses it as it is)",
-                args.lidar.display(),
                 cloud.origin
             )));
         }
@@ -198,16 +305,24 @@ pub fn run_fuse(args: &FuseArgs) -> Result<Vec<PathBuf>, EvalError> {
         high_origins: frame_points.3,
         lwir,
     };
-    let ff = FrameFusion::new(&fusion, &frame);
-    let fused = ff.fuse(variant, &mut None)?;
-    std::fs::create_dir_all(&args.out).map_err(|e| EvalError::io(&args.out, e))?;
-    if let (true, Some(curve)) = (fitted, &curve) {
-        let out = args.out.join("curve.csv");
-        curve.save(&out)?;
-        written.push(out);
-    }
+    let fused = FrameFusion::new(&fusion, &frame).fuse(variant, &mut None)?;
+    Ok(FusedFrame {
+        fusion,
+        fused,
+        origin: cloud.origin,
+    })
+}
+
+/// Writes a fused frame into `out`: `voxels.csv` and the slices.
+fn write_fused(args: &FuseArgs, frame: &FusedFrame, out: &Path) -> Result<Vec<PathBuf>, EvalError> {
+    let FusedFrame {
+        fusion,
+        fused,
+        origin,
+    } = frame;
+    let mut written = Vec::new();
     // voxels.csv: every place once (finest level covering it), unknown voxels omitted.
-    let path = args.out.join("voxels.csv");
+    let path = out.join("voxels.csv");
     atomic_write(&path, |p| {
         let mut text = format!("{}\n", crate::score_cli::VOXELS_HEADER);
         for (k, grid) in fusion.space.levels().iter().enumerate() {
@@ -242,12 +357,12 @@ pub fn run_fuse(args: &FuseArgs) -> Result<Vec<PathBuf>, EvalError> {
     })?;
     written.push(path);
     let heights = if args.slice_z.is_empty() {
-        vec![cloud.origin[2]]
+        vec![origin[2]]
     } else {
         args.slice_z.clone()
     };
     for z in heights {
-        let path = args.out.join(format!("slice_z{z:.2}.png"));
+        let path = out.join(format!("slice_z{z:.2}.png"));
         write_rgb(
             &path,
             &with_metre_axes(
@@ -259,6 +374,172 @@ pub fn run_fuse(args: &FuseArgs) -> Result<Vec<PathBuf>, EvalError> {
         written.push(path);
     }
     Ok(written)
+}
+
+/// Fuses every LIDAR frame of an MCAP recording (`smokebench fuse --mcap`): frame k's cloud
+/// (message k on the LIDAR topic) is placed in the world by `/tf_static` (its frame under
+/// `world`), or, when its frame rides `base_link` and `/tf` carries `world -> base_link`,
+/// deskewed beam by beam with those poses (the points need their `time` field); the LWIR cloud
+/// stamped within the frame (before the next LIDAR frame) joins it, placed by its own frame.
+/// Writes `frame_NNNN/voxels.csv` and slices per frame, `frames.csv` (per frame: time, points,
+/// voxels per state) and, when fitted here, `curve.csv`. Every frame is staged and moved into
+/// place only when all are fused.
+pub fn run_fuse_recording(args: &FuseArgs, input: &RecordingInput) -> Result<Vec<PathBuf>, EvalError> {
+    use crate::recording::{BASE_LINK, RecordingReader, WORLD, convert, ros2};
+    if args.lidar.is_some()
+        || args.lwir.is_some()
+        || args.poses.is_some()
+        || args.world_from_lidar.is_some()
+        || args.world_from_camera.is_some()
+    {
+        return Err(EvalError::Usage(
+            "--mcap takes the clouds, transforms and poses from the recording: give none of --lidar, --lwir, \
+             --poses, --world-from-lidar, --world-from-camera"
+                .into(),
+        ));
+    }
+    let variant = Variant::from_name(&args.variant)?;
+    let rec = RecordingReader::open(&input.path)?;
+    let tf = rec.static_transforms()?;
+    let lidar_raw = rec.raw_messages::<ros2::PointCloud2>(&input.lidar_topic)?;
+    let lwir_msgs = match &input.lwir_topic {
+        Some(topic) => rec.messages::<ros2::PointCloud2>(topic)?,
+        None => Vec::new(),
+    };
+    let poses = rec.dynamic_poses(WORLD, BASE_LINK)?;
+    let poses = if poses.is_empty() {
+        None
+    } else {
+        Some(pipeline::motion::PoseStream::new(poses)?)
+    };
+    // Frame k's cloud in the world, with per-return emitters when it moved.
+    // (stamp, cloud in the world, each return's emitter when it moved)
+    type Placed = (f64, pipeline::PointCloud, Option<Vec<[f64; 3]>>);
+    let cloud_of = |k: usize| -> Result<Placed, EvalError> {
+        let what = rec.what(&input.lidar_topic, k);
+        let msg: ros2::PointCloud2 = ros2::decode(&lidar_raw[k].1, &what)?;
+        let cloud = convert::cloud_of(&msg, &what)?;
+        if cloud.points.is_empty() {
+            return Err(EvalError::Usage(format!("{what}: the cloud has no points")));
+        }
+        let frame = msg.header.frame_id.0.as_str();
+        let stamp = convert::stamp_s(&msg.header);
+        if let Ok(world_from_sensor) = tf.lookup(WORLD, frame) {
+            return Ok((stamp, transform_lidar(&cloud, &world_from_sensor), None));
+        }
+        match (&poses, tf.lookup(BASE_LINK, frame)) {
+            (Some(poses), Ok(base_from_sensor)) => {
+                let moving = deskew_checked(&transform_lidar(&cloud, &base_from_sensor), poses, &what)?;
+                Ok((stamp, moving.cloud, Some(moving.origins)))
+            }
+            (None, Ok(_)) => Err(EvalError::Usage(format!(
+                "{what}: frame '{frame}' rides {BASE_LINK} but /tf has no {WORLD} -> {BASE_LINK} poses"
+            ))),
+            (_, Err(e)) => Err(EvalError::Usage(format!("{what}: {e}"))),
+        }
+    };
+    // The separation curve: given, or from the first clear frames.
+    let clear = match (&args.curve, &args.baseline) {
+        (None, None) if input.baseline_frames > 0 => {
+            let n = input.baseline_frames.min(lidar_raw.len());
+            let mut union = pipeline::PointCloud::default();
+            for k in 0..n {
+                let (_, c, _) = cloud_of(k)?;
+                union.origin = c.origin;
+                union.points.extend(c.points);
+            }
+            Some(union)
+        }
+        _ => None,
+    };
+    let clear_name = format!(
+        "the first {} frames of {}",
+        input.baseline_frames, input.lidar_topic
+    );
+    let (curve, fitted) = curve_of(args, clear.as_ref().map(|c| (c, clear_name.as_str())))?;
+    drop(clear);
+    std::fs::create_dir_all(&args.out).map_err(|e| EvalError::io(&args.out, e))?;
+    let staging = args
+        .out
+        .join(format!(".fuse.partial-{}", crate::output::unique_suffix()));
+    let outcome = (|| -> Result<Vec<PathBuf>, EvalError> {
+        std::fs::create_dir_all(&staging).map_err(|e| EvalError::io(&staging, e))?;
+        let mut rows = String::from("frame,t_s,lidar_points,lwir_points,occupied_voxels,free_voxels\n");
+        let mut frames = Vec::new();
+        for k in 0..lidar_raw.len() {
+            let (t, cloud, origins) = cloud_of(k)?;
+            // The LWIR cloud logged within this frame (before the next LIDAR frame).
+            let (log_t, log_next) = (
+                lidar_raw[k].0,
+                lidar_raw.get(k + 1).map_or(f64::INFINITY, |m| m.0),
+            );
+            let lwir = match lwir_msgs
+                .iter()
+                .enumerate()
+                .find(|(_, (lt, _))| (log_t..log_next).contains(lt))
+            {
+                Some((j, (_, m))) => {
+                    let what = rec.what(input.lwir_topic.as_deref().unwrap_or_default(), j);
+                    let c = convert::stereo_cloud_of(m, &what)?;
+                    let world_from_frame = tf
+                        .lookup(WORLD, &m.header.frame_id.0)
+                        .map_err(|e| EvalError::Usage(format!("{what}: {e}")))?;
+                    Some((transform_stereo(&c, &world_from_frame), what))
+                }
+                None => None,
+            };
+            let lwir_points = lwir.as_ref().map_or(0, |(c, _)| c.points.len());
+            let lidar_points = cloud.points.len();
+            let (lwir, lwir_name) = match lwir {
+                Some((c, name)) => (Some(c), name),
+                None => (None, String::new()),
+            };
+            let fused = fuse_frame(
+                args,
+                variant,
+                FrameInput {
+                    cloud,
+                    origins,
+                    lwir,
+                    lidar_name: rec.what(&input.lidar_topic, k),
+                    lwir_name,
+                },
+                curve.as_ref(),
+            )?;
+            let dir = staging.join(format!("frame_{k:04}"));
+            std::fs::create_dir_all(&dir).map_err(|e| EvalError::io(&dir, e))?;
+            write_fused(args, &fused, &dir)?;
+            let count = |s: VoxelState| fused.fused.states.count(&fused.fusion.space, s);
+            rows.push_str(&format!(
+                "{k},{},{lidar_points},{lwir_points},{},{}\n",
+                crate::summary::format_number(t),
+                count(VoxelState::Occupied),
+                count(VoxelState::Free)
+            ));
+            frames.push(dir);
+        }
+        let table = staging.join("frames.csv");
+        std::fs::write(&table, rows).map_err(|e| EvalError::io(&table, e))?;
+        if let (true, Some(curve)) = (fitted, &curve) {
+            curve.save(&staging.join("curve.csv"))?;
+        }
+        // Every frame is fused: move the results into place.
+        let mut written = Vec::new();
+        let entries = std::fs::read_dir(&staging).map_err(|e| EvalError::io(&staging, e))?;
+        let mut names: Vec<_> = entries.filter_map(|e| e.ok().map(|e| e.file_name())).collect();
+        names.sort();
+        for name in names {
+            let to = args.out.join(&name);
+            if to.is_dir() {
+                std::fs::remove_dir_all(&to).map_err(|e| EvalError::io(&to, e))?;
+            }
+            std::fs::rename(staging.join(&name), &to).map_err(|e| EvalError::io(&to, e))?;
+            written.push(to);
+        }
+        Ok(written)
+    })();
+    let _ = std::fs::remove_dir_all(&staging);
+    outcome
 }
 
 /// Of the finite `points`, how many lie outside every level of `space`, and how many there are.

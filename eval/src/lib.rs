@@ -18,6 +18,7 @@ pub mod harness;
 pub mod output;
 pub mod pipeline_cli;
 pub mod progress;
+pub mod recording;
 pub mod render;
 pub mod report;
 pub mod score_cli;

@@ -63,6 +63,13 @@ enum Command {
         /// --set hallway.frames=20.
         #[arg(long = "set", value_parser = parse_set)]
         set: Vec<(String, String)>,
+        /// Also write the run's frames as an MCAP recording of ROS 2 messages,
+        /// DIR/<id>/recording.mcap (ch4-hallway, ch4-saffir, moving-robot).
+        #[arg(long)]
+        mcap: bool,
+        /// Chunk compression of the recording: zstd, lz4 or none.
+        #[arg(long, default_value = "zstd", requires = "mcap")]
+        mcap_compression: String,
     },
     /// Run every experiment, then write DIR/REPORT.md.
     Reproduce {
@@ -93,8 +100,24 @@ enum Command {
         #[arg(long, default_value_t = 1)]
         seed: u64,
         /// Also write every LWIR camera's raw counts undistorted (PFM).
-        #[arg(long)]
+        #[arg(long, conflicts_with = "mcap")]
         undistort: bool,
+        /// Write one MCAP recording of ROS 2 messages (images, camera info, clouds, truth
+        /// depth, /tf_static) over --from..--to instead of the files.
+        #[arg(long)]
+        mcap: Option<PathBuf>,
+        /// First frame of the recording, s (default: --time).
+        #[arg(long, requires = "mcap", allow_negative_numbers = true)]
+        from: Option<f64>,
+        /// Last frame of the recording at most, s (default: the first).
+        #[arg(long, requires = "mcap", allow_negative_numbers = true)]
+        to: Option<f64>,
+        /// Time between frames of the recording, s (each LIDAR cloud covers one step).
+        #[arg(long, requires = "mcap", default_value_t = 1.0, allow_negative_numbers = true)]
+        step: f64,
+        /// Chunk compression of the recording: zstd, lz4 or none.
+        #[arg(long, default_value = "zstd")]
+        mcap_compression: String,
     },
     /// Join the result folders of the shards of one sweep (`run ... --shard K/N`) into one
     /// complete result in DIR/<id>/.
@@ -143,11 +166,21 @@ enum Command {
     /// Run the LWIR stereo pipeline on a recorded (rectified) pair.
     Stereo {
         /// Left image (PNG 8/16-bit or PFM).
-        #[arg(long)]
-        left: PathBuf,
+        #[arg(long, required_unless_present = "mcap")]
+        left: Option<PathBuf>,
         /// Right image.
-        #[arg(long)]
-        right: PathBuf,
+        #[arg(long, required_unless_present = "mcap")]
+        right: Option<PathBuf>,
+        /// Match every pair of an MCAP recording instead (images, camera models and baseline
+        /// from it): DIR/frame_NNNN/ per pair and DIR/frames.csv.
+        #[arg(long, requires_all = ["left_topic", "right_topic"])]
+        mcap: Option<PathBuf>,
+        /// The recording's left Image topic, e.g. /a35_left/image_raw.
+        #[arg(long, requires = "mcap")]
+        left_topic: Option<String>,
+        /// The recording's right Image topic.
+        #[arg(long, requires = "mcap")]
+        right_topic: Option<String>,
         /// Smallest disparity searched.
         #[arg(long, default_value_t = 0)]
         min_disparity: usize,
@@ -223,8 +256,22 @@ enum Command {
     /// map (section 4.2): writes voxels.csv and PNG slices.
     Fuse {
         /// LIDAR cloud: PLY with x y z intensity (ascii or binary).
-        #[arg(long)]
-        lidar: PathBuf,
+        #[arg(long, required_unless_present = "mcap")]
+        lidar: Option<PathBuf>,
+        /// Fuse every LIDAR frame of an MCAP recording instead (clouds, transforms and poses
+        /// from it): DIR/frame_NNNN/ per frame and DIR/frames.csv.
+        #[arg(long, requires = "lidar_topic")]
+        mcap: Option<PathBuf>,
+        /// The recording's LIDAR PointCloud2 topic, e.g. /lidar_spin/points.
+        #[arg(long, requires = "mcap")]
+        lidar_topic: Option<String>,
+        /// The recording's LWIR stereo cloud topic (x y z disparity cost), e.g. /a35/points.
+        #[arg(long, requires = "mcap")]
+        lwir_topic: Option<String>,
+        /// Fit the separation curve from the recording's first N LIDAR frames (clear air),
+        /// unless --curve or --baseline gives it.
+        #[arg(long, requires = "mcap", default_value_t = 0)]
+        baseline_frames: usize,
         /// Clear-condition LIDAR cloud to fit the separation curve from (writes curve.csv).
         #[arg(long)]
         baseline: Option<PathBuf>,
@@ -473,7 +520,12 @@ fn run(cli: Cli) -> Result<()> {
             scenario,
             config,
             set,
+            mcap,
+            mcap_compression,
         } => {
+            let record = mcap
+                .then(|| eval::recording::Compression::from_name(&mcap_compression))
+                .transpose()?;
             let Some(experiment) = experiments::find(&id) else {
                 let known: Vec<&str> = experiments::all().iter().map(|e| e.id()).collect();
                 anyhow::bail!("unknown experiment '{id}' (known: {})", known.join(", "));
@@ -487,6 +539,7 @@ fn run(cli: Cli) -> Result<()> {
                     config,
                     set,
                 },
+                record,
             };
             let dir = experiments::run_into(experiment, &out, &options)?;
             eprintln!("{id}: wrote {}", dir.display());
@@ -552,10 +605,38 @@ fn run(cli: Cli) -> Result<()> {
             out,
             seed,
             undistort,
+            mcap,
+            from,
+            to,
+            step,
+            mcap_compression,
         } => {
-            let files = eval::render::render_with(&scenario, time, seed, &out, undistort)?;
-            for f in files {
-                println!("{}", f.display());
+            let compression = eval::recording::Compression::from_name(&mcap_compression)?;
+            if let Some(path) = mcap {
+                let from_s = from.unwrap_or(time);
+                let range = eval::recording::TimeRange {
+                    from_s,
+                    to_s: to.unwrap_or(from_s),
+                    step_s: step,
+                };
+                let options = eval::recording::RecordingOptions {
+                    path: path.clone(),
+                    compression,
+                };
+                let summary = eval::recording::render_recording(&scenario, range, seed, &options)?;
+                let messages: u64 = summary.messages.values().sum();
+                eprintln!(
+                    "wrote {} ({messages} messages on {} topics, {} bytes)",
+                    path.display(),
+                    summary.messages.len(),
+                    summary.bytes
+                );
+                println!("{}", path.display());
+            } else {
+                let files = eval::render::render_with(&scenario, time, seed, &out, undistort)?;
+                for f in files {
+                    println!("{}", f.display());
+                }
             }
         }
         Command::Merge { shards, out } => {
@@ -693,7 +774,20 @@ fn run(cli: Cli) -> Result<()> {
             sensors,
             pair,
             out,
+            mcap,
+            left_topic,
+            right_topic,
         } => {
+            let recording = match (mcap, left_topic, right_topic) {
+                (Some(path), Some(left_topic), Some(right_topic)) => {
+                    Some(eval::pipeline_cli::StereoRecording {
+                        path,
+                        left_topic,
+                        right_topic,
+                    })
+                }
+                _ => None,
+            };
             if filter.is_none() && !params.is_empty() {
                 anyhow::bail!("--param needs --filter");
             }
@@ -705,6 +799,7 @@ fn run(cli: Cli) -> Result<()> {
             let args = eval::pipeline_cli::StereoArgs {
                 left,
                 right,
+                recording,
                 min_disparity,
                 max_disparity,
                 box_size,
@@ -749,9 +844,23 @@ fn run(cli: Cli) -> Result<()> {
             out,
             allow_outside,
             poses,
+            mcap,
+            lidar_topic,
+            lwir_topic,
+            baseline_frames,
         } => {
+            let recording = match (mcap, lidar_topic) {
+                (Some(path), Some(lidar_topic)) => Some(eval::fuse_cli::RecordingInput {
+                    path,
+                    lidar_topic,
+                    lwir_topic,
+                    baseline_frames,
+                }),
+                _ => None,
+            };
             let args = eval::fuse_cli::FuseArgs {
                 lidar,
+                recording,
                 baseline,
                 curve,
                 lwir,

@@ -154,6 +154,16 @@ impl SensorsFile {
         }
     }
 
+    /// Only the LIDARs and cameras named (and the stereo pairs of two named cameras): the
+    /// sensors a moving head carries.
+    pub fn restricted_to(mut self, lidars: &[&str], cameras: &[&str]) -> Self {
+        self.lidars.retain(|l| lidars.contains(&l.name.as_str()));
+        self.cameras.retain(|c| cameras.contains(&c.name.as_str()));
+        self.stereo
+            .retain(|s| cameras.contains(&s.left.as_str()) && cameras.contains(&s.right.as_str()));
+        self
+    }
+
     /// The file's text.
     pub fn to_toml(&self) -> Result<String, EvalError> {
         let body = toml::to_string(self).map_err(|e| EvalError::Usage(format!("sensors.toml: {e}")))?;

@@ -41,6 +41,7 @@ fn fusion_matches_or_beats_each_sensor_at_several_densities() {
                 seed: 7,
                 variants: &HALLWAY_SENSORS,
                 keep_figures: false,
+                recorder: None,
             },
         )
         .expect("hallway run");
@@ -120,6 +121,7 @@ fn hallway_is_deterministic_across_thread_counts() {
                     seed: 3,
                     variants: &HALLWAY_SENSORS,
                     keep_figures: false,
+                    recorder: None,
                 },
             )
             .expect("hallway run")

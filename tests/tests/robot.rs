@@ -125,7 +125,7 @@ fn moving_robot_is_deterministic_across_threads() {
         pool.install(|| {
             let mut ch4 = Ch4::builtin().expect("built-in ch4");
             ch4.set_seed(5);
-            run_moving(&ch4, true, 5).expect("quick moving run")
+            run_moving(&ch4, true, 5, None).expect("quick moving run")
         })
     };
     let (a, b) = (run(1), run(2));

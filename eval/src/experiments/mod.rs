@@ -84,6 +84,9 @@ pub struct RunOptions {
     pub shard: Option<(usize, usize)>,
     /// The user's changes to the configuration and scene.
     pub overrides: ConfigOverrides,
+    /// Write the run's frames as an MCAP recording (`<id>/recording.mcap`) with this
+    /// compression (experiments that have frames: [`Experiment::records`]).
+    pub record: Option<crate::recording::Compression>,
 }
 
 impl Default for RunOptions {
@@ -93,6 +96,7 @@ impl Default for RunOptions {
             scale: Scale::Default,
             shard: None,
             overrides: ConfigOverrides::default(),
+            record: None,
         }
     }
 }
@@ -158,6 +162,49 @@ pub trait Experiment: Sync {
     fn scene_keys(&self) -> Option<SceneKeys> {
         None
     }
+    /// Whether it has frames to record with `--mcap` (default: no, and `--mcap` is refused).
+    fn records(&self) -> bool {
+        false
+    }
+}
+
+/// The run's recording (`<id>/recording.mcap` in its staged output), when `--mcap` asked for
+/// one: the scenario's sensors mounted in the world or, with `base_from_world`, on a base.
+pub fn start_recording(
+    options: &RunOptions,
+    out: &ExperimentOutput,
+    scenario: &scenarios::Scenario,
+    base_from_world: Option<nalgebra::Isometry3<f64>>,
+    t_s: f64,
+) -> Result<Option<crate::recording::RigRecorder>, EvalError> {
+    let Some(compression) = options.record else {
+        return Ok(None);
+    };
+    let recorder = crate::recording::Recorder::create(&crate::recording::RecordingOptions {
+        path: out.path("recording.mcap"),
+        compression,
+    })?;
+    let sensors = crate::sensors_file::SensorsFile::of(scenario, t_s);
+    Ok(Some(crate::recording::RigRecorder::new(
+        recorder,
+        sensors,
+        base_from_world,
+        t_s,
+    )?))
+}
+
+/// Finishes a run's recording, saying what it holds.
+pub fn finish_recording(recorder: Option<crate::recording::RigRecorder>, id: &str) -> Result<(), EvalError> {
+    if let Some(rec) = recorder {
+        let summary = rec.finish()?;
+        let messages: u64 = summary.messages.values().sum();
+        eprintln!(
+            "{id}: recording.mcap: {messages} messages on {} topics, {:.1} MB",
+            summary.messages.len(),
+            summary.bytes as f64 / 1e6
+        );
+    }
+    Ok(())
 }
 
 static APPA_SMOKE: AppASmokeExperiment = AppASmokeExperiment;
@@ -233,6 +280,14 @@ pub fn run_into(
             "--shard {k}/{n}: {} has no jobs to shard (sweeps that do: {})",
             experiment.id(),
             sweeps.join(", ")
+        )));
+    }
+    if options.record.is_some() && !experiment.records() {
+        let recording: Vec<&str> = all().iter().filter(|e| e.records()).map(|e| e.id()).collect();
+        return Err(EvalError::Usage(format!(
+            "--mcap: {} has no frames to record (experiments that do: {})",
+            experiment.id(),
+            recording.join(", ")
         )));
     }
     let o = &options.overrides;

@@ -19,6 +19,8 @@ use crate::harness::{
     score_states,
 };
 use crate::output::ExperimentOutput;
+use crate::recording::{Recorder, RecordingOptions, RigRecorder, beams_per_layer};
+use crate::sensors_file::SensorsFile;
 use pipeline::PointCloud;
 use pipeline::fusion::{
     EvidenceMap, Fusion, FusionSpace, LevelSpec, OutlierFilter, StateMap, ThresholdCurve, Variant,
@@ -194,7 +196,16 @@ fn accumulate(
 }
 
 /// Runs the moving robot through the hallway test of `ch4`.
-pub fn run_moving(ch4: &Ch4, quick: bool, seed: u64) -> Result<MovingRun, EvalError> {
+/// With `record`, the traversal goes into an MCAP recording: `/tf` (the base's true pose at
+/// every physics step), `/tf_static` (the head on `base_link`), each frame's cloud as the
+/// driver reports it (LIDAR frame, beam times), the LWIR pair and its cloud, the accumulated
+/// true-pose maps (LIDAR-only and fused, with their masses) and the truth seen so far.
+pub fn run_moving(
+    ch4: &Ch4,
+    quick: bool,
+    seed: u64,
+    record: Option<&RecordingOptions>,
+) -> Result<MovingRun, EvalError> {
     let mut stages = Stages::new();
     let h = &ch4.config.hallway;
     let Some(r) = &ch4.config.robot else {
@@ -217,6 +228,20 @@ pub fn run_moving(ch4: &Ch4, quick: bool, seed: u64) -> Result<MovingRun, EvalEr
     let believed = odometry(truth_path, &odometry_model(r), seed);
     let true_poses = truth_path.to_pose_stream()?;
     let believed_poses: PoseStream = believed.to_pose_stream()?;
+    let mut recorder = match record {
+        Some(o) => {
+            let sensors = SensorsFile::of(scenario, spec.t_start_s)
+                .restricted_to(&[&lidar.name], &[&pair.left.name, &pair.right.name]);
+            let base_from_world = start.to_isometry().inverse();
+            Some(RigRecorder::new(
+                Recorder::create(o)?,
+                sensors,
+                Some(base_from_world),
+                spec.t_start_s,
+            )?)
+        }
+        None => None,
+    };
 
     // 2. The separation curve from the hallway's clear frames (the stationary rig), the fixed
     // fusion space, and the stationary head's truth.
@@ -260,6 +285,19 @@ pub fn run_moving(ch4: &Ch4, quick: bool, seed: u64) -> Result<MovingRun, EvalEr
         let moving_lwir: LwirFrame = stages.time("lwir simulation + preprocessing", || {
             head.lwir(truth_path, t_mid, number)
         })?;
+        if let Some(rec) = recorder.as_mut() {
+            for (t, world_from_base) in truth_path
+                .samples
+                .iter()
+                .filter(|(t, _)| *t >= t0 && *t < t0 + r.frame_s)
+            {
+                rec.base_pose(*t, &world_from_base.to_isometry())?;
+            }
+            rec.lidar(&lidar.name, &cloud_in_base, t0, beams_per_layer(&lidar.model))?;
+            rec.camera_counts(&pair.left.name, &moving_lwir.raw_left, t_mid)?;
+            rec.camera_counts(&pair.right.name, &moving_lwir.raw_right, t_mid)?;
+            rec.stereo(&pair.name, &moving_lwir.cloud, t_mid)?;
+        }
         let fixed_lwir = stages.time("lwir simulation + preprocessing", || {
             stationary_head.frame(world, t_mid, number)
         })?;
@@ -314,6 +352,21 @@ pub fn run_moving(ch4: &Ch4, quick: bool, seed: u64) -> Result<MovingRun, EvalEr
             )
         });
         union(&mut truth_moving, &seen);
+        if let Some(rec) = recorder.as_mut() {
+            let t_end_frame = t0 + r.frame_s;
+            for (sensor, e) in SENSORS.iter().zip(&acc[1]) {
+                if let Some(e) = e {
+                    rec.map(
+                        sensor,
+                        &space,
+                        &e.states(&fusion.thresholds),
+                        Some(e),
+                        t_end_frame,
+                    )?;
+                }
+            }
+            rec.truth(&space, &truth_moving, t_end_frame)?;
+        }
         let moving_truth = &truth_moving;
         stages.time("scoring", || {
             for (v, view) in VIEWS.iter().enumerate() {
@@ -338,6 +391,7 @@ pub fn run_moving(ch4: &Ch4, quick: bool, seed: u64) -> Result<MovingRun, EvalEr
         bar.inc(1);
     }
     bar.finish_and_clear();
+    crate::experiments::finish_recording(recorder, "moving-robot")?;
     let maps = VIEWS
         .iter()
         .zip(&acc)
@@ -398,12 +452,20 @@ impl Experiment for MovingRobotExperiment {
         Some(super::ch4::HALLWAY_SCENE)
     }
 
+    fn records(&self) -> bool {
+        true
+    }
+
     fn run(&self, options: &RunOptions, out: &mut ExperimentOutput) -> Result<(), EvalError> {
         let started = Instant::now();
         let (text, file) = options.config_text(self)?;
         let mut ch4 = Ch4::from_toml(&text, &file)?;
         ch4.set_seed(options.seed);
-        let run = run_moving(&ch4, options.scale == Scale::Quick, options.seed)?;
+        let record = options.record.map(|compression| RecordingOptions {
+            path: out.path("recording.mcap"),
+            compression,
+        });
+        let run = run_moving(&ch4, options.scale == Scale::Quick, options.seed, record.as_ref())?;
         let t = Instant::now();
         write_trajectory(&run, &ch4, out)?;
         write_scores_over_time(&run, out)?;

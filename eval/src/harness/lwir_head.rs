@@ -32,6 +32,8 @@ pub struct LwirFrame {
     pub valid: usize,
     /// The left camera's raw counts (figure 62).
     pub raw_left: pipeline::Image<f32>,
+    /// The right camera's raw counts (before alignment).
+    pub raw_right: pipeline::Image<f32>,
     /// The left image after undistortion and filtering (figure 77).
     pub filtered_left: pipeline::Image<f32>,
 }
@@ -123,6 +125,7 @@ impl<'a> LwirHead<'a> {
             cloud,
             valid,
             raw_left: raw_l,
+            raw_right: raw_r,
             filtered_left: fl,
         })
     }

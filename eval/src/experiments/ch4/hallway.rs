@@ -18,9 +18,11 @@ use crate::fusion_view::{
 };
 use crate::harness::{FramePipeline, LwirHead, MapRequest, MapScore, PipelineSpec, Stages, clear_curve_of};
 use crate::output::ExperimentOutput;
+use crate::recording::{RigRecorder, beams_per_layer};
 use pipeline::fusion::{Fusion, StateMap, ThresholdCurve, Variant, VoxelState};
 use pipeline::{PointCloud, ReturnLabel};
 use scenarios::experiments::Ch4;
+use std::cell::RefCell;
 use std::time::Instant;
 
 /// The `ch4-hallway` experiment.
@@ -44,6 +46,9 @@ pub struct HallwayOptions<'a> {
     pub variants: &'a [(&'a str, Variant)],
     /// Keep what the figures need (maps at the view and slice frames, point samples).
     pub keep_figures: bool,
+    /// Record every frame (LIDAR cloud with its separation; at fused frames the LWIR pair, its
+    /// cloud, the maps; the truth once) into this recording.
+    pub recorder: Option<&'a RefCell<RigRecorder>>,
 }
 
 /// One LIDAR frame's separation.
@@ -155,7 +160,7 @@ pub fn run_hallway(ch4: &Ch4, options: &HallwayOptions) -> Result<HallwayRun, Ev
     let scenario = &ch4.hallway;
     let world = &scenario.world;
     let mut stages = Stages::new();
-    let lidar = find_lidar(scenario, &h.lidar, "hallway.lidar")?;
+    let lidar_device = find_lidar(scenario, &h.lidar, "hallway.lidar")?;
     let pair = find_pair(scenario, &h.stereo, "hallway.stereo")?;
     let frames = options.frames.clamp(1, h.frames);
 
@@ -174,7 +179,7 @@ pub fn run_hallway(ch4: &Ch4, options: &HallwayOptions) -> Result<HallwayRun, Ev
     let frame_pipeline = FramePipeline::new(
         PipelineSpec {
             world,
-            lidar,
+            lidar: lidar_device,
             head: Some(head),
             curve,
             fusion: &ch4.config.fusion,
@@ -233,6 +238,15 @@ pub fn run_hallway(ch4: &Ch4, options: &HallwayOptions) -> Result<HallwayRun, Ev
             None => frame_pipeline.lidar(&frame, &mut stages),
         };
         let (cloud, sep) = (&lidar.cloud, &lidar.separation);
+        // Frames without a stereo pair are recorded here; fused ones after the pipeline.
+        if let (Some(rec), None) = (options.recorder, frame.lwir_t_s) {
+            rec.borrow_mut().lidar(
+                &lidar_device.name,
+                cloud,
+                frame.lidar_t0_s,
+                beams_per_layer(&lidar_device.model),
+            )?;
+        }
         out_frames.push(HallwayFrame {
             frame: k,
             t0_s: frame.lidar_t0_s,
@@ -272,6 +286,17 @@ pub fn run_hallway(ch4: &Ch4, options: &HallwayOptions) -> Result<HallwayRun, Ev
         }
         if frame.lwir_t_s.is_some() {
             let result = frame_pipeline.complete(lidar, &frame, &maps, &mut accumulated, &mut stages)?;
+            if let Some(rec) = options.recorder {
+                let mut rec = rec.borrow_mut();
+                if fused_frames.is_empty() {
+                    rec.truth(
+                        &frame_pipeline.fusion.space,
+                        &frame_pipeline.truth,
+                        frame.lidar_t0_s,
+                    )?;
+                }
+                rec.pipeline_frame(lidar_device, pair, &frame, &result, &frame_pipeline.fusion.space)?;
+            }
             let keep = options.keep_figures && keep_maps.contains(&k);
             let lwir = result.lwir;
             fused_frames.push(FusedFrame {
@@ -370,6 +395,10 @@ impl Experiment for Ch4HallwayExperiment {
         Some(super::HALLWAY_SCENE)
     }
 
+    fn records(&self) -> bool {
+        true
+    }
+
     fn run(&self, options: &RunOptions, out: &mut ExperimentOutput) -> Result<(), EvalError> {
         let (text, file) = options.config_text(self)?;
         let mut ch4 = Ch4::from_toml(&text, &file)?;
@@ -380,6 +409,8 @@ impl Experiment for Ch4HallwayExperiment {
             _ => h.frames,
         };
         let started = Instant::now();
+        let recorder =
+            crate::experiments::start_recording(options, out, &ch4.hallway, None, 0.0)?.map(RefCell::new);
         let run = run_hallway(
             &ch4,
             &HallwayOptions {
@@ -387,8 +418,10 @@ impl Experiment for Ch4HallwayExperiment {
                 seed: options.seed,
                 variants: &HALLWAY_SENSORS,
                 keep_figures: true,
+                recorder: recorder.as_ref(),
             },
         )?;
+        crate::experiments::finish_recording(recorder.map(RefCell::into_inner), self.id())?;
         let t = Instant::now();
         write_hallway(&ch4, &run, options.seed, out)?;
         let mut timings = run.timings.clone();

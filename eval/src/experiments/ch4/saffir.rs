@@ -40,6 +40,10 @@ impl Experiment for Ch4SaffirExperiment {
         Some("ch4")
     }
 
+    fn records(&self) -> bool {
+        true
+    }
+
     fn scene_keys(&self) -> Option<crate::experiments::SceneKeys> {
         Some(crate::experiments::SceneKeys {
             scenario: "saffir.scenario",
@@ -103,6 +107,11 @@ impl Experiment for Ch4SaffirExperiment {
             MapRequest::variant("fused", Variant::Ds),
         ];
         let result = frame_pipeline.run(&frame, &requests, &mut None, &mut stages)?;
+        if let Some(mut rec) = crate::experiments::start_recording(options, out, scenario, None, c.time_s)? {
+            rec.truth(&frame_pipeline.fusion.space, &frame_pipeline.truth, c.time_s)?;
+            rec.pipeline_frame(lidar, pair, &frame, &result, &frame_pipeline.fusion.space)?;
+            crate::experiments::finish_recording(Some(rec), self.id())?;
+        }
         let cloud = &result.lidar.cloud;
         let smoke_pct = smoke_percentage(cloud, &result.lidar.separation);
         let Some(lwir) = &result.lwir else {

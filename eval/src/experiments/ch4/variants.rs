@@ -50,6 +50,7 @@ impl Experiment for FusionVariantsExperiment {
                 seed: options.seed,
                 variants: &variants,
                 keep_figures: false,
+                recorder: None,
             },
         )?;
         let t = Instant::now();
