@@ -524,19 +524,7 @@ pub fn run_fuse_recording(args: &FuseArgs, input: &RecordingInput) -> Result<Vec
             curve.save(&staging.join("curve.csv"))?;
         }
         // Every frame is fused: move the results into place.
-        let mut written = Vec::new();
-        let entries = std::fs::read_dir(&staging).map_err(|e| EvalError::io(&staging, e))?;
-        let mut names: Vec<_> = entries.filter_map(|e| e.ok().map(|e| e.file_name())).collect();
-        names.sort();
-        for name in names {
-            let to = args.out.join(&name);
-            if to.is_dir() {
-                std::fs::remove_dir_all(&to).map_err(|e| EvalError::io(&to, e))?;
-            }
-            std::fs::rename(staging.join(&name), &to).map_err(|e| EvalError::io(&to, e))?;
-            written.push(to);
-        }
-        Ok(written)
+        crate::output::move_staged_into(&staging, &args.out)
     })();
     let _ = std::fs::remove_dir_all(&staging);
     outcome

@@ -43,6 +43,24 @@ pub fn atomic_write(
     }
 }
 
+/// Moves every entry of `staging` into `out` (in name order), replacing a folder of the same
+/// name (a previous run's frame folder); the paths moved to.
+pub fn move_staged_into(staging: &Path, out: &Path) -> Result<Vec<PathBuf>, EvalError> {
+    let entries = std::fs::read_dir(staging).map_err(|e| EvalError::io(staging, e))?;
+    let mut names: Vec<_> = entries.filter_map(|e| e.ok().map(|e| e.file_name())).collect();
+    names.sort();
+    let mut moved = Vec::with_capacity(names.len());
+    for name in names {
+        let to = out.join(&name);
+        if to.is_dir() {
+            std::fs::remove_dir_all(&to).map_err(|e| EvalError::io(&to, e))?;
+        }
+        std::fs::rename(staging.join(&name), &to).map_err(|e| EvalError::io(&to, e))?;
+        moved.push(to);
+    }
+    Ok(moved)
+}
+
 /// The folder an experiment writes into while it runs.
 pub struct ExperimentOutput {
     id: String,

@@ -411,21 +411,7 @@ pub fn run_stereo_recording(args: &StereoArgs, input: &StereoRecording) -> Resul
         }
         let table = staging.join("frames.csv");
         std::fs::write(&table, rows).map_err(|e| EvalError::io(&table, e))?;
-        let mut names: Vec<_> = std::fs::read_dir(&staging)
-            .map_err(|e| EvalError::io(&staging, e))?
-            .filter_map(|e| e.ok().map(|e| e.file_name()))
-            .collect();
-        names.sort();
-        let mut written = Vec::new();
-        for name in names {
-            let to = args.out.join(&name);
-            if to.is_dir() {
-                std::fs::remove_dir_all(&to).map_err(|e| EvalError::io(&to, e))?;
-            }
-            std::fs::rename(staging.join(&name), &to).map_err(|e| EvalError::io(&to, e))?;
-            written.push(to);
-        }
-        Ok(written)
+        crate::output::move_staged_into(&staging, &args.out)
     })();
     let _ = std::fs::remove_dir_all(&staging);
     outcome

@@ -256,6 +256,14 @@ fn recorded_runs_go_back_through_fuse_and_stereo() {
     ]);
     assert!(o.status.success(), "{}", text(&o));
     let hall_rec = hall.join("ch4-hallway/recording.mcap");
+    // The stationary hallway's maps carry their masses.
+    let maps = RecordingReader::open(&hall_rec)
+        .expect("open")
+        .messages::<ros2::PointCloud2>("/map/fused")
+        .expect("maps");
+    assert_eq!(maps.len(), 2);
+    let names: Vec<&str> = maps[0].1.fields.iter().map(|f| f.name.0.as_str()).collect();
+    assert!(names.ends_with(&["m_occupied", "m_free"]), "{names:?}");
     let o = smokebench(&[
         "fuse",
         "--mcap",

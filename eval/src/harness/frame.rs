@@ -116,6 +116,9 @@ pub struct FrameResult {
     pub lwir: Option<LwirFrame>,
     /// The maps asked for, by name.
     pub maps: Vec<(String, StateMap)>,
+    /// Each map's masses (none for `bayes`), when the pipeline keeps them
+    /// ([`FramePipeline::with_masses`]); empty otherwise.
+    pub masses: Vec<Option<pipeline::fusion::EvidenceMap>>,
     /// Every map's scores per state and region.
     pub scores: Vec<MapScore>,
 }
@@ -149,6 +152,7 @@ pub struct FramePipeline<'a> {
     pub baseline: Option<StateMap>,
     regions: Regions,
     seed: u64,
+    keep_masses: bool,
 }
 
 /// How a frame pipeline is built.
@@ -199,7 +203,14 @@ impl<'a> FramePipeline<'a> {
             baseline: None,
             regions: spec.regions,
             seed: spec.seed,
+            keep_masses: false,
         })
+    }
+
+    /// The pipeline keeping each map's masses in [`FrameResult::masses`] (for recordings).
+    pub fn with_masses(mut self, keep: bool) -> Self {
+        self.keep_masses = keep;
+        self
     }
 
     /// The pipeline with the seed's baseline: the LIDAR-only states of `clear`, a clear cloud
@@ -283,7 +294,11 @@ impl<'a> FramePipeline<'a> {
             _ => None,
         };
         let mut lwir = lwir;
-        let made = stages.time("fusion", || -> Result<Vec<(String, StateMap)>, EvalError> {
+        type Made = (
+            Vec<(String, StateMap)>,
+            Vec<Option<pipeline::fusion::EvidenceMap>>,
+        );
+        let (made, masses) = stages.time("fusion", || -> Result<Made, EvalError> {
             let cloud = &lidar.cloud;
             // The LWIR cloud moves into the fusion's frame and back out of it (no copy).
             let mut input = pipeline::fusion::Frame {
@@ -295,26 +310,38 @@ impl<'a> FramePipeline<'a> {
             };
             let ff = FrameFusion::new(&self.fusion, &input);
             let mut out = Vec::with_capacity(maps.len());
+            let mut masses = Vec::new();
             for m in maps {
-                let states = match m.kind {
-                    MapKind::Variant(v) => ff.fuse(v, accumulated)?.states,
+                let (states, evidence) = match m.kind {
+                    MapKind::Variant(v) => {
+                        let fused = ff.fuse(v, accumulated)?;
+                        (fused.states, fused.evidence.filter(|_| self.keep_masses))
+                    }
                     MapKind::LidarWithoutSeparation => {
-                        ff.lidar_without_separation().0.states(&self.fusion.thresholds)
+                        let e = &ff.lidar_without_separation().0;
+                        (
+                            e.states(&self.fusion.thresholds),
+                            self.keep_masses.then(|| e.clone()),
+                        )
                     }
                 };
                 out.push((m.name.clone(), states));
+                if self.keep_masses {
+                    masses.push(evidence);
+                }
             }
             drop(ff);
             if let (Some(l), Some(c)) = (lwir.as_mut(), input.lwir.take()) {
                 l.cloud = c;
             }
-            Ok(out)
+            Ok((out, masses))
         })?;
         let scores = stages.time("scoring", || self.score_maps(&made));
         Ok(FrameResult {
             lidar,
             lwir,
             maps: made,
+            masses,
             scores,
         })
     }

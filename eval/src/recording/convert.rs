@@ -215,18 +215,28 @@ pub fn voxel_map(
     )
 }
 
-/// A 16-bit image (`mono16`, little-endian) in the camera's optical frame.
-pub fn image_mono16(image: &pipeline::Image<u16>, stamp_s: f64, frame_id: &str) -> Image {
-    let data = image.as_slice().iter().flat_map(|v| v.to_le_bytes()).collect();
+/// An image message of `encoding` whose pixels take `bytes` bytes each, little-endian.
+fn image_message<T: Copy, const N: usize>(
+    image: &pipeline::Image<T>,
+    encoding: &str,
+    bytes: impl Fn(T) -> [u8; N],
+    stamp_s: f64,
+    frame_id: &str,
+) -> Image {
     Image {
         header: Header::at(stamp_s, frame_id),
         height: image.height() as u32,
         width: image.width() as u32,
-        encoding: "mono16".into(),
+        encoding: encoding.into(),
         is_bigendian: 0,
-        step: 2 * image.width() as u32,
-        data: RosBytes(data),
+        step: (N * image.width()) as u32,
+        data: RosBytes(image.as_slice().iter().flat_map(|v| bytes(*v)).collect()),
     }
+}
+
+/// A 16-bit image (`mono16`, little-endian) in the camera's optical frame.
+pub fn image_mono16(image: &pipeline::Image<u16>, stamp_s: f64, frame_id: &str) -> Image {
+    image_message(image, "mono16", u16::to_le_bytes, stamp_s, frame_id)
 }
 
 /// Raw counts held as floats (whole numbers within 0..65535) as a `mono16` image.
@@ -240,29 +250,12 @@ pub fn counts_mono16(counts: &pipeline::Image<f32>, stamp_s: f64, frame_id: &str
 
 /// An 8-bit image (`mono8`).
 pub fn image_mono8(image: &pipeline::Image<u8>, stamp_s: f64, frame_id: &str) -> Image {
-    Image {
-        header: Header::at(stamp_s, frame_id),
-        height: image.height() as u32,
-        width: image.width() as u32,
-        encoding: "mono8".into(),
-        is_bigendian: 0,
-        step: image.width() as u32,
-        data: RosBytes(image.as_slice().to_vec()),
-    }
+    image_message(image, "mono8", |v| [v], stamp_s, frame_id)
 }
 
 /// A float image (`32FC1`, little-endian; depth in metres, invalid as +inf).
 pub fn image_32fc1(image: &pipeline::Image<f32>, stamp_s: f64, frame_id: &str) -> Image {
-    let data = image.as_slice().iter().flat_map(|v| v.to_le_bytes()).collect();
-    Image {
-        header: Header::at(stamp_s, frame_id),
-        height: image.height() as u32,
-        width: image.width() as u32,
-        encoding: "32FC1".into(),
-        is_bigendian: 0,
-        step: 4 * image.width() as u32,
-        data: RosBytes(data),
-    }
+    image_message(image, "32FC1", f32::to_le_bytes, stamp_s, frame_id)
 }
 
 /// The camera's `CameraInfo` (`plumb_bob`: the seed's radial k1, k2 of normalised coordinates,

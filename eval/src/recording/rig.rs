@@ -217,7 +217,7 @@ impl RigRecorder {
 
     /// One frame of the frame pipeline: the LIDAR cloud at its start, the LWIR pair's raw
     /// counts and its cloud at exposure (when the frame had one), and every map at the frame's
-    /// end.
+    /// end (with its masses when the pipeline kept them).
     pub fn pipeline_frame(
         &mut self,
         lidar: &sim::lidar::Lidar,
@@ -238,8 +238,9 @@ impl RigRecorder {
             self.stereo(&pair.name, &l.cloud, t)?;
         }
         let t_map = frame.lidar_t0_s + frame.lidar_duration_s;
-        for (name, map) in &result.maps {
-            self.map(name, space, map, None, t_map)?;
+        for (k, (name, map)) in result.maps.iter().enumerate() {
+            let masses = result.masses.get(k).and_then(Option::as_ref);
+            self.map(name, space, map, masses, t_map)?;
         }
         Ok(())
     }

@@ -192,7 +192,9 @@ pub fn run_hallway(ch4: &Ch4, options: &HallwayOptions) -> Result<HallwayRun, Ev
         &mut stages,
     )?;
     let union_sep = frame_pipeline.separate(union, &mut stages);
-    let frame_pipeline = frame_pipeline.with_baseline(&union_sep, &mut stages)?;
+    let frame_pipeline = frame_pipeline
+        .with_baseline(&union_sep, &mut stages)?
+        .with_masses(options.recorder.is_some());
     let mut intensity = Vec::new();
     let mut removal_baseline = Vec::new();
     if options.keep_figures {

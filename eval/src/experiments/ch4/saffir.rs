@@ -88,7 +88,8 @@ impl Experiment for Ch4SaffirExperiment {
             },
             lidar.origin_in_world().to_array(),
             &mut stages,
-        )?;
+        )?
+        .with_masses(options.record.is_some());
 
         // 2. One 5-s cloud and one pair with the fire established, through the pipeline.
         let frame = Frame {
