@@ -221,12 +221,7 @@ fn recorded_runs_go_back_through_fuse_and_stereo() {
     assert!(o.status.success(), "{}", text(&o));
     let rec = out.join("moving-robot/recording.mcap");
     let reader = RecordingReader::open(&rec).expect("open");
-    let topics: Vec<String> = reader
-        .topics()
-        .expect("topics")
-        .into_iter()
-        .map(|t| t.topic)
-        .collect();
+    let topics: Vec<String> = reader.topics().iter().map(|t| t.topic.clone()).collect();
     for t in [
         "/tf",
         "/tf_static",

@@ -15,6 +15,7 @@ pub const MAX_RECORDING_BYTES: u64 = 1 << 30;
 pub struct RecordingReader {
     path: PathBuf,
     bytes: Vec<u8>,
+    topics: Vec<TopicInfo>,
 }
 
 /// A topic of a recording.
@@ -41,11 +42,31 @@ impl RecordingReader {
             ));
         }
         let bytes = std::fs::read(path).map_err(|e| EvalError::io(path, e))?;
-        let reader = Self {
+        let mut reader = Self {
             path: path.to_path_buf(),
             bytes,
+            topics: Vec::new(),
         };
-        reader.for_each_raw(|_, _, _, _| Ok(()))?;
+        // One walk over every message: a corrupt file fails here, and the topics are listed.
+        let mut topics: BTreeMap<String, TopicInfo> = BTreeMap::new();
+        let stream = mcap::MessageStream::new(&reader.bytes).map_err(|e| EvalError::io(path, e))?;
+        for message in stream {
+            let m = message.map_err(|e| EvalError::io(path, e))?;
+            let entry = topics
+                .entry(m.channel.topic.clone())
+                .or_insert_with(|| TopicInfo {
+                    topic: m.channel.topic.clone(),
+                    schema: m
+                        .channel
+                        .schema
+                        .as_ref()
+                        .map_or(String::new(), |s| s.name.clone()),
+                    encoding: m.channel.message_encoding.clone(),
+                    messages: 0,
+                });
+            entry.messages += 1;
+        }
+        reader.topics = topics.into_values().collect();
         Ok(reader)
     }
 
@@ -72,26 +93,13 @@ impl RecordingReader {
     }
 
     /// The topics with their schema and message counts, by name.
-    pub fn topics(&self) -> Result<Vec<TopicInfo>, EvalError> {
-        let mut topics: BTreeMap<String, TopicInfo> = BTreeMap::new();
-        let stream = mcap::MessageStream::new(&self.bytes).map_err(|e| EvalError::io(&self.path, e))?;
-        for message in stream {
-            let m = message.map_err(|e| EvalError::io(&self.path, e))?;
-            let entry = topics
-                .entry(m.channel.topic.clone())
-                .or_insert_with(|| TopicInfo {
-                    topic: m.channel.topic.clone(),
-                    schema: m
-                        .channel
-                        .schema
-                        .as_ref()
-                        .map_or(String::new(), |s| s.name.clone()),
-                    encoding: m.channel.message_encoding.clone(),
-                    messages: 0,
-                });
-            entry.messages += 1;
-        }
-        Ok(topics.into_values().collect())
+    pub fn topics(&self) -> &[TopicInfo] {
+        &self.topics
+    }
+
+    /// Whether the recording has messages on `topic`.
+    pub fn has(&self, topic: &str) -> bool {
+        self.topics.iter().any(|t| t.topic == topic)
     }
 
     /// The encoded messages on `topic` (checked to be of type `M`), in log-time order (file
@@ -118,8 +126,8 @@ impl RecordingReader {
         }
         if found.is_empty() {
             let names: Vec<String> = self
-                .topics()?
-                .into_iter()
+                .topics
+                .iter()
                 .map(|t| format!("{} ({})", t.topic, t.schema))
                 .collect();
             return Err(EvalError::io(
@@ -164,8 +172,7 @@ impl RecordingReader {
     /// The static transforms (`/tf_static`; none when the topic is absent).
     pub fn static_transforms(&self) -> Result<TfTree, EvalError> {
         let mut tree = TfTree::default();
-        let has = self.topics()?.iter().any(|t| t.topic == "/tf_static");
-        if has {
+        if self.has("/tf_static") {
             self.for_each::<TfMessage>("/tf_static", |_, m| {
                 tree.add(&m, &self.path.display().to_string())
             })?;
@@ -177,7 +184,7 @@ impl RecordingReader {
     /// in stamp order); empty when the topic or the pair is absent.
     pub fn dynamic_poses(&self, parent: &str, child: &str) -> Result<Vec<(f64, Isometry3<f64>)>, EvalError> {
         let mut out = Vec::new();
-        if !self.topics()?.iter().any(|t| t.topic == "/tf") {
+        if !self.has("/tf") {
             return Ok(out);
         }
         self.for_each::<TfMessage>("/tf", |_, m| {
