@@ -151,14 +151,14 @@ pub fn run_fuse(args: &FuseArgs) -> Result<Vec<PathBuf>, EvalError> {
             .unwrap_or_default(),
     };
     let frame = fuse_frame(args, variant, input, curve.as_ref())?;
-    std::fs::create_dir_all(&args.out).map_err(|e| EvalError::io(&args.out, e))?;
-    let mut written = Vec::new();
-    if let (true, Some(curve)) = (fitted, &curve) {
-        let out = args.out.join("curve.csv");
-        curve.save(&out)?;
-        written.push(out);
-    }
-    written.extend(write_fused(args, &frame, &args.out)?);
+    // Staged: a failure while writing leaves nothing new in the output folder.
+    let ((), written) = crate::output::staged_into(&args.out, "fuse", |staging| {
+        if let (true, Some(curve)) = (fitted, &curve) {
+            curve.save(&staging.join("curve.csv"))?;
+        }
+        write_fused(args, &frame, staging)?;
+        Ok(())
+    })?;
     Ok(written)
 }
 
@@ -458,12 +458,7 @@ pub fn run_fuse_recording(args: &FuseArgs, input: &RecordingInput) -> Result<Vec
     );
     let (curve, fitted) = curve_of(args, clear.as_ref().map(|c| (c, clear_name.as_str())))?;
     drop(clear);
-    std::fs::create_dir_all(&args.out).map_err(|e| EvalError::io(&args.out, e))?;
-    let staging = args
-        .out
-        .join(format!(".fuse.partial-{}", crate::output::unique_suffix()));
-    let outcome = (|| -> Result<Vec<PathBuf>, EvalError> {
-        std::fs::create_dir_all(&staging).map_err(|e| EvalError::io(&staging, e))?;
+    let ((), written) = crate::output::staged_into(&args.out, "fuse", |staging| {
         let mut rows = String::from("frame,t_s,lidar_points,lwir_points,occupied_voxels,free_voxels\n");
         let mut frames = Vec::new();
         for k in 0..lidar_raw.len() {
@@ -523,11 +518,9 @@ pub fn run_fuse_recording(args: &FuseArgs, input: &RecordingInput) -> Result<Vec
         if let (true, Some(curve)) = (fitted, &curve) {
             curve.save(&staging.join("curve.csv"))?;
         }
-        // Every frame is fused: move the results into place.
-        crate::output::move_staged_into(&staging, &args.out)
-    })();
-    let _ = std::fs::remove_dir_all(&staging);
-    outcome
+        Ok(())
+    })?;
+    Ok(written)
 }
 
 /// Of the finite `points`, how many lie outside every level of `space`, and how many there are.

@@ -156,13 +156,16 @@ pub fn run_stereo(args: &StereoArgs) -> Result<Vec<PathBuf>, EvalError> {
         )),
         (None, None) => None,
     };
-    std::fs::create_dir_all(&args.out).map_err(|e| EvalError::io(&args.out, e))?;
-    Ok(match_pair(args, left, right, geometry, &args.out)?.files)
+    // Staged: a failure while writing leaves nothing new in the output folder.
+    let (_, written) = crate::output::staged_into(&args.out, "stereo", |staging| {
+        match_pair(args, left, right, geometry, staging)
+    })?;
+    Ok(written)
 }
 
 /// The matching of one (undistorted) pair: align, filter, (Sobel), bi-directional SAD,
 /// (fill-in); writes `disparity.pfm`, `cost.pfm` and, with a geometry (camera, baseline,
-/// `frame_from_camera`), `cloud.ply` into `out`.
+/// `frame_from_camera`), `cloud.ply` into `out`; the counts of what it found.
 fn match_pair(
     args: &StereoArgs,
     left: Image<f32>,
@@ -195,13 +198,11 @@ fn match_pair(
     if let Some((radius, threshold)) = args.fill_in {
         d.disparity = fill_in_diamond(&d.disparity, radius, threshold)?;
     }
-    let mut written = Vec::new();
     for (name, image) in [("disparity.pfm", &d.disparity), ("cost.pfm", &d.cost)] {
         let path = out.join(name);
         atomic_write(&path, |p| {
             pipeline::io::write_pfm(p, image).map_err(EvalError::from)
         })?;
-        written.push(path);
     }
     let mut points = 0;
     if let Some((camera, baseline, frame_from_camera)) = geometry {
@@ -212,10 +213,8 @@ fn match_pair(
         atomic_write(&path, |p| {
             pipeline::io::write_stereo_ply(p, &cloud).map_err(EvalError::from)
         })?;
-        written.push(path);
     }
     Ok(Matched {
-        files: written,
         valid: d.disparity.as_slice().iter().filter(|v| v.is_finite()).count(),
         points,
     })
@@ -223,8 +222,6 @@ fn match_pair(
 
 /// What one matched pair gave.
 struct Matched {
-    /// Files written.
-    files: Vec<PathBuf>,
     /// Valid disparities.
     valid: usize,
     /// Points of the cloud (0 without a geometry).
@@ -347,12 +344,7 @@ pub fn run_stereo_recording(args: &StereoArgs, input: &StereoRecording) -> Resul
         pipeline::calibration::undistort_map(&ml),
         pipeline::calibration::undistort_map(&mr),
     );
-    std::fs::create_dir_all(&args.out).map_err(|e| EvalError::io(&args.out, e))?;
-    let staging = args
-        .out
-        .join(format!(".stereo.partial-{}", crate::output::unique_suffix()));
-    let outcome = (|| -> Result<Vec<PathBuf>, EvalError> {
-        std::fs::create_dir_all(&staging).map_err(|e| EvalError::io(&staging, e))?;
+    let ((), written) = crate::output::staged_into(&args.out, "stereo", |staging| {
         let mut rows = String::from("frame,t_s,valid_disparities,cloud_points\n");
         let mut pairs = 0;
         for (k, (_, data)) in lefts.iter().enumerate() {
@@ -411,10 +403,9 @@ pub fn run_stereo_recording(args: &StereoArgs, input: &StereoRecording) -> Resul
         }
         let table = staging.join("frames.csv");
         std::fs::write(&table, rows).map_err(|e| EvalError::io(&table, e))?;
-        crate::output::move_staged_into(&staging, &args.out)
-    })();
-    let _ = std::fs::remove_dir_all(&staging);
-    outcome
+        Ok(())
+    })?;
+    Ok(written)
 }
 
 /// Runs one filter on one image, in the image's own units; writes PFM.

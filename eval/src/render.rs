@@ -44,6 +44,7 @@ pub fn render_with(
     scenario.set_seed(seed);
     let created = !out_dir.exists();
     std::fs::create_dir_all(out_dir).map_err(|e| EvalError::io(out_dir, e))?;
+    crate::output::clean_stale(out_dir);
     let staging = out_dir.join(format!(".render.partial-{}", crate::output::unique_suffix()));
     let outcome = std::fs::create_dir_all(&staging)
         .map_err(|e| EvalError::io(&staging, e))

@@ -1025,3 +1025,26 @@ fn moving_robot_refuses_bad_robot_settings() {
     }
     std::fs::remove_dir_all(&dir).ok();
 }
+
+/// Property: a run cleans what a killed run left in its results folder: a staging folder of a
+/// dead process is removed, and a result a killed run had set aside between its two renames is
+/// renamed back under its name (issue 22, item 3).
+#[test]
+fn a_run_recovers_what_a_killed_run_left() {
+    let dir = temp_dir("stale-staging");
+    // Above Linux's largest pid (2^22): no such process.
+    let aside = dir.join(".ch4-hallway.old-4194999-0");
+    std::fs::create_dir_all(&aside).unwrap();
+    std::fs::write(aside.join("summary.csv"), "metric,ours,seed,unit,note\n").unwrap();
+    let partial = dir.join(".ch3-feature.partial-4194999-1");
+    std::fs::create_dir_all(&partial).unwrap();
+    std::fs::write(partial.join("half.csv"), "x").unwrap();
+    let o = smokebench(&["run", "ch3-feature", "--quick", "--out", dir.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(!aside.exists() && !partial.exists());
+    assert_eq!(
+        std::fs::read_to_string(dir.join("ch4-hallway/summary.csv")).unwrap(),
+        "metric,ours,seed,unit,note\n"
+    );
+    assert!(dir.join("ch3-feature/summary.csv").is_file());
+}

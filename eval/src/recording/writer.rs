@@ -89,6 +89,7 @@ impl Recorder {
         ));
         if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
             std::fs::create_dir_all(dir).map_err(|e| EvalError::io(dir, e))?;
+            crate::output::clean_stale(dir);
         }
         let file = File::create(&partial).map_err(|e| EvalError::io(&path, e))?;
         let writer = mcap::WriteOptions::new()
