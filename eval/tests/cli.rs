@@ -50,6 +50,17 @@ fn unknown_experiment_and_scenario_fail_cleanly() {
     assert_eq!(o.status.code(), Some(1));
     let o = smokebench(&["render", "no-such-scenario", "--out", dir.to_str().unwrap()]);
     assert_one_line_error(&o, "unknown scenario");
+    // A path says what is wrong with it (issue 22, item 6).
+    let missing = dir.join("missing.toml");
+    let o = smokebench(&[
+        "render",
+        missing.to_str().unwrap(),
+        "--out",
+        dir.to_str().unwrap(),
+    ]);
+    assert_one_line_error(&o, "missing.toml: no such file");
+    let o = smokebench(&["render", dir.to_str().unwrap(), "--out", dir.to_str().unwrap()]);
+    assert_one_line_error(&o, "is a folder, not a scenario file");
     assert!(files_under(&dir).is_empty());
 }
 

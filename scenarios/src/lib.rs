@@ -39,15 +39,19 @@ pub fn load(name_or_path: &str) -> Result<Scenario, ScenarioError> {
     if path.is_file() {
         return load_file(path);
     }
-    Err(ScenarioError::new(
-        name_or_path,
-        None,
-        None,
+    // Say why a path is not a scenario; a bare name is an unknown built-in.
+    let looks_like_path = name_or_path.contains(std::path::MAIN_SEPARATOR) || name_or_path.ends_with(".toml");
+    let why = if path.is_dir() {
+        "is a folder, not a scenario file".to_string()
+    } else if looks_like_path {
+        "no such file".to_string()
+    } else {
         format!(
             "unknown scenario (built-in: {}; or a path to a .toml file)",
             builtin_names().join(", ")
-        ),
-    ))
+        )
+    };
+    Err(ScenarioError::new(name_or_path, None, None, why))
 }
 
 /// Loads a scenario file; relative data paths in it are resolved beside it.

@@ -178,4 +178,21 @@ mod tests {
         assert!(err.contains("box_size") && err.contains("given twice"), "{err}");
         assert!(build("StereoAvgS", &params[..1]).is_ok());
     }
+
+    /// Property: no parameter makes a filter's work unbounded: counts above
+    /// [`params::MAX_COUNT`] and windows above [`params::MAX_WINDOW`] are refused naming the
+    /// bound (issue 22, item 4), while table 6's largest settings are taken.
+    #[test]
+    fn parameters_beyond_the_work_bounds_are_refused() {
+        let one = |k: &str, v: &str| [(k.to_string(), v.to_string())];
+        for (name, key, huge, largest) in [
+            ("StereoNLMeans", "search_area_box_size", "100000", "80"),
+            ("StereoNLMeans", "box_size", "100001", "11"),
+            ("StereoAniDif", "iterations", "1000000000", "200"),
+        ] {
+            let err = build(name, &one(key, huge)).err().expect("refused").to_string();
+            assert!(err.contains(key) && err.contains("must be at most"), "{err}");
+            assert!(build(name, &one(key, largest)).is_ok(), "{name} {key}={largest}");
+        }
+    }
 }

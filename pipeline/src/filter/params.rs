@@ -2,6 +2,13 @@
 
 use crate::PipelineError;
 
+/// Largest count a filter parameter takes (iterations, passes, frames, frequencies): 50 times
+/// the largest of table 6 (200 iterations), so that no parameter makes the work unbounded.
+pub const MAX_COUNT: usize = 10_000;
+
+/// Largest window a filter parameter takes, px (table 6's largest is an 80 px search area).
+pub const MAX_WINDOW: usize = 255;
+
 /// A parameter of a filter, as `smokebench filter --list` shows it.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ParamInfo {
@@ -89,12 +96,25 @@ impl Params {
         Ok(x)
     }
 
-    /// A whole number `>= min`.
+    /// A whole number `>= min` and at most [`MAX_COUNT`] (a count of iterations, passes,
+    /// frames or frequencies: the bound keeps the work finite).
     pub fn usize_min(
         &mut self,
         key: &'static str,
         default: usize,
         min: usize,
+    ) -> Result<usize, PipelineError> {
+        self.usize_in(key, default, min, MAX_COUNT, "table 6's largest count is 200")
+    }
+
+    /// A whole number in `[min, max]`.
+    fn usize_in(
+        &mut self,
+        key: &'static str,
+        default: usize,
+        min: usize,
+        max: usize,
+        why: &str,
     ) -> Result<usize, PipelineError> {
         let x = match self.raw(key) {
             None => default,
@@ -105,12 +125,24 @@ impl Params {
         if x < min {
             return Err(self.invalid(key, &x.to_string(), &format!("must be at least {min}")));
         }
+        if x > max {
+            return Err(self.invalid(
+                key,
+                &x.to_string(),
+                &format!("must be at most {max} (a bound on the work; {why})"),
+            ));
+        }
         Ok(x)
     }
 
-    /// An odd whole number `>= min` (a symmetric window).
+    /// A window size in pixels, `>= min` and at most [`MAX_WINDOW`].
+    pub fn window(&mut self, key: &'static str, default: usize, min: usize) -> Result<usize, PipelineError> {
+        self.usize_in(key, default, min, MAX_WINDOW, "table 6's largest window is 80 px")
+    }
+
+    /// An odd whole number `>= min` and at most [`MAX_WINDOW`] (a symmetric window).
     pub fn odd(&mut self, key: &'static str, default: usize, min: usize) -> Result<usize, PipelineError> {
-        let x = self.usize_min(key, default, min)?;
+        let x = self.window(key, default, min)?;
         if x % 2 == 0 {
             return Err(self.invalid(key, &x.to_string(), "must be odd (a symmetric window)"));
         }

@@ -121,7 +121,7 @@ pub fn build(name: &str, pairs: &[(String, String)]) -> Option<Result<Box<dyn St
         } else {
             Box::new(NlMeans {
                 box_size: p.odd("box_size", 3, 1)?,
-                search_area_box_size: p.usize_min("search_area_box_size", 5, 1)?,
+                search_area_box_size: p.window("search_area_box_size", 5, 1)?,
                 h_parameter: p.f64_in("h_parameter", 11.0, f64::MIN_POSITIVE, f64::MAX)?,
             })
         })

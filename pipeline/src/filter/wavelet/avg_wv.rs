@@ -44,7 +44,7 @@ impl StereoAvgWv {
     /// Reads the parameters of [`INFO`] (unset ones take their defaults) and checks them.
     pub fn from_params(p: &mut Params) -> Result<Self, PipelineError> {
         let f = Self {
-            box_size: p.usize_min("box_size", 4, 1)?,
+            box_size: p.window("box_size", 4, 1)?,
             method: Method::read(p, "mean")?,
             averaging_box_size_in_wavelet_domain: p.odd("averaging_box_size_in_wavelet_domain", 5, 1)?,
         };

@@ -54,7 +54,7 @@ pub const INFO: FilterInfo = FilterInfo {
 impl StereoWienFWv {
     /// Reads the parameters of [`INFO`] (unset ones take their defaults) and checks them.
     pub fn from_params(p: &mut Params) -> Result<Self, PipelineError> {
-        let box_size = p.usize_min("box_size", 4, 1)?;
+        let box_size = p.window("box_size", 4, 1)?;
         let wiener_box_size_in_wavelet_domain = p.odd("wiener_box_size_in_wavelet_domain", 3, 1)?;
         let noise_level = p.f64("noise_level", 10000.0)?;
         // NaN marks "not given" (Params::f64 returns the default unchecked).

@@ -59,7 +59,7 @@ impl StereoWMeanWv {
     /// Reads the parameters of [`INFO`] (unset ones take their defaults) and checks them.
     pub fn from_params(p: &mut Params) -> Result<Self, PipelineError> {
         let f = Self {
-            box_size: p.usize_min("box_size", 4, 1)?,
+            box_size: p.window("box_size", 4, 1)?,
             weighted_averaging_box_size: p.odd("weighted_averaging_box_size", 9, 1)?,
             color_closeness_strength: p.f64_in(
                 "color_closeness_strength",
