@@ -26,6 +26,7 @@ pub mod scorecard;
 pub mod sensors_file;
 pub mod suite;
 pub mod summary;
+pub mod sweep;
 
 pub use error::EvalError;
 pub use experiments::{Experiment, RunOptions, Scale};

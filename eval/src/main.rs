@@ -119,15 +119,77 @@ enum Command {
         #[arg(long, default_value = "zstd")]
         mcap_compression: String,
     },
-    /// Join the result folders of the shards of one sweep (`run ... --shard K/N`) into one
-    /// complete result in DIR/<id>/.
+    /// Join the result folders of the shards of one sweep (`run ... --shard K/N`, `suite ...
+    /// --shard K/N`, or a sweep folder of `smokebench sweep`) into one complete result in
+    /// DIR/<id>/; refused while any shard is missing.
     Merge {
-        /// The shards' result folders (each DIR/<id>/ of a `run --shard`).
+        /// The shards' result folders (each DIR/<id>/ of a `run --shard`), or one sweep folder
+        /// (with its sweep.toml).
         #[arg(required = true)]
         shards: Vec<PathBuf>,
-        /// Results folder.
-        #[arg(long, default_value = "results")]
-        out: PathBuf,
+        /// Results folder (default: results; for a sweep folder, the sweep folder itself).
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Only list the shards that are absent or incomplete and how to resubmit them (exit
+        /// status 3 when any is, 0 when all are complete); merge nothing.
+        #[arg(long)]
+        missing: bool,
+    },
+    /// Write (and with --slurm submit) a sharded workload as a Slurm array job of N tasks
+    /// and a merge job that runs once every task has succeeded: DIR/array.sh, merge.sh,
+    /// submit.sh, sweep.toml; the tasks write DIR/shards/K/ (replicates DIR/seeds/S/).
+    Sweep {
+        /// An experiment with jobs (ch3-filters-object, ch3-filters-boundary, sensitivity),
+        /// a suite (built-in name or SUITE.toml), or with --seeds any experiment; with
+        /// --resubmit, the folder of an earlier sweep.
+        workload: String,
+        /// Tasks of the array job (shards), at most the workload's jobs.
+        #[arg(long, required_unless_present = "resubmit")]
+        tasks: Option<usize>,
+        /// Seed replicates: run the experiment for this many seeds from --seed on (each a
+        /// whole run), split over the tasks; merged into DIR/<id>-seeds/ (mean, sd, range).
+        #[arg(long)]
+        seeds: Option<usize>,
+        /// Experiment seed (replicates: the first seed).
+        #[arg(long, default_value_t = 1)]
+        seed: u64,
+        /// Small and fast (CI scale).
+        #[arg(long, conflicts_with = "full")]
+        quick: bool,
+        /// Everything the seed did (the whole table 6 grid for the ch3 sweeps).
+        #[arg(long)]
+        full: bool,
+        /// Submit through sbatch (the array, then the merge job with --dependency=afterok)
+        /// and print the job ids; without it, only write the scripts.
+        #[arg(long)]
+        slurm: bool,
+        /// Submit again only the tasks of the sweep folder WORKLOAD that are absent or
+        /// incomplete, and a new merge job after them (needs --slurm; scheduler options
+        /// given now replace the sweep's).
+        #[arg(long, requires = "slurm")]
+        resubmit: bool,
+        /// Slurm partition.
+        #[arg(long)]
+        partition: Option<String>,
+        /// Wall-clock limit of each task and of the merge job, HH:MM:SS or D-HH:MM:SS.
+        #[arg(long)]
+        time: Option<String>,
+        /// CPUs of each task (its --threads); default 1.
+        #[arg(long, value_parser = clap::value_parser!(u16).range(1..))]
+        cpus_per_task: Option<u16>,
+        /// Memory of each task, e.g. 2G (default: the cluster's).
+        #[arg(long)]
+        mem: Option<String>,
+        /// Account charged.
+        #[arg(long)]
+        account: Option<String>,
+        /// The sweep folder (default: sweeps/<name>).
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// The smokebench binary the tasks run, as the compute nodes see it (default: this
+        /// one).
+        #[arg(long)]
+        binary: Option<PathBuf>,
     },
     /// Run a density suite (a built-in name or SUITE.toml) into DIR/<name>/: scores.csv,
     /// summary.csv, figures; optionally check it against a golden scores.csv.
@@ -416,6 +478,198 @@ fn parse_constant(s: &str) -> Result<(String, f64), String> {
     Ok((name.trim().to_string(), v))
 }
 
+/// The scheduler options given on the command line (unset: the sweep's or the default).
+struct SlurmGiven {
+    partition: Option<String>,
+    time: Option<String>,
+    cpus_per_task: Option<u16>,
+    mem: Option<String>,
+    account: Option<String>,
+}
+
+impl SlurmGiven {
+    /// `base` with the given options replacing its own.
+    fn over(self, base: eval::sweep::SlurmOptions) -> eval::sweep::SlurmOptions {
+        eval::sweep::SlurmOptions {
+            partition: self.partition.or(base.partition),
+            time: self.time.or(base.time),
+            cpus_per_task: self.cpus_per_task.unwrap_or(base.cpus_per_task),
+            mem: self.mem.or(base.mem),
+            account: self.account.or(base.account),
+        }
+    }
+}
+
+/// `path` made absolute against the current folder (without resolving links).
+fn absolute(path: &std::path::Path) -> Result<PathBuf> {
+    std::path::absolute(path).with_context(|| format!("cannot make {} absolute", path.display()))
+}
+
+/// The binary the tasks run: `--binary`, or this one.
+fn task_binary(binary: Option<PathBuf>) -> Result<PathBuf> {
+    let path = match binary {
+        Some(b) => absolute(&b)?,
+        None => std::env::current_exe().context("cannot find this smokebench binary (give --binary)")?,
+    };
+    if !path.is_file() {
+        anyhow::bail!("--binary {}: no such file", path.display());
+    }
+    Ok(path)
+}
+
+/// The plan of `smokebench sweep WORKLOAD`.
+#[allow(clippy::too_many_arguments)]
+fn sweep_plan(
+    workload: &str,
+    tasks: usize,
+    seeds: Option<usize>,
+    seed: u64,
+    scale: Scale,
+    given: SlurmGiven,
+    out: Option<PathBuf>,
+    binary: Option<PathBuf>,
+    constants: &[(String, f64)],
+) -> Result<eval::sweep::SweepPlan> {
+    use eval::sweep::Workload;
+    let workload = if let Some(seeds) = seeds {
+        Workload::Replicates {
+            id: workload.to_string(),
+            seeds,
+        }
+    } else if experiments::find(workload).is_some() {
+        Workload::Experiment {
+            id: workload.to_string(),
+        }
+    } else if eval::suite::builtin_suites().iter().any(|(n, _)| *n == workload) {
+        Workload::Suite {
+            source: workload.to_string(),
+            name: workload.to_string(),
+        }
+    } else if std::path::Path::new(workload).is_file() {
+        let suite = eval::suite::Suite::load(workload)?;
+        Workload::Suite {
+            source: absolute(std::path::Path::new(workload))?.display().to_string(),
+            name: suite.file.name,
+        }
+    } else {
+        Workload::Experiment {
+            id: workload.to_string(),
+        }
+    };
+    let dir = absolute(&out.unwrap_or_else(|| PathBuf::from("sweeps").join(workload.result_name())))?;
+    let mut plan = eval::sweep::SweepPlan::new(workload, tasks, seed, scale, task_binary(binary)?, dir)?;
+    plan.slurm = given.over(plan.slurm);
+    plan.constants = constants.iter().cloned().collect();
+    plan.check()?;
+    Ok(plan)
+}
+
+/// Writes the sweep's scripts (refusing a folder that holds another sweep's results) and,
+/// with `slurm`, submits it.
+fn run_sweep(plan: &eval::sweep::SweepPlan, slurm: bool) -> Result<()> {
+    let dir = &plan.dir;
+    if dir.join("sweep.toml").is_file() {
+        let old = eval::sweep::SweepPlan::read(dir)?;
+        let same = old.workload == plan.workload
+            && old.tasks == plan.tasks
+            && old.seed == plan.seed
+            && old.scale == plan.scale
+            && old.constants == plan.constants;
+        let has_results = dir.join("shards").exists() || dir.join("seeds").exists();
+        if !same && has_results {
+            anyhow::bail!(
+                "{}: holds a sweep of {} ({} tasks, seed {}, {} scale) with results; choose another --out or remove it",
+                dir.display(),
+                old.workload.result_name(),
+                old.tasks,
+                old.seed,
+                old.scale
+            );
+        }
+    }
+    let written = eval::sweep::write_scripts(plan)?;
+    let units = plan.units()?;
+    eprintln!(
+        "sweep of {} ({} scale, seed {}): {units} {} in {} tasks of {} CPU(s) each; wrote {}",
+        plan.workload.result_name(),
+        plan.scale,
+        plan.seed,
+        plan.unit_name(),
+        plan.tasks,
+        plan.slurm.cpus_per_task,
+        dir.display()
+    );
+    if slurm {
+        let submitted = eval::sweep::submit(plan, None)?;
+        record_submission(plan, &submitted);
+        eprintln!(
+            "submitted array job {} ({} tasks) and merge job {} (after every task succeeds); the merged result will be {}",
+            submitted.array_job,
+            plan.tasks,
+            submitted.merge_job,
+            dir.join(plan.workload.result_name()).display()
+        );
+        println!("array_job={}", submitted.array_job);
+        println!("merge_job={}", submitted.merge_job);
+    } else {
+        for f in written {
+            println!("{}", f.display());
+        }
+        eprintln!(
+            "submit with {} (or smokebench sweep ... --slurm)",
+            dir.join("submit.sh").display()
+        );
+    }
+    Ok(())
+}
+
+/// Appends the job ids to DIR/jobs.log (best effort: the ids are printed anyway).
+fn record_submission(plan: &eval::sweep::SweepPlan, s: &eval::sweep::Submitted) {
+    use std::io::Write as _;
+    let tasks: Vec<String> = s.tasks.iter().map(|k| k.to_string()).collect();
+    if let Ok(mut f) = std::fs::OpenOptions::new()
+        .create(true)
+        .append(true)
+        .open(plan.dir.join("jobs.log"))
+    {
+        let _ = writeln!(
+            f,
+            "array_job={} merge_job={} tasks={}",
+            s.array_job,
+            s.merge_job,
+            tasks.join(",")
+        );
+    }
+}
+
+/// `sweep DIR --resubmit --slurm`: submits the tasks of DIR that are absent or incomplete
+/// and a merge job after them.
+fn run_resubmit(dir: &std::path::Path, given: SlurmGiven, binary: Option<PathBuf>) -> Result<()> {
+    let mut plan = eval::sweep::SweepPlan::read(dir)?;
+    let report = eval::sweep::check_sweep(dir)?;
+    let missing = report.missing_tasks();
+    if missing.is_empty() {
+        eprintln!("{}: nothing to resubmit", report.headline());
+        return Ok(());
+    }
+    plan.slurm = given.over(plan.slurm);
+    if binary.is_some() {
+        plan.binary = task_binary(binary)?;
+    }
+    eval::sweep::write_scripts(&plan)?;
+    let submitted = eval::sweep::submit(&plan, Some(&missing))?;
+    record_submission(&plan, &submitted);
+    eprintln!(
+        "{}; resubmitted them as array job {} and merge job {}",
+        report.headline(),
+        submitted.array_job,
+        submitted.merge_job
+    );
+    println!("array_job={}", submitted.array_job);
+    println!("merge_job={}", submitted.merge_job);
+    Ok(())
+}
+
 fn scale(quick: bool, full: bool) -> Scale {
     if quick {
         Scale::Quick
@@ -458,6 +712,10 @@ fn main() -> ExitCode {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) if e.downcast_ref::<eval::suite::CheckFailed>().is_some() => {
             eprintln!("check failed: {e}");
+            ExitCode::from(3)
+        }
+        Err(e) if e.downcast_ref::<eval::sweep::Incomplete>().is_some() => {
+            eprintln!("incomplete: {e}");
             ExitCode::from(3)
         }
         Err(e) => {
@@ -639,7 +897,24 @@ fn run(cli: Cli) -> Result<()> {
                 }
             }
         }
-        Command::Merge { shards, out } => {
+        Command::Merge { shards, out, missing } => {
+            if missing {
+                let report = eval::sweep::check(&shards)?;
+                print!("{}", report.render());
+                if !report.is_complete() {
+                    return Err(eval::sweep::Incomplete(report.headline()).into());
+                }
+                return Ok(());
+            }
+            if let [dir] = shards.as_slice()
+                && dir.join("sweep.toml").is_file()
+            {
+                let path = eval::sweep::merge(dir, out.as_deref())?;
+                eprintln!("merged the sweep {} into {}", dir.display(), path.display());
+                println!("{}", path.display());
+                return Ok(());
+            }
+            let out = out.unwrap_or_else(|| PathBuf::from("results"));
             let first = shards
                 .first()
                 .map(|d| eval::experiments::run_meta(d))
@@ -652,6 +927,48 @@ fn run(cli: Cli) -> Result<()> {
                 _ => eval::experiments::ch3::merge_sweeps(&shards, &out)?,
             };
             eprintln!("merged {} shards into {}", shards.len(), path.display());
+        }
+        Command::Sweep {
+            workload,
+            tasks,
+            seeds,
+            seed,
+            quick,
+            full,
+            slurm,
+            resubmit,
+            partition,
+            time,
+            cpus_per_task,
+            mem,
+            account,
+            out,
+            binary,
+        } => {
+            let given = SlurmGiven {
+                partition,
+                time,
+                cpus_per_task,
+                mem,
+                account,
+            };
+            if resubmit {
+                run_resubmit(&PathBuf::from(&workload), given, binary)?;
+            } else {
+                let tasks = tasks.context("--tasks is needed")?;
+                let plan = sweep_plan(
+                    &workload,
+                    tasks,
+                    seeds,
+                    seed,
+                    scale(quick, full),
+                    given,
+                    out,
+                    binary,
+                    &cli.constants,
+                )?;
+                run_sweep(&plan, slurm)?;
+            }
         }
         Command::Suite {
             suite,

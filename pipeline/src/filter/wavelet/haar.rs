@@ -181,13 +181,15 @@ impl Haar {
     /// The whole wavelet filter: every level that reaches the output is computed, passed
     /// through `filter(i, j, level)` and added to the reconstruction with its weight. Levels
     /// of weight zero are skipped: filtered or not, they do not change the output, so this
-    /// equals filtering all `N^2` levels and reconstructing. Levels run in parallel.
+    /// equals filtering all `N^2` levels and reconstructing. Levels are filtered in parallel
+    /// and added in level order, so the sum (and the output) is the same for any thread count.
     pub fn filter_levels<F>(&self, image: &Image<f32>, filter: F) -> Image<f32>
     where
         F: Fn(usize, usize, &Image<f32>) -> Image<f32> + Sync,
     {
         let (w, h) = (image.width(), image.height());
-        self.contributing_levels()
+        let parts: Vec<Image<f32>> = self
+            .contributing_levels()
             .into_par_iter()
             .map(|(i, j)| {
                 let mut part = filter(i, j, &self.coefficient_image(image, i, j));
@@ -195,13 +197,12 @@ impl Haar {
                 part.as_mut_slice().iter_mut().for_each(|x| *x *= weight);
                 part
             })
-            .reduce(
-                || Image::filled(w, h, 0.0_f32),
-                |mut a, b| {
-                    accumulate(&mut a, &b, 1.0);
-                    a
-                },
-            )
+            .collect();
+        let mut out = Image::filled(w, h, 0.0_f32);
+        for part in &parts {
+            accumulate(&mut out, part, 1.0);
+        }
+        out
     }
 }
 
@@ -228,6 +229,44 @@ mod tests {
             })
             .collect();
         Image::from_vec(w, h, data).unwrap()
+    }
+
+    /// Property: the wavelet filter's output is bit-identical for 1, 2 and 3 threads (its
+    /// levels are summed in one order whatever the thread count; a parallel reduce would sum
+    /// them in an order that depends on the thread count).
+    #[test]
+    fn same_result_for_any_thread_count() {
+        let img = random(61, 47, 5);
+        for size in [4, 8] {
+            let haar = Haar::new(size).unwrap();
+            let run = |threads: usize| {
+                rayon::ThreadPoolBuilder::new()
+                    .num_threads(threads)
+                    .build()
+                    .unwrap()
+                    .install(|| {
+                        haar.filter_levels(&img, |i, j, level| {
+                            let mut l = level.clone();
+                            let g = 1.0 + 0.37 * (i * size + j) as f32;
+                            l.as_mut_slice()
+                                .iter_mut()
+                                .for_each(|x| *x = *x * g + x.abs().sqrt() * 1.7);
+                            l
+                        })
+                    })
+            };
+            let one = run(1);
+            for threads in [2, 3] {
+                let other = run(threads);
+                assert!(
+                    one.as_slice()
+                        .iter()
+                        .zip(other.as_slice())
+                        .all(|(a, b)| a.to_bits() == b.to_bits()),
+                    "size {size}, {threads} threads"
+                );
+            }
+        }
     }
 
     /// Property: H is orthonormal (H H^T = I), its first row the average, and sizes that are
