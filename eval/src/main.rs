@@ -183,6 +183,9 @@ enum Command {
         /// Account charged.
         #[arg(long)]
         account: Option<String>,
+        /// At most this many tasks of the array run at once (#SBATCH --array=1-N%M).
+        #[arg(long)]
+        max_running: Option<usize>,
         /// The sweep folder (default: sweeps/<name>).
         #[arg(long)]
         out: Option<PathBuf>,
@@ -485,6 +488,7 @@ struct SlurmGiven {
     cpus_per_task: Option<u16>,
     mem: Option<String>,
     account: Option<String>,
+    max_running: Option<usize>,
 }
 
 impl SlurmGiven {
@@ -496,6 +500,7 @@ impl SlurmGiven {
             cpus_per_task: self.cpus_per_task.unwrap_or(base.cpus_per_task),
             mem: self.mem.or(base.mem),
             account: self.account.or(base.account),
+            max_running: self.max_running.or(base.max_running),
         }
     }
 }
@@ -942,6 +947,7 @@ fn run(cli: Cli) -> Result<()> {
             cpus_per_task,
             mem,
             account,
+            max_running,
             out,
             binary,
         } => {
@@ -951,6 +957,7 @@ fn run(cli: Cli) -> Result<()> {
                 cpus_per_task,
                 mem,
                 account,
+                max_running,
             };
             if resubmit {
                 run_resubmit(&PathBuf::from(&workload), given, binary)?;

@@ -205,8 +205,8 @@ fn with_path(bin: &Path, args: &[&str]) -> Output {
 
 /// Property: `sweep --slurm` submits the array, then the merge job with
 /// `--dependency=afterok` on the array's id, and prints both ids; `--resubmit` submits only
-/// the missing tasks (`--array=K,...`) and a merge job after them; the scheduler options
-/// reach the scripts' `#SBATCH` lines.
+/// the missing tasks (`--array=K,...%M` under `--max-running M`) and a merge job after them;
+/// the scheduler options reach the scripts' `#SBATCH` lines.
 #[test]
 fn slurm_submission_chains_the_merge_after_the_array() {
     let dir = temp_dir("sbatch");
@@ -226,6 +226,8 @@ fn slurm_submission_chains_the_merge_after_the_array() {
             "--time",
             "0-00:30:00",
             "--cpus-per-task",
+            "2",
+            "--max-running",
             "2",
             "--out",
             s(&sweep),
@@ -249,7 +251,7 @@ fn slurm_submission_chains_the_merge_after_the_array() {
     );
     let array = std::fs::read_to_string(sweep.join("array.sh")).unwrap();
     for line in [
-        "#SBATCH --array=1-3",
+        "#SBATCH --array=1-3%2",
         "#SBATCH --partition=debug",
         "#SBATCH --time=0-00:30:00",
         "#SBATCH --cpus-per-task=2",
@@ -270,7 +272,7 @@ fn slurm_submission_chains_the_merge_after_the_array() {
     let lines: Vec<&str> = log.lines().collect();
     assert_eq!(
         lines[2],
-        format!("--parsable --array=1,2,3 {}", sweep.join("array.sh").display())
+        format!("--parsable --array=1,2,3%2 {}", sweep.join("array.sh").display())
     );
     assert_eq!(
         lines[3],

@@ -22,6 +22,8 @@ pub struct SlurmOptions {
     pub mem: Option<String>,
     /// The account charged (`#SBATCH --account`).
     pub account: Option<String>,
+    /// At most this many tasks of the array run at once (`--array=1-N%M`).
+    pub max_running: Option<usize>,
 }
 
 impl Default for SlurmOptions {
@@ -32,6 +34,7 @@ impl Default for SlurmOptions {
             cpus_per_task: 1,
             mem: None,
             account: None,
+            max_running: None,
         }
     }
 }
@@ -72,6 +75,9 @@ impl SlurmOptions {
                     "--mem '{m}' is not a Slurm memory size (digits, then K, M, G or T, e.g. 2G)"
                 )));
             }
+        }
+        if self.max_running == Some(0) {
+            return Err(EvalError::Usage("--max-running must be at least 1".into()));
         }
         if self.cpus_per_task == 0 {
             return Err(EvalError::Usage("--cpus-per-task must be at least 1".into()));
@@ -187,11 +193,22 @@ pub fn array_script(plan: &SweepPlan) -> String {
     );
     let _ = writeln!(s, "# The name squeue shows.");
     let _ = writeln!(s, "#SBATCH --job-name=sb-{name}");
-    let _ = writeln!(
-        s,
-        "# One task per shard, K = 1..{n} (resubmit some with sbatch --array=3,7 array.sh)."
-    );
-    let _ = writeln!(s, "#SBATCH --array=1-{n}");
+    match slurm.max_running {
+        Some(m) => {
+            let _ = writeln!(
+                s,
+                "# One task per shard, K = 1..{n}, at most {m} at once (resubmit some with sbatch --array=3,7 array.sh)."
+            );
+            let _ = writeln!(s, "#SBATCH --array=1-{n}%{m}");
+        }
+        None => {
+            let _ = writeln!(
+                s,
+                "# One task per shard, K = 1..{n} (resubmit some with sbatch --array=3,7 array.sh)."
+            );
+            let _ = writeln!(s, "#SBATCH --array=1-{n}");
+        }
+    }
     let _ = writeln!(s, "# Each task's log (%A: the array's job id, %a: the task).");
     let _ = writeln!(s, "#SBATCH --output={dir}/logs/task-%A_%a.out");
     common_headers(&mut s, slurm);
@@ -332,6 +349,7 @@ mod tests {
             cpus_per_task: 2,
             mem: Some("2G".into()),
             account: None,
+            max_running: Some(3),
         };
         let mut p = plan(
             Workload::Experiment {
@@ -362,6 +380,7 @@ mod tests {
             "run ch3-filters-boundary --quick --seed 3 --shard \"$K/4\" --out /scratch/sw/shards/\"$K\""
         ));
         assert!(merge_script(&p).contains("merge /scratch/sw"));
+        assert!(a.contains("#SBATCH --array=1-4%3\n"), "{a}");
     }
 
     /// Property: the replicate script runs, over the tasks, every seed once (checked by
@@ -446,6 +465,13 @@ mod tests {
                 ..d()
             },
             "--cpus-per-task",
+        );
+        bad(
+            SlurmOptions {
+                max_running: Some(0),
+                ..d()
+            },
+            "--max-running",
         );
         assert!(
             SlurmOptions {

@@ -60,7 +60,12 @@ pub fn submit(plan: &SweepPlan, only: Option<&[usize]>) -> Result<Submitted, Eva
     let mut args = Vec::new();
     if only.is_some() {
         let list: Vec<String> = tasks.iter().map(|k| k.to_string()).collect();
-        args.push(format!("--array={}", list.join(",")));
+        let limit = plan
+            .slurm
+            .max_running
+            .map(|m| format!("%{m}"))
+            .unwrap_or_default();
+        args.push(format!("--array={}{limit}", list.join(",")));
     }
     args.push(array_script);
     let array_job = sbatch(&args)?;
