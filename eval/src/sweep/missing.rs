@@ -200,13 +200,7 @@ fn leftovers(parent: &Path, name: &str) -> Vec<String> {
 fn state_of(path: &Path, name: &str, seed: u64, scale: &str, shard: &str) -> ShardState {
     match run_identity(path) {
         Ok((n, s, sc, sh)) => {
-            let expected = (
-                name.to_string(),
-                seed.to_string(),
-                scale.to_string(),
-                shard.to_string(),
-            );
-            if (n.clone(), s.clone(), sc.clone(), sh.clone()) == expected {
+            if n == name && s == seed.to_string() && sc == scale && sh == shard {
                 ShardState::Complete
             } else {
                 ShardState::Incomplete(format!(
@@ -234,18 +228,16 @@ pub fn check_sweep(dir: &Path) -> Result<MissingReport, EvalError> {
     let mut statuses = Vec::new();
     match &plan.workload {
         Workload::Replicates { .. } => {
-            for k in 1..=plan.tasks {
-                for seed in plan.seeds_of_task(k) {
-                    let path = seed_dir(dir, &plan, seed);
-                    statuses.push(ShardStatus {
-                        task: k,
-                        label: format!("seed {seed}"),
-                        state: state_of(&path, &name, seed, &plan.scale, ""),
-                        path,
-                    });
-                }
+            // Seed i of the sweep is run by task i % tasks + 1 (SweepPlan::seeds_of_task).
+            for (i, seed) in plan.all_seeds().into_iter().enumerate() {
+                let path = seed_dir(dir, &plan, seed);
+                statuses.push(ShardStatus {
+                    task: i % plan.tasks + 1,
+                    label: format!("seed {seed}"),
+                    state: state_of(&path, &name, seed, &plan.scale, ""),
+                    path,
+                });
             }
-            statuses.sort_by(|a, b| a.label.len().cmp(&b.label.len()).then(a.label.cmp(&b.label)));
         }
         _ => {
             for k in 1..=plan.tasks {
@@ -432,6 +424,52 @@ mod tests {
         // Merging refuses the partial set and names the shards.
         let e = super::super::merge(&dir, None).unwrap_err().to_string();
         assert!(e.contains("missing or incomplete: 2,3"), "{e}");
+        std::fs::remove_dir_all(&dir).ok();
+    }
+
+    /// Property: in a replicate sweep every seed is listed once, in seed order, under the
+    /// task that runs it (seed i under task i % tasks + 1), and only the tasks of absent
+    /// seeds are to be resubmitted.
+    #[test]
+    fn a_replicate_sweep_lists_its_seeds_under_their_tasks() {
+        let dir = std::env::temp_dir().join(format!("sb-missing-seeds-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        std::fs::create_dir_all(&dir).unwrap();
+        let plan = SweepPlan::new(
+            Workload::Replicates {
+                id: "ch3-alignment".into(),
+                seeds: 5,
+            },
+            2,
+            1,
+            Scale::Quick,
+            "/bin/smokebench".into(),
+            dir.clone(),
+        )
+        .unwrap();
+        plan.write().unwrap();
+        for seed in [1, 2, 4] {
+            let d = seed_dir(&dir, &plan, seed);
+            std::fs::create_dir_all(&d).unwrap();
+            std::fs::write(
+                d.join("run.toml"),
+                format!("experiment = \"ch3-alignment\"\nseed = {seed}\nscale = \"quick\"\nshard = \"\"\n"),
+            )
+            .unwrap();
+        }
+        let r = check_sweep(&dir).unwrap();
+        let labels: Vec<(&str, usize)> = r.statuses.iter().map(|s| (s.label.as_str(), s.task)).collect();
+        assert_eq!(
+            labels,
+            vec![
+                ("seed 1", 1),
+                ("seed 2", 2),
+                ("seed 3", 1),
+                ("seed 4", 2),
+                ("seed 5", 1)
+            ]
+        );
+        assert_eq!(r.missing_tasks(), vec![1]);
         std::fs::remove_dir_all(&dir).ok();
     }
 

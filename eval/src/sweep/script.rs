@@ -286,7 +286,6 @@ pub fn submit_script(plan: &SweepPlan) -> String {
 /// folder and creates `logs/`; the paths written. The folder's path may not hold whitespace
 /// or quotes (`#SBATCH` lines cannot quote them).
 pub fn write_scripts(plan: &SweepPlan) -> Result<Vec<PathBuf>, EvalError> {
-    plan.slurm.check()?;
     plan.check()?;
     let dir_s = dir_text(plan);
     if dir_s.chars().any(|c| c.is_whitespace() || "'\"\\$`%".contains(c)) {
