@@ -41,18 +41,7 @@ pub struct FuseArgs {
     pub out: PathBuf,
 }
 
-/// Parses 16 numbers (comma or space separated) as a row-major 4x4 matrix.
-pub fn parse_matrix(s: &str) -> Result<[[f64; 4]; 4], String> {
-    let v: Vec<f64> = s
-        .split(|c: char| c == ',' || c.is_whitespace())
-        .filter(|t| !t.is_empty())
-        .map(|t| t.parse::<f64>().map_err(|_| format!("'{t}' is not a number")))
-        .collect::<Result<_, _>>()?;
-    if v.len() != 16 {
-        return Err(format!("a 4x4 matrix needs 16 numbers, got {}", v.len()));
-    }
-    Ok(std::array::from_fn(|r| std::array::from_fn(|c| v[4 * r + c])))
-}
+pub use pipeline::fusion::parse_matrix;
 
 /// Parses `a,b` as a height range with a < b.
 pub fn parse_range(s: &str) -> Result<(f64, f64), String> {

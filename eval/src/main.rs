@@ -41,7 +41,7 @@ enum Command {
         #[arg(long, default_value = "results")]
         out: PathBuf,
         /// Experiment seed.
-        #[arg(long, default_value_t = 1)]
+        #[arg(long, allow_negative_numbers = true, default_value_t = 1)]
         seed: u64,
         /// Small and fast (CI scale).
         #[arg(long, conflicts_with = "full")]
@@ -77,7 +77,7 @@ enum Command {
         #[arg(long, default_value = "results")]
         out: PathBuf,
         /// Experiment seed.
-        #[arg(long, default_value_t = 1)]
+        #[arg(long, allow_negative_numbers = true, default_value_t = 1)]
         seed: u64,
         /// Small and fast (CI scale).
         #[arg(long, conflicts_with = "full")]
@@ -91,13 +91,13 @@ enum Command {
         /// Built-in scenario name or path to a scenario TOML file.
         scenario: String,
         /// Scenario time, s.
-        #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
+        #[arg(long, default_value_t = 0.0, allow_negative_numbers = true, value_parser = parse_finite)]
         time: f64,
         /// Output folder.
         #[arg(long, default_value = "render")]
         out: PathBuf,
         /// Seed of the sensor noise and the smoke's turbulence.
-        #[arg(long, default_value_t = 1)]
+        #[arg(long, allow_negative_numbers = true, default_value_t = 1)]
         seed: u64,
         /// Also write every LWIR camera's raw counts undistorted (PFM).
         #[arg(long, conflicts_with = "mcap")]
@@ -107,13 +107,13 @@ enum Command {
         #[arg(long)]
         mcap: Option<PathBuf>,
         /// First frame of the recording, s (default: --time).
-        #[arg(long, requires = "mcap", allow_negative_numbers = true)]
+        #[arg(long, requires = "mcap", allow_negative_numbers = true, value_parser = parse_finite)]
         from: Option<f64>,
         /// Last frame of the recording at most, s (default: the first).
-        #[arg(long, requires = "mcap", allow_negative_numbers = true)]
+        #[arg(long, requires = "mcap", allow_negative_numbers = true, value_parser = parse_finite)]
         to: Option<f64>,
         /// Time between frames of the recording, s (each LIDAR cloud covers one step).
-        #[arg(long, requires = "mcap", default_value_t = 1.0, allow_negative_numbers = true)]
+        #[arg(long, requires = "mcap", default_value_t = 1.0, allow_negative_numbers = true, value_parser = parse_finite)]
         step: f64,
         /// Chunk compression of the recording: zstd, lz4 or none.
         #[arg(long, default_value = "zstd")]
@@ -144,14 +144,14 @@ enum Command {
         /// --resubmit, the folder of an earlier sweep.
         workload: String,
         /// Tasks of the array job (shards), at most the workload's jobs.
-        #[arg(long, required_unless_present = "resubmit")]
+        #[arg(long, allow_negative_numbers = true, required_unless_present = "resubmit")]
         tasks: Option<usize>,
         /// Seed replicates: run the experiment for this many seeds from --seed on (each a
         /// whole run), split over the tasks; merged into DIR/<id>-seeds/ (mean, sd, range).
-        #[arg(long)]
+        #[arg(long, allow_negative_numbers = true)]
         seeds: Option<usize>,
         /// Experiment seed (replicates: the first seed).
-        #[arg(long, default_value_t = 1)]
+        #[arg(long, allow_negative_numbers = true, default_value_t = 1)]
         seed: u64,
         /// Small and fast (CI scale).
         #[arg(long, conflicts_with = "full")]
@@ -175,7 +175,7 @@ enum Command {
         #[arg(long)]
         time: Option<String>,
         /// CPUs of each task (its --threads); default 1.
-        #[arg(long, value_parser = clap::value_parser!(u16).range(1..))]
+        #[arg(long, allow_negative_numbers = true, value_parser = clap::value_parser!(u16).range(1..))]
         cpus_per_task: Option<u16>,
         /// Memory of each task, e.g. 2G (default: the cluster's).
         #[arg(long)]
@@ -184,7 +184,7 @@ enum Command {
         #[arg(long)]
         account: Option<String>,
         /// At most this many tasks of the array run at once (#SBATCH --array=1-N%M).
-        #[arg(long)]
+        #[arg(long, allow_negative_numbers = true)]
         max_running: Option<usize>,
         /// The sweep folder (default: sweeps/<name>).
         #[arg(long)]
@@ -203,7 +203,7 @@ enum Command {
         #[arg(long, default_value = "results")]
         out: PathBuf,
         /// Seed of the noise and the smoke's turbulence.
-        #[arg(long, default_value_t = 1)]
+        #[arg(long, allow_negative_numbers = true, default_value_t = 1)]
         seed: u64,
         /// Shorter LIDAR clouds (the suite's quick_frame_s).
         #[arg(long)]
@@ -216,7 +216,7 @@ enum Command {
         #[arg(long)]
         check: Option<PathBuf>,
         /// Tolerance of --check.
-        #[arg(long, default_value_t = eval::suite::DEFAULT_TOLERANCE, value_parser = parse_tolerance)]
+        #[arg(long, allow_negative_numbers = true, default_value_t = eval::suite::DEFAULT_TOLERANCE, value_parser = parse_tolerance)]
         tolerance: f64,
         /// Also write the scores to this file, as a golden for later --check runs.
         #[arg(long)]
@@ -247,19 +247,19 @@ enum Command {
         #[arg(long, requires = "mcap")]
         right_topic: Option<String>,
         /// Smallest disparity searched.
-        #[arg(long, default_value_t = 0)]
+        #[arg(long, allow_negative_numbers = true, default_value_t = 0)]
         min_disparity: usize,
         /// Largest disparity searched.
-        #[arg(long)]
+        #[arg(long, allow_negative_numbers = true)]
         max_disparity: usize,
         /// SAD window size (odd).
-        #[arg(long = "box")]
+        #[arg(long = "box", allow_negative_numbers = true)]
         box_size: usize,
         /// Match quality cutoff between best and second-best cost.
-        #[arg(long)]
+        #[arg(long, allow_negative_numbers = true, value_parser = parse_finite_f32)]
         cutoff: f32,
         /// Left-right consistency tolerance, px.
-        #[arg(long, default_value_t = 1)]
+        #[arg(long, allow_negative_numbers = true, default_value_t = 1)]
         lr_tolerance: u32,
         /// Filter to apply to both images (seed name, e.g. StereoWienFC).
         #[arg(long)]
@@ -277,16 +277,16 @@ enum Command {
         #[arg(long)]
         fill_in: bool,
         /// Diamond radius of the fill-in.
-        #[arg(long, default_value_t = 2)]
+        #[arg(long, allow_negative_numbers = true, default_value_t = 2)]
         fill_radius: usize,
         /// Fraction of the diamond that must agree.
-        #[arg(long, default_value_t = 0.5)]
+        #[arg(long, default_value_t = 0.5, allow_negative_numbers = true, value_parser = parse_finite)]
         fill_threshold: f64,
         /// Baseline, m (with --focal, writes cloud.ply).
-        #[arg(long)]
+        #[arg(long, allow_negative_numbers = true, value_parser = parse_finite)]
         baseline: Option<f64>,
         /// Focal length, px.
-        #[arg(long)]
+        #[arg(long, allow_negative_numbers = true, value_parser = parse_finite)]
         focal: Option<f64>,
         /// A sensors.toml (written by render): undistort the images with the pair's camera
         /// models and write cloud.ply in the world frame. Needs --pair.
@@ -335,7 +335,7 @@ enum Command {
         lwir_topic: Option<String>,
         /// Fit the separation curve from the recording's first N LIDAR frames (clear air),
         /// unless --curve or --baseline gives it.
-        #[arg(long, requires = "mcap", default_value_t = 0)]
+        #[arg(long, allow_negative_numbers = true, requires = "mcap", default_value_t = 0)]
         baseline_frames: usize,
         /// Clear-condition LIDAR cloud to fit the separation curve from (writes curve.csv).
         #[arg(long)]
@@ -400,7 +400,7 @@ enum Command {
         #[arg(long, allow_negative_numbers = true, value_parser = parse_finite)]
         slice_z: Vec<f64>,
         /// Truth free voxels lie within this distance of the origin, m.
-        #[arg(long, default_value_t = 12.0, value_parser = parse_finite)]
+        #[arg(long, default_value_t = 12.0, allow_negative_numbers = true, value_parser = parse_finite)]
         truth_max_range: f64,
         /// Folder for scores.csv (default: print only).
         #[arg(long)]
@@ -420,6 +420,15 @@ fn parse_finite(s: &str) -> Result<f64, String> {
         .ok()
         .filter(|v| v.is_finite())
         .ok_or_else(|| format!("'{s}' is not a finite number"))
+}
+
+fn parse_finite_f32(s: &str) -> Result<f32, String> {
+    parse_finite(s).and_then(|v| {
+        let x = v as f32;
+        x.is_finite()
+            .then_some(x)
+            .ok_or_else(|| format!("'{s}' is beyond the range of a 32-bit float"))
+    })
 }
 
 fn parse_set(s: &str) -> Result<(String, String), String> {
@@ -703,13 +712,7 @@ fn main() -> ExitCode {
                     ExitCode::SUCCESS
                 };
             }
-            // One clear line, not clap's usage block.
-            let text = e.to_string();
-            let first = text
-                .lines()
-                .find(|l| !l.trim().is_empty())
-                .unwrap_or("invalid arguments");
-            eprintln!("{first} (see smokebench --help)");
+            eprintln!("{} (see smokebench --help)", one_line(&e.to_string()));
             return ExitCode::from(2);
         }
     };
@@ -729,6 +732,23 @@ fn main() -> ExitCode {
             ExitCode::from(1)
         }
     }
+}
+
+/// clap's error text as one line, not its usage block: the first line, and when it ends in a
+/// colon (e.g. "the following required arguments were not provided:") the list under it.
+fn one_line(text: &str) -> String {
+    let mut lines = text.lines().skip_while(|l| l.trim().is_empty());
+    let Some(first) = lines.next() else {
+        return "invalid arguments".into();
+    };
+    if !first.trim_end().ends_with(':') {
+        return first.to_string();
+    }
+    let listed: Vec<&str> = lines
+        .take_while(|l| !l.trim().is_empty())
+        .map(str::trim)
+        .collect();
+    format!("{} {}", first.trim_end(), listed.join(", "))
 }
 
 fn run(cli: Cli) -> Result<()> {

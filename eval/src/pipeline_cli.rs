@@ -8,13 +8,15 @@ use pipeline::stereo::{BiSad, disparity_to_cloud, fill_in_diamond, sobel_magnitu
 use pipeline::{Image, PinholeCamera};
 use std::path::{Path, PathBuf};
 
-/// Reads a grayscale image: PFM, or PNG (8/16-bit; colour converted to luminance).
+/// Reads a grayscale intensity image: PFM, or PNG (8/16-bit; colour converted to luminance).
+/// Every pixel must be finite (a NaN or infinite pixel is refused naming the file and the
+/// pixel).
 pub fn read_image(path: &Path) -> Result<Image<f32>, EvalError> {
     let ext = path
         .extension()
         .map(|e| e.to_string_lossy().to_ascii_lowercase())
         .unwrap_or_default();
-    Ok(match ext.as_str() {
+    let image = match ext.as_str() {
         "pfm" => pipeline::io::read_pfm(path)?,
         "png" => pipeline::io::read_gray(path)?,
         other => {
@@ -23,7 +25,9 @@ pub fn read_image(path: &Path) -> Result<Image<f32>, EvalError> {
                 path.display()
             )));
         }
-    })
+    };
+    image.require_finite(path)?;
+    Ok(image)
 }
 
 /// Parses `key=value`.

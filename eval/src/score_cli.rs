@@ -70,7 +70,9 @@ pub fn read_voxels(path: &Path, space: &FusionSpace) -> Result<StateMap, EvalErr
     if header != VOXELS_HEADER {
         return Err(EvalError::io(
             path,
-            format!("header is '{header}', expected '{VOXELS_HEADER}' (the format of smokebench fuse)"),
+            format!(
+                "line 1: header is '{header}', expected '{VOXELS_HEADER}' (the format of smokebench fuse)"
+            ),
         ));
     }
     let levels = space.levels();

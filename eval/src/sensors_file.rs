@@ -178,7 +178,7 @@ impl SensorsFile {
     /// Reads and checks a `sensors.toml`.
     pub fn read(path: &Path) -> Result<Self, EvalError> {
         let text = std::fs::read_to_string(path).map_err(|e| EvalError::io(path, e))?;
-        let file: Self = toml::from_str(&text).map_err(|e| EvalError::io(path, e.message()))?;
+        let file: Self = scenarios::toml_text::parse(&text, &path.display().to_string())?;
         for c in &file.cameras {
             let ok = c.width > 0
                 && c.height > 0

@@ -210,7 +210,7 @@ fn malformed_scenario_files_name_file_line_and_field() {
         (
             "concentration_mg_m3 = 100.0",
             "concentration_mg_m3 = nan",
-            "bad.toml:21: field smoke.concentration_mg_m3: NaN",
+            "bad.toml:21: field smoke.concentration_mg_m3: nan",
         ),
         (
             "width = 33",

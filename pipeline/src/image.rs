@@ -102,3 +102,35 @@ impl<T: Copy> Image<T> {
         }
     }
 }
+
+impl Image<f32> {
+    /// The first pixel that is NaN or infinite, as `(row, column, value)`, and how many there
+    /// are; `None` when every pixel is finite.
+    ///
+    /// ```
+    /// let mut image = pipeline::Image::filled(3, 2, 1.0_f32);
+    /// image.set(1, 2, f32::INFINITY);
+    /// assert_eq!(image.first_non_finite(), Some((1, 2, f32::INFINITY, 1)));
+    /// ```
+    pub fn first_non_finite(&self) -> Option<(usize, usize, f32, usize)> {
+        let k = self.data.iter().position(|x| !x.is_finite())?;
+        let count = self.data[k..].iter().filter(|x| !x.is_finite()).count();
+        Some((k / self.width, k % self.width, self.data[k], count))
+    }
+
+    /// Refuses an image with a NaN or infinite pixel (an intensity image, whose every pixel is
+    /// a reading), naming `path`, the first such pixel and the count (the NaN/inf policy of
+    /// the README).
+    pub fn require_finite(&self, path: &std::path::Path) -> Result<(), PipelineError> {
+        match self.first_non_finite() {
+            None => Ok(()),
+            Some((u, v, x, n)) => Err(PipelineError::file(
+                path,
+                format!(
+                    "pixel (row {u}, column {v}) is {x} ({n} of {} pixels are not finite): an intensity image must be finite",
+                    self.data.len()
+                ),
+            )),
+        }
+    }
+}

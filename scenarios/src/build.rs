@@ -5,7 +5,7 @@ use crate::file::{
     CameraFile, LaserFile, MaterialFile, ObjectFile, RangefinderFile, ScenarioFile, SmokeFile, ThermalFile,
     TurbulenceFile,
 };
-use crate::{DataSource, EmbeddedSource, ScenarioError, line_of, locate::line_at};
+use crate::{DataSource, EmbeddedSource, ScenarioError, line_of};
 use glam::{DQuat, DVec3};
 use pipeline::{GridSpec, PinholeCamera};
 use sim::camera::{CameraKind, CameraParams, RawConvention, model_names, preset};
@@ -45,6 +45,11 @@ pub struct Scenario {
     /// Where its relative data files are read (none: the built-in data).
     pub data_dir: Option<std::path::PathBuf>,
 }
+
+/// The largest coordinate or size of a scene, m: the ray caster and its bounding-volume
+/// hierarchy work in single precision (a millimetre is still resolved at 10 km), and a
+/// coordinate of 1e39 m would be infinite there.
+pub const MAX_SCENE_M: f64 = 10_000.0;
 
 /// Validation context: the file being read, its text (for line numbers) and where its data
 /// files live.
@@ -104,28 +109,54 @@ impl Ctx<'_> {
         .map(|c| c + ZERO_CELSIUS_K)
     }
 
+    /// A finite number within the scene bound [`MAX_SCENE_M`] of zero.
+    fn bounded(&self, field: &str, v: f64) -> Result<f64, ScenarioError> {
+        self.finite(field, v)?;
+        self.check(
+            field,
+            v.abs() <= MAX_SCENE_M,
+            v,
+            &format!("lies beyond the scene bound of {MAX_SCENE_M} m (the geometry is single precision)"),
+        )
+    }
+
+    /// A length: a finite number > 0 within the scene bound.
+    pub fn length(&self, field: &str, v: f64) -> Result<f64, ScenarioError> {
+        self.positive(field, v).and_then(|v| self.bounded(field, v))
+    }
+
+    /// A 3-vector (a position, direction, angle triple or velocity), each component finite and
+    /// within the scene bound.
     pub fn vec3(&self, field: &str, v: [f64; 3]) -> Result<DVec3, ScenarioError> {
         for (k, x) in v.iter().enumerate() {
-            self.finite(&format!("{field}[{k}]"), *x)?;
+            self.bounded(&format!("{field}[{k}]"), *x)?;
         }
         Ok(DVec3::from(v))
     }
 
+    /// A 3-vector of sizes, each > 0 and within the scene bound.
     pub fn positive_vec3(&self, field: &str, v: [f64; 3]) -> Result<DVec3, ScenarioError> {
         for (k, x) in v.iter().enumerate() {
-            self.positive(&format!("{field}[{k}]"), *x)?;
+            self.length(&format!("{field}[{k}]"), *x)?;
         }
         Ok(DVec3::from(v))
     }
 
     /// Reads a two-column timeline, checking its value column's name.
-    pub fn timeline(&self, field: &str, relative: &str, column: &str) -> Result<Timeline, ScenarioError> {
+    pub fn timeline(
+        &self,
+        field: &str,
+        relative: &str,
+        column: &str,
+        bound: sim::ValueBound,
+    ) -> Result<Timeline, ScenarioError> {
         let (text, shown) = self.source.read(relative, self.file).map_err(|mut e| {
             e.line = line_of(self.text, field);
             e.field = Some(field.to_string());
             e
         })?;
-        let (timeline, found) = Timeline::parse_csv(&text, &shown).map_err(|e| sim_error(&shown, e))?;
+        let (timeline, found) =
+            Timeline::parse_csv_within(&text, &shown, bound).map_err(|e| sim_error(&shown, e))?;
         if found != column {
             return Err(ScenarioError::new(
                 &shown,
@@ -162,22 +193,10 @@ fn sim_error(file: &str, e: SimError) -> ScenarioError {
     }
 }
 
-/// A TOML syntax or type error, with the line and the key on it.
-pub(crate) fn toml_error(file: &str, text: &str, e: &toml::de::Error) -> ScenarioError {
-    let line = e.span().map(|s| line_at(text, s.start));
-    let key = line.and_then(|l| text.lines().nth(l - 1)).and_then(|l| {
-        let (k, _) = l.split_once('=')?;
-        let k = k.trim();
-        (!k.is_empty() && !k.starts_with('[')).then(|| k.to_string())
-    });
-    let message = e.message().lines().next().unwrap_or("invalid TOML").to_string();
-    ScenarioError::new(file, line, key.as_deref(), message)
-}
-
 impl Scenario {
     /// Parses and builds a scenario from TOML text.
     pub fn from_toml(text: &str, file: &str, source: &dyn DataSource) -> Result<Self, ScenarioError> {
-        let raw: ScenarioFile = toml::from_str(text).map_err(|e| toml_error(file, text, &e))?;
+        let raw: ScenarioFile = crate::toml_text::parse(text, file)?;
         let ctx = Ctx { file, text, source };
         build(raw, &ctx)
     }
@@ -811,7 +830,12 @@ fn material(m: &MaterialFile, k: usize, ambient_k: f64, ctx: &Ctx) -> Result<Mat
     let f = |name: &str| format!("materials[{k}].{name}");
     let temperature = match (&m.temperature_timeline, m.temperature_c) {
         (Some(path), _) => {
-            let tl = ctx.timeline(&f("temperature_timeline"), path, "temperature_c")?;
+            let tl = ctx.timeline(
+                &f("temperature_timeline"),
+                path,
+                "temperature_c",
+                sim::ValueBound::Above(-sim::ZERO_CELSIUS_K),
+            )?;
             Temperature::Timeline(tl.map(|c| c + ZERO_CELSIUS_K))
         }
         (None, Some(c)) => Temperature::Constant(ctx.celsius(&f("temperature_c"), c)?),
@@ -869,7 +893,7 @@ fn object(
     };
     let require = |value: Option<f64>, name: &str| -> Result<f64, ScenarioError> {
         match value {
-            Some(v) => ctx.positive(&f(name), v),
+            Some(v) => ctx.length(&f(name), v),
             None => Err(ctx.err(&f("shape"), format!("a {} needs {name}", o.shape))),
         }
     };
@@ -1387,20 +1411,21 @@ fn build_smoke_ctx(s: &SmokeFile, field: &str, ambient_k: f64, ctx: &Ctx) -> Res
                 ctx.non_negative(&f("concentration_mg_m3"), *m)? / 1000.0,
             )),
             (None, Some(path), None) => {
-                let tl = ctx.timeline(&f("concentration_timeline"), path, "mass_concentration_mg_m3")?;
-                if tl.min_value() < 0.0 {
-                    return Err(ctx.err(
-                        &f("concentration_timeline"),
-                        format!("{path} has a negative concentration"),
-                    ));
-                }
+                let tl = ctx.timeline(
+                    &f("concentration_timeline"),
+                    path,
+                    "mass_concentration_mg_m3",
+                    sim::ValueBound::AtLeast(0.0),
+                )?;
                 Ok(tl.map(|m| m / 1000.0))
             }
             (None, None, Some(path)) => {
-                let tl = ctx.timeline(&f("visibility_timeline"), path, "visibility_m")?;
-                if tl.min_value() <= 0.0 {
-                    return Err(ctx.err(&f("visibility_timeline"), format!("{path} has a visibility <= 0")));
-                }
+                let tl = ctx.timeline(
+                    &f("visibility_timeline"),
+                    path,
+                    "visibility_m",
+                    sim::ValueBound::Above(0.0),
+                )?;
                 let c = c.unwrap_or(sim::smoke::visibility::C_APPENDIX_A);
                 // V = C / beta and beta = sigma_s * M_s at 632.8 nm (eq. 28-29, 32).
                 Ok(tl.map(|v| sim::smoke::visibility::extinction_from_visibility(v, c) / sigma))
@@ -1415,7 +1440,12 @@ fn build_smoke_ctx(s: &SmokeFile, field: &str, ambient_k: f64, ctx: &Ctx) -> Res
         |value: Option<f64>, timeline: &Option<String>, name: &str| -> Result<Timeline, ScenarioError> {
             match (timeline, value) {
                 (Some(path), _) => Ok(ctx
-                    .timeline(&f(&format!("{name}_timeline")), path, "temperature_c")?
+                    .timeline(
+                        &f(&format!("{name}_timeline")),
+                        path,
+                        "temperature_c",
+                        sim::ValueBound::Above(-sim::ZERO_CELSIUS_K),
+                    )?
                     .map(|c| c + ZERO_CELSIUS_K)),
                 (None, Some(c)) => Ok(Timeline::constant(ctx.celsius(&f(&format!("{name}_c")), c)?)),
                 (None, None) => Ok(Timeline::constant(ambient_k)),
@@ -1457,7 +1487,12 @@ fn build_smoke_ctx(s: &SmokeFile, field: &str, ambient_k: f64, ctx: &Ctx) -> Res
         "two-zone" => {
             let region = region(true)?;
             let interface_height = match (&s.interface_timeline, s.interface_height_m) {
-                (Some(path), None) => ctx.timeline(&f("interface_timeline"), path, "interface_height_m")?,
+                (Some(path), None) => ctx.timeline(
+                    &f("interface_timeline"),
+                    path,
+                    "interface_height_m",
+                    sim::ValueBound::Any,
+                )?,
                 (None, Some(z)) => Timeline::constant(ctx.finite(&f("interface_height_m"), z)?),
                 _ => {
                     return Err(ctx.err(
@@ -1536,13 +1571,7 @@ fn build_smoke_ctx(s: &SmokeFile, field: &str, ambient_k: f64, ctx: &Ctx) -> Res
             let grid = GridSpec::new(origin.to_array(), size.to_array(), n)
                 .map_err(|e| ctx.err(&f("dims"), e.to_string()))?;
             let scale = match &s.scale_timeline {
-                Some(p) => {
-                    let tl = ctx.timeline(&f("scale_timeline"), p, "scale")?;
-                    if tl.min_value() < 0.0 {
-                        return Err(ctx.err(&f("scale_timeline"), format!("{p} has a negative scale")));
-                    }
-                    tl
-                }
+                Some(p) => ctx.timeline(&f("scale_timeline"), p, "scale", sim::ValueBound::AtLeast(0.0))?,
                 None => Timeline::constant(1.0),
             };
             let (text, shown) = ctx.source.read(path, ctx.file).map_err(|mut e| {
@@ -1831,7 +1860,7 @@ look_at_m = [1.0, 0.0, 0.0]
             (
                 "concentration_mg_m3 = 100.0",
                 "concentration_mg_m3 = nan",
-                "t.toml:21: field smoke.concentration_mg_m3: NaN must be a finite number >= 0",
+                "t.toml:21: field smoke.concentration_mg_m3: nan is not a finite number",
             ),
             (
                 "width = 32",

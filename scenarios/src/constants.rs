@@ -57,10 +57,7 @@ struct TableFile {
 /// Parses and validates a constants table: every value finite and within its range, the range
 /// ordered, the source given.
 pub fn parse(text: &str, file: &str) -> Result<BTreeMap<String, Constant>, ScenarioError> {
-    let table: TableFile = toml::from_str(text).map_err(|e| {
-        let line = e.span().map(|s| crate::locate::line_at(text, s.start));
-        ScenarioError::new(file, line, None, e.message().to_string())
-    })?;
+    let table: TableFile = crate::toml_text::parse(text, file)?;
     for (name, c) in &table.constants {
         let field = format!("constants.\"{name}\"");
         let line = text

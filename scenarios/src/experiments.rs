@@ -1,7 +1,7 @@
 //! Configuration of experiments that are data rather than code: which scenario, which
 //! instruments, which smokes.
 
-use crate::build::{Ctx, toml_error};
+use crate::build::Ctx;
 use crate::{EmbeddedSource, Scenario, ScenarioError, SmokeFile, build_smoke, builtin_data};
 use glam::DVec3;
 use serde::Deserialize;
@@ -96,7 +96,7 @@ impl AppASmoke {
 
     /// Parses and validates a configuration.
     pub fn from_toml(text: &str, file: &str) -> Result<Self, ScenarioError> {
-        let config: AppASmokeFile = toml::from_str(text).map_err(|e| toml_error(file, text, &e))?;
+        let config: AppASmokeFile = crate::toml_text::parse(text, file)?;
         let ctx = Ctx {
             file,
             text,
@@ -474,7 +474,7 @@ impl Ch4 {
 
     /// Parses and validates a configuration.
     pub fn from_toml(text: &str, file: &str) -> Result<Self, ScenarioError> {
-        let config: Ch4File = toml::from_str(text).map_err(|e| toml_error(file, text, &e))?;
+        let config: Ch4File = crate::toml_text::parse(text, file)?;
         let ctx = Ctx {
             file,
             text,
@@ -839,7 +839,7 @@ impl Ch2 {
 
     /// Parses and validates a configuration.
     pub fn from_toml(text: &str, file: &str) -> Result<Self, ScenarioError> {
-        let config: Ch2File = toml::from_str(text).map_err(|e| toml_error(file, text, &e))?;
+        let config: Ch2File = crate::toml_text::parse(text, file)?;
         let ctx = Ctx {
             file,
             text,
@@ -925,8 +925,13 @@ impl Ch2 {
                 m.temperature = match value {
                     _ if no_flame => sim::Temperature::Constant(scenario.world.ambient_k),
                     toml::Value::String(path) => sim::Temperature::Timeline(
-                        ctx.timeline(&f, path, "temperature_c")?
-                            .map(|c| c + sim::ZERO_CELSIUS_K),
+                        ctx.timeline(
+                            &f,
+                            path,
+                            "temperature_c",
+                            sim::ValueBound::Above(-sim::ZERO_CELSIUS_K),
+                        )?
+                        .map(|c| c + sim::ZERO_CELSIUS_K),
                     ),
                     toml::Value::Float(c) => sim::Temperature::Constant(ctx.celsius(&f, *c)?),
                     toml::Value::Integer(c) => sim::Temperature::Constant(ctx.celsius(&f, *c as f64)?),
@@ -1067,7 +1072,7 @@ impl Ch3 {
 
     /// Parses and validates a configuration.
     pub fn from_toml(text: &str, file: &str) -> Result<Self, ScenarioError> {
-        let config: Ch3File = toml::from_str(text).map_err(|e| toml_error(file, text, &e))?;
+        let config: Ch3File = crate::toml_text::parse(text, file)?;
         let ctx = Ctx {
             file,
             text,

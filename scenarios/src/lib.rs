@@ -20,8 +20,9 @@ pub mod experiments;
 mod file;
 mod locate;
 mod source;
+pub mod toml_text;
 
-pub use build::{Scenario, build_smoke};
+pub use build::{MAX_SCENE_M, Scenario, build_smoke};
 pub use builtin::{BuiltinScenario, builtin_data, builtin_names, builtin_scenarios};
 pub use error::ScenarioError;
 pub use file::{ScenarioFile, SmokeFile};

@@ -34,7 +34,7 @@ pub use geometry::{Geometry, Hit, ObjectSpec, ShapeKind};
 pub use material::{Material, SootDeposit, SurfaceProperties, Temperature};
 pub use rig::{CameraMount, Rig, StereoRig};
 pub use smoke::{SmokeField, SmokeOptics, SmokeState};
-pub use timeline::Timeline;
+pub use timeline::{Timeline, ValueBound};
 pub use transform::RigidTransform;
 pub use world::{World, WorldAt};
 

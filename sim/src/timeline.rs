@@ -3,6 +3,28 @@
 
 use crate::SimError;
 
+/// What the values of a timeline file may be (its times are any finite increasing numbers).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum ValueBound {
+    /// Any finite value.
+    Any,
+    /// At least this value (a concentration or scale: 0).
+    AtLeast(f64),
+    /// Strictly above this value (a visibility: 0; a temperature in C: -273.15).
+    Above(f64),
+}
+
+impl ValueBound {
+    /// Why `v` is outside the bound, if it is.
+    pub fn refuses(self, v: f64) -> Option<String> {
+        match self {
+            Self::Any => None,
+            Self::AtLeast(lo) => (v < lo).then(|| format!("must be at least {lo}")),
+            Self::Above(lo) => (v <= lo).then(|| format!("must be above {lo}")),
+        }
+    }
+}
+
 /// A quantity known at increasing times and interpolated linearly between them; held
 /// constant before the first and after the last point.
 ///
@@ -61,6 +83,16 @@ impl Timeline {
     /// one `time,value` row per line. Blank lines and lines starting with `#` are skipped.
     /// Returns the timeline and the name of its value column. Errors name the source and line.
     pub fn parse_csv(text: &str, source_name: &str) -> Result<(Self, String), SimError> {
+        Self::parse_csv_within(text, source_name, ValueBound::Any)
+    }
+
+    /// [`Timeline::parse_csv`], with every value also held to `bound`: a value outside it is
+    /// refused naming the source, its line and the column.
+    pub fn parse_csv_within(
+        text: &str,
+        source_name: &str,
+        bound: ValueBound,
+    ) -> Result<(Self, String), SimError> {
         let err = |line: usize, message: String| SimError::DataFile {
             source_name: source_name.to_string(),
             line,
@@ -103,6 +135,9 @@ impl Timeline {
                     line_no,
                     format!("field {column}: values must be finite, got {t},{v}"),
                 ));
+            }
+            if let Some(reason) = bound.refuses(v) {
+                return Err(err(line_no, format!("field {column}: {v} {reason}")));
             }
             if let Some(&(prev, _)) = points.last()
                 && t <= prev
@@ -170,6 +205,19 @@ impl Timeline {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Property: a value outside the file's bound is refused with its line and column; values
+    /// at an inclusive bound pass, at an exclusive one they do not.
+    #[test]
+    fn values_outside_the_bound_name_their_line() {
+        let text = "t_s,visibility_m\n0,1000\n60,-5\n";
+        let e = Timeline::parse_csv_within(text, "v.csv", ValueBound::Above(0.0)).unwrap_err();
+        assert_eq!(e.to_string(), "v.csv:3: field visibility_m: -5 must be above 0");
+        assert!(Timeline::parse_csv_within(text, "v.csv", ValueBound::Any).is_ok());
+        let zero = "t_s,scale\n0,0\n";
+        assert!(Timeline::parse_csv_within(zero, "s.csv", ValueBound::AtLeast(0.0)).is_ok());
+        assert!(Timeline::parse_csv_within(zero, "s.csv", ValueBound::Above(0.0)).is_err());
+    }
 
     /// Property: malformed files are rejected with their line number.
     #[test]

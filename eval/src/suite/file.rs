@@ -120,17 +120,7 @@ impl Suite {
         let err = |field: &str, message: String| -> EvalError {
             ScenarioError::new(source, line_of(text, field), Some(field), message).into()
         };
-        let file: SuiteFile = toml::from_str(text).map_err(|e| {
-            let line = e
-                .span()
-                .map(|s| text[..s.start.min(text.len())].lines().count().max(1));
-            EvalError::from(ScenarioError::new(
-                source,
-                line,
-                None,
-                e.message().lines().next().unwrap_or("invalid TOML").to_string(),
-            ))
-        })?;
+        let file: SuiteFile = scenarios::toml_text::parse(text, source)?;
         let valid_name = !file.name.is_empty()
             && file.name.len() <= 64
             && file

@@ -281,6 +281,7 @@ impl SweepPlan {
         if text.len() > 1 << 20 {
             return Err(EvalError::io(&path, "larger than 1 MiB: not a sweep.toml"));
         }
+        scenarios::toml_text::check_finite(&text, &path.display().to_string())?;
         let plan: Self = toml::from_str(&text).map_err(|e| {
             let line = e
                 .span()

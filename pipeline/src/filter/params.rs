@@ -2,12 +2,26 @@
 
 use crate::PipelineError;
 
-/// Largest count a filter parameter takes (iterations, passes, frames, frequencies): 50 times
-/// the largest of table 6 (200 iterations), so that no parameter makes the work unbounded.
-pub const MAX_COUNT: usize = 10_000;
+/// Largest count a filter parameter takes (iterations, passes, frames, frequencies): 5 times
+/// the largest of table 6 (200 iterations), so that no parameter makes the work unbounded. It
+/// was 50 times until fuzzing measured StereoAniDif at 6,200 iterations taking 1.6-1.8 s on a
+/// 24 x 16 image (instrumented build; about 0.3 s of CPU in release): at 10,000 a VGA frame
+/// took minutes.
+pub const MAX_COUNT: usize = 1_000;
 
 /// Largest window a filter parameter takes, px (table 6's largest is an 80 px search area).
 pub const MAX_WINDOW: usize = 255;
+
+/// The range `[lo, hi]` in words, without printing the extremes of `f64` digit by digit
+/// (`f64::MAX` as an upper end means none, `f64::MIN_POSITIVE` as a lower end means > 0).
+fn range_text(lo: f64, hi: f64) -> String {
+    match (lo == f64::MIN_POSITIVE, hi == f64::MAX) {
+        (true, true) => "must be > 0".into(),
+        (true, false) => format!("must be > 0 and at most {hi}"),
+        (false, true) => format!("must be at least {lo}"),
+        (false, false) => format!("must lie in [{lo}, {hi}]"),
+    }
+}
 
 /// A parameter of a filter, as `smokebench filter --list` shows it.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -91,7 +105,7 @@ impl Params {
     ) -> Result<f64, PipelineError> {
         let x = self.f64(key, default)?;
         if x < lo || x > hi {
-            return Err(self.invalid(key, &x.to_string(), &format!("must lie in [{lo}, {hi}]")));
+            return Err(self.invalid(key, &x.to_string(), &range_text(lo, hi)));
         }
         Ok(x)
     }
@@ -244,6 +258,33 @@ impl Method {
                 }
                 best
             }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Property: a range without an upper end is said in words, never as the 309 digits of
+    /// `f64::MAX`; NaN and inf are refused as not finite.
+    #[test]
+    fn ranges_are_said_in_words() {
+        let pairs = [("k".to_string(), "-1".to_string())];
+        let mut p = Params::new("StereoAniDif", &pairs);
+        let e = p
+            .f64_in("k", 1.0, f64::MIN_POSITIVE, f64::MAX)
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("must be > 0") && e.len() < 80, "{e}");
+        let mut p = Params::new("F", &pairs);
+        let e = p.f64_in("k", 1.0, 0.0, f64::MAX).unwrap_err().to_string();
+        assert!(e.contains("must be at least 0") && e.len() < 80, "{e}");
+        for bad in ["nan", "inf", "-inf"] {
+            let pairs = [("k".to_string(), bad.to_string())];
+            let mut p = Params::new("F", &pairs);
+            let e = p.f64_in("k", 1.0, 0.0, 1.0).unwrap_err().to_string();
+            assert!(e.contains("is not a finite number"), "{e}");
         }
     }
 }

@@ -45,6 +45,36 @@ pub fn isometry_from_matrix(m: [[f64; 4]; 4]) -> Result<Isometry3<f64>, Pipeline
     ))
 }
 
+/// Parses 16 finite numbers (comma or space separated) as a row-major 4x4 matrix, the text
+/// form of [`isometry_from_matrix`]'s argument on the command line.
+///
+/// ```
+/// let m = pipeline::fusion::parse_matrix("1,0,0,0.5 0,1,0,0 0,0,1,0.09 0,0,0,1").unwrap();
+/// assert_eq!(m[0][3], 0.5);
+/// assert!(pipeline::fusion::parse_matrix("1,0,0,0 0,1,0,0 0,0,1,0 0,0,0,nan").is_err());
+/// ```
+pub fn parse_matrix(s: &str) -> Result<[[f64; 4]; 4], String> {
+    let v: Vec<f64> = s
+        .split(|c: char| c == ',' || c.is_whitespace())
+        .filter(|t| !t.is_empty())
+        .take(17)
+        .map(|t| {
+            t.parse::<f64>()
+                .ok()
+                .filter(|x| x.is_finite())
+                .ok_or_else(|| format!("'{t}' is not a finite number"))
+        })
+        .collect::<Result<_, _>>()?;
+    if v.len() != 16 {
+        let n = s
+            .split(|c: char| c == ',' || c.is_whitespace())
+            .filter(|t| !t.is_empty())
+            .count();
+        return Err(format!("a 4x4 matrix needs 16 numbers, got {n}"));
+    }
+    Ok(std::array::from_fn(|r| std::array::from_fn(|c| v[4 * r + c])))
+}
+
 /// A LIDAR cloud mapped into another frame: `frame_from_lidar * point_in_lidar`, origin too.
 pub fn transform_lidar(cloud: &PointCloud, frame_from_lidar: &Isometry3<f64>) -> PointCloud {
     let map = |p: [f64; 3]| {

@@ -21,7 +21,7 @@ mod space;
 mod variant;
 mod yager;
 
-pub use alignment::{isometry_from_matrix, transform_lidar, transform_stereo};
+pub use alignment::{isometry_from_matrix, parse_matrix, transform_lidar, transform_stereo};
 pub use dempster::dempster;
 pub use evidence::{EvidenceMap, StateMap};
 pub use lidar_model::{LidarSensorModel, Origins};

@@ -497,6 +497,12 @@ impl ThresholdCurve {
     /// Reads a curve written by [`ThresholdCurve::save`].
     pub fn load(path: &Path) -> Result<Self, PipelineError> {
         let text = std::fs::read_to_string(path).map_err(|e| PipelineError::file(path, e))?;
+        Self::parse(&text, path)
+    }
+
+    /// Parses the text of a curve file (header `distance_m,intensity`, then one knot a line);
+    /// `path` names it in errors, with the line.
+    pub fn parse(text: &str, path: &Path) -> Result<Self, PipelineError> {
         let mut lines = text.lines().enumerate();
         match lines.next() {
             Some((_, h)) if h.trim() == "distance_m,intensity" => {}
@@ -515,7 +521,26 @@ impl ThresholdCurve {
             let parse = |s: Option<&str>| s.and_then(|x| x.trim().parse::<f64>().ok());
             let mut f = line.split(',');
             match (parse(f.next()), parse(f.next()), f.next()) {
-                (Some(d), Some(i), None) => knots.push((d, i)),
+                (Some(d), Some(i), None) if d.is_finite() && d > 0.0 && i.is_finite() && i > 0.0 => {
+                    if let Some(&(prev, _)) = knots.last()
+                        && d <= prev
+                    {
+                        return Err(PipelineError::file(
+                            path,
+                            format!("line {}: distance {d} does not increase (previous {prev})", n + 1),
+                        ));
+                    }
+                    knots.push((d, i));
+                }
+                (Some(d), Some(i), None) => {
+                    return Err(PipelineError::file(
+                        path,
+                        format!(
+                            "line {}: distance {d} and intensity {i} must be finite numbers > 0",
+                            n + 1
+                        ),
+                    ));
+                }
                 _ => {
                     return Err(PipelineError::file(
                         path,

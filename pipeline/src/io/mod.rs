@@ -4,6 +4,8 @@ mod pfm;
 mod ply;
 mod png;
 
-pub use pfm::{read_pfm, write_pfm};
-pub use ply::{PlyTable, read_lidar_ply, read_ply, read_stereo_ply, write_lidar_ply, write_stereo_ply};
-pub use png::{read_gray, write_gray8, write_gray16};
+pub use pfm::{parse_pfm, read_pfm, write_pfm};
+pub use ply::{
+    PlyTable, parse_ply, read_lidar_ply, read_ply, read_stereo_ply, write_lidar_ply, write_stereo_ply,
+};
+pub use png::{decode_gray, read_gray, write_gray8, write_gray16};

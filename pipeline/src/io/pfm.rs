@@ -18,9 +18,26 @@ pub fn write_pfm(path: &Path, image: &Image<f32>) -> Result<(), PipelineError> {
     std::fs::write(path, bytes).map_err(|e| PipelineError::file(path, e))
 }
 
-/// Reads a grayscale PFM of either byte order.
+/// Reads a grayscale PFM of either byte order (see [`parse_pfm`]).
 pub fn read_pfm(path: &Path) -> Result<Image<f32>, PipelineError> {
     let bytes = std::fs::read(path).map_err(|e| PipelineError::file(path, e))?;
+    parse_pfm(&bytes, path)
+}
+
+/// Parses the bytes of a grayscale PFM of either byte order; `path` names it in errors. The
+/// pixel count is bounded by [`crate::MAX_IMAGE_PIXELS`] and checked against the data before
+/// anything is allocated. NaN is refused, naming the first pixel and the count (it has no
+/// meaning in the format); infinity is kept, the Middlebury marker of an invalid pixel, for
+/// the caller to accept or refuse ([`crate::Image::first_non_finite`]).
+///
+/// ```
+/// let mut bytes = b"Pf\n2 1\n-1\n".to_vec();
+/// bytes.extend(1.5f32.to_le_bytes());
+/// bytes.extend(f32::NAN.to_le_bytes());
+/// let e = pipeline::io::parse_pfm(&bytes, "d.pfm".as_ref()).unwrap_err().to_string();
+/// assert!(e.contains("d.pfm") && e.contains("row 0, column 1"), "{e}");
+/// ```
+pub fn parse_pfm(bytes: &[u8], path: &Path) -> Result<Image<f32>, PipelineError> {
     let mut fields = Vec::new();
     let mut pos = 0;
     // Header: three whitespace-separated tokens after the magic, then one whitespace byte.
@@ -88,6 +105,18 @@ pub fn read_pfm(path: &Path) -> Result<Image<f32>, PipelineError> {
         };
         let (row_from_bottom, v) = (k / width, k % width);
         image.set(height - 1 - row_from_bottom, v, x);
+    }
+    let nan = image.as_slice().iter().filter(|x| x.is_nan()).count();
+    if nan > 0 {
+        let k = image.as_slice().iter().position(|x| x.is_nan()).unwrap_or(0);
+        return Err(PipelineError::file(
+            path,
+            format!(
+                "pixel (row {}, column {}) is NaN ({nan} of {pixels} pixels are): PFM values must be numbers (infinity marks an invalid pixel)",
+                k / width,
+                k % width
+            ),
+        ));
     }
     Ok(image)
 }

@@ -88,10 +88,29 @@ impl PlyTable {
     }
 }
 
-/// Reads the vertex element of an ASCII or binary little-endian PLY file.
+/// Reads the vertex element of an ASCII or binary little-endian PLY file (see [`parse_ply`]).
 pub fn read_ply(path: &Path) -> Result<PlyTable, PipelineError> {
     let bytes = std::fs::read(path).map_err(|e| PipelineError::file(path, e))?;
+    parse_ply(&bytes, path)
+}
+
+/// Parses the vertex element of the bytes of an ASCII or binary little-endian PLY file;
+/// `path` names it in errors. The header's vertex count is checked against the body before
+/// anything is allocated, a body longer than the header says is refused, and every value must
+/// be a finite number (a NaN or infinite value is refused naming the vertex and property).
+///
+/// ```
+/// let text = "ply\nformat ascii 1.0\nelement vertex 2\nproperty float x\nend_header\n1.5\nnan\n";
+/// let e = pipeline::io::parse_ply(text.as_bytes(), "c.ply".as_ref()).unwrap_err().to_string();
+/// assert!(e.contains("c.ply") && e.contains("vertex 1") && e.contains("'x'"), "{e}");
+/// ```
+pub fn parse_ply(bytes: &[u8], path: &Path) -> Result<PlyTable, PipelineError> {
     let err = |m: String| PipelineError::file(path, m);
+    let not_finite = |k: usize, name: &str, x: f64| {
+        err(format!(
+            "vertex {k}: property '{name}' is {x}: PLY values must be finite numbers"
+        ))
+    };
     let end = bytes
         .windows(11)
         .position(|w| w == b"end_header\n")
@@ -168,10 +187,13 @@ pub fn read_ply(path: &Path) -> Result<PlyTable, PipelineError> {
                     let t = tokens
                         .next()
                         .ok_or_else(|| err(format!("vertex {k}: missing value of '{name}'")))?;
-                    row.push(
-                        t.parse()
-                            .map_err(|_| err(format!("vertex {k}: '{t}' for '{name}' is not a number")))?,
-                    );
+                    let x: f64 = t
+                        .parse()
+                        .map_err(|_| err(format!("vertex {k}: '{t}' for '{name}' is not a number")))?;
+                    if !x.is_finite() {
+                        return Err(not_finite(k, name, x));
+                    }
+                    row.push(x);
                 }
                 rows.push(row);
             }
@@ -212,9 +234,9 @@ pub fn read_ply(path: &Path) -> Result<PlyTable, PipelineError> {
             for k in 0..count {
                 let mut at = k * stride;
                 let mut row = Vec::with_capacity(props.len());
-                for ((ty, _), s) in props.iter().zip(&sizes) {
+                for ((ty, name), s) in props.iter().zip(&sizes) {
                     let b = &body[at..at + s];
-                    row.push(match ty.as_str() {
+                    let x = match ty.as_str() {
                         "char" | "int8" => f64::from(b[0] as i8),
                         "uchar" | "uint8" => f64::from(b[0]),
                         "short" | "int16" => f64::from(i16::from_le_bytes([b[0], b[1]])),
@@ -223,7 +245,11 @@ pub fn read_ply(path: &Path) -> Result<PlyTable, PipelineError> {
                         "uint" | "uint32" => f64::from(u32::from_le_bytes([b[0], b[1], b[2], b[3]])),
                         "float" | "float32" => f64::from(f32::from_le_bytes([b[0], b[1], b[2], b[3]])),
                         _ => f64::from_le_bytes([b[0], b[1], b[2], b[3], b[4], b[5], b[6], b[7]]),
-                    });
+                    };
+                    if !x.is_finite() {
+                        return Err(not_finite(k, name, x));
+                    }
+                    row.push(x);
                     at += s;
                 }
                 rows.push(row);

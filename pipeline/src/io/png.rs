@@ -32,8 +32,18 @@ pub fn write_gray8(path: &Path, image: &Image<u8>) -> Result<(), PipelineError> 
 /// Reads a PNG as a single-channel image in its own units: 8- and 16-bit grayscale keep their
 /// values; colour images are converted to luminance (Rec. 601 weights) at their bit depth.
 pub fn read_gray(path: &Path) -> Result<Image<f32>, PipelineError> {
+    let bytes = std::fs::read(path).map_err(|e| PipelineError::file(path, e))?;
+    decode_gray(&bytes, path)
+}
+
+/// Decodes the bytes of a PNG as [`read_gray`] does; `path` names it in errors. The header's
+/// size is checked against [`crate::MAX_IMAGE_PIXELS`] before anything is decoded.
+pub fn decode_gray(bytes: &[u8], path: &Path) -> Result<Image<f32>, PipelineError> {
+    let reader = || image::ImageReader::with_format(std::io::Cursor::new(bytes), image::ImageFormat::Png);
     // The size from the header first: nothing is decoded past the pixel limit.
-    let (w, h) = image::image_dimensions(path).map_err(|e| PipelineError::file(path, e))?;
+    let (w, h) = reader()
+        .into_dimensions()
+        .map_err(|e| PipelineError::file(path, e))?;
     if (w as usize).saturating_mul(h as usize) > crate::MAX_IMAGE_PIXELS {
         return Err(PipelineError::file(
             path,
@@ -43,7 +53,7 @@ pub fn read_gray(path: &Path) -> Result<Image<f32>, PipelineError> {
             ),
         ));
     }
-    let decoded = image::open(path).map_err(|e| PipelineError::file(path, e))?;
+    let decoded = reader().decode().map_err(|e| PipelineError::file(path, e))?;
     let (w, h) = (decoded.width() as usize, decoded.height() as usize);
     let data: Vec<f32> = match decoded {
         image::DynamicImage::ImageLuma8(b) => b.into_raw().into_iter().map(f32::from).collect(),
