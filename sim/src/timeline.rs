@@ -181,11 +181,6 @@ impl Timeline {
         }
     }
 
-    /// The smallest value.
-    pub fn min_value(&self) -> f64 {
-        self.values.iter().copied().fold(f64::INFINITY, f64::min)
-    }
-
     /// The largest value.
     pub fn max_value(&self) -> f64 {
         self.values.iter().copied().fold(f64::NEG_INFINITY, f64::max)
