@@ -44,7 +44,9 @@ pub fn run(quick: bool) -> Result<Vec<BenchFigure>, EvalError> {
     let (trials, trial_seconds) = if quick { (3, 0.1) } else { (9, 0.3) };
     let scenario = scenarios::load("hallway-large-scale")?;
     let Some(mount) = scenario.rig.main() else {
-        return Err(EvalError::Usage("hallway-large-scale has no main camera".into()));
+        return Err(EvalError::Builtin(
+            "hallway-large-scale has no main camera".into(),
+        ));
     };
     let camera = mount.camera;
     let origin = mount.origin_in_world();
@@ -151,7 +153,7 @@ pub fn run(quick: bool) -> Result<Vec<BenchFigure>, EvalError> {
     // cameras and their light buffers are prepared once (fixed mount), each pair renders both
     // radiance images (with lens blur) and exposes both microbolometers.
     let Some(pair) = scenario.rig.stereo.iter().find(|s| s.name == "a35") else {
-        return Err(EvalError::Usage("hallway-large-scale has no a35 pair".into()));
+        return Err(EvalError::Builtin("hallway-large-scale has no a35 pair".into()));
     };
     let left = CameraRenderer::new(geometry, &pair.left);
     let right = CameraRenderer::new(geometry, &pair.right);
@@ -164,7 +166,7 @@ pub fn run(quick: bool) -> Result<Vec<BenchFigure>, EvalError> {
             1,
         )),
         CameraKind::Visual(_) | CameraKind::Depth(_) => {
-            Err(EvalError::Usage("the a35 pair is not LWIR".into()))
+            Err(EvalError::Builtin("the a35 pair is not LWIR".into()))
         }
     };
     let (bl, br) = (bolometer(&pair.left)?, bolometer(&pair.right)?);
@@ -182,7 +184,7 @@ pub fn run(quick: bool) -> Result<Vec<BenchFigure>, EvalError> {
     // The SAFFiR pair with the crib's flame in view (volumetric, flickering), heated steel.
     let saffir = scenarios::load("saffir-compartment")?;
     let Some(saffir_pair) = saffir.rig.stereo.iter().find(|s| s.name == "lwir") else {
-        return Err(EvalError::Usage("saffir-compartment has no lwir pair".into()));
+        return Err(EvalError::Builtin("saffir-compartment has no lwir pair".into()));
     };
     let (sl, sr) = (
         CameraRenderer::new(&saffir.world.geometry, &saffir_pair.left),
@@ -204,7 +206,7 @@ pub fn run(quick: bool) -> Result<Vec<BenchFigure>, EvalError> {
     });
     // The surfaces' heating over the 605-s hallway test (121 frames of 5 s), from scratch.
     let Some(heating) = scenario.world.heating.as_ref() else {
-        return Err(EvalError::Usage(
+        return Err(EvalError::Builtin(
             "hallway-large-scale has no surfaces that heat".into(),
         ));
     };
@@ -215,7 +217,7 @@ pub fn run(quick: bool) -> Result<Vec<BenchFigure>, EvalError> {
     });
     // One 5-s cloud of the spinning UTM-30LX-EW in dense smoke, waveforms and echoes included.
     let Some(lidar) = scenario.rig.lidars.iter().find(|l| l.name == "lidar_spin") else {
-        return Err(EvalError::Usage("hallway-large-scale has no lidar_spin".into()));
+        return Err(EvalError::Builtin("hallway-large-scale has no lidar_spin".into()));
     };
     let mut beams = 0usize;
     let sub_rays = lidar.model.sub_rays;
@@ -254,7 +256,7 @@ pub fn run(quick: bool) -> Result<Vec<BenchFigure>, EvalError> {
     // The LWIR pipeline on that pair (raw 14-bit frames of the A35 pair in dense smoke).
     let (ll, rr) = (left.lwir_radiance(&world), right.lwir_radiance(&world));
     let (Some(ll), Some(rr)) = (ll, rr) else {
-        return Err(EvalError::Usage("the a35 pair is not LWIR".into()));
+        return Err(EvalError::Builtin("the a35 pair is not LWIR".into()));
     };
     let (raw_l, raw_r) = (
         bl.expose(&ll, 300.0, 1, true).values(),
@@ -494,7 +496,7 @@ pub fn run(quick: bool) -> Result<Vec<BenchFigure>, EvalError> {
         .into_iter()
         .find(|(n, _)| *n == "hallway-density")
     else {
-        return Err(EvalError::Usage("no built-in suite hallway-density".into()));
+        return Err(EvalError::Builtin("no built-in suite hallway-density".into()));
     };
     let suite = crate::suite::Suite::parse(suite_text, "suites/hallway-density.toml", None)?;
     let start = Instant::now();

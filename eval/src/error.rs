@@ -14,17 +14,45 @@ pub enum EvalError {
     /// The pipeline rejected something.
     #[error(transparent)]
     Pipeline(#[from] pipeline::PipelineError),
-    /// A file could not be written or read.
-    #[error("{path}: {message}")]
+    /// A file could not be read or written; the operating system's error is the source.
+    #[error("{path}: {source}")]
     Io {
+        /// The file or folder.
+        path: PathBuf,
+        /// What the operating system said.
+        #[source]
+        source: std::io::Error,
+    },
+    /// A file's content is not what it should be (a data file's row, a recording's message, a
+    /// shard's run.toml).
+    #[error("{path}: {message}")]
+    Data {
         /// The file.
         path: PathBuf,
-        /// What happened.
+        /// What is wrong, and where in the file.
         message: String,
     },
-    /// A command-line value is not allowed.
+    /// Another crate's encoder or decoder failed on a file (CSV, PNG, MCAP, TOML); its error is
+    /// the source.
+    #[error("{path}: {source}")]
+    Format {
+        /// The file.
+        path: PathBuf,
+        /// The encoder's or decoder's error.
+        #[source]
+        source: Box<dyn std::error::Error + Send + Sync>,
+    },
+    /// A command-line value or combination of options is not allowed.
     #[error("{0}")]
     Usage(String),
+    /// The scene or configuration an experiment runs on lacks what it needs (a sensor, an
+    /// object, a feature in view).
+    #[error("{0}")]
+    Scene(String),
+    /// A built-in scene, suite or configuration lacks what the code expects of it: a defect of
+    /// smokebench, not of the user's input.
+    #[error("built-in data: {0}")]
+    Builtin(String),
     /// A figure could not be drawn.
     #[error("figure {path}: {message}")]
     Figure {
@@ -36,11 +64,27 @@ pub enum EvalError {
 }
 
 impl EvalError {
-    /// An I/O error about `path`.
-    pub fn io(path: &std::path::Path, e: impl std::fmt::Display) -> Self {
+    /// A failed read or write of `path`.
+    pub fn io(path: &std::path::Path, source: std::io::Error) -> Self {
         Self::Io {
             path: path.to_path_buf(),
-            message: e.to_string(),
+            source,
+        }
+    }
+
+    /// Content of `path` that is not what it should be.
+    pub fn data(path: &std::path::Path, message: impl Into<String>) -> Self {
+        Self::Data {
+            path: path.to_path_buf(),
+            message: message.into(),
+        }
+    }
+
+    /// An encoder's or decoder's error on `path`, kept as the source.
+    pub fn format(path: &std::path::Path, source: impl std::error::Error + Send + Sync + 'static) -> Self {
+        Self::Format {
+            path: path.to_path_buf(),
+            source: Box::new(source),
         }
     }
 }

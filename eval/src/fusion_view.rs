@@ -186,7 +186,7 @@ pub const VIEW_SHADE_M: f64 = 9.0;
 
 /// Writes an RGB image as PNG (atomically).
 pub fn write_rgb(path: &Path, img: &image::RgbImage) -> Result<(), EvalError> {
-    atomic_write(path, |p| img.save(p).map_err(|e| EvalError::io(p, e)))
+    atomic_write(path, |p| img.save(p).map_err(|e| EvalError::format(p, e)))
 }
 
 /// A slice view comparing a map with truth for one state (the slice figures 66-70): voxels

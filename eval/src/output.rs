@@ -116,7 +116,7 @@ pub fn swap_into_place(fs: &dyn FsOps, staging: &Path, final_dir: &Path, id: &st
     }
     if let Err(e) = fs.rename(staging, final_dir) {
         if had_old && let Err(back) = fs.rename(&old, final_dir) {
-            return Err(EvalError::io(
+            return Err(EvalError::data(
                 final_dir,
                 format!(
                     "{e}; and the old result could not be moved back from {}: {back}",
@@ -240,8 +240,8 @@ impl ExperimentOutput {
     /// Writes a CSV file with a header and rows of numbers (`None` and NaN as empty fields).
     pub fn write_csv(&self, name: &str, header: &[&str], rows: &[Vec<Option<f64>>]) -> Result<(), EvalError> {
         let path = self.path(name);
-        let mut w = csv::Writer::from_path(&path).map_err(|e| EvalError::io(&path, e))?;
-        w.write_record(header).map_err(|e| EvalError::io(&path, e))?;
+        let mut w = csv::Writer::from_path(&path).map_err(|e| EvalError::format(&path, e))?;
+        w.write_record(header).map_err(|e| EvalError::format(&path, e))?;
         for row in rows {
             let fields: Vec<String> = row
                 .iter()
@@ -250,7 +250,7 @@ impl ExperimentOutput {
                     _ => String::new(),
                 })
                 .collect();
-            w.write_record(&fields).map_err(|e| EvalError::io(&path, e))?;
+            w.write_record(&fields).map_err(|e| EvalError::format(&path, e))?;
         }
         w.flush().map_err(|e| EvalError::io(&path, e))
     }
@@ -258,10 +258,10 @@ impl ExperimentOutput {
     /// Writes a CSV file of text fields.
     pub fn write_text_csv(&self, name: &str, header: &[&str], rows: &[Vec<String>]) -> Result<(), EvalError> {
         let path = self.path(name);
-        let mut w = csv::Writer::from_path(&path).map_err(|e| EvalError::io(&path, e))?;
-        w.write_record(header).map_err(|e| EvalError::io(&path, e))?;
+        let mut w = csv::Writer::from_path(&path).map_err(|e| EvalError::format(&path, e))?;
+        w.write_record(header).map_err(|e| EvalError::format(&path, e))?;
         for row in rows {
-            w.write_record(row).map_err(|e| EvalError::io(&path, e))?;
+            w.write_record(row).map_err(|e| EvalError::format(&path, e))?;
         }
         w.flush().map_err(|e| EvalError::io(&path, e))
     }

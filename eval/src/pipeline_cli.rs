@@ -294,7 +294,7 @@ pub fn run_stereo_recording(args: &StereoArgs, input: &StereoRecording) -> Resul
             .messages::<ros2::CameraInfo>(&t)?
             .into_iter()
             .next()
-            .ok_or_else(|| EvalError::io(&input.path, format!("no CameraInfo on {t}")))?;
+            .ok_or_else(|| EvalError::data(&input.path, format!("no CameraInfo on {t}")))?;
         Ok((
             camera_model_of(&first, &rec.what(&t, 0))?,
             first.header.frame_id.0,
@@ -305,7 +305,7 @@ pub fn run_stereo_recording(args: &StereoArgs, input: &StereoRecording) -> Resul
     let ((root, root_from_left), (right_root, root_from_right)) =
         (tf.root_of(&left_frame), tf.root_of(&right_frame));
     if root != right_root {
-        return Err(EvalError::io(
+        return Err(EvalError::data(
             &input.path,
             format!("/tf_static puts {left_frame} under '{root}' but {right_frame} under '{right_root}'"),
         ));
@@ -314,14 +314,14 @@ pub fn run_stereo_recording(args: &StereoArgs, input: &StereoRecording) -> Resul
         WORLD => None,
         BASE_LINK => Some(
             pipeline::motion::PoseStream::new(rec.dynamic_poses(WORLD, BASE_LINK)?).map_err(|_| {
-                EvalError::io(
+                EvalError::data(
                     &input.path,
                     format!("{left_frame} rides {BASE_LINK} but /tf has no {WORLD} -> {BASE_LINK} poses"),
                 )
             })?,
         ),
         other => {
-            return Err(EvalError::io(
+            return Err(EvalError::data(
                 &input.path,
                 format!("{left_frame} is under '{other}', not {WORLD} or {BASE_LINK}"),
             ));
@@ -334,7 +334,7 @@ pub fn run_stereo_recording(args: &StereoArgs, input: &StereoRecording) -> Resul
         && offset.y.abs().max(offset.z.abs()) <= 0.01 * baseline
         && left_from_right.rotation.angle() < 1e-3)
     {
-        return Err(EvalError::io(
+        return Err(EvalError::data(
             &input.path,
             format!(
                 "{right_frame} sits at {:?} m and {:.4} rad from {left_frame}: not a rectified pair (the right camera \
@@ -368,7 +368,7 @@ pub fn run_stereo_recording(args: &StereoArgs, input: &StereoRecording) -> Resul
             );
             for (image, model, name) in [(&li, &ml, &input.left_topic), (&ri, &mr, &input.right_topic)] {
                 if (image.width(), image.height()) != (model.camera.width, model.camera.height) {
-                    return Err(EvalError::io(
+                    return Err(EvalError::data(
                         &input.path,
                         format!(
                             "{name} at {t} s is {}x{} but its CameraInfo says {}x{}",
@@ -397,7 +397,7 @@ pub fn run_stereo_recording(args: &StereoArgs, input: &StereoRecording) -> Resul
             pairs += 1;
         }
         if pairs == 0 {
-            return Err(EvalError::io(
+            return Err(EvalError::data(
                 &input.path,
                 format!(
                     "no image of {} has one of {} at the same stamp (within 1 ms)",

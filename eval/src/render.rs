@@ -184,7 +184,7 @@ fn render_into(
             ]);
         }
         atomic_write(&path, |p| {
-            let mut w = csv::Writer::from_path(p).map_err(|e| EvalError::io(&path, e))?;
+            let mut w = csv::Writer::from_path(p).map_err(|e| EvalError::format(&path, e))?;
             w.write_record([
                 "name",
                 "kind",
@@ -193,9 +193,9 @@ fn render_into(
                 "true_range_m",
                 "mean_gas_temperature_c",
             ])
-            .map_err(|e| EvalError::io(&path, e))?;
+            .map_err(|e| EvalError::format(&path, e))?;
             for r in &rows {
-                w.write_record(r).map_err(|e| EvalError::io(&path, e))?;
+                w.write_record(r).map_err(|e| EvalError::format(&path, e))?;
             }
             w.flush().map_err(|e| EvalError::io(&path, e))
         })?;
@@ -256,8 +256,8 @@ fn render_into(
     if !scenario.laser_extinction.is_empty() {
         let path = out_dir.join("laser_extinction.csv");
         atomic_write(&path, |p| {
-            let mut w = csv::Writer::from_path(p).map_err(|e| EvalError::io(&path, e))?;
-            let io = |e: csv::Error| EvalError::io(&path, e);
+            let mut w = csv::Writer::from_path(p).map_err(|e| EvalError::format(&path, e))?;
+            let io = |e: csv::Error| EvalError::format(&path, e);
             w.write_record([
                 "name",
                 "path_m",

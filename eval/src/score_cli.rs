@@ -56,7 +56,7 @@ pub fn read_voxels(path: &Path, space: &FusionSpace) -> Result<StateMap, EvalErr
     let limit = MAX_ROW_BYTES * space.voxel_count() as u64 + 4096;
     let size = std::fs::metadata(path).map_err(|e| EvalError::io(path, e))?.len();
     if size > limit {
-        return Err(EvalError::io(
+        return Err(EvalError::data(
             path,
             format!(
                 "{size} bytes is more than a map of this fusion space's {} voxels can take ({limit} bytes)",
@@ -68,7 +68,7 @@ pub fn read_voxels(path: &Path, space: &FusionSpace) -> Result<StateMap, EvalErr
     let mut lines = text.lines();
     let header = lines.next().unwrap_or_default().trim();
     if header != VOXELS_HEADER {
-        return Err(EvalError::io(
+        return Err(EvalError::data(
             path,
             format!(
                 "line 1: header is '{header}', expected '{VOXELS_HEADER}' (the format of smokebench fuse)"
@@ -88,7 +88,7 @@ pub fn read_voxels(path: &Path, space: &FusionSpace) -> Result<StateMap, EvalErr
         if line.trim().is_empty() {
             continue;
         }
-        let bad = |what: String| EvalError::io(path, format!("line {line_no}: {what}"));
+        let bad = |what: String| EvalError::data(path, format!("line {line_no}: {what}"));
         let f: Vec<&str> = line.split(',').map(str::trim).collect();
         if f.len() != 11 {
             return Err(bad(format!("{} fields, expected 11", f.len())));

@@ -187,7 +187,7 @@ impl SensorsFile {
                 && [c.cx, c.cy, c.k1, c.k2].iter().all(|v| v.is_finite())
                 && c.world_from_camera.iter().flatten().all(|v| v.is_finite());
             if !ok {
-                return Err(EvalError::io(
+                return Err(EvalError::data(
                     path,
                     format!(
                         "camera {}: needs a positive size within the pixel limit and finite intrinsics, distortion and pose",
@@ -198,14 +198,17 @@ impl SensorsFile {
         }
         for s in &file.stereo {
             if !(s.baseline_m.is_finite() && s.baseline_m > 0.0) {
-                return Err(EvalError::io(
+                return Err(EvalError::data(
                     path,
                     format!("stereo {}: baseline_m must be positive", s.name),
                 ));
             }
             for c in [&s.left, &s.right] {
                 if !file.cameras.iter().any(|e| &e.name == c) {
-                    return Err(EvalError::io(path, format!("stereo {}: no camera '{c}'", s.name)));
+                    return Err(EvalError::data(
+                        path,
+                        format!("stereo {}: no camera '{c}'", s.name),
+                    ));
                 }
             }
         }

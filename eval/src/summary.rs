@@ -47,11 +47,14 @@ impl Summary {
         let mut seen = std::collections::HashSet::new();
         for r in &self.rows {
             if !seen.insert(&r.metric) {
-                return Err(EvalError::io(path, format!("metric {} is named twice", r.metric)));
+                return Err(EvalError::data(
+                    path,
+                    format!("metric {} is named twice", r.metric),
+                ));
             }
         }
-        let mut w = csv::Writer::from_path(path).map_err(|e| EvalError::io(path, e))?;
-        let io = |e: csv::Error| EvalError::io(path, e);
+        let mut w = csv::Writer::from_path(path).map_err(|e| EvalError::format(path, e))?;
+        let io = |e: csv::Error| EvalError::format(path, e);
         w.write_record(["metric", "ours", "seed", "unit", "note"])
             .map_err(io)?;
         for r in &self.rows {
@@ -69,14 +72,14 @@ impl Summary {
 
     /// Reads a `summary.csv`.
     pub fn read(path: &Path) -> Result<Self, EvalError> {
-        let mut r = csv::Reader::from_path(path).map_err(|e| EvalError::io(path, e))?;
-        let header = r.headers().map_err(|e| EvalError::io(path, e))?.clone();
+        let mut r = csv::Reader::from_path(path).map_err(|e| EvalError::format(path, e))?;
+        let header = r.headers().map_err(|e| EvalError::format(path, e))?.clone();
         if header.iter().collect::<Vec<_>>() != ["metric", "ours", "seed", "unit", "note"] {
-            return Err(EvalError::io(path, "header is not metric,ours,seed,unit,note"));
+            return Err(EvalError::data(path, "header is not metric,ours,seed,unit,note"));
         }
         let mut rows = Vec::new();
         for (k, rec) in r.records().enumerate() {
-            let rec = rec.map_err(|e| EvalError::io(path, e))?;
+            let rec = rec.map_err(|e| EvalError::format(path, e))?;
             let num = |i: usize| -> Result<Option<f64>, EvalError> {
                 let s = rec.get(i).unwrap_or("");
                 if s.is_empty() {
@@ -84,7 +87,7 @@ impl Summary {
                 } else {
                     s.parse()
                         .map(Some)
-                        .map_err(|_| EvalError::io(path, format!("row {}: '{s}' is not a number", k + 2)))
+                        .map_err(|_| EvalError::data(path, format!("row {}: '{s}' is not a number", k + 2)))
                 }
             };
             rows.push(SummaryRow {

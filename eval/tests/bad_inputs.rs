@@ -106,8 +106,8 @@ fn the_corpus_covers_every_class_with_at_least_fifty_files() {
                 .unwrap_or_default()
         })
         .filter(|p| {
-            !matches!(p.as_str(), "cases.toml" | "make.py" | "scene.toml.in")
-                && !(p.starts_with("scenario/") && p.ends_with(".csv"))
+            !(matches!(p.as_str(), "cases.toml" | "make.py" | "scene.toml.in")
+                || p.starts_with("scenario/") && p.ends_with(".csv"))
         })
         .collect();
     files.sort();

@@ -298,14 +298,9 @@ fn run_is_deterministic_for_any_thread_count_and_atomic() {
 /// Writes a 16-bit PNG pair: a random texture and the same shifted by `shift` columns.
 fn write_pair(dir: &Path, shift: usize) -> (PathBuf, PathBuf) {
     let (w, h) = (96, 48);
-    let mut s = 5u64;
+    let mut lcg = pipeline::test_input::Lcg::new(5);
     let left: Vec<u16> = (0..w * h)
-        .map(|_| {
-            s = s
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            7000 + ((s >> 40) % 2000) as u16
-        })
+        .map(|_| 7000 + ((lcg.next_u64() >> 40) % 2000) as u16)
         .collect();
     let mut right = left.clone();
     for u in 0..h {
@@ -476,8 +471,23 @@ fn filter_command_and_list() {
     assert!(o.status.success(), "{}", stderr(&o));
     let f = pipeline::io::read_pfm(&out).unwrap();
     let input = pipeline::io::read_gray(&l).unwrap();
-    // In the image's own units: the interior keeps the 7000-9000 range of the raw counts.
-    assert!((f.get(20, 40) - input.get(20, 40)).abs() < 2000.0 && f.get(20, 40) > 6000.0);
+    // The command is the library's filter on the image in its own units (the raw counts, not
+    // rescaled), with the given parameter, written without loss: bit for bit.
+    let params = |b: &str| vec![("box_size".to_string(), b.to_string())];
+    let expected = pipeline::filter::build("StereoWienF", &params("3"))
+        .unwrap()
+        .apply(&[&input])
+        .unwrap();
+    assert!(f == expected, "the written image is not the filter's output");
+    let other = pipeline::filter::build("StereoWienF", &params("7"))
+        .unwrap()
+        .apply(&[&input])
+        .unwrap();
+    assert!(
+        f != other && f != input,
+        "the test must tell the parameter and the filter apart"
+    );
+    assert!(f.get(20, 40) > 6000.0 && f.get(20, 40) < 10000.0);
     let o = smokebench(&[
         "filter",
         "--name",

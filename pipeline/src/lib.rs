@@ -18,6 +18,7 @@ pub mod lidar;
 pub mod motion;
 mod simd;
 pub mod stereo;
+pub mod test_input;
 
 pub use camera::PinholeCamera;
 pub use error::PipelineError;

@@ -76,15 +76,15 @@ pub const SIMD_ENV: &str = "SMOKEBENCH_SIMD";
 /// ```
 pub fn simd_backend() -> Result<&'static str, crate::PipelineError> {
     let all = Backend::available();
-    if let Ok(name) = std::env::var(SIMD_ENV) {
-        if !all.iter().any(|b| b.name() == name) {
-            let names: Vec<&str> = all.iter().map(|b| b.name()).collect();
-            return Err(crate::PipelineError::invalid(
-                SIMD_ENV,
-                &name,
-                &format!("this CPU runs {}", names.join(", ")),
-            ));
-        }
+    if let Ok(name) = std::env::var(SIMD_ENV)
+        && !all.iter().any(|b| b.name() == name)
+    {
+        let names: Vec<&str> = all.iter().map(|b| b.name()).collect();
+        return Err(crate::PipelineError::invalid(
+            SIMD_ENV,
+            &name,
+            &format!("this CPU runs {}", names.join(", ")),
+        ));
     }
     Ok(Backend::best().name())
 }

@@ -475,6 +475,26 @@ impl Ch4 {
     /// Parses and validates a configuration.
     pub fn from_toml(text: &str, file: &str) -> Result<Self, ScenarioError> {
         let config: Ch4File = crate::toml_text::parse(text, file)?;
+        Self::validated(config, text, file)
+    }
+
+    /// Validates a configuration changed in code (a parsed one with fields replaced) as
+    /// [`Ch4::from_toml`] validates a file; errors name `file` and the field, without a line.
+    ///
+    /// ```
+    /// use scenarios::experiments::Ch4;
+    /// let mut config = Ch4::builtin().unwrap().config;
+    /// config.hallway.fuse_every = 3;
+    /// assert_eq!(Ch4::from_config(config.clone(), "test").unwrap().config.hallway.fuse_every, 3);
+    /// config.hallway.fuse_every = 0;
+    /// let e = Ch4::from_config(config, "test").unwrap_err().to_string();
+    /// assert!(e.contains("hallway.fuse_every"), "{e}");
+    /// ```
+    pub fn from_config(config: Ch4File, file: &str) -> Result<Self, ScenarioError> {
+        Self::validated(config, "", file)
+    }
+
+    fn validated(config: Ch4File, text: &str, file: &str) -> Result<Self, ScenarioError> {
         let ctx = Ctx {
             file,
             text,
@@ -523,7 +543,7 @@ impl Ch4 {
         ctx.positive("saffir.truth_max_range_m", config.saffir.truth_max_range_m)?;
         ctx.non_negative("saffir.time_s", config.saffir.time_s)?;
         let l = &config.lwir;
-        if l.box_size == 0 || l.box_size % 2 == 0 {
+        if l.box_size == 0 || l.box_size.is_multiple_of(2) {
             return Err(ctx.err("lwir.box_size", format!("{} must be odd", l.box_size)));
         }
         if l.min_disparity > l.max_disparity {
@@ -875,7 +895,7 @@ impl Ch2 {
         ctx.non_negative("large_scale.clear_time_s", l.clear_time_s)?;
         ctx.non_negative("large_scale.dense_time_s", l.dense_time_s)?;
         ctx.non_negative("large_scale.sad_cutoff", l.sad_cutoff)?;
-        if l.sad_box == 0 || l.sad_box % 2 == 0 {
+        if l.sad_box == 0 || l.sad_box.is_multiple_of(2) {
             return Err(ctx.err("large_scale.sad_box", format!("{} must be odd", l.sad_box)));
         }
         if l.max_disparity == 0 {

@@ -57,33 +57,63 @@ fn appa_keeps_the_results_contract() {
         "propane.laser.two_sigma",
     ] {
         assert_eq!(s.rows.iter().filter(|r| r.metric == m).count(), 1, "{m}");
+        let v = value(&s, m);
+        assert!(v.is_finite() && v >= 0.0, "{m} = {v}");
     }
 }
 
-/// Property: with one consistent smoke, the laser agrees with the concentration history when
-/// the smoke's true mass-specific extinction is used (eq. 28): without the layer's turbulent
-/// structure, propane's exact I/I0 equals exp(-6.5 M L) for its input history (the seed's DRX
-/// readings of table 15), wood's exp(-9 M L) for table 16's; with the structure the laser sees
-/// more light than the mean concentration implies (intermittency at the interface and the
-/// convexity of exp); the configured noise is recovered from the clear baseline; the latex smoke
-/// is optically thick and the propane and wood smokes thin.
+/// Property: the summary's instruments are related as the seed's equations relate them, so a
+/// metric computed with the wrong sigma_s, path length, visibility constant or set of readings
+/// fails: each gravimetric intensity ratio is eq. 28, `exp(-sigma_s M L_p)`, on the gravimetric
+/// concentration (sigma_s 9 m^2/g, 6.5 for the `sigma6_5` row, L_p = 1.5 m); the exact minimum
+/// visibility is `C L_p / tau_max` (eq. 1-2 and 31, C = 3) of the largest optical thickness;
+/// the laser's intensity ratio and two_sigma are the mean and twice the sample deviation of its
+/// five table readings; the filtered photodiode's minimum visibility is no lower than the
+/// exact one (averaging cannot show the smoke's deepest dip deeper); the turbulent layer passes
+/// more light than its laminar counterfactual (intermittency at the interface and the convexity
+/// of exp); the configured noise is recovered from the clear baseline (a calibration, within
+/// 35%); the latex smoke is optically thick and the propane and wood smokes thin. (Summary
+/// values carry six significant digits: relations hold to 1e-5.)
 #[test]
 fn appa_instruments_agree_with_one_smoke() {
     let s = run("physics");
-    let expected = |sigma: f64, drx_mg: &[f64]| {
-        drx_mg
-            .iter()
-            .map(|m| sim::smoke::visibility::mass_intensity_ratio(sigma, m / 1000.0, 1.5))
-            .sum::<f64>()
-            / drx_mg.len() as f64
+    let close = |a: f64, b: f64, what: &str| {
+        assert!((a / b - 1.0).abs() < 1e-5, "{what}: {a} vs {b}");
     };
-    let propane = value(&s, "propane.laser.intensity_ratio_laminar");
-    let p_expected = expected(6.5, &[50.0, 54.0, 54.0, 54.0, 54.0]);
-    assert!((propane - p_expected).abs() < 0.01, "{propane} vs {p_expected}");
-    let wood = value(&s, "wood.laser.intensity_ratio_laminar");
-    let w_expected = expected(9.0, &[6.0, 9.0, 28.0, 30.0, 40.0]);
-    assert!((wood - w_expected).abs() < 0.01, "{wood} vs {w_expected}");
+    let l_p = 1.5;
+    for smoke in ["propane", "wood", "latex"] {
+        let m = value(&s, &format!("{smoke}.gravimetric.mass_concentration_mg_m3")) / 1000.0;
+        close(
+            value(&s, &format!("{smoke}.gravimetric.intensity_ratio")),
+            (-9.0 * m * l_p).exp(),
+            &format!("{smoke}: eq. 28 on the gravimetric concentration"),
+        );
+        close(
+            value(&s, &format!("{smoke}.min_visibility_true_m")),
+            3.0 * l_p / value(&s, &format!("{smoke}.max_optical_thickness")),
+            &format!("{smoke}: exact visibility from the optical thickness"),
+        );
+        assert!(
+            value(&s, &format!("{smoke}.min_visibility_m"))
+                >= value(&s, &format!("{smoke}.min_visibility_true_m")),
+            "{smoke}: the filtered reading shows a deeper dip than the smoke"
+        );
+    }
+    let m = value(&s, "propane.gravimetric.mass_concentration_mg_m3") / 1000.0;
+    close(
+        value(&s, "propane.sigma6_5.gravimetric.intensity_ratio"),
+        (-6.5 * m * l_p).exp(),
+        "propane: eq. 28 with sigma_s 6.5",
+    );
     for smoke in ["propane", "wood"] {
+        let table: Vec<f64> = [150, 300, 450, 600, 750]
+            .iter()
+            .map(|t| value(&s, &format!("{smoke}.laser.t{t}.intensity_ratio")))
+            .collect();
+        let mean = table.iter().sum::<f64>() / 5.0;
+        let sd = (table.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / 4.0).sqrt();
+        assert!((value(&s, &format!("{smoke}.laser.intensity_ratio")) - mean).abs() < 2e-6);
+        assert!((value(&s, &format!("{smoke}.laser.two_sigma")) - 2.0 * sd).abs() < 2e-6);
         let turbulent = value(&s, &format!("{smoke}.laser.intensity_ratio"));
         let laminar = value(&s, &format!("{smoke}.laser.intensity_ratio_laminar"));
         assert!(turbulent > laminar, "{smoke}: {turbulent} vs laminar {laminar}");

@@ -10,22 +10,26 @@ use scenarios::experiments::Ch4;
 /// mass concentration `mg_m3` whose front leaves the fire room at 50 s (after the clear frames
 /// 5 and 10, before frames 15 and 20), its bottom at 0.8 m.
 fn config(mg_m3: f64) -> Ch4 {
-    let text = scenarios::builtin_data("experiments/ch4.toml").expect("built-in ch4.toml");
-    let start = text.find("[hallway.smoke]").expect("[hallway.smoke] table");
-    let end = start + text[start..].find("\n# ----").expect("end of the table");
-    let smoke = format!(
-        "[hallway.smoke]\nconcentration_mg_m3 = {mg_m3}\ninterface_height_m = 0.8\nlower_layer_fraction = 0.1\n\
-         front_start_time_s = 50.0\nfront_speed_m_s = 1.0\n"
-    );
-    let text = format!("{}{smoke}{}", &text[..start], &text[end..]);
-    Ch4::from_toml(&text, "ch4-test.toml").expect("valid test configuration")
+    let mut config = Ch4::builtin().expect("built-in ch4.toml").config;
+    config.hallway.smoke = [
+        ("concentration_mg_m3", mg_m3),
+        ("interface_height_m", 0.8),
+        ("lower_layer_fraction", 0.1),
+        ("front_start_time_s", 50.0),
+        ("front_speed_m_s", 1.0),
+    ]
+    .into_iter()
+    .map(|(k, v)| (k.to_string(), toml::Value::Float(v)))
+    .collect();
+    Ch4::from_config(config, "ch4 test configuration").expect("valid test configuration")
 }
 
 /// Property: over a short test with clear and smoky frames, at each density (visibility about
 /// 5, 1.3 and 0.3 m at 632.8 nm), the fused map's mean accuracy beats the LWIR's alone and
 /// keeps at least three quarters of the LIDAR's for both states (the LIDAR's evidence is the
 /// strong one; the seed's claim that fusion matches or beats both is reported by
-/// `ch4-hallway`, not asserted); and the separation keeps the smoke share of the
+/// `ch4-hallway`, not asserted), and its mean inaccuracy is no higher than the LWIR's alone;
+/// and the separation keeps the smoke share of the
 /// low-attenuation cloud under the seed's 0.4% once the layer is established (frames 13-20)
 /// and under 2% in every frame: the arriving front of this test's layer is a sharp wall of
 /// smoke, whose far returns look like a surface and pass the curve (1.1% at 800 mg/m^3 in the
@@ -97,6 +101,17 @@ fn fusion_matches_or_beats_each_sensor_at_several_densities() {
             assert!(
                 fused > lwir && fused > 0.75 * lidar,
                 "{mg_m3} mg/m3 {}: fused {fused} vs lidar {lidar}, lwir {lwir}",
+                state.name()
+            );
+            // Nor does it compound their errors: the fused map calls fewer voxels of this state
+            // wrongly than the LWIR alone, the sensor that makes the most errors (its matches on
+            // the gas layer). How far above the LIDAR's its inaccuracy stays is ch4-hallway's
+            // finding (the seed: "similar but higher"), reported there, not asserted.
+            let (lidar_bad, lwir_bad, fused_bad) =
+                (score("lidar", false), score("lwir", false), score("fused", false));
+            assert!(
+                fused_bad <= lwir_bad && lidar_bad < lwir_bad,
+                "{mg_m3} mg/m3 {}: inaccuracy fused {fused_bad} vs lidar {lidar_bad}, lwir {lwir_bad}",
                 state.name()
             );
         }

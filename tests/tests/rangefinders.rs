@@ -101,19 +101,48 @@ fn multi_echo_lidar_sees_layer_and_ceiling_in_light_smoke() {
     assert!((r - 1.48).abs() < 0.05, "single echo keeps the ceiling: {r}");
 }
 
-/// Property (section 2.3.1.7): the radar's range changes by less than 6% at every density.
+/// Property (section 2.3.1.7): smoke does not change what the radar measures. At every
+/// density the strongest reflector is the clear air's (the same object at the same true range),
+/// the smoke's two-way transmittance along the beam axis to it at the radar's wavelength is
+/// above 0.999 (soot is a Rayleigh absorber at 11.5 mm), and each reading, with its own noise
+/// draw, lies within 5 standard deviations of the configured noise from that range.
 #[test]
 fn radar_is_unaffected_by_smoke() {
-    let measure = |s: &scenarios::Scenario| {
+    let measure = |s: &scenarios::Scenario, draw: u64| {
         let radar = &s.rig.radars[0];
         let view = Viewpoint::new(&s.world.geometry, radar.world_from_radar.translation);
-        let mut rng = sim::rng::stream(1, 0, "radar");
-        radar.measure(&s.world.at(0.0), &view, &mut rng).unwrap().range_m
+        let mut rng = sim::rng::stream(1, draw, "radar");
+        let world = s.world.at(0.0);
+        let reading = radar.measure(&world, &view, &mut rng).unwrap();
+        let origin = radar.world_from_radar.translation;
+        let axis = radar.world_from_radar.transform_vector(DVec3::X);
+        let k = world.smoke.optics.mass_extinction(radar.wavelength_um());
+        let two_way = (-2.0
+            * k
+            * world
+                .smoke
+                .state
+                .mass_path(origin, origin + axis * reading.true_range_m))
+        .exp();
+        (reading, two_way, radar.range_noise_m)
     };
-    let clear = measure(&apparatus(SmokeKind::Latex, 1.0e6, 20.0));
-    for v in [30.0, 5.0, 1.0, 0.5] {
-        let r = measure(&apparatus(SmokeKind::Latex, v, 60.0));
-        assert!((r / clear - 1.0).abs() < 0.06, "{v} m: {r} vs {clear}");
+    let (clear, _, sigma) = measure(&apparatus(SmokeKind::Latex, 1.0e6, 20.0), 0);
+    for (draw, v) in [30.0, 5.0, 1.0, 0.5].into_iter().enumerate() {
+        let (r, two_way, _) = measure(&apparatus(SmokeKind::Latex, v, 60.0), draw as u64 + 1);
+        assert_eq!(r.object, clear.object, "{v} m: another reflector is strongest");
+        assert!(
+            (r.true_range_m - clear.true_range_m).abs() < 1e-9,
+            "{v} m: true range {} vs clear {}",
+            r.true_range_m,
+            clear.true_range_m
+        );
+        assert!(two_way > 0.999, "{v} m: two-way transmittance {two_way}");
+        assert!(
+            (r.range_m - r.true_range_m).abs() < 5.0 * sigma,
+            "{v} m: reading {} vs true {} (noise {sigma} m)",
+            r.range_m,
+            r.true_range_m
+        );
     }
 }
 
@@ -133,35 +162,92 @@ fn sonar_errors_in_hot_smoke_removed_by_correction() {
             "{}: corrected {r:?}",
             sonar.name
         );
-        let cold = apparatus(SmokeKind::Latex, 0.5, 20.0);
-        let c = sonar.measure(&cold.world.at(0.0), &view).unwrap();
-        assert!(
-            (c.range_m - c.true_range_m).abs() < 1e-6,
-            "dense cold smoke does not affect sound"
-        );
     }
 }
 
-/// Property (section 2.3.2): the hallway radar varies by less than 5 mm over the dense-smoke
-/// test, and its mean range does not move with the smoke.
+/// Property (seed eq. 3): a sonar's echo time is the path integral of `1 / c(T)`, so along
+/// its axis through air at 20 C and a layer of uniform temperature the reading is
+/// `c(20 C) (l_air / c(T_air) + l_layer / c(T_layer))` and the corrected reading
+/// `c(T_mean) t` with the length-weighted mean temperature, to 1e-9 (analytic; the layer's
+/// chord from its bounds); the smoke's concentration enters only through its temperature, so
+/// a dense layer at 20 C reads as clear air does. (Soot at 0.5 m visibility is about 0.5
+/// g/m^3 in 1200 g/m^3 of air, a 4e-4 change of the gas's density and about 0.3 mm over the
+/// 1.5 m path: not modelled.)
+#[test]
+fn sonar_time_of_flight_is_the_path_integral_of_slowness() {
+    use sim::rangefinder::speed_of_sound;
+    for (visibility_m, layer_c) in [(10.0, 250.0), (0.5, 120.0), (0.5, 20.0)] {
+        let s = apparatus(SmokeKind::Latex, visibility_m, layer_c);
+        let mut sonar = s.rig.sonars[0].clone();
+        // The axis alone.
+        sonar.half_angle_deg = 1e-9;
+        let origin = sonar.world_from_sonar.translation;
+        let axis = sonar.world_from_sonar.transform_vector(DVec3::X);
+        assert!(axis.z > 0.99, "the sonar looks up: {axis}");
+        let view = Viewpoint::new(&s.world.geometry, origin);
+        let r = sonar.measure(&s.world.at(0.0), &view).unwrap();
+        let d = r.true_range_m;
+        let (t_air, t_layer) = (s.world.ambient_k, layer_c + ZERO_CELSIUS_K);
+        let enter = ((0.53 - origin.z) / axis.z).clamp(0.0, d);
+        let leave = ((1.83 - origin.z) / axis.z).clamp(0.0, d);
+        let (l_layer, l_air) = (leave - enter, d - (leave - enter));
+        let time = l_air / speed_of_sound(t_air) + l_layer / speed_of_sound(t_layer);
+        let expected = speed_of_sound(ZERO_CELSIUS_K + 20.0) * time;
+        let mean_t = (l_air * t_air + l_layer * t_layer) / d;
+        assert!(
+            l_layer > 0.5 * d,
+            "the layer must fill most of the path: {l_layer} of {d}"
+        );
+        assert!(
+            (r.range_m / expected - 1.0).abs() < 1e-9,
+            "{visibility_m} m at {layer_c} C: {} vs {expected}",
+            r.range_m
+        );
+        assert!((r.corrected_range_m / (speed_of_sound(mean_t) * time) - 1.0).abs() < 1e-9);
+        assert!((r.mean_temperature_k - mean_t).abs() < 1e-6);
+    }
+}
+
+/// Property (section 2.3.2): over the 600-s dense-smoke test the hallway radar's reflector and
+/// true range do not move with the smoke (identical at every reading), its readings are
+/// unbiased (mean within 4 standard errors of the true range) and scatter by the configured
+/// noise (sample deviation within 30% of it), and so vary by less than the seed's 5 mm (a
+/// consequence of the 0.8 mm noise of the preset, not of the smoke).
 #[test]
 fn large_scale_radar_stays_within_5_mm() {
     let s = scenarios::load("hallway-large-scale").unwrap();
     let radar = &s.rig.radars[0];
     let view = Viewpoint::new(&s.world.geometry, radar.world_from_radar.translation);
-    let ranges: Vec<f64> = (0..60)
+    let readings: Vec<_> = (0..60)
         .map(|k| {
             let mut rng = sim::rng::stream(2, k, "radar");
             radar
                 .measure(&s.world.at(k as f64 * 10.0), &view, &mut rng)
                 .unwrap()
-                .range_m
         })
         .collect();
-    let (lo, hi) = ranges
+    let first = readings[0];
+    for r in &readings {
+        assert_eq!(r.object, first.object);
+        assert!(
+            (r.true_range_m - first.true_range_m).abs() < 1e-9,
+            "{r:?} vs {first:?}"
+        );
+    }
+    let n = readings.len() as f64;
+    let errors: Vec<f64> = readings.iter().map(|r| r.range_m - r.true_range_m).collect();
+    let mean = errors.iter().sum::<f64>() / n;
+    let sd = (errors.iter().map(|e| (e - mean).powi(2)).sum::<f64>() / (n - 1.0)).sqrt();
+    let sigma = radar.range_noise_m;
+    assert!(mean.abs() < 4.0 * sigma / n.sqrt(), "bias {mean} m");
+    assert!(
+        (sd / sigma - 1.0).abs() < 0.3,
+        "scatter {sd} m vs noise {sigma} m"
+    );
+    let (lo, hi) = readings
         .iter()
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &r| {
-            (a.min(r), b.max(r))
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), r| {
+            (a.min(r.range_m), b.max(r.range_m))
         });
     assert!(hi - lo < 0.005, "variation {} m", hi - lo);
 }

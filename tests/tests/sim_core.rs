@@ -36,13 +36,8 @@ fn hallway_truth_depth_is_exact() {
 /// same closest hit in every direction.
 #[test]
 fn light_buffer_equals_bvh_in_builtin_scenes() {
-    let mut state = 12345u64;
-    let mut next = || {
-        state = state
-            .wrapping_mul(6364136223846793005)
-            .wrapping_add(1442695040888963407);
-        (state >> 11) as f64 / (1u64 << 53) as f64 - 0.5
-    };
+    let mut lcg = pipeline::test_input::Lcg::new(12345);
+    let mut next = || lcg.uniform() - 0.5;
     for name in scenarios::builtin_names() {
         let s = scenarios::load(name).unwrap();
         for cam in s.rig.all_cameras() {

@@ -183,7 +183,7 @@ impl Experiment for AppASmokeExperiment {
         let mut runs = Vec::new();
         for (run, scenario) in &exp.runs {
             let Some(base_laser) = scenario.laser_extinction.iter().find(|l| l.name == c.laser) else {
-                return Err(EvalError::Usage(format!(
+                return Err(EvalError::Scene(format!(
                     "no laser {} in {}",
                     c.laser, scenario.name
                 )));
@@ -474,7 +474,9 @@ fn write_outputs(runs: &[SmokeRun], exp: &AppASmoke, out: &mut ExperimentOutput)
         )?;
     }
 
-    let mut summary_rows: Vec<(String, Option<f64>, Option<f64>, &str, String)> = Vec::new();
+    // (metric, ours, seed, unit, note)
+    type Row<'a> = (String, Option<f64>, Option<f64>, &'a str, String);
+    let mut summary_rows: Vec<Row> = Vec::new();
     let path_of = |r: &SmokeRun| r.path_m;
     let fmt = |x: Option<f64>| x.map(crate::summary::format_number).unwrap_or_default();
     for (

@@ -209,7 +209,7 @@ pub fn run_moving(
     let mut stages = Stages::new();
     let h = &ch4.config.hallway;
     let Some(r) = &ch4.config.robot else {
-        return Err(EvalError::Usage(
+        return Err(EvalError::Scene(
             "moving-robot: the configuration has no [robot] table".into(),
         ));
     };

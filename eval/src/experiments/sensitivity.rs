@@ -553,9 +553,9 @@ pub fn read_runs(dir: &Path) -> Result<(Vec<Job>, Vec<Row>), EvalError> {
     });
     let mut rows = Vec::new();
     let path = dir.join("runs.csv");
-    let mut reader = csv::Reader::from_path(&path).map_err(|e| EvalError::io(&path, e))?;
+    let mut reader = csv::Reader::from_path(&path).map_err(|e| EvalError::format(&path, e))?;
     for (line, rec) in reader.records().enumerate() {
-        let rec = rec.map_err(|e| EvalError::io(&path, e))?;
+        let rec = rec.map_err(|e| EvalError::format(&path, e))?;
         let bad = |what: &str| EvalError::Usage(format!("{}:{}: bad {what}", path.display(), line + 2));
         let get = |i: usize| rec.get(i).ok_or_else(|| bad("row"));
         let job: usize = get(0)?.parse().map_err(|_| bad("job"))?;

@@ -55,7 +55,7 @@ impl<'a> LwirHead<'a> {
                 m.camera.height,
                 sim::rng::stream_seed(seed, 0, &m.name),
             )),
-            _ => Err(EvalError::Usage(format!("stereo pair {} is not LWIR", pair.name))),
+            _ => Err(EvalError::Scene(format!("stereo pair {} is not LWIR", pair.name))),
         };
         let params: Vec<(String, String)> = lwir
             .filter_params
@@ -94,7 +94,7 @@ impl<'a> LwirHead<'a> {
         let at = world.at(t);
         let (l, r) = rayon::join(|| self.left.lwir_radiance(&at), || self.right.lwir_radiance(&at));
         let (Some(l), Some(r)) = (l, r) else {
-            return Err(EvalError::Usage(format!(
+            return Err(EvalError::Scene(format!(
                 "stereo pair {} is not LWIR",
                 self.pair.name
             )));

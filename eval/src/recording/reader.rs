@@ -36,7 +36,7 @@ impl RecordingReader {
     pub fn open(path: &Path) -> Result<Self, EvalError> {
         let len = std::fs::metadata(path).map_err(|e| EvalError::io(path, e))?.len();
         if len > MAX_RECORDING_BYTES {
-            return Err(EvalError::io(
+            return Err(EvalError::data(
                 path,
                 format!("{len} bytes: recordings of more than {MAX_RECORDING_BYTES} bytes are not read"),
             ));
@@ -49,9 +49,9 @@ impl RecordingReader {
         };
         // One walk over every message: a corrupt file fails here, and the topics are listed.
         let mut topics: BTreeMap<String, TopicInfo> = BTreeMap::new();
-        let stream = mcap::MessageStream::new(&reader.bytes).map_err(|e| EvalError::io(path, e))?;
+        let stream = mcap::MessageStream::new(&reader.bytes).map_err(|e| EvalError::format(path, e))?;
         for message in stream {
-            let m = message.map_err(|e| EvalError::io(path, e))?;
+            let m = message.map_err(|e| EvalError::format(path, e))?;
             let entry = topics
                 .entry(m.channel.topic.clone())
                 .or_insert_with(|| TopicInfo {
@@ -80,9 +80,9 @@ impl RecordingReader {
         &self,
         mut f: impl FnMut(&str, &str, f64, &[u8]) -> Result<(), EvalError>,
     ) -> Result<(), EvalError> {
-        let stream = mcap::MessageStream::new(&self.bytes).map_err(|e| EvalError::io(&self.path, e))?;
+        let stream = mcap::MessageStream::new(&self.bytes).map_err(|e| EvalError::format(&self.path, e))?;
         for message in stream {
-            let m = message.map_err(|e| EvalError::io(&self.path, e))?;
+            let m = message.map_err(|e| EvalError::format(&self.path, e))?;
             let schema = m.channel.schema.as_ref().map_or("", |s| s.name.as_str());
             if m.channel.message_encoding != "cdr" {
                 continue;
@@ -119,7 +119,7 @@ impl RecordingReader {
             Ok(())
         })?;
         if let Some(schema) = wrong {
-            return Err(EvalError::io(
+            return Err(EvalError::data(
                 &self.path,
                 format!("topic {topic} carries {schema}, not {}", M::NAME),
             ));
@@ -130,7 +130,7 @@ impl RecordingReader {
                 .iter()
                 .map(|t| format!("{} ({})", t.topic, t.schema))
                 .collect();
-            return Err(EvalError::io(
+            return Err(EvalError::data(
                 &self.path,
                 format!("no messages on topic {topic} (topics: {})", names.join(", ")),
             ));

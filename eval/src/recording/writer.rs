@@ -98,7 +98,7 @@ impl Recorder {
             .profile("ros2")
             .library(concat!("smokebench ", env!("CARGO_PKG_VERSION")))
             .create(BufWriter::new(file))
-            .map_err(|e| EvalError::io(&path, e))?;
+            .map_err(|e| EvalError::format(&path, e))?;
         Ok(Self {
             writer: Some(writer),
             schemas: HashMap::new(),
@@ -123,7 +123,7 @@ impl Recorder {
         let writer = self
             .writer
             .as_mut()
-            .ok_or_else(|| EvalError::io(&path, "the recording is finished"))?;
+            .ok_or_else(|| EvalError::data(&path, "the recording is finished"))?;
         let channel = match self.channels.get(topic) {
             Some(&c) => c,
             None => {
@@ -132,14 +132,14 @@ impl Recorder {
                     None => {
                         let s = writer
                             .add_schema(M::NAME, "ros2msg", M::schema().as_bytes())
-                            .map_err(|e| EvalError::io(&path, e))?;
+                            .map_err(|e| EvalError::format(&path, e))?;
                         self.schemas.insert(M::NAME, s);
                         s
                     }
                 };
                 let c = writer
                     .add_channel(schema, topic, "cdr", &BTreeMap::new())
-                    .map_err(|e| EvalError::io(&path, e))?;
+                    .map_err(|e| EvalError::format(&path, e))?;
                 self.channels.insert(topic.to_string(), c);
                 c
             }
@@ -155,7 +155,7 @@ impl Recorder {
                 },
                 &data,
             )
-            .map_err(|e| EvalError::io(&path, e))?;
+            .map_err(|e| EvalError::format(&path, e))?;
         self.sequence = self.sequence.wrapping_add(1);
         *self.counts.entry(topic.to_string()).or_insert(0) += 1;
         Ok(())
@@ -167,7 +167,7 @@ impl Recorder {
         let writer = self
             .writer
             .take()
-            .ok_or_else(|| EvalError::io(&path, "the recording is finished"))?;
+            .ok_or_else(|| EvalError::data(&path, "the recording is finished"))?;
         let outcome = Self::close(writer, &self.partial, &path);
         if outcome.is_err() {
             let _ = std::fs::remove_file(&self.partial);
@@ -184,11 +184,11 @@ impl Recorder {
         partial: &Path,
         path: &Path,
     ) -> Result<u64, EvalError> {
-        writer.finish().map_err(|e| EvalError::io(path, e))?;
+        writer.finish().map_err(|e| EvalError::format(path, e))?;
         let file = writer
             .into_inner()
             .into_inner()
-            .map_err(|e| EvalError::io(path, e.error()))?;
+            .map_err(|e| EvalError::io(path, e.into_error()))?;
         file.sync_all().map_err(|e| EvalError::io(path, e))?;
         drop(file);
         std::fs::rename(partial, path).map_err(|e| EvalError::io(path, e))?;

@@ -158,8 +158,8 @@ impl Scorecard {
     /// Writes `scorecard.csv`.
     pub fn write_csv(&self, path: &Path) -> Result<(), EvalError> {
         atomic_write(path, |tmp| {
-            let mut w = csv::Writer::from_path(tmp).map_err(|e| EvalError::io(path, e))?;
-            let io = |e: csv::Error| EvalError::io(path, e);
+            let mut w = csv::Writer::from_path(tmp).map_err(|e| EvalError::format(path, e))?;
+            let io = |e: csv::Error| EvalError::format(path, e);
             w.write_record(HEADER).map_err(io)?;
             for r in &self.rows {
                 w.write_record([

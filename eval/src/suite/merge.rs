@@ -18,7 +18,7 @@ pub fn merge(shards: &[PathBuf], out_dir: &Path) -> Result<PathBuf, EvalError> {
     for dir in shards {
         let run_path = dir.join("run.toml");
         let text = std::fs::read_to_string(&run_path).map_err(|e| EvalError::io(&run_path, e))?;
-        let run: toml::Table = toml::from_str(&text).map_err(|e| EvalError::io(&run_path, e.message()))?;
+        let run: toml::Table = toml::from_str(&text).map_err(|e| EvalError::data(&run_path, e.message()))?;
         let suite_path = dir.join("suite.toml");
         let suite_text = std::fs::read_to_string(&suite_path).map_err(|e| EvalError::io(&suite_path, e))?;
         let shard = run.get("shard").and_then(|v| v.as_str()).unwrap_or_default();
@@ -26,19 +26,22 @@ pub fn merge(shards: &[PathBuf], out_dir: &Path) -> Result<PathBuf, EvalError> {
             .split_once('/')
             .and_then(|(k, n)| Some((k.parse::<usize>().ok()?, n.parse::<usize>().ok()?)))
         else {
-            return Err(EvalError::io(
+            return Err(EvalError::data(
                 &run_path,
                 format!("shard '{shard}' is not K/N: not a shard"),
             ));
         };
         if *total.get_or_insert(n) != n {
-            return Err(EvalError::io(
+            return Err(EvalError::data(
                 &run_path,
                 format!("shard {k}/{n} is not of the same {} shards", total.unwrap_or(n)),
             ));
         }
         if seen.contains(&k) {
-            return Err(EvalError::io(&run_path, format!("shard {k}/{n} is given twice")));
+            return Err(EvalError::data(
+                &run_path,
+                format!("shard {k}/{n} is given twice"),
+            ));
         }
         seen.push(k);
         let mut key = run.clone();
@@ -47,7 +50,7 @@ pub fn merge(shards: &[PathBuf], out_dir: &Path) -> Result<PathBuf, EvalError> {
             None => first = Some((suite_text.clone(), key)),
             Some((t, r)) => {
                 if *t != suite_text || *r != key {
-                    return Err(EvalError::io(
+                    return Err(EvalError::data(
                         &run_path,
                         "not a shard of the same suite file, seed and scale as the first",
                     ));
@@ -111,13 +114,16 @@ fn read_facts(path: &Path) -> Result<Vec<LevelFacts>, EvalError> {
     {
         let f: Vec<&str> = line.split(',').collect();
         if f.len() != 4 {
-            return Err(EvalError::io(path, format!("line {}: expected 4 fields", n + 1)));
+            return Err(EvalError::data(
+                path,
+                format!("line {}: expected 4 fields", n + 1),
+            ));
         }
         out.push(LevelFacts {
             level: f[0].to_string(),
             concentration_mg_m3: f[1]
                 .parse()
-                .map_err(|_| EvalError::io(path, format!("line {}: bad concentration", n + 1)))?,
+                .map_err(|_| EvalError::data(path, format!("line {}: bad concentration", n + 1)))?,
             smoke_pct: f[2].parse().ok(),
             lwir_points: f[3].parse().ok(),
         });

@@ -413,7 +413,7 @@ pub fn read_scores(path: &std::path::Path) -> Result<Vec<LevelScore>, EvalError>
     let mut lines = text.lines();
     let header = lines.next().unwrap_or_default();
     if header.trim() != SCORES_HEADER.join(",") {
-        return Err(EvalError::io(
+        return Err(EvalError::data(
             path,
             format!("header is '{header}', expected '{}'", SCORES_HEADER.join(",")),
         ));
@@ -423,7 +423,7 @@ pub fn read_scores(path: &std::path::Path) -> Result<Vec<LevelScore>, EvalError>
         let line_no = n + 2;
         let f: Vec<&str> = line.split(',').map(str::trim).collect();
         if f.len() != SCORES_HEADER.len() {
-            return Err(EvalError::io(
+            return Err(EvalError::data(
                 path,
                 format!(
                     "line {line_no}: {} fields, expected {}",
@@ -434,7 +434,7 @@ pub fn read_scores(path: &std::path::Path) -> Result<Vec<LevelScore>, EvalError>
         }
         let number = |i: usize| -> Result<f64, EvalError> {
             f[i].parse::<f64>().ok().filter(|v| v.is_finite()).ok_or_else(|| {
-                EvalError::io(
+                EvalError::data(
                     path,
                     format!(
                         "line {line_no}: {} '{}' is not a finite number",
@@ -451,7 +451,7 @@ pub fn read_scores(path: &std::path::Path) -> Result<Vec<LevelScore>, EvalError>
             accuracy: number(4)?,
             inaccuracy: number(5)?,
             truth_voxels: f[6].parse().map_err(|_| {
-                EvalError::io(
+                EvalError::data(
                     path,
                     format!("line {line_no}: truth_voxels '{}' is not a whole number", f[6]),
                 )

@@ -264,7 +264,7 @@ impl SweepPlan {
     /// Writes `dir/sweep.toml`.
     pub fn write(&self) -> Result<PathBuf, EvalError> {
         let path = self.dir.join("sweep.toml");
-        let text = toml::to_string(self).map_err(|e| EvalError::io(&path, e))?;
+        let text = toml::to_string(self).map_err(|e| EvalError::format(&path, e))?;
         let text = format!(
             "# A smokebench sweep (`smokebench sweep`): what array.sh runs; read by\n# `smokebench merge` and `smokebench merge --missing`.\n{text}"
         );
@@ -279,7 +279,7 @@ impl SweepPlan {
         let path = dir.join("sweep.toml");
         let text = std::fs::read_to_string(&path).map_err(|e| EvalError::io(&path, e))?;
         if text.len() > 1 << 20 {
-            return Err(EvalError::io(&path, "larger than 1 MiB: not a sweep.toml"));
+            return Err(EvalError::data(&path, "larger than 1 MiB: not a sweep.toml"));
         }
         scenarios::toml_text::check_finite(&text, &path.display().to_string())?;
         let plan: Self = toml::from_str(&text).map_err(|e| {
@@ -289,7 +289,7 @@ impl SweepPlan {
             let at = line.map(|l| format!(":{l}")).unwrap_or_default();
             EvalError::Usage(format!("{}{at}: {}", path.display(), e.message()))
         })?;
-        plan.check().map_err(|e| EvalError::io(&path, e))?;
+        plan.check().map_err(|e| EvalError::format(&path, e))?;
         Ok(plan)
     }
 }

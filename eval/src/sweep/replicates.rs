@@ -76,7 +76,7 @@ pub fn merge_replicates(dir: &Path, plan: &SweepPlan, out_dir: &Path) -> Result<
         let run_dir = seed_dir(dir, plan, *seed);
         let (exp, s, scale) = crate::experiments::run_meta(&run_dir)?;
         if exp != id || s != *seed || scale.name() != plan.scale {
-            return Err(EvalError::io(
+            return Err(EvalError::data(
                 &run_dir.join("run.toml"),
                 format!(
                     "records {exp} seed {s} scale {}, not {id} seed {seed} scale {}",

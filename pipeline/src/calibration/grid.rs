@@ -34,8 +34,7 @@ type Line = Vec<(f64, f64)>;
 fn run_centres(values: impl Iterator<Item = f32>, threshold: f32, max_run: usize, out: &mut Vec<f64>) {
     out.clear();
     let mut start = None;
-    let mut k = 0;
-    for x in values {
+    for (k, x) in values.enumerate() {
         match (x < threshold, start) {
             (true, None) => start = Some(k),
             (false, Some(s)) => {
@@ -46,7 +45,6 @@ fn run_centres(values: impl Iterator<Item = f32>, threshold: f32, max_run: usize
             }
             _ => {}
         }
-        k += 1;
     }
 }
 

@@ -121,7 +121,7 @@ mod tests {
                 for du in -1i32..=1 {
                     for dv in -1i32..=1 {
                         let (uu, vv) = (u as i32 + du, v as i32 + dv);
-                        if uu >= 0 && uu < 5 && vv >= 0 && vv < 7 {
+                        if (0..5).contains(&uu) && (0..7).contains(&vv) {
                             let x = f64::from(img.get(uu as usize, vv as usize));
                             s += x;
                             q += x * x;

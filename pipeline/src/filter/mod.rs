@@ -174,7 +174,10 @@ mod tests {
             ("box_size".to_string(), "3".to_string()),
             ("box_size".to_string(), "5".to_string()),
         ];
-        let err = build("StereoAvgS", &params).err().expect("refused").to_string();
+        let Err(err) = build("StereoAvgS", &params) else {
+            panic!("refused")
+        };
+        let err = err.to_string();
         assert!(err.contains("box_size") && err.contains("given twice"), "{err}");
         assert!(build("StereoAvgS", &params[..1]).is_ok());
     }
@@ -190,7 +193,10 @@ mod tests {
             ("StereoNLMeans", "box_size", "100001", "11"),
             ("StereoAniDif", "iterations", "1000000000", "200"),
         ] {
-            let err = build(name, &one(key, huge)).err().expect("refused").to_string();
+            let Err(err) = build(name, &one(key, huge)) else {
+                panic!("refused")
+            };
+            let err = err.to_string();
             assert!(err.contains(key) && err.contains("must be at most"), "{err}");
             assert!(build(name, &one(key, largest)).is_ok(), "{name} {key}={largest}");
         }

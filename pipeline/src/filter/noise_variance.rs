@@ -113,7 +113,7 @@ fn window_rows_of_band(
                 q[v] += hq[o + v];
             }
         }
-        if u > a && u - a - 1 >= lo {
+        if u > a && u - a > lo {
             let o = (u - a - 1 - lo) * w;
             for v in 0..w {
                 s[v] -= hs[o + v];
@@ -456,20 +456,9 @@ mod tests {
             .apply(&[&flat])
             .unwrap();
         assert!((out.get(0, 0) - 500.0).abs() < 1e-3);
-        let mut state = 1u64;
-        let noisy = Image::from_vec(
-            40,
-            30,
-            (0..1200)
-                .map(|_| {
-                    state = state
-                        .wrapping_mul(6364136223846793005)
-                        .wrapping_add(1442695040888963407);
-                    1000.0 + ((state >> 40) as f32 / (1u64 << 24) as f32 - 0.5) * 40.0
-                })
-                .collect(),
-        )
-        .unwrap();
+        let noisy = crate::test_input::image(&mut crate::test_input::Lcg::new(1), 40, 30, |_, state| {
+            1000.0 + ((state >> 40) as f32 / (1u64 << 24) as f32 - 0.5) * 40.0
+        });
         let std = |img: &Image<f32>| {
             let vals: Vec<f64> = (5..25)
                 .flat_map(|u| (5..35).map(move |v| (u, v)))

@@ -265,7 +265,7 @@ impl NlMeans {
                             *a += b;
                         }
                     }
-                    if u > r && u - r - 1 >= lo {
+                    if u > r && u - r > lo {
                         for (a, b) in vsum.iter_mut().zip(&hsum[(u - r - 1 - lo) * w..(u - r - lo) * w]) {
                             *a -= b;
                         }
@@ -405,20 +405,9 @@ mod tests {
     /// a constant image stays constant; noise is reduced with a large h.
     #[test]
     fn nl_means_tiny_h_is_identity() {
-        let mut state = 9u64;
-        let img = Image::from_vec(
-            12,
-            10,
-            (0..120)
-                .map(|_| {
-                    state = state
-                        .wrapping_mul(6364136223846793005)
-                        .wrapping_add(1442695040888963407);
-                    ((state >> 40) % 1000) as f32
-                })
-                .collect(),
-        )
-        .unwrap();
+        let img = crate::test_input::image(&mut crate::test_input::Lcg::new(9), 12, 10, |_, state| {
+            ((state >> 40) % 1000) as f32
+        });
         let tiny = NlMeans {
             box_size: 3,
             search_area_box_size: 3,
@@ -488,21 +477,10 @@ mod tests {
     /// and search windows clipped at the borders), for several patch and search sizes.
     #[test]
     fn nl_means_equals_definition() {
-        let mut state = 21u64;
         let (w, h) = (23, 19);
-        let img = Image::from_vec(
-            w,
-            h,
-            (0..w * h)
-                .map(|k| {
-                    state = state
-                        .wrapping_mul(6364136223846793005)
-                        .wrapping_add(1442695040888963407);
-                    (k % 7) as f32 * 3.0 + ((state >> 40) % 20) as f32
-                })
-                .collect(),
-        )
-        .unwrap();
+        let img = crate::test_input::image(&mut crate::test_input::Lcg::new(21), w, h, |k, state| {
+            (k % 7) as f32 * 3.0 + ((state >> 40) % 20) as f32
+        });
         for (box_size, search_area_box_size, h_parameter) in
             [(3, 5, 11.0), (5, 3, 7.0), (1, 2, 5.0), (7, 4, 20.0)]
         {
@@ -535,7 +513,8 @@ mod tests {
         assert_eq!(exp_neg(0.0), 1.0);
     }
 
-    /// Property: every backend gives the same NL-means image, bit for bit.
+    /// Property: every backend this CPU has (the portable one always) gives the NL-means image
+    /// of the literal definition, band by band, and all of them the same image bit for bit.
     #[test]
     fn nl_means_backends_agree() {
         let img = Image::from_vec(40, 33, (0..40 * 33).map(|k| ((k * 7919) % 251) as f32).collect()).unwrap();
@@ -544,12 +523,22 @@ mod tests {
             search_area_box_size: 4,
             h_parameter: 30.0,
         };
+        let reference = nl_means_brute(&f, &img);
+        let backends = Backend::available();
+        assert!(backends.contains(&Backend::Portable));
         let mut outs = Vec::new();
-        for backend in Backend::available() {
+        for backend in backends {
             let mut out = Image::filled(40, 33, 0.0_f32);
             let inv_h2 = (1.0 / (f.h_parameter * f.h_parameter)) as f32;
             for (b, rows) in out.as_mut_slice().chunks_mut(16 * 40).enumerate() {
                 f.band(&img, b * 16, 16, rows, inv_h2, backend);
+            }
+            for (k, (a, r)) in out.as_slice().iter().zip(reference.as_slice()).enumerate() {
+                assert!(
+                    (a - r).abs() < 2e-3 * r.abs().max(1.0),
+                    "{} pixel {k}: {a} vs the definition's {r}",
+                    backend.name()
+                );
             }
             outs.push(out);
         }

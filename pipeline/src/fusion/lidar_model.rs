@@ -1,6 +1,6 @@
 //! The LIDAR sensor model of section 4.2.4.3.1 (figure 53), applied as in Algorithm 1.
 
-use super::raycast::{cast_from, covered_until, inside};
+use super::level_traversal::{cast_from, covered_until, inside};
 use super::{EvidenceMap, FusionSpace, ModelReport};
 use rayon::prelude::*;
 
@@ -427,13 +427,8 @@ mod tests {
         };
         let both = FusionSpace::new(&[fine, coarse]).unwrap();
         let alone = FusionSpace::new(&[coarse]).unwrap();
-        let mut state = 3u64;
-        let mut next = move || {
-            state = state
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            (state >> 11) as f64 / (1u64 << 53) as f64
-        };
+        let mut lcg = crate::test_input::Lcg::new(3);
+        let mut next = move || lcg.uniform();
         let pts: Vec<[f64; 3]> = (0..3000)
             .map(|_| [0.5 + 5.5 * next(), 6.0 * next() - 3.0, 6.0 * next() - 3.0])
             .collect();

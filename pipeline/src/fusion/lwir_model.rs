@@ -1,8 +1,8 @@
 //! The LWIR stereo sensor model of section 4.2.4.3.2 (figures 54-55): Algorithm 2 of
 //! appendix H, and our Algorithm 3.
 
+use super::level_traversal::{cast_from, covered_until, inside};
 use super::lidar_model::split;
-use super::raycast::{cast_from, covered_until, inside};
 use super::{EvidenceMap, FusionSpace, ModelReport};
 use crate::stereo::StereoCloud;
 use rayon::prelude::*;

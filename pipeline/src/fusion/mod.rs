@@ -8,22 +8,22 @@
 //! [`Thresholds::state`]; [`FrameFusion`] runs that flow once per frame for every
 //! [`Variant`] asked for.
 
-mod alignment;
 mod dempster;
 mod evidence;
+mod extrinsics;
+mod level_traversal;
 mod lidar_model;
 mod log_odds;
 mod lwir_model;
 mod mass;
-mod raycast;
 mod separation;
 mod space;
 mod variant;
 mod yager;
 
-pub use alignment::{isometry_from_matrix, parse_matrix, transform_lidar, transform_stereo};
 pub use dempster::dempster;
 pub use evidence::{EvidenceMap, StateMap};
+pub use extrinsics::{isometry_from_matrix, parse_matrix, transform_lidar, transform_stereo};
 pub use lidar_model::{LidarSensorModel, Origins};
 pub use log_odds::LogOdds;
 pub use lwir_model::LwirSensorModel;

@@ -1,7 +1,7 @@
 //! LIDAR pre-processing (section 4.2.4.1, figures 50-51): a spatial outlier filter and the
 //! intensity-distance threshold that splits low- from high-attenuation returns.
 
-use super::raycast::floor_i64;
+use super::level_traversal::floor_i64;
 use crate::{PipelineError, PointCloud};
 use rayon::prelude::*;
 use std::collections::HashMap;
@@ -652,13 +652,8 @@ mod tests {
     /// factor in [0.5, 1.5]), and smoke returns scattered near the sensor with weak
     /// intensities.
     fn synthetic(seed: u64, smoke: usize) -> PointCloud {
-        let mut s = seed;
-        let mut next = move || {
-            s = s
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            (s >> 11) as f64 / (1u64 << 53) as f64
-        };
+        let mut lcg = crate::test_input::Lcg::new(seed);
+        let mut next = move || lcg.uniform();
         let mut points = Vec::new();
         for k in 0..20000 {
             let r = 0.8 + 6.0 * (k as f64 / 20000.0);
@@ -752,13 +747,8 @@ mod tests {
     /// including points on cell faces and negative coordinates.
     #[test]
     fn outlier_filter_equals_brute_force() {
-        let mut s = 7u64;
-        let mut next = move || {
-            s = s
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            (s >> 11) as f64 / (1u64 << 53) as f64
-        };
+        let mut lcg = crate::test_input::Lcg::new(7);
+        let mut next = move || lcg.uniform();
         let mut pts: Vec<[f64; 3]> = Vec::new();
         for line in 0..40 {
             for k in 0..60 {

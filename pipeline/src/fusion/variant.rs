@@ -1,7 +1,7 @@
 //! The fusion variants compared by the harness, selectable by name.
 
+use super::level_traversal::cast;
 use super::log_odds::logit;
-use super::raycast::cast;
 use super::{
     EvidenceMap, FusionSpace, LidarSensorModel, LogOdds, LwirSensorModel, ModelReport, Origins, StateMap,
     Thresholds, VoxelState, dempster, yager,

@@ -120,17 +120,7 @@ mod tests {
     use super::*;
     use std::collections::BTreeMap;
 
-    /// A small deterministic generator so the test needs no RNG crate.
-    struct Lcg(u64);
-    impl Lcg {
-        fn next(&mut self) -> f64 {
-            self.0 = self
-                .0
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            (self.0 >> 11) as f64 / (1u64 << 53) as f64
-        }
-    }
+    use crate::test_input::Lcg;
 
     /// Property: the DDA visits exactly the voxels a fine brute-force sampler finds. The
     /// sampler cannot see pieces shorter than its step, so those may be missing from its set;
@@ -139,20 +129,20 @@ mod tests {
     fn dda_matches_fine_sampler_on_random_segments() {
         let grid = GridSpec::new([-1.0, 0.5, -0.3], [0.1, 0.2, 0.15], [23, 11, 17]).unwrap();
         let hi = grid.max_corner();
-        let mut rng = Lcg(42);
+        let mut rng = Lcg::new(42);
         for _ in 0..300 {
             let pick = |rng: &mut Lcg, a: usize| {
                 let span = hi[a] - grid.origin[a];
-                grid.origin[a] - 0.3 * span + 1.6 * span * rng.next()
+                grid.origin[a] - 0.3 * span + 1.6 * span * rng.uniform()
             };
             let from = [pick(&mut rng, 0), pick(&mut rng, 1), pick(&mut rng, 2)];
             let to = [pick(&mut rng, 0), pick(&mut rng, 1), pick(&mut rng, 2)];
             let mut dda: BTreeMap<VoxelIndex, f64> = BTreeMap::new();
-            let mut last_end = None;
+            let mut last_end: Option<f64> = None;
             traverse_segment(&grid, from, to, |index, s0, s1| {
                 assert!(s1 > s0);
                 if let Some(end) = last_end {
-                    assert!((s0 - end as f64).abs() < 1e-12, "gap or overlap at {s0}");
+                    assert!((s0 - end).abs() < 1e-12, "gap or overlap at {s0}");
                 }
                 last_end = Some(s1);
                 *dda.entry(index).or_default() += s1 - s0;

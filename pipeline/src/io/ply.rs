@@ -216,7 +216,7 @@ pub fn parse_ply(bytes: &[u8], path: &Path) -> Result<PlyTable, PipelineError> {
             };
             let sizes: Vec<usize> = props.iter().map(|(t, _)| size(t)).collect::<Result<_, _>>()?;
             let stride: usize = sizes.iter().sum();
-            let need = stride.checked_mul(count).unwrap_or(usize::MAX);
+            let need = stride.saturating_mul(count);
             if body.len() < need {
                 return Err(err(format!(
                     "binary body has {} bytes, the header's {count} vertices need {need}",

@@ -86,7 +86,7 @@ impl BiSad {
                 right.height()
             )));
         }
-        if self.box_size == 0 || self.box_size % 2 == 0 {
+        if self.box_size == 0 || self.box_size.is_multiple_of(2) {
             return Err(PipelineError::invalid("box_size", self.box_size, "must be odd"));
         }
         if self.box_size > left.width() || self.box_size > left.height() {
@@ -241,25 +241,17 @@ mod tests {
             match_quality_cutoff: 0.0,
             lr_tolerance: 1,
         };
-        let err = sad.compute(&img, &img).err().expect("refused").to_string();
+        let Err(err) = sad.compute(&img, &img) else {
+            panic!("refused")
+        };
+        let err = err.to_string();
         assert!(err.contains("max_disparity"), "{err}");
     }
 
     fn texture(w: usize, h: usize, seed: u64) -> Image<f32> {
-        let mut s = seed;
-        Image::from_vec(
-            w,
-            h,
-            (0..w * h)
-                .map(|_| {
-                    s = s
-                        .wrapping_mul(6364136223846793005)
-                        .wrapping_add(1442695040888963407);
-                    ((s >> 33) % 256) as f32
-                })
-                .collect(),
-        )
-        .unwrap()
+        crate::test_input::image(&mut crate::test_input::Lcg::new(seed), w, h, |_, s| {
+            ((s >> 33) % 256) as f32
+        })
     }
 
     /// Property: matching at a cutoff equals matching at cutoff 0 and then dropping the
@@ -405,10 +397,10 @@ mod tests {
             for vr in 0..w {
                 let mut best: Option<(f32, usize)> = None;
                 for d in sad.min_disparity..=sad.max_disparity {
-                    if let Some(c) = cost(u, vr + d, d) {
-                        if best.is_none_or(|(b, _)| c < b) {
-                            best = Some((c, d));
-                        }
+                    if let Some(c) = cost(u, vr + d, d)
+                        && best.is_none_or(|(b, _)| c < b)
+                    {
+                        best = Some((c, d));
                     }
                 }
                 if let Some((_, d)) = best {

@@ -544,6 +544,68 @@ mod tests {
         assert!((got / expected - 1.0).abs() < 1e-6, "{got} vs {expected}");
     }
 
+    /// Property (the analytic solution of the transfer equation for an isothermal, homogeneous
+    /// slab, not a quadrature): one spectral slice through a uniform layer of extinction
+    /// `beta` and absorption `kappa` in front of a black wall gives
+    /// `tau Lb(T_wall) + (kappa / beta) Lb(T_gas) (1 - tau)`, `tau = exp(-beta L)` with `L`
+    /// the layer's chord, to 1e-7 (the ray caster's precision in the wall's distance); and a
+    /// non-scattering layer at the wall's temperature gives
+    /// the wall's blackbody radiance whatever its depth (Kirchhoff's law: an isothermal
+    /// absorber neither adds nor removes radiance).
+    #[test]
+    fn isothermal_slab_matches_the_analytic_solution() {
+        use crate::smoke::UniformLayer;
+        let slab = |mass: f64, gas_k: f64| {
+            Smoke::laminar(
+                Box::new(UniformLayer {
+                    region: AxisBox::new(DVec3::new(1.0, -5.0, 0.0), DVec3::new(6.5, 5.0, 2.44)),
+                    concentration: Timeline::constant(mass),
+                    temperature: Timeline::constant(gas_k),
+                    ambient_k: 293.15,
+                }),
+                SmokeOptics::for_kind(SmokeKind::Latex),
+            )
+        };
+        let table = BandTable::new(Band::TAU_A35);
+        let origin = DVec3::new(0.0, 0.0, 0.8);
+        let dir = DVec3::new(6.0, 0.5, 0.4).normalize();
+        // The layer fills x from 1.0 m to the wall's face at 6.0 m along the ray.
+        let chord = 5.0 / dir.x;
+        let radiance = |mass: f64, gas_k: f64, k_ext: f64, k_abs: f64| {
+            let world = wall_world(310.0, slab(mass, gas_k));
+            let at = world.at(0.0);
+            let view = Viewpoint::new(&world.geometry, origin);
+            let slice = [LwirSlice {
+                table: &table,
+                mass_extinction: k_ext,
+                mass_absorption: k_abs,
+            }];
+            lwir_radiance_along(&at, &view, &slice, dir, 100.0, 293.15, None)
+        };
+        for (mass, gas_k, k_ext, k_abs) in [
+            (0.3, 350.0, 1.2, 0.9),
+            (1.0, 420.0, 1.0, 1.0),
+            (2.0, 300.0, 0.8, 0.5),
+            (0.02, 600.0, 1.1, 0.7),
+        ] {
+            let got = radiance(mass, gas_k, k_ext, k_abs);
+            let tau = (-k_ext * mass * chord).exp();
+            let expected = tau * table.radiance(310.0) + k_abs / k_ext * table.radiance(gas_k) * (1.0 - tau);
+            assert!(
+                (got / expected - 1.0).abs() < 1e-7,
+                "mass {mass} g/m3, gas {gas_k} K: {got} vs {expected}"
+            );
+        }
+        for mass in [0.01, 0.5, 5.0] {
+            let got = radiance(mass, 310.0, 1.3, 1.3);
+            assert!(
+                (got / table.radiance(310.0) - 1.0).abs() < 1e-9,
+                "mass {mass}: {got} vs the blackbody's {}",
+                table.radiance(310.0)
+            );
+        }
+    }
+
     /// Property: six 1-um slices give the band radiance through a dense layer within 0.1% of
     /// 16 slices (the spectral quadrature converged), and in clear air the slices sum to the
     /// band's blackbody radiance.

@@ -419,41 +419,45 @@ mod tests {
     use super::*;
     use crate::{ObjectSpec, RigidTransform};
 
-    struct Lcg(u64);
-    impl Lcg {
-        fn next(&mut self) -> f64 {
-            self.0 = self
-                .0
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            (self.0 >> 11) as f64 / (1u64 << 53) as f64
-        }
-    }
+    use pipeline::test_input::Lcg;
 
     /// Property: from several origins, in every direction, the light buffer finds exactly the
     /// BVH's closest hit (same distance, same object).
     #[test]
     fn light_buffer_equals_bvh() {
         let mut specs = Vec::new();
-        let mut rng = Lcg(7);
+        let mut rng = Lcg::new(7);
         for k in 0..25 {
-            let c = DVec3::new(rng.next() * 10.0 - 5.0, rng.next() * 10.0 - 5.0, rng.next() * 4.0);
+            let c = DVec3::new(
+                rng.uniform() * 10.0 - 5.0,
+                rng.uniform() * 10.0 - 5.0,
+                rng.uniform() * 4.0,
+            );
             let shape = match k % 4 {
                 0 | 1 => ShapeKind::Cuboid {
-                    half_extents: DVec3::new(0.1 + rng.next() * 2.0, 0.1 + rng.next(), 0.05 + rng.next()),
+                    half_extents: DVec3::new(
+                        0.1 + rng.uniform() * 2.0,
+                        0.1 + rng.uniform(),
+                        0.05 + rng.uniform(),
+                    ),
                 },
                 2 => ShapeKind::Ball {
-                    radius: 0.2 + rng.next() * 0.5,
+                    radius: 0.2 + rng.uniform() * 0.5,
                 },
                 _ => ShapeKind::Cylinder {
-                    half_height: 0.3 + rng.next(),
-                    radius: 0.1 + rng.next() * 0.3,
+                    half_height: 0.3 + rng.uniform(),
+                    radius: 0.1 + rng.uniform() * 0.3,
                 },
             };
             specs.push(ObjectSpec {
                 name: format!("o{k}"),
                 shape,
-                world_from_object: RigidTransform::from_euler(rng.next(), rng.next(), rng.next() * 3.0, c),
+                world_from_object: RigidTransform::from_euler(
+                    rng.uniform(),
+                    rng.uniform(),
+                    rng.uniform() * 3.0,
+                    c,
+                ),
                 material: 0,
             });
         }
@@ -491,13 +495,17 @@ mod tests {
         let g = Geometry::new(specs).unwrap();
         let mut checked = 0;
         for _ in 0..6 {
-            let origin = DVec3::new(rng.next() * 12.0 - 6.0, rng.next() * 12.0 - 6.0, rng.next() * 5.0);
+            let origin = DVec3::new(
+                rng.uniform() * 12.0 - 6.0,
+                rng.uniform() * 12.0 - 6.0,
+                rng.uniform() * 5.0,
+            );
             if g.solid_containing(origin).is_some() {
                 continue;
             }
             let view = Viewpoint::new(&g, origin);
             for _ in 0..20000 {
-                let d = DVec3::new(rng.next() - 0.5, rng.next() - 0.5, rng.next() - 0.5).normalize();
+                let d = DVec3::new(rng.uniform() - 0.5, rng.uniform() - 0.5, rng.uniform() - 0.5).normalize();
                 let a = g.closest_hit(origin, d, 100.0);
                 let b = view.closest_hit(d, 100.0);
                 match (a, b) {

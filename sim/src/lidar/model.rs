@@ -97,7 +97,7 @@ pub fn is_hexagonal_count(n: usize) -> bool {
 /// ```
 pub fn footprint_offsets(divergence_deg: [f64; 2], n: usize) -> Vec<(f64, f64, f64)> {
     let rings = (0..=64usize)
-        .take_while(|m| 1 + 3 * m * (m + 1) <= n.max(1))
+        .take_while(|m| 3 * m * (m + 1) < n.max(1))
         .last()
         .unwrap_or(0);
     let count = 1 + 3 * rings * (rings + 1);

@@ -468,18 +468,184 @@ fn convolve_pulse(weights: &[f64], wave: &mut [f64]) {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::geometry::Viewpoint;
+    use crate::smoke::{AxisBox, NoSmoke, Smoke, SmokeKind, SmokeOptics, UniformLayer};
+    use crate::{Geometry, Material, ObjectSpec, RigidTransform, ShapeKind, Temperature, Timeline, World};
+
+    /// A Lambertian wall of 905 nm reflectivity `rho` whose face, normal to x, is at `face_x`,
+    /// and `smoke` (or clear air): a LIDAR at the origin looks along +x.
+    fn wall_world(face_x: f64, rho: f64, smoke: Option<UniformLayer>) -> World {
+        World {
+            geometry: Geometry::new(vec![ObjectSpec {
+                name: "wall".into(),
+                shape: ShapeKind::Cuboid {
+                    half_extents: DVec3::new(0.1, 20.0, 20.0),
+                },
+                world_from_object: RigidTransform::from_translation(DVec3::new(face_x + 0.1, 0.0, 0.0)),
+                material: 0,
+            }])
+            .unwrap(),
+            materials: vec![Material {
+                name: "wall".into(),
+                emissivity: 0.9,
+                temperature: Temperature::Constant(293.15),
+                reflectivity_905: rho,
+                albedo: 0.5,
+                radar_reflectivity: 0.3,
+                soot: None,
+            }],
+            smoke: match smoke {
+                Some(layer) => Smoke::laminar(Box::new(layer), SmokeOptics::for_kind(SmokeKind::Latex)),
+                None => Smoke::laminar(
+                    Box::new(NoSmoke { ambient_k: 293.15 }),
+                    SmokeOptics::for_kind(SmokeKind::Latex),
+                ),
+            },
+            ambient_k: 293.15,
+            heating: None,
+            flames: Vec::new(),
+            luminaires: Vec::new(),
+        }
+    }
+
+    fn layer(x0: f64, x1: f64, mass: f64) -> UniformLayer {
+        UniformLayer {
+            region: AxisBox::new(DVec3::new(x0, -20.0, -20.0), DVec3::new(x1, 20.0, 20.0)),
+            concentration: Timeline::constant(mass),
+            temperature: Timeline::constant(293.15),
+            ambient_k: 293.15,
+        }
+    }
+
+    fn echoes(world: &World, dir: DVec3, extinction: f64, backscatter: f64) -> Vec<BeamEcho> {
+        let model = LidarModel::preset("utm30lx_ew").unwrap();
+        let at = world.at(0.0);
+        let view = Viewpoint::new(&world.geometry, DVec3::ZERO);
+        let (mut scratch, mut out) = (WaveformScratch::default(), Vec::new());
+        beam_echoes(
+            &at,
+            &view,
+            dir,
+            &[],
+            &model,
+            extinction,
+            backscatter,
+            &mut scratch,
+            &mut out,
+        );
+        out
+    }
+
+    /// Property (the LIDAR equation's hard-target term, analytic): a Lambertian wall of
+    /// reflectivity `rho` at range `R` beyond full overlap, met at incidence `theta` through a
+    /// medium of extinction `alpha`, returns one echo at `R` of peak power
+    /// `rho cos(theta) / (pi R^2) exp(-2 alpha R)` (1e-6 relative, the ray caster's precision): the inverse square, the
+    /// cosine and the two-way Beer-Lambert loss.
+    #[test]
+    fn hard_target_echo_has_the_lidar_equation_amplitude() {
+        for (face_x, rho, theta_deg, mass) in [
+            (4.0, 0.5, 0.0, 0.0),
+            (4.0, 0.5, 30.0, 0.0),
+            (7.5, 0.9, 10.0, 0.12),
+            (2.0, 0.5, 45.0, 0.2),
+        ] {
+            let smoke = (mass > 0.0).then(|| layer(-1.0, face_x, mass));
+            let world = wall_world(face_x, rho, smoke);
+            let theta = f64::to_radians(theta_deg);
+            let dir = DVec3::new(theta.cos(), theta.sin(), 0.0);
+            let extinction = 1.3;
+            // No backscatter: the smoke only attenuates.
+            let out = echoes(&world, dir, extinction, 0.0);
+            let r = face_x / theta.cos();
+            let expected =
+                rho * theta.cos() / (std::f64::consts::PI * r * r) * (-2.0 * extinction * mass * r).exp();
+            assert_eq!(out.len(), 1, "{out:?}");
+            assert!(
+                (out[0].range_m - r).abs() < 1e-6 * r,
+                "range {} vs {r}",
+                out[0].range_m
+            );
+            assert!(
+                (out[0].amplitude / expected - 1.0).abs() < 1e-6,
+                "wall at {r} m, {theta_deg} deg, {mass} g/m3: {} vs {expected}",
+                out[0].amplitude
+            );
+            assert_eq!(out[0].source, EchoSource::Surface(0));
+        }
+    }
+
+    /// Property (the LIDAR equation's volume term): a homogeneous cloud of extinction `alpha`
+    /// and backscatter `beta` starting at `r_a` returns one smoke echo whose peak power is the
+    /// maximum over `R` of `integral of beta exp(-2 alpha (r - r_a)) / r^2 p(R - r) dr` (the
+    /// pulse `p = sin^2` over its extent `L`, full overlap), evaluated here by brute force on
+    /// a grid 25 times finer than the simulator's, within 0.1%, at the range `R_peak - L / 2`
+    /// within one sample; and with twice the backscatter, twice the power.
+    #[test]
+    fn volume_echo_has_the_lidar_equation_amplitude() {
+        let model = LidarModel::preset("utm30lx_ew").unwrap();
+        let extent = C * model.pulse_half_width_s;
+        let (r_a, mass, extinction) = (2.0, 0.5, 1.0);
+        let alpha = extinction * mass;
+        let world = wall_world(25.0, 0.5, Some(layer(r_a, 20.0, mass)));
+        let brute = |beta: f64| {
+            let (mut best, mut at) = (0.0_f64, 0.0);
+            let (n_r, n_s) = (1500, 4000);
+            for i in 0..=n_r {
+                let big_r = r_a + 1.5 * extent * i as f64 / n_r as f64;
+                let lo = r_a.max(big_r - extent);
+                let h = (big_r - lo) / n_s as f64;
+                let w: f64 = (0..n_s)
+                    .map(|k| {
+                        let r = lo + (k as f64 + 0.5) * h;
+                        let s = (std::f64::consts::PI * (big_r - r) / extent).sin();
+                        beta * (-2.0 * alpha * (r - r_a)).exp() / (r * r) * s * s * h
+                    })
+                    .sum();
+                if w > best {
+                    (best, at) = (w, big_r);
+                }
+            }
+            (best, at)
+        };
+        let mut amplitudes = Vec::new();
+        for lidar_ratio in [20.0, 10.0] {
+            let backscatter = extinction / lidar_ratio;
+            let out = echoes(&world, DVec3::X, extinction, backscatter);
+            let (expected, peak_r) = brute(backscatter * mass);
+            eprintln!(
+                "lidar ratio {lidar_ratio}: echo {:.6e} at {:.4} m, the equation's {expected:.6e} at {:.4} m",
+                out.first().map_or(f64::NAN, |e| e.amplitude),
+                out.first().map_or(f64::NAN, |e| e.range_m),
+                peak_r - 0.5 * extent
+            );
+            assert_eq!(out.len(), 1, "{out:?}");
+            assert_eq!(out[0].source, EchoSource::Smoke);
+            assert!(
+                expected > 3.0 * model.threshold(),
+                "the echo must be well above the threshold"
+            );
+            assert!(
+                (out[0].amplitude / expected - 1.0).abs() < 1e-3,
+                "lidar ratio {lidar_ratio}: {} vs {expected}",
+                out[0].amplitude
+            );
+            assert!(
+                (out[0].range_m - (peak_r - 0.5 * extent)).abs() < extent / TAPS as f64,
+                "range {} vs {}",
+                out[0].range_m,
+                peak_r - 0.5 * extent
+            );
+            amplitudes.push(out[0].amplitude);
+        }
+        assert!((amplitudes[1] / amplitudes[0] - 2.0).abs() < 1e-9);
+    }
 
     /// Property: the running-sum convolution equals the direct sum of the sampled pulse
     /// taps, to rounding, for random weights with gaps of zeros.
     #[test]
     fn running_sum_convolution_matches_direct() {
-        let mut state = 12345u64;
-        let mut next = || {
-            state = state
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            (state >> 11) as f64 / (1u64 << 53) as f64
-        };
+        let mut lcg = pipeline::test_input::Lcg::new(12345);
+        let mut next = || lcg.uniform();
         for n in [0usize, 1, 5, 39, 40, 41, 300] {
             let weights: Vec<f64> = (0..n)
                 .map(|i| if i % 7 == 3 { 0.0 } else { next() * 1e-3 })

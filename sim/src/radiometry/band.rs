@@ -249,4 +249,51 @@ mod tests {
         // The two sides of the series switch agree.
         assert!((tail_integral(2.0 - 1e-12) / tail_integral(2.0 + 1e-12) - 1.0).abs() < 1e-10);
     }
+
+    /// Property (independent of the series and of any quadrature of Planck's law): over the
+    /// whole spectrum the band radiance is Stefan-Boltzmann's `sigma T^4 / pi` (CODATA 2018
+    /// `sigma` = 5.670374419e-8 W/(m^2 K^4)) to 1e-7, and the share of it below `lambda T`
+    /// is the blackbody fraction `F(0 -> lambda T)` tabulated by Incropera, DeWitt, Bergman
+    /// and Lavine (Fundamentals of Heat and Mass Transfer, 6th ed., 2007, table 12.1) to 1e-4
+    /// (the table's older constants differ in the fifth decimal).
+    #[test]
+    fn band_radiance_meets_stefan_boltzmann_and_the_fraction_table() {
+        const SIGMA: f64 = 5.670_374_419e-8;
+        const FRACTIONS: [(f64, f64); 10] = [
+            (1000.0, 0.000_321),
+            (2000.0, 0.066_728),
+            (2898.0, 0.250_108),
+            (3000.0, 0.273_232),
+            (4000.0, 0.480_877),
+            (5000.0, 0.633_747),
+            (6000.0, 0.737_818),
+            (8000.0, 0.856_288),
+            (10000.0, 0.914_199),
+            (20000.0, 0.985_602),
+        ];
+        for t in [300.0, 650.0, 1200.0] {
+            let stefan_boltzmann = SIGMA * t * t * t * t / std::f64::consts::PI;
+            let whole = Band {
+                lo_um: 1e-3,
+                hi_um: 1e7,
+            };
+            let total = whole.radiance(t);
+            assert!(
+                (total / stefan_boltzmann - 1.0).abs() < 1e-7,
+                "{t} K: {total} vs sigma T^4 / pi = {stefan_boltzmann}"
+            );
+            for (lambda_t, fraction) in FRACTIONS {
+                let below = Band {
+                    lo_um: 1e-3,
+                    hi_um: lambda_t / t,
+                }
+                .radiance(t)
+                    / stefan_boltzmann;
+                assert!(
+                    (below - fraction).abs() < 1e-4,
+                    "{t} K, lambda T = {lambda_t} um K: fraction {below} vs the table's {fraction}"
+                );
+            }
+        }
+    }
 }

@@ -21,6 +21,9 @@ use sim::geometry::Viewpoint;
 /// The `ch2-large-scale` experiment.
 pub struct Ch2LargeScaleExperiment;
 
+/// Per target: its stereo distance (`None`: no value), matched fraction and matched pixels.
+type TargetDistances = Vec<(Option<f64>, f64, usize)>;
+
 /// The stereo distance to each target (`None` where there is no value), the fraction of its
 /// pixels that matched and their number.
 fn stereo_distances(
@@ -29,7 +32,7 @@ fn stereo_distances(
     t: f64,
     seed: u64,
     thermal: bool,
-) -> Result<(Vec<(Option<f64>, f64, usize)>, Image<f32>), EvalError> {
+) -> Result<(TargetDistances, Image<f32>), EvalError> {
     let l = &ch2.config.large_scale;
     let scenario = &ch2.hallway;
     let renderer = StereoRenderer::new(&scenario.world.geometry, pair, seed);
@@ -69,13 +72,13 @@ fn stereo_distances(
     let mut out = Vec::new();
     for target in &l.stereo_targets {
         let Some(o) = scenario.raw.objects.iter().find(|o| o.name == target.object) else {
-            return Err(EvalError::Usage(format!(
+            return Err(EvalError::Scene(format!(
                 "large_scale: no object {}",
                 target.object
             )));
         };
         let Some(size) = o.size_m else {
-            return Err(EvalError::Usage(format!(
+            return Err(EvalError::Scene(format!(
                 "large_scale: target {} is not a cuboid",
                 target.object
             )));
@@ -169,7 +172,7 @@ const PROFILE_Z_M: [f64; 5] = [1.44, 1.69, 1.94, 2.19, 2.43];
 fn samples(ch2: &Ch2, l: &Ch2LargeFile, dt: f64, seed: u64) -> Result<Vec<Sample>, EvalError> {
     let s = &ch2.hallway;
     let world = &s.world;
-    let miss = |w: &str| EvalError::Usage(format!("large_scale: no {w}"));
+    let miss = |w: &str| EvalError::Scene(format!("large_scale: no {w}"));
     let lidar = s
         .rig
         .lidars
@@ -303,7 +306,7 @@ impl Experiment for Ch2LargeScaleExperiment {
                 .stereo
                 .iter()
                 .find(|p| p.name == name)
-                .ok_or_else(|| EvalError::Usage(format!("large_scale: no stereo pair {name}")))
+                .ok_or_else(|| EvalError::Scene(format!("large_scale: no stereo pair {name}")))
         };
         let (ir, visual) = (pair(&l.ir_stereo)?, pair(&l.visual_stereo)?);
         // Table 2.

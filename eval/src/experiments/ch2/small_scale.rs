@@ -236,7 +236,7 @@ struct Devices<'a> {
 }
 
 fn device_error(what: &str) -> EvalError {
-    EvalError::Usage(format!("small-scale-apparatus: no {what}"))
+    EvalError::Scene(format!("small-scale-apparatus: no {what}"))
 }
 
 /// Runs the four small-scale tests (`quick`: coarser sampling).

@@ -82,7 +82,7 @@ impl Experiment for Ch3AlignmentExperiment {
         );
         for (k, (scene, scenario)) in ch3.config.alignment.iter().zip(&ch3.alignment).enumerate() {
             let Some(pair) = scenario.rig.stereo.iter().find(|p| p.name == scene.stereo) else {
-                return Err(EvalError::Usage(format!(
+                return Err(EvalError::Scene(format!(
                     "alignment[{k}]: no stereo pair {}",
                     scene.stereo
                 )));
@@ -94,7 +94,7 @@ impl Experiment for Ch3AlignmentExperiment {
             );
             let frame = renderer.render(&scenario.world.at(0.0), 1, true);
             let (CameraImage::Lwir(l), CameraImage::Lwir(r)) = (&frame.left, &frame.right) else {
-                return Err(EvalError::Usage(format!(
+                return Err(EvalError::Scene(format!(
                     "alignment[{k}]: stereo pair {} is not LWIR",
                     scene.stereo
                 )));
@@ -129,7 +129,7 @@ impl Experiment for Ch3AlignmentExperiment {
                     (None, Some(name)) => {
                         let Some(flame) = scenario.world.flames.iter().find(|fl| &fl.spec().name == name)
                         else {
-                            return Err(EvalError::Usage(format!("{}: no flame {name}", scene.scene)));
+                            return Err(EvalError::Scene(format!("{}: no flame {name}", scene.scene)));
                         };
                         let (base, _, height) = flame.bounds();
                         let steps = (height / 0.01).ceil() as usize;
@@ -144,7 +144,7 @@ impl Experiment for Ch3AlignmentExperiment {
                             .unwrap_or_else(|| at(steps))
                     }
                     (None, None) => {
-                        return Err(EvalError::Usage(format!(
+                        return Err(EvalError::Scene(format!(
                             "{}: feature {} has no point",
                             scene.scene, f.name
                         )));
@@ -157,14 +157,14 @@ impl Experiment for Ch3AlignmentExperiment {
                 for (f, point) in scene.features.iter().zip(&points) {
                     let (Some(pl), Some(pr)) = (project(&pair.left, *point), project(&pair.right, *point))
                     else {
-                        return Err(EvalError::Usage(format!(
+                        return Err(EvalError::Scene(format!(
                             "{}: feature {} is behind a camera",
                             scene.scene, f.name
                         )));
                     };
                     let (Some(a), Some(b)) = (window(&left, pl, f.size), window(&aligned.right, pr, f.size))
                     else {
-                        return Err(EvalError::Usage(format!(
+                        return Err(EvalError::Scene(format!(
                             "{}: feature {} is out of view",
                             scene.scene, f.name
                         )));
@@ -382,7 +382,7 @@ impl Experiment for Ch3AlignmentExperiment {
             out.summary.ours("fire.fire.original.right_delay_8ms").unwrap_or(f64::NAN),
             out.summary.ours("fire.fire.original.right_delay_17ms").unwrap_or(f64::NAN),
         ));
-        notes.push_str(&format!(
+        notes.push_str(
             "- Whether both methods reduce every other feature's difference (seed: they do) is scorecard claim \
              `ch3.alignment_both_better_than_none`, by construction here: the pair's calibrated offset is what they remove.\n\
              - Whether the linear fit beats the offset on both pipe features of the thermally diverse scene (seed: it \
@@ -393,7 +393,7 @@ impl Experiment for Ch3AlignmentExperiment {
              isothermal originals, so those rows hold by construction), their noise and the scene's own structure \
              seen from two viewpoints; the seed's by its two A35s, so the sizes differ while the ordering is the \
              physics of eq. 4-8.\n",
-        ));
+        );
         out.note(&notes);
         Ok(())
     }

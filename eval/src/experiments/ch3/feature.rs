@@ -195,7 +195,7 @@ impl Experiment for Ch3FeatureExperiment {
         let mut scenario = scenarios::load("ch3-bulb")?;
         scenario.set_seed(options.seed);
         let Some(pair) = scenario.rig.stereo.first() else {
-            return Err(EvalError::Usage("ch3-bulb has no stereo pair".into()));
+            return Err(EvalError::Scene("ch3-bulb has no stereo pair".into()));
         };
         let renderer = StereoRenderer::new(&scenario.world.geometry, pair, options.seed);
         // A static scene: frames differ by their noise only.
@@ -203,7 +203,7 @@ impl Experiment for Ch3FeatureExperiment {
             .map(
                 |k| match renderer.render(&scenario.world.at(k as f64 / 30.0), k, true).left {
                     CameraImage::Lwir(f) => Ok(f.values()),
-                    _ => Err(EvalError::Usage("ch3-bulb's pair is not LWIR".into())),
+                    _ => Err(EvalError::Scene("ch3-bulb's pair is not LWIR".into())),
                 },
             )
             .collect::<Result<_, _>>()?;

@@ -268,7 +268,7 @@ fn scene_data(
     seed: u64,
 ) -> Result<SceneData, EvalError> {
     let Some(pair) = scenario.rig.stereo.first() else {
-        return Err(EvalError::Usage(format!("{}: no stereo pair", scenario.name)));
+        return Err(EvalError::Scene(format!("{}: no stereo pair", scenario.name)));
     };
     let renderer = StereoRenderer::new(
         &scenario.world.geometry,
@@ -280,7 +280,7 @@ fn scene_data(
     for k in 0..FRAMES {
         let frame = renderer.render(&scenario.world.at(k as f64 / 30.0), k as u64, true);
         let (CameraImage::Lwir(l), CameraImage::Lwir(r)) = (frame.left, frame.right) else {
-            return Err(EvalError::Usage(format!(
+            return Err(EvalError::Scene(format!(
                 "{}: the pair is not LWIR",
                 scenario.name
             )));
@@ -308,7 +308,7 @@ fn scene_data(
                     .find(|o| o.spec.name == target)
                     .map(|o| o.id)
                 else {
-                    return Err(EvalError::Usage(format!("{}: no object {target}", scenario.name)));
+                    return Err(EvalError::Scene(format!("{}: no object {target}", scenario.name)));
                 };
                 let mut pixels = Vec::new();
                 let mut disparities = Vec::new();
@@ -903,7 +903,7 @@ pub fn merge_sweeps(
     for dir in dirs {
         let run = dir.join("run.toml");
         let text = std::fs::read_to_string(&run).map_err(|e| EvalError::io(&run, e))?;
-        let value: toml::Table = toml::from_str(&text).map_err(|e| EvalError::io(&run, e.message()))?;
+        let value: toml::Table = toml::from_str(&text).map_err(|e| EvalError::data(&run, e.message()))?;
         let field = |k: &str| -> String {
             match value.get(k) {
                 Some(toml::Value::String(s)) => s.clone(),
@@ -935,9 +935,9 @@ pub fn merge_sweeps(
             _ => meta = Some(m),
         }
         let path = dir.join("jobs.csv");
-        let mut reader = csv::Reader::from_path(&path).map_err(|e| EvalError::io(&path, e))?;
+        let mut reader = csv::Reader::from_path(&path).map_err(|e| EvalError::format(&path, e))?;
         for (line, row) in reader.records().enumerate() {
-            let row = row.map_err(|e| EvalError::io(&path, e))?;
+            let row = row.map_err(|e| EvalError::format(&path, e))?;
             let bad = |what: &str| EvalError::Usage(format!("{}:{}: bad {what}", path.display(), line + 2));
             let get = |k: usize| row.get(k).ok_or_else(|| bad("row"));
             let job: usize = get(0)?.parse().map_err(|_| bad("job"))?;

@@ -63,7 +63,7 @@ pub fn find_lidar<'a>(
         .lidars
         .iter()
         .find(|l| l.name == name)
-        .ok_or_else(|| EvalError::Usage(format!("{field}: no LIDAR '{name}'")))
+        .ok_or_else(|| EvalError::Scene(format!("{field}: no LIDAR '{name}'")))
 }
 
 /// The scenario's stereo pair `name`; `field` names the configuration field in the error.
@@ -77,7 +77,7 @@ pub fn find_pair<'a>(
         .stereo
         .iter()
         .find(|p| p.name == name)
-        .ok_or_else(|| EvalError::Usage(format!("{field}: no stereo pair '{name}'")))
+        .ok_or_else(|| EvalError::Scene(format!("{field}: no stereo pair '{name}'")))
 }
 
 /// The clouds of the hallway's clear frames among the first `frames` (section 4.4.1), in the

@@ -116,7 +116,7 @@ impl Experiment for Ch4SaffirExperiment {
         let cloud = &result.lidar.cloud;
         let smoke_pct = smoke_percentage(cloud, &result.lidar.separation);
         let Some(lwir) = &result.lwir else {
-            return Err(EvalError::Usage("saffir: the frame has no LWIR pair".into()));
+            return Err(EvalError::Scene("saffir: the frame has no LWIR pair".into()));
         };
         let lwir_points = lwir.valid;
         let filtered_left = &lwir.filtered_left;

@@ -281,6 +281,8 @@ const INV_FACTORIALS: [f64; 14] = {
 pub(crate) fn exp_neg(x: f64) -> f64 {
     const MAGIC: f64 = 6_755_399_441_055_744.0; // 1.5 * 2^52
     const LOG2E: f64 = std::f64::consts::LOG2_E;
+    // fdlibm's split of ln 2, as published (more digits than an f64 holds).
+    #[allow(clippy::excessive_precision)]
     const LN2_HI: f64 = 6.931_471_803_691_238_2e-1;
     const LN2_LO: f64 = 1.908_214_929_270_587_7e-10;
     let xc = if x > -708.0 { x } else { -708.0 };

@@ -96,16 +96,9 @@ mod tests {
     }
 
     fn noise(w: usize, h: usize, seed: u64) -> Image<f32> {
-        let mut state = seed;
-        let data = (0..w * h)
-            .map(|_| {
-                state = state
-                    .wrapping_mul(6364136223846793005)
-                    .wrapping_add(1442695040888963407);
-                1000.0 + ((state >> 40) % 4) as f32
-            })
-            .collect();
-        Image::from_vec(w, h, data).unwrap()
+        crate::test_input::image(&mut crate::test_input::Lcg::new(seed), w, h, |_, state| {
+            1000.0 + ((state >> 40) % 4) as f32
+        })
     }
 
     /// Property: every filter of the family is listed once, with the names the seed spells,

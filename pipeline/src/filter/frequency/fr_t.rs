@@ -159,19 +159,9 @@ mod tests {
     use super::*;
 
     fn stream(count: usize, w: usize, h: usize, seed: u64) -> Vec<Image<f32>> {
-        let mut state = seed;
+        let mut lcg = crate::test_input::Lcg::new(seed);
         (0..count)
-            .map(|_| {
-                let data = (0..w * h)
-                    .map(|_| {
-                        state = state
-                            .wrapping_mul(6364136223846793005)
-                            .wrapping_add(1442695040888963407);
-                        1.0 + ((state >> 40) % 1000) as f32
-                    })
-                    .collect();
-                Image::from_vec(w, h, data).unwrap()
-            })
+            .map(|_| crate::test_input::image(&mut lcg, w, h, |_, state| 1.0 + ((state >> 40) % 1000) as f32))
             .collect()
     }
 

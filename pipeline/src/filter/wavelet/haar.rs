@@ -219,16 +219,9 @@ mod tests {
     use super::*;
 
     fn random(w: usize, h: usize, seed: u64) -> Image<f32> {
-        let mut state = seed;
-        let data = (0..w * h)
-            .map(|_| {
-                state = state
-                    .wrapping_mul(6364136223846793005)
-                    .wrapping_add(1442695040888963407);
-                ((state >> 40) % 1000) as f32
-            })
-            .collect();
-        Image::from_vec(w, h, data).unwrap()
+        crate::test_input::image(&mut crate::test_input::Lcg::new(seed), w, h, |_, state| {
+            ((state >> 40) % 1000) as f32
+        })
     }
 
     /// Property: the wavelet filter's output is bit-identical for 1, 2 and 3 threads (its

@@ -132,20 +132,9 @@ mod tests {
     /// get weight), so the image comes back unchanged; a large one smooths noise.
     #[test]
     fn strength_controls_smoothing() {
-        let mut state = 3u64;
-        let img = Image::from_vec(
-            20,
-            16,
-            (0..320)
-                .map(|_| {
-                    state = state
-                        .wrapping_mul(6364136223846793005)
-                        .wrapping_add(1442695040888963407);
-                    ((state >> 40) % 1000) as f32
-                })
-                .collect(),
-        )
-        .unwrap();
+        let img = crate::test_input::image(&mut crate::test_input::Lcg::new(3), 20, 16, |_, state| {
+            ((state >> 40) % 1000) as f32
+        });
         let f = StereoWMeanWv {
             box_size: 4,
             weighted_averaging_box_size: 5,

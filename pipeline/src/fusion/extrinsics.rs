@@ -1,4 +1,4 @@
-//! Alignment of LIDAR and LWIR data to one frame by homogeneous transforms (appendix D).
+//! Extrinsics: LIDAR and LWIR data brought to one frame by homogeneous transforms (appendix D).
 
 use crate::stereo::StereoCloud;
 use crate::{PipelineError, PointCloud};

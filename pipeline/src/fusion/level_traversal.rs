@@ -185,13 +185,8 @@ mod tests {
     #[test]
     fn equals_segment_traversal() {
         let grid = GridSpec::new([-1.0, 0.5, -0.3], [0.1, 0.1, 0.1], [23, 11, 17]).unwrap();
-        let mut state = 7u64;
-        let mut next = || {
-            state = state
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            (state >> 11) as f64 / (1u64 << 53) as f64
-        };
+        let mut lcg = crate::test_input::Lcg::new(7);
+        let mut next = || lcg.uniform();
         for _ in 0..500 {
             let from = [next() * 4.0 - 2.0, next() * 3.0, next() * 3.0 - 1.0];
             let to = [next() * 4.0 - 2.0, next() * 3.0, next() * 3.0 - 1.0];
