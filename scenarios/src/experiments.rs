@@ -422,6 +422,48 @@ pub struct Ch4FusionFile {
     pub occupied_threshold: f64,
     /// Free mass threshold.
     pub free_threshold: f64,
+    /// The separation of low- and high-attenuation returns (section 4.2.4.1).
+    pub separation: Ch4SeparationFile,
+}
+
+/// The separation's settings (section 4.2.4.1): the radius outlier filter and the fit of the
+/// intensity-distance threshold curve to the clear clouds. The seed gives none of these
+/// numbers; ch4.toml says where each comes from.
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct Ch4SeparationFile {
+    /// Outlier filter: neighbourhood radius, m.
+    pub outlier_radius_m: f64,
+    /// Outlier filter: least neighbours within the radius to keep a point.
+    pub outlier_min_neighbors: usize,
+    /// Threshold curve: distance bins.
+    pub curve_bins: usize,
+    /// Threshold curve: intensity quantile per bin taken as the envelope.
+    pub curve_quantile: f64,
+    /// Threshold curve: factor applied to the envelope.
+    pub curve_margin: f64,
+    /// Threshold curve: least points in a bin to make a knot.
+    pub curve_min_points: usize,
+}
+
+impl Ch4SeparationFile {
+    /// The outlier filter these settings describe.
+    pub fn outlier_filter(&self) -> pipeline::fusion::OutlierFilter {
+        pipeline::fusion::OutlierFilter {
+            radius_m: self.outlier_radius_m,
+            min_neighbors: self.outlier_min_neighbors,
+        }
+    }
+
+    /// The threshold curve's fit these settings describe.
+    pub fn curve_fit(&self) -> pipeline::fusion::CurveFit {
+        pipeline::fusion::CurveFit {
+            bins: self.curve_bins,
+            quantile: self.curve_quantile,
+            margin: self.curve_margin,
+            min_points: self.curve_min_points,
+        }
+    }
 }
 
 /// The SAFFiR demonstration of section 4.3.3.
@@ -559,6 +601,21 @@ impl Ch4 {
         ctx.unit("fusion.lwir_free_per_point", f.lwir_free_per_point)?;
         ctx.unit("fusion.occupied_threshold", f.occupied_threshold)?;
         ctx.unit("fusion.free_threshold", f.free_threshold)?;
+        let sep = &f.separation;
+        ctx.positive("fusion.separation.outlier_radius_m", sep.outlier_radius_m)?;
+        if sep.curve_bins == 0 || sep.curve_bins > 10_000 {
+            return Err(ctx.err("fusion.separation.curve_bins", "must be in 1..=10000"));
+        }
+        if !(sep.curve_quantile > 0.0 && sep.curve_quantile < 1.0) {
+            return Err(ctx.err(
+                "fusion.separation.curve_quantile",
+                format!("{} must lie strictly between 0 and 1", sep.curve_quantile),
+            ));
+        }
+        ctx.positive("fusion.separation.curve_margin", sep.curve_margin)?;
+        if sep.curve_min_points == 0 {
+            return Err(ctx.err("fusion.separation.curve_min_points", "must be at least 1"));
+        }
         if let Some(r) = &config.robot {
             for (name, v) in [
                 ("robot.waypoint_tolerance_m", r.waypoint_tolerance_m),
@@ -1161,6 +1218,41 @@ mod tests {
         let smoke = &ch4.hallway.raw.smoke[0];
         assert_eq!(smoke.front_start_time_s, Some(55.0));
         assert!(smoke.interface_height_m.is_none() && smoke.interface_timeline.is_some());
+    }
+
+    /// Property: the separation settings come from `[fusion.separation]` as written there, and
+    /// values the fit or the filter cannot use are refused naming the field and the line.
+    #[test]
+    fn separation_settings_are_read_and_checked() {
+        let sep = Ch4::builtin().unwrap().config.fusion.separation;
+        assert_eq!(sep.outlier_filter().radius_m, 0.1);
+        assert_eq!(sep.curve_fit().bins, 24);
+        for (old, new, field) in [
+            (
+                "curve_quantile = 0.005",
+                "curve_quantile = 1.5",
+                "fusion.separation.curve_quantile",
+            ),
+            (
+                "curve_bins = 24",
+                "curve_bins = 0",
+                "fusion.separation.curve_bins",
+            ),
+            (
+                "outlier_radius_m = 0.1",
+                "outlier_radius_m = -0.1",
+                "fusion.separation.outlier_radius_m",
+            ),
+            (
+                "curve_min_points = 20",
+                "curve_min_points = 0",
+                "fusion.separation.curve_min_points",
+            ),
+        ] {
+            let e = with(old, new).unwrap_err();
+            assert_eq!(e.field.as_deref(), Some(field), "{e}");
+            assert!(e.line.is_some(), "{e}");
+        }
     }
 
     /// Property: the chapter 2 configuration loads its four small-scale variants (the light

@@ -174,7 +174,7 @@ fn frame_pipeline_is_the_stages_composed() {
         .find(|p| p.name == h.stereo)
         .unwrap();
     let clear = lidar_frame(world, lidar, 20.0, h.frame_s, 5, 4);
-    let (clear, curve) = clear_curve_of(&[(5, clear)]).unwrap();
+    let (clear, curve) = clear_curve_of(&[(5, clear)], &ch4.config.fusion.separation.curve_fit()).unwrap();
     let origin = clear.origin;
     let head = |cutoff: f64| LwirHead::new(world, pair, &ch4.config.lwir, cutoff, 4).unwrap();
     let mut stages = Stages::new();

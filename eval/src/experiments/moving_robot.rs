@@ -165,14 +165,16 @@ struct ViewFrame {
     lwir: Option<pipeline::stereo::StereoCloud>,
 }
 
-/// Fuses one view's frame into its two accumulated maps.
+/// Fuses one view's frame into its two accumulated maps, separating its cloud with `filter`
+/// and `curve`.
 fn accumulate(
     fusion: &Fusion,
+    filter: &OutlierFilter,
     curve: &ThresholdCurve,
     view: ViewFrame,
     acc: &mut [Option<EvidenceMap>; 2],
 ) -> Result<(), EvalError> {
-    let sep = separate(&view.cloud, &OutlierFilter::default(), curve);
+    let sep = separate(&view.cloud, filter, curve);
     let (low_origins, high_origins) = match &view.origins {
         Some(o) => (sep.low_of(o), sep.high_of(o)),
         None => (Vec::new(), Vec::new()),
@@ -248,13 +250,16 @@ pub fn run_moving(
     let clear = stages.time("lidar simulation", || {
         super::ch4::clear_clouds(ch4, h.frames, seed)
     })?;
-    let (_, curve) = stages.time("separation", || clear_curve_of(&clear))?;
+    let (_, curve) = stages.time("separation", || {
+        clear_curve_of(&clear, &ch4.config.fusion.separation.curve_fit())
+    })?;
     let space = FusionSpace::new(&[LevelSpec {
         voxel_size: r.voxel_m,
         lo: r.space_lo_m,
         hi: r.space_hi_m,
     }])?;
     let fusion = fusion_for(space.clone(), &ch4.config.fusion);
+    let filter = ch4.config.fusion.separation.outlier_filter();
     let regions: Regions = regions(h.upper_slice_z_m, h.lower_slice_z_m);
     let fixed_origin = lidar.origin_in_world().to_array();
     let truth_stationary = stages.time("truth", || {
@@ -337,7 +342,7 @@ pub fn run_moving(
         ];
         stages.time("fusion", || -> Result<(), EvalError> {
             for (view, a) in inputs.into_iter().zip(acc.iter_mut()) {
-                accumulate(&fusion, &curve, view, a)?;
+                accumulate(&fusion, &filter, &curve, view, a)?;
             }
             Ok(())
         })?;

@@ -37,7 +37,7 @@ pub fn fusion_for(space: FusionSpace, f: &Ch4FusionFile) -> Fusion {
             free: f.free_threshold as f32,
         },
         log_odds: LogOdds::default(),
-        pre_fusion_scale: 0.5,
+        pre_fusion_scale: Fusion::PRE_FUSION_SCALE,
     }
 }
 
@@ -197,7 +197,7 @@ impl<'a> FramePipeline<'a> {
             lidar: spec.lidar,
             head: spec.head,
             curve: spec.curve,
-            filter: OutlierFilter::default(),
+            filter: spec.fusion.separation.outlier_filter(),
             fusion,
             truth,
             baseline: None,

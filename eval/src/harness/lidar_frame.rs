@@ -6,8 +6,12 @@ use pipeline::fusion::{CurveFit, ThresholdCurve};
 use sim::World;
 use sim::lidar::Lidar;
 
-/// The clear clouds together, and the separation curve fitted from them (section 4.2.4.1).
-pub fn clear_curve_of(clouds: &[(usize, PointCloud)]) -> Result<(PointCloud, ThresholdCurve), EvalError> {
+/// The clear clouds together, and the separation curve fitted from them by `fit` (section
+/// 4.2.4.1).
+pub fn clear_curve_of(
+    clouds: &[(usize, PointCloud)],
+    fit: &CurveFit,
+) -> Result<(PointCloud, ThresholdCurve), EvalError> {
     let union = PointCloud {
         points: clouds
             .iter()
@@ -16,7 +20,7 @@ pub fn clear_curve_of(clouds: &[(usize, PointCloud)]) -> Result<(PointCloud, Thr
         origin: clouds.first().map(|(_, c)| c.origin).unwrap_or_default(),
     };
     let frames: Vec<usize> = clouds.iter().map(|(k, _)| *k).collect();
-    let curve = ThresholdCurve::fit(&union, &CurveFit::default())
+    let curve = ThresholdCurve::fit(&union, fit)
         .map_err(|e| EvalError::Usage(format!("clear frames {frames:?}: {e}")))?;
     Ok((union, curve))
 }

@@ -215,8 +215,9 @@ pub fn run_suite(
     let clear_cloud: PointCloud = stages.time("lidar simulation", || {
         lidar_frame(&clear_scene.world, lidar, f.time_s, frame_s, 0, options.seed)
     });
-    let (clear_cloud, curve): (PointCloud, ThresholdCurve) =
-        stages.time("separation", || clear_curve_of(&[(0, clear_cloud)]))?;
+    let (clear_cloud, curve): (PointCloud, ThresholdCurve) = stages.time("separation", || {
+        clear_curve_of(&[(0, clear_cloud)], &ch4.config.fusion.separation.curve_fit())
+    })?;
     drop(clear_scene);
     // The baseline is the same at every level (same space, same clear cloud): made once.
     let mut clear_cloud = Some(clear_cloud);

@@ -88,6 +88,11 @@ pub struct Fusion {
 }
 
 impl Fusion {
+    /// The factor each sensor's masses are scaled by before fusion: the seed halves them "to
+    /// ensure the summation of the occupied and free values would not exceed 1" (section
+    /// 4.2.4.3).
+    pub const PRE_FUSION_SCALE: f32 = 0.5;
+
     /// The seed's models on a space.
     pub fn new(space: FusionSpace) -> Self {
         Self {
@@ -96,7 +101,7 @@ impl Fusion {
             lwir: LwirSensorModel::default(),
             thresholds: Thresholds::default(),
             log_odds: LogOdds::default(),
-            pre_fusion_scale: 0.5,
+            pre_fusion_scale: Self::PRE_FUSION_SCALE,
         }
     }
 }

@@ -167,7 +167,9 @@ pub fn run_hallway(ch4: &Ch4, options: &HallwayOptions) -> Result<HallwayRun, Ev
     // 1. The clear frames: the separation curve (section 4.2.4.1), the seed's baseline and
     // exact truth, in the frame pipeline.
     let clear_clouds = stages.time("lidar simulation", || clear_clouds(ch4, frames, options.seed))?;
-    let (union, curve) = stages.time("separation", || clear_curve_of(&clear_clouds))?;
+    let (union, curve) = stages.time("separation", || {
+        clear_curve_of(&clear_clouds, &ch4.config.fusion.separation.curve_fit())
+    })?;
     let origin = union.origin;
     let head = LwirHead::new(
         world,

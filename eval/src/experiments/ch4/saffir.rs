@@ -24,7 +24,11 @@ pub struct Ch4SaffirExperiment;
 /// The separation curve of the chapter 4 LIDAR, fitted from the hallway's clear frames (the
 /// same sensor; the compartment has smoke in view from the start).
 pub fn clear_curve(ch4: &Ch4, seed: u64) -> Result<ThresholdCurve, EvalError> {
-    Ok(clear_curve_of(&clear_clouds(ch4, ch4.config.hallway.frames, seed)?)?.1)
+    Ok(clear_curve_of(
+        &clear_clouds(ch4, ch4.config.hallway.frames, seed)?,
+        &ch4.config.fusion.separation.curve_fit(),
+    )?
+    .1)
 }
 
 impl Experiment for Ch4SaffirExperiment {
