@@ -606,10 +606,11 @@ impl Ch4 {
         if sep.curve_bins == 0 || sep.curve_bins > 10_000 {
             return Err(ctx.err("fusion.separation.curve_bins", "must be in 1..=10000"));
         }
-        if !(sep.curve_quantile > 0.0 && sep.curve_quantile < 1.0) {
+        // The rules of pipeline's ThresholdCurve::fit, checked before any cloud is simulated.
+        if !(0.0..1.0).contains(&sep.curve_quantile) {
             return Err(ctx.err(
                 "fusion.separation.curve_quantile",
-                format!("{} must lie strictly between 0 and 1", sep.curve_quantile),
+                format!("{} must be at least 0 and below 1", sep.curve_quantile),
             ));
         }
         ctx.positive("fusion.separation.curve_margin", sep.curve_margin)?;

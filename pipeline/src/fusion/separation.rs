@@ -397,11 +397,16 @@ impl ThresholdCurve {
                 "too few returns with positive distance and intensity to fit the threshold curve",
             ));
         }
-        if !(options.bins >= 1 && (0.0..1.0).contains(&options.quantile) && options.margin > 0.0) {
+        // (A bin of no points has no quantile: min_points 0 would index an empty bin.)
+        if !(options.bins >= 1
+            && (0.0..1.0).contains(&options.quantile)
+            && options.margin > 0.0
+            && options.min_points >= 1)
+        {
             return Err(PipelineError::invalid(
                 "curve fit",
                 format!("{options:?}"),
-                "needs bins >= 1, 0 <= quantile < 1, margin > 0",
+                "needs bins >= 1, 0 <= quantile < 1, margin > 0, min_points >= 1",
             ));
         }
         let (lo, hi) = samples
@@ -726,6 +731,15 @@ mod tests {
                 .to_string()
                 .contains("baseline")
         );
+        // A fit that would take empty bins is refused, not a panic.
+        let no_minimum = CurveFit {
+            min_points: 0,
+            ..CurveFit::default()
+        };
+        let e = ThresholdCurve::fit(&synthetic(3, 0), &no_minimum)
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("min_points >= 1"), "{e}");
         std::fs::remove_dir_all(&dir).ok();
     }
 
