@@ -20,6 +20,7 @@ pub mod pipeline_cli;
 pub mod progress;
 pub mod recording;
 pub mod render;
+pub mod replicates;
 pub mod report;
 pub mod score_cli;
 pub mod scorecard;

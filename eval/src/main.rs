@@ -70,6 +70,11 @@ enum Command {
         /// Chunk compression of the recording: zstd, lz4 or none.
         #[arg(long, default_value = "zstd", requires = "mcap")]
         mcap_compression: String,
+        /// Also run the next N - 1 seeds (from --seed on; 2 to 100) and join all N into
+        /// DIR/<id>-seeds/: means, 95% intervals, per-seed values and, for the experiments
+        /// that rank, rankings that order two items only where the seeds separate them.
+        #[arg(long, conflicts_with_all = ["shard", "mcap"])]
+        seeds: Option<usize>,
     },
     /// Run every experiment, then write DIR/REPORT.md.
     Reproduce {
@@ -85,6 +90,11 @@ enum Command {
         /// Everything the seed did.
         #[arg(long)]
         full: bool,
+        /// Seeds of the replicated experiments (ch3-filters-object, ch3-filters-boundary,
+        /// ch4-hallway, fusion-variants), joined into DIR/<id>-seeds/ (default 5, 3 with
+        /// --quick, 1 with --full; 1: no replicates).
+        #[arg(long)]
+        seeds: Option<usize>,
     },
     /// Write a scenario's exact truth depth (and every sensor output that exists) at a time.
     Render {
@@ -805,6 +815,7 @@ fn run(cli: Cli) -> Result<()> {
             set,
             mcap,
             mcap_compression,
+            seeds,
         } => {
             let record = mcap
                 .then(|| eval::recording::Compression::from_name(&mcap_compression))
@@ -824,6 +835,18 @@ fn run(cli: Cli) -> Result<()> {
                 },
                 record,
             };
+            if let Some(n) = seeds {
+                let dir = eval::replicates::run_replicates(
+                    experiment,
+                    &out,
+                    &options,
+                    n,
+                    eval::replicates::FirstSeed::Run,
+                    |s, secs| eprintln!("{id} seed {s}: {secs:.1} s"),
+                )?;
+                eprintln!("{id}: wrote {} and {}", out.join(&id).display(), dir.display());
+                return Ok(());
+            }
             let dir = experiments::run_into(experiment, &out, &options)?;
             eprintln!("{id}: wrote {}", dir.display());
         }
@@ -832,12 +855,20 @@ fn run(cli: Cli) -> Result<()> {
             seed,
             quick,
             full,
+            seeds,
         } => {
             let options = RunOptions {
                 seed,
                 scale: scale(quick, full),
                 ..Default::default()
             };
+            let seeds = seeds.unwrap_or_else(|| eval::replicates::default_seeds(options.scale));
+            if seeds == 0 || seeds > eval::replicates::MAX_LOCAL_SEEDS {
+                anyhow::bail!(
+                    "--seeds {seeds}: give 1 (no replicates) to {}",
+                    eval::replicates::MAX_LOCAL_SEEDS
+                );
+            }
             for experiment in experiments::all() {
                 let started = std::time::Instant::now();
                 let dir = experiments::run_into(experiment, &out, &options)
@@ -845,6 +876,36 @@ fn run(cli: Cli) -> Result<()> {
                 eprintln!(
                     "{}: wrote {} in {:.1} s",
                     experiment.id(),
+                    dir.display(),
+                    started.elapsed().as_secs_f64()
+                );
+            }
+            // Seed replicates of the experiments whose conclusions are rankings, into
+            // DIR/<id>-seeds/ (the first seed is the run above).
+            for id in eval::replicates::REPRODUCE_REPLICATED {
+                let Some(experiment) = experiments::find(id) else {
+                    anyhow::bail!("replicated experiment {id} is not registered");
+                };
+                let stale = out.join(eval::replicates::replicates_name(id));
+                if seeds < 2 {
+                    if stale.exists() {
+                        std::fs::remove_dir_all(&stale)
+                            .with_context(|| format!("removing {}", stale.display()))?;
+                    }
+                    continue;
+                }
+                let started = std::time::Instant::now();
+                let dir = eval::replicates::run_replicates(
+                    experiment,
+                    &out,
+                    &options,
+                    seeds,
+                    eval::replicates::FirstSeed::Done,
+                    |s, secs| eprintln!("{id} seed {s}: {secs:.1} s"),
+                )
+                .with_context(|| format!("replicates of {id}"))?;
+                eprintln!(
+                    "{id}: wrote {} ({seeds} seeds) in {:.1} s",
                     dir.display(),
                     started.elapsed().as_secs_f64()
                 );

@@ -70,7 +70,9 @@ pub fn write_report(out_dir: &Path, header_note: &str) -> Result<(), EvalError> 
     let mut others: Vec<String> = std::fs::read_dir(out_dir)
         .map_err(|e| EvalError::io(out_dir, e))?
         .flatten()
-        .filter(|d| d.path().join("summary.csv").is_file() && !is_suite(&d.path()))
+        .filter(|d| {
+            d.path().join("summary.csv").is_file() && !is_suite(&d.path()) && !is_replicates(&d.path())
+        })
         .map(|d| d.file_name().to_string_lossy().to_string())
         .filter(|id| !ids.contains(id) && !id.starts_with('.'))
         .collect();
@@ -106,6 +108,18 @@ pub fn write_report(out_dir: &Path, header_note: &str) -> Result<(), EvalError> 
         SIMILAR,
         VISIBILITY_FACTOR
     );
+    let replicated: Vec<String> = replicates_in(out_dir)?;
+    if !replicated.is_empty() {
+        let _ = writeln!(
+            md,
+            "The claims on {} read the seed replicates of [Seed replicates](#seed-replicates): a value is the mean              over the seeds, and a check holds only when the seeds decide it (a comparison of two metrics when the              95% interval of their paired per-seed difference lies wholly on the claimed side, a metric against a              number when its own 95% interval does); `ours` gives the means with their intervals.\n",
+            replicated
+                .iter()
+                .map(|d| format!("`{}`", d.trim_end_matches("-seeds")))
+                .collect::<Vec<_>>()
+                .join(", ")
+        );
+    }
     md.push_str(&card.markdown_table());
 
     let summaries: Vec<(String, Summary)> = ids
@@ -130,6 +144,7 @@ pub fn write_report(out_dir: &Path, header_note: &str) -> Result<(), EvalError> 
     for (id, summary) in &summaries {
         md.push_str(&experiment_section(out_dir, id, summary)?);
     }
+    md.push_str(&replicates_section(out_dir, &replicated)?);
     md.push_str(&suites_section(out_dir)?);
     md.push_str("## Scorecard rules\n\n");
     md.push_str(&card.markdown_details());
@@ -173,6 +188,50 @@ fn figures_in(dir: &Path) -> Result<Vec<String>, EvalError> {
         .collect();
     figures.sort();
     Ok(figures)
+}
+
+/// Whether a result folder holds the joined seed replicates of an experiment.
+fn is_replicates(dir: &Path) -> bool {
+    matches!(crate::replicates::read_per_seed(dir), Ok(Some(_)))
+}
+
+/// The replicates folders of `out_dir`, in the registry order of the experiments they replicate.
+fn replicates_in(out_dir: &Path) -> Result<Vec<String>, EvalError> {
+    let mut found = Vec::new();
+    for e in crate::experiments::all() {
+        let name = crate::replicates::replicates_name(e.id());
+        let dir = out_dir.join(&name);
+        if dir.join("summary.csv").is_file() && is_replicates(&dir) {
+            found.push(name);
+        }
+    }
+    Ok(found)
+}
+
+/// The seed replicates: per replicated experiment, its notes (the spread and the rankings).
+fn replicates_section(out_dir: &Path, names: &[String]) -> Result<String, EvalError> {
+    if names.is_empty() {
+        return Ok(String::new());
+    }
+    let mut s = String::from(
+        "## Seed replicates\n\nThe experiments whose conclusions are rankings, run for several seeds (the noise of \
+         every sensor, the smoke's turbulence and every other random draw change with the seed). Each folder's \
+         `summary.csv` holds the means over the seeds, `replicates.csv` the spread and the 95% interval of every \
+         metric, `per_seed.csv` every seed's value and `rankings.csv` every pairwise order the seeds support.\n\n",
+    );
+    for name in names {
+        let dir = out_dir.join(name);
+        let _ = writeln!(s, "### {name}\n");
+        if let Ok(info) = std::fs::read_to_string(dir.join("run.toml")) {
+            let line: Vec<&str> = info.lines().filter(|l| !l.starts_with("experiment")).collect();
+            let _ = writeln!(s, "Run: `{}`\n", line.join("`, `"));
+        }
+        let notes = dir.join("notes.md");
+        let text = std::fs::read_to_string(&notes).map_err(|e| EvalError::io(&notes, e))?;
+        s.push_str(text.trim_end());
+        s.push_str("\n\n");
+    }
+    Ok(s)
 }
 
 /// Whether a result folder is a density suite's (it holds the suite it ran).

@@ -359,7 +359,7 @@ fn seed_replicates_merge_into_mean_and_spread() {
     }
     assert!(checked > 3, "only {checked} metrics checked");
     let table = std::fs::read_to_string(sweep.join("ch3-alignment-seeds/replicates.csv")).unwrap();
-    assert!(table.starts_with("metric,seeds,mean,sd,min,max,unit\n"));
+    assert!(table.starts_with("metric,seeds,mean,sd,min,max,ci95_low,ci95_high,unit\n"));
     std::fs::remove_dir_all(&dir).ok();
 }
 

@@ -375,6 +375,9 @@ pub struct Ch4HallwayFile {
     pub slice_frames: Vec<usize>,
     /// Frames drawn as smoke-removal slices.
     pub removal_frames: Vec<usize>,
+    /// The visual stereo pair whose left images figure 61 shows (none: no figure 61).
+    #[serde(default)]
+    pub visual_pair: Option<String>,
     /// Fields replacing those of the scenario's `[smoke]` table (none: the scenario's smoke).
     #[serde(default)]
     pub smoke: toml::Table,

@@ -1,6 +1,13 @@
 //! The metrics a scorecard reads: every experiment's `summary.csv` of a results folder, and the
 //! checks that compare them.
+//!
+//! Where the folder holds seed replicates of an experiment (`<id>-seeds/`, see
+//! [`crate::replicates`]), its metrics are read from them: the value is the mean over the seeds,
+//! and a check holds only when the seeds decide it: a comparison of two metrics when the 95%
+//! interval of their paired per-seed difference lies wholly on the claimed side, a metric against
+//! a number when the metric's own 95% interval does.
 
+use crate::replicates::{PerSeed, ReplicateStats, paired_stats, read_per_seed, replicate_stats};
 use crate::summary::format_number;
 use crate::{EvalError, Summary};
 use std::cell::RefCell;
@@ -23,13 +30,23 @@ pub enum Reading {
 #[derive(Debug, Default)]
 pub struct Evidence {
     summaries: BTreeMap<String, Summary>,
+    /// Seed replicates by the experiment they replicate.
+    replicates: BTreeMap<String, PerSeed>,
     read: RefCell<Vec<String>>,
 }
 
+/// A metric's values: one, or one per seed of its replicates.
+enum Sample<'a> {
+    Point(Option<f64>),
+    Seeds(&'a [u64], &'a [Option<f64>]),
+}
+
 impl Evidence {
-    /// Reads `out_dir/<id>/summary.csv` of every experiment folder there.
+    /// Reads `out_dir/<id>/summary.csv` of every experiment folder there, and the per-seed
+    /// values of every replicates folder.
     pub fn load(out_dir: &Path) -> Result<Self, EvalError> {
         let mut summaries = BTreeMap::new();
+        let mut replicates = BTreeMap::new();
         for entry in std::fs::read_dir(out_dir)
             .map_err(|e| EvalError::io(out_dir, e))?
             .flatten()
@@ -38,15 +55,59 @@ impl Evidence {
             let path = entry.path().join("summary.csv");
             if !name.starts_with('.') && path.is_file() {
                 summaries.insert(name, Summary::read(&path)?);
+                if let Some(per_seed) = read_per_seed(&entry.path())? {
+                    replicates.insert(per_seed.of.clone(), per_seed);
+                }
             }
         }
-        Ok(Self::from_summaries(summaries))
+        let mut ev = Self::from_summaries(summaries);
+        for (_, per_seed) in replicates {
+            ev = ev.with_replicates(per_seed);
+        }
+        Ok(ev)
+    }
+
+    /// The same evidence reading experiment `per_seed.of`'s metrics from its seed replicates.
+    pub fn with_replicates(mut self, per_seed: PerSeed) -> Self {
+        self.replicates.insert(per_seed.of.clone(), per_seed);
+        self
+    }
+
+    /// Whether experiment `id`'s metrics are read from seed replicates.
+    pub fn is_replicated(&self, id: &str) -> bool {
+        self.replicates.contains_key(id)
+    }
+
+    /// The per-seed values of `key`, when its experiment is replicated and has the metric.
+    fn seeds_of(&self, key: &str) -> Option<(&[u64], &[Option<f64>])> {
+        let (id, metric) = key.split_once('/')?;
+        let per_seed = self.replicates.get(id)?;
+        Some((per_seed.seeds.as_slice(), per_seed.values(metric)?))
+    }
+
+    /// `key`'s values, remembering the key (as `<id>-seeds/<metric>` when replicated).
+    fn sample(&self, key: &str) -> Sample<'_> {
+        match self.seeds_of(key) {
+            Some((seeds, values)) => {
+                self.remember(&replicated_key(key));
+                Sample::Seeds(seeds, values)
+            }
+            None => Sample::Point(self.value(key)),
+        }
+    }
+
+    fn remember(&self, key: &str) {
+        let mut read = self.read.borrow_mut();
+        if !read.iter().any(|k| k == key) {
+            read.push(key.to_string());
+        }
     }
 
     /// Evidence from summaries already in memory, by experiment id.
     pub fn from_summaries(summaries: BTreeMap<String, Summary>) -> Self {
         Self {
             summaries,
+            replicates: BTreeMap::new(),
             read: RefCell::new(Vec::new()),
         }
     }
@@ -56,14 +117,14 @@ impl Evidence {
         self.summaries.get(id)
     }
 
-    /// The metric `key` (`experiment/metric`).
+    /// The metric `key` (`experiment/metric`); for a replicated experiment, the mean over the
+    /// seeds that give it a value (empty when none does).
     pub fn reading(&self, key: &str) -> Reading {
-        {
-            let mut read = self.read.borrow_mut();
-            if !read.iter().any(|k| k == key) {
-                read.push(key.to_string());
-            }
+        if let Some((_, values)) = self.seeds_of(key) {
+            self.remember(&replicated_key(key));
+            return replicate_stats(values).map_or(Reading::Empty, |s| Reading::Value(s.mean));
         }
+        self.remember(key);
         let Some((id, metric)) = key.split_once('/') else {
             return Reading::Absent;
         };
@@ -102,99 +163,258 @@ impl Evidence {
         std::mem::take(&mut *self.read.borrow_mut())
     }
 
-    /// Holds when `key` is below `limit`.
+    /// Holds when `key` is below `limit` (replicated: its whole 95% interval).
     pub fn below(&self, what: &str, key: &str, limit: f64) -> Check {
-        let v = self.value(key);
-        Check::new(
+        self.one(
             format!("{what} under {}", num(limit)),
-            fmt(what, v),
-            v.map(|v| v < limit),
+            what,
+            key,
+            |v| v < limit,
+            |_, hi| hi < limit,
         )
     }
 
-    /// Holds when `key` is above `limit`.
+    /// Holds when `key` is above `limit` (replicated: its whole 95% interval).
     pub fn above(&self, what: &str, key: &str, limit: f64) -> Check {
-        let v = self.value(key);
-        Check::new(
+        self.one(
             format!("{what} above {}", num(limit)),
-            fmt(what, v),
-            v.map(|v| v > limit),
+            what,
+            key,
+            |v| v > limit,
+            |lo, _| lo > limit,
         )
     }
 
-    /// Holds when `key` is present without a value: the threshold it reports was never crossed.
+    /// Holds when `key` is present without a value: the threshold it reports was never crossed
+    /// (replicated: in no seed).
     pub fn never(&self, what: &str, key: &str) -> Check {
+        let test = format!("{what} never");
+        if let Sample::Seeds(seeds, values) = self.sample(key) {
+            let crossed = values.iter().filter(|v| v.is_some()).count();
+            let ours = if crossed == 0 {
+                format!("{what}: never, in {} seeds", seeds.len())
+            } else {
+                let mean = replicate_stats(values).map(|s| num(s.mean)).unwrap_or_default();
+                format!(
+                    "{what} {mean} (mean of the {crossed} of {} seeds that cross)",
+                    seeds.len()
+                )
+            };
+            return Check::new(test, ours, Some(crossed == 0));
+        }
         let (ours, holds) = match self.reading(key) {
             Reading::Absent => (format!("{what} n/a"), None),
             Reading::Empty => (format!("{what}: never"), Some(true)),
             Reading::Value(v) => (format!("{what} {}", num(v)), Some(false)),
         };
-        Check::new(format!("{what} never"), ours, holds)
+        Check::new(test, ours, holds)
     }
 
-    /// Holds when `key` is within a factor `factor` of `seed` (either side).
+    /// Holds when `key` is within a factor `factor` of `seed` (either side; replicated: its
+    /// whole 95% interval).
     pub fn near_factor(&self, what: &str, key: &str, seed: f64, factor: f64) -> Check {
-        let v = self.value(key);
-        Check::new(
+        let (lo_bound, hi_bound) = (seed / factor, seed * factor);
+        self.one(
             format!("{what} within x{} of {}", num(factor), num(seed)),
-            fmt(what, v),
-            v.map(|v| v > 0.0 && v <= seed * factor && v >= seed / factor),
+            what,
+            key,
+            |v| v > 0.0 && v <= hi_bound && v >= lo_bound,
+            |lo, hi| lo > 0.0 && hi <= hi_bound && lo >= lo_bound,
         )
     }
 
-    /// Holds when `key` is within `fraction` (relative) of `seed`.
+    /// Holds when `key` is within `fraction` (relative) of `seed` (replicated: its whole 95%
+    /// interval).
     pub fn near_relative(&self, what: &str, key: &str, seed: f64, fraction: f64) -> Check {
-        let v = self.value(key);
-        Check::new(
+        let band = fraction * seed.abs();
+        self.one(
             format!("{what} within {}% of {}", num(100.0 * fraction), num(seed)),
-            fmt(what, v),
-            v.map(|v| (v - seed).abs() <= fraction * seed.abs()),
+            what,
+            key,
+            |v| (v - seed).abs() <= band,
+            |lo, hi| lo >= seed - band && hi <= seed + band,
         )
     }
 
-    /// Holds when `a` exceeds `b` by more than `margin`.
+    /// Holds when `a` exceeds `b` by more than `margin` (replicated: the whole 95% interval of
+    /// the paired difference `a - b`).
     pub fn exceeds(&self, what: &str, a: (&str, &str), b: (&str, &str), margin: f64) -> Check {
-        let (va, vb) = (self.value(a.1), self.value(b.1));
         let test = if margin == 0.0 {
             format!("{what}: {} above {}", a.0, b.0)
         } else {
             format!("{what}: {} above {} by more than {}", a.0, b.0, num(margin))
         };
-        Check::new(
+        self.two(
             test,
-            pair(what, a.0, va, b.0, vb),
-            both(va, vb).map(|(x, y)| x > y + margin),
+            what,
+            a,
+            b,
+            ("difference", |x, y| x - y),
+            |x, y| x > y + margin,
+            |lo, _| lo > margin,
         )
     }
 
-    /// Holds when `a` is at most `margin` above `b` ("similar, or lower").
+    /// Holds when `a` is at most `margin` above `b` ("similar, or lower"; replicated: the whole
+    /// 95% interval of the paired difference `a - b`).
     pub fn not_above(&self, what: &str, a: (&str, &str), b: (&str, &str), margin: f64) -> Check {
-        let (va, vb) = (self.value(a.1), self.value(b.1));
-        Check::new(
+        self.two(
             format!("{what}: {} at most {} above {}", a.0, num(margin), b.0),
-            pair(what, a.0, va, b.0, vb),
-            both(va, vb).map(|(x, y)| x <= y + margin),
+            what,
+            a,
+            b,
+            ("difference", |x, y| x - y),
+            |x, y| x <= y + margin,
+            |_, hi| hi <= margin,
         )
     }
 
-    /// Holds when `a >= factor * b` (e.g. a filter's score at least 90% of the top one's).
+    /// Holds when `a >= factor * b` (e.g. a filter's score at least 90% of the top one's;
+    /// replicated: the whole 95% interval of the paired `a - factor b`).
     pub fn at_least_times(&self, what: &str, a: (&str, &str), b: (&str, &str), factor: f64) -> Check {
-        let (va, vb) = (self.value(a.1), self.value(b.1));
-        Check::new(
+        let label = format!("{} - {} x {}", a.0, num(factor), b.0);
+        self.two(
             format!("{what}: {} at least {} x {}", a.0, num(factor), b.0),
-            pair(what, a.0, va, b.0, vb),
-            both(va, vb).map(|(x, y)| x >= factor * y),
+            what,
+            a,
+            b,
+            (&label, move |x, y| x - factor * y),
+            move |x, y| x >= factor * y,
+            |lo, _| lo >= 0.0,
         )
     }
 
-    /// Holds when `a` and `b` differ by at most `margin`.
+    /// Holds when `a` and `b` differ by at most `margin` (replicated: the whole 95% interval of
+    /// the paired difference within `margin` of zero).
     pub fn similar(&self, what: &str, a: (&str, &str), b: (&str, &str), margin: f64) -> Check {
-        let (va, vb) = (self.value(a.1), self.value(b.1));
-        Check::new(
+        self.two(
             format!("{what}: {} within {} of {}", a.0, num(margin), b.0),
-            pair(what, a.0, va, b.0, vb),
-            both(va, vb).map(|(x, y)| (x - y).abs() <= margin),
+            what,
+            a,
+            b,
+            ("difference", |x, y| x - y),
+            |x, y| (x - y).abs() <= margin,
+            |lo, hi| lo >= -margin && hi <= margin,
         )
+    }
+
+    /// A check of one metric: `point` on its value, or, replicated, `interval` on the 95%
+    /// interval of its mean (untested with fewer than two seeds giving a value).
+    fn one(
+        &self,
+        test: String,
+        what: &str,
+        key: &str,
+        point: impl Fn(f64) -> bool,
+        interval: impl Fn(f64, f64) -> bool,
+    ) -> Check {
+        match self.sample(key) {
+            Sample::Point(v) => Check::new(test, fmt(what, v), v.map(point)),
+            Sample::Seeds(_, values) => {
+                let stats = replicate_stats(values).filter(|s| s.n >= 2);
+                let holds = stats.map(|s| {
+                    let (lo, hi) = s.interval_95();
+                    interval(lo, hi)
+                });
+                let n = stats.map(|s| format!(" over {} seeds", s.n)).unwrap_or_default();
+                Check::new(test, format!("{what} {}{n}", stats_text(stats)), holds)
+            }
+        }
+    }
+
+    /// A check of two metrics: `point` on their values, or, when either is replicated,
+    /// `interval` on the 95% interval of `difference.1(a_s, b_s)` over the seeds `s` that give
+    /// both (a metric that is not replicated counts as the same in every seed).
+    fn two(
+        &self,
+        test: String,
+        what: &str,
+        a: (&str, &str),
+        b: (&str, &str),
+        difference: (&str, impl Fn(f64, f64) -> f64),
+        point: impl Fn(f64, f64) -> bool,
+        interval: impl Fn(f64, f64) -> bool,
+    ) -> Check {
+        let (sa, sb) = (self.sample(a.1), self.sample(b.1));
+        let Some((xa, xb)) = pair_seeds(&sa, &sb) else {
+            let (va, vb) = (point_of(&sa), point_of(&sb));
+            return Check::new(
+                test,
+                pair(what, a.0, va, b.0, vb),
+                both(va, vb).map(|(x, y)| point(x, y)),
+            );
+        };
+        let d = paired_stats(&xa, &xb, &difference.1).filter(|d| d.n >= 2);
+        let prefix = if what.is_empty() {
+            String::new()
+        } else {
+            format!("{what}: ")
+        };
+        let ours = format!(
+            "{prefix}{} {} vs {} {}; paired {} {}{}",
+            a.0,
+            stats_text(replicate_stats(&xa)),
+            b.0,
+            stats_text(replicate_stats(&xb)),
+            difference.0,
+            stats_text(d),
+            d.map(|d| format!(" over {} seeds", d.n)).unwrap_or_default()
+        );
+        let holds = d.map(|d| {
+            let (lo, hi) = d.interval_95();
+            interval(lo, hi)
+        });
+        Check::new(test, ours, holds)
+    }
+}
+
+/// The key of a replicated metric as the scorecard lists it: `<id>-seeds/<metric>`.
+fn replicated_key(key: &str) -> String {
+    match key.split_once('/') {
+        Some((id, metric)) => format!("{}/{metric}", crate::replicates::replicates_name(id)),
+        None => key.to_string(),
+    }
+}
+
+fn point_of(s: &Sample) -> Option<f64> {
+    match s {
+        Sample::Point(v) => *v,
+        Sample::Seeds(_, values) => replicate_stats(values).map(|s| s.mean),
+    }
+}
+
+/// Values per seed (`None` where a seed gives none).
+type SeedValues = Vec<Option<f64>>;
+
+/// Two metrics' values paired by seed, when either is replicated.
+fn pair_seeds(a: &Sample, b: &Sample) -> Option<(SeedValues, SeedValues)> {
+    match (a, b) {
+        (Sample::Point(_), Sample::Point(_)) => None,
+        (Sample::Seeds(_, va), Sample::Point(p)) => Some((va.to_vec(), vec![*p; va.len()])),
+        (Sample::Point(p), Sample::Seeds(_, vb)) => Some((vec![*p; vb.len()], vb.to_vec())),
+        (Sample::Seeds(sa, va), Sample::Seeds(sb, vb)) => {
+            let mut xa = Vec::new();
+            let mut xb = Vec::new();
+            for (k, seed) in sa.iter().enumerate() {
+                if let Some(j) = sb.iter().position(|s| s == seed) {
+                    xa.push(va[k]);
+                    xb.push(vb[j]);
+                }
+            }
+            Some((xa, xb))
+        }
+    }
+}
+
+/// A replicated value as `mean [low, high]` (its 95% interval).
+fn stats_text(s: Option<ReplicateStats>) -> String {
+    match s {
+        None => "n/a".into(),
+        Some(s) if s.n < 2 => format!("{} (1 seed)", num(s.mean)),
+        Some(s) => {
+            let (lo, hi) = s.interval_95();
+            format!("{} [{}, {}]", num(s.mean), num(lo), num(hi))
+        }
     }
 }
 
@@ -270,6 +490,68 @@ mod tests {
         assert_eq!(ev.reading("x/a"), Reading::Value(1.0));
         assert_eq!(ev.take_read(), ["x/a", "x/b", "x/c", "y/a"]);
         assert!(ev.take_read().is_empty());
+    }
+
+    fn replicated(metrics: &[(&str, [Option<f64>; 4])]) -> Evidence {
+        let mut s = Summary::default();
+        for (m, _) in metrics {
+            s.push(
+                m,
+                Some(0.0),
+                None,
+                "",
+                "a single seed's value, which replicates replace",
+            );
+        }
+        Evidence::from_summaries([("x".to_string(), s)].into_iter().collect()).with_replicates(PerSeed {
+            of: "x".into(),
+            seeds: vec![1, 2, 3, 4],
+            metrics: metrics.iter().map(|(m, v)| (m.to_string(), v.to_vec())).collect(),
+        })
+    }
+
+    /// Property: with replicates, a comparison holds only where the seeds decide it: a higher
+    /// mean is not enough when the seeds swap the order (the paired interval holds zero), a
+    /// constant shift is enough however noisy the seeds; a metric against a number needs its
+    /// whole interval on the claimed side; the keys read name the replicates folder.
+    #[test]
+    fn replicated_checks_need_the_seeds_to_decide() {
+        let ev = replicated(&[
+            ("a", [Some(0.9), Some(0.2), Some(0.8), Some(0.3)]),
+            ("b", [Some(0.1), Some(0.6), Some(0.2), Some(0.5)]),
+            ("c", [Some(0.91), Some(0.21), Some(0.81), Some(0.31)]),
+            ("e", [None, None, None, None]),
+            ("f", [None, Some(2.0), None, None]),
+        ]);
+        // a's mean (0.55) is above b's (0.35), but the seeds swap them.
+        assert_eq!(ev.exceeds("", ("a", "x/a"), ("b", "x/b"), 0.0).holds, Some(false));
+        assert_eq!(
+            ev.not_above("", ("b", "x/b"), ("a", "x/a"), 0.0).holds,
+            Some(false)
+        );
+        // c is a plus 0.01 in every seed.
+        assert_eq!(ev.exceeds("", ("c", "x/c"), ("a", "x/a"), 0.0).holds, Some(true));
+        assert_eq!(
+            ev.exceeds("", ("c", "x/c"), ("a", "x/a"), 0.02).holds,
+            Some(false)
+        );
+        assert_eq!(ev.similar("", ("c", "x/c"), ("a", "x/a"), 0.02).holds, Some(true));
+        assert_eq!(
+            ev.at_least_times("", ("c", "x/c"), ("a", "x/a"), 1.0).holds,
+            Some(true)
+        );
+        // a's 95% interval is 0.55 +- 0.56.
+        assert_eq!(ev.below("a", "x/a", 1.5).holds, Some(true));
+        assert_eq!(ev.below("a", "x/a", 0.6).holds, Some(false));
+        assert_eq!(ev.above("a", "x/a", 0.5).holds, Some(false));
+        assert!((ev.value("x/a").unwrap_or(0.0) - 0.55).abs() < 1e-12);
+        // Never crossed in any seed, crossed in one, and a metric no seed has.
+        assert_eq!(ev.never("e", "x/e").holds, Some(true));
+        assert_eq!(ev.never("f", "x/f").holds, Some(false));
+        assert_eq!(ev.below("e", "x/e", 1.0).holds, None);
+        assert_eq!(ev.below("f", "x/f", 3.0).holds, None, "one seed bounds nothing");
+        let read = ev.take_read();
+        assert!(read.iter().all(|k| k.starts_with("x-seeds/")), "{read:?}");
     }
 
     /// Property: each comparison holds exactly on its side of the bound, and is undecided (None)

@@ -32,9 +32,10 @@ mod replicates;
 mod script;
 mod submit;
 
+pub use crate::replicates::{ReplicateStats, replicate_stats};
 pub use missing::{Incomplete, MissingReport, ShardState, ShardStatus, check, check_shards, check_sweep};
 pub use plan::{MAX_SEEDS, MAX_TASKS, SweepPlan, Workload, seed_dir, shard_dir};
-pub use replicates::{ReplicateStats, merge_replicates, replicate_stats};
+pub use replicates::merge_replicates;
 pub use script::{SlurmOptions, array_script, merge_script, shell_quote, submit_script, write_scripts};
 pub use submit::{Submitted, submit};
 

@@ -48,7 +48,7 @@ impl Workload {
         match self {
             Workload::Experiment { id } => id.clone(),
             Workload::Suite { name, .. } => name.clone(),
-            Workload::Replicates { id, .. } => format!("{id}-seeds"),
+            Workload::Replicates { id, .. } => crate::replicates::replicates_name(id),
         }
     }
 

@@ -442,6 +442,7 @@ fn write_hallway(
     seed: u64,
     out: &mut ExperimentOutput,
 ) -> Result<(), EvalError> {
+    figure61_visual_images(ch4, run, seed, out)?;
     figure62_lwir_images(ch4, run, out)?;
     super::sensor_models::write_sensor_model_figures(&run.fusion.lidar, &run.fusion.lwir, out)?;
     figure50_intensity_distance(run, out)?;
@@ -452,6 +453,62 @@ fn write_hallway(
     figures71_76_scores(run, out)?;
     summary(ch4, run, seed, out)?;
     Ok(())
+}
+
+/// Figure 61: the visual pair's left images at the slice frames (the times of figure 62),
+/// exposed at mid-frame with the camera's own exposure and noise. Left out, with a note, when
+/// the configuration names no visual pair or the scene has none by that name.
+fn figure61_visual_images(
+    ch4: &Ch4,
+    run: &HallwayRun,
+    seed: u64,
+    out: &mut ExperimentOutput,
+) -> Result<(), EvalError> {
+    let h = &ch4.config.hallway;
+    let Some(name) = &h.visual_pair else {
+        return Ok(());
+    };
+    let pair = ch4.hallway.rig.stereo.iter().find(|p| &p.name == name);
+    let Some(pair) = pair.filter(|p| matches!(p.left.params.kind, sim::camera::CameraKind::Visual(_))) else {
+        out.note(&format!(
+            "Figure 61 (visual images) is not drawn: the scene has no visual stereo pair '{name}' (hallway.visual_pair).\n"
+        ));
+        return Ok(());
+    };
+    let frames: Vec<&FusedFrame> = h
+        .slice_frames
+        .iter()
+        .filter_map(|&k| run.fused.iter().find(|f| f.frame == k))
+        .collect();
+    if frames.is_empty() {
+        return Ok(());
+    }
+    let renderer = sim::camera::StereoRenderer::new(&ch4.hallway.world.geometry, pair, seed);
+    let mut cells = Vec::with_capacity(frames.len());
+    for f in frames {
+        let frame = test_frame(f.frame, h.frame_s, true);
+        let t = frame.lwir_t_s.unwrap_or(frame.lidar_t0_s);
+        let rendered = renderer.render(&ch4.hallway.world.at(t), frame.number, true);
+        let sim::camera::CameraImage::Visual(left) = rendered.left else {
+            continue;
+        };
+        let rgb = image::RgbImage::from_fn(left.width() as u32, left.height() as u32, |col, row| {
+            let v = left.get(row as usize, col as usize);
+            image::Rgb([v, v, v])
+        });
+        cells.push((format!("frame {} ({}), t = {t:.0} s", f.frame, f.phase), rgb));
+    }
+    if cells.is_empty() {
+        return Ok(());
+    }
+    write_rgb(
+        &out.path("figure61_visual_images.png"),
+        &compose_grid(
+            &format!("Visual images ({name} left camera, its own exposure) during the latex foam test"),
+            &cells,
+            cells.len().min(5),
+        )?,
+    )
 }
 
 /// Figure 62: the left LWIR camera's raw images at the slice frames, scaled together.

@@ -210,7 +210,7 @@ fn variant_notes(run: &super::hallway::HallwayRun, variants: &[(&str, Variant)])
                 "No variant scores above ds.".to_string()
             } else {
                 format!(
-                    "Above ds, the seed's method: {} (one seed; the ranking is not replicated).",
+                    "Above ds, the seed's method: {} (this run's seed alone; `fusion-variants-seeds`, which `reproduce` and `run --seeds N` write, orders the variants only where the seeds separate them).",
                     above_ds.join(", ")
                 )
             }

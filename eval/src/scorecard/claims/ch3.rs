@@ -122,7 +122,7 @@ pub(super) const CLAIMS: &[Claim] = &[
         seed_statement: "StereoWienFC is the top filter choice for object location (near the top score, fast, single pair) in every scene",
         by_construction: None,
         rule: "StereoWienFC's accurate-minus-inaccurate at least 90% of the top filter's (the seed's own 'almost as \
-               well', section 3.5.1.2.1) in the isothermal, diverse and combined object tests (one seed)",
+               well', section 3.5.1.2.1) in the isothermal, diverse and combined object tests",
         checks: |ev| wienfc_near_top(ev, "ch3-filters-object", "object"),
     },
     Claim {
@@ -131,7 +131,7 @@ pub(super) const CLAIMS: &[Claim] = &[
         seed_statement: "StereoWienFC is the top filter choice for boundary location in every scene",
         by_construction: None,
         rule: "StereoWienFC's accurate-minus-inaccurate at least 90% of the top filter's in the isothermal, diverse \
-               and combined boundary tests (one seed)",
+               and combined boundary tests",
         checks: |ev| wienfc_near_top(ev, "ch3-filters-boundary", "boundary"),
     },
     Claim {
