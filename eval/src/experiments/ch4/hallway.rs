@@ -492,9 +492,16 @@ fn figure61_visual_images(
         let sim::camera::CameraImage::Visual(left) = rendered.left else {
             continue;
         };
-        let rgb = image::RgbImage::from_fn(left.width() as u32, left.height() as u32, |col, row| {
-            let v = left.get(row as usize, col as usize);
-            image::Rgb([v, v, v])
+        // Shown at half resolution (2 x 2 pixel means), which keeps the figure's file small.
+        let (w, h) = (left.width() / 2, left.height() / 2);
+        let rgb = image::RgbImage::from_fn(w as u32, h as u32, |col, row| {
+            let (u, v) = (2 * row as usize, 2 * col as usize);
+            let sum = [(0, 0), (0, 1), (1, 0), (1, 1)]
+                .iter()
+                .map(|(du, dv)| u32::from(left.get(u + du, v + dv)))
+                .sum::<u32>();
+            let mean = ((sum + 2) / 4) as u8;
+            image::Rgb([mean, mean, mean])
         });
         cells.push((format!("frame {} ({}), t = {t:.0} s", f.frame, f.phase), rgb));
     }
@@ -504,7 +511,9 @@ fn figure61_visual_images(
     write_rgb(
         &out.path("figure61_visual_images.png"),
         &compose_grid(
-            &format!("Visual images ({name} left camera, its own exposure) during the latex foam test"),
+            &format!(
+                "Visual images ({name} left camera, its own exposure; half resolution) during the latex foam test"
+            ),
             &cells,
             cells.len().min(5),
         )?,
