@@ -1,13 +1,47 @@
 //! The `smokebench` command line.
 
 use anyhow::{Context, Result};
-use clap::{Parser, Subcommand};
+use clap::{Parser, Subcommand, ValueEnum};
 use eval::experiments::{self, RunOptions, Scale};
 use std::path::PathBuf;
 use std::process::ExitCode;
 
 /// smokebench: a simulation-and-evaluation benchmark harness for robotic rangefinding in fire
 /// smoke, reproducing "Rangefinding in Fire Smoke Environments".
+/// `stereo --align`: the intensity alignment of the right image (seed sections 3.2.1, 3.4).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+enum AlignArg {
+    /// No alignment.
+    None,
+    /// The mean offset between the images.
+    Offset,
+    /// A linear fit of right to left intensities.
+    Linear,
+    /// Linear when the scene is thermally diverse, offset when it is about isothermal.
+    Auto,
+}
+
+impl AlignArg {
+    fn method(self) -> pipeline::alignment::AlignMethod {
+        use pipeline::alignment::AlignMethod;
+        match self {
+            AlignArg::None => AlignMethod::None,
+            AlignArg::Offset => AlignMethod::Offset,
+            AlignArg::Linear => AlignMethod::Linear,
+            AlignArg::Auto => AlignMethod::Auto,
+        }
+    }
+}
+
+/// `stereo --match`: what the SAD matcher compares.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+enum MatchOn {
+    /// The (aligned, filtered) intensities.
+    Intensity,
+    /// The Sobel gradient magnitude (seed section 3.5.1.1.1, figure 52).
+    Sobel,
+}
+
 #[derive(Parser, Debug)]
 #[command(name = "smokebench", version, about, long_about = None)]
 struct Cli {
@@ -23,6 +57,10 @@ struct Cli {
 }
 
 #[derive(Subcommand, Debug)]
+#[allow(
+    clippy::large_enum_variant,
+    reason = "parsed once per process: the size of its largest variant costs nothing, and boxing it would only obscure the clap derive"
+)]
 enum Command {
     /// List experiments (or built-in scenarios), one per line: id, tab, description.
     List {
@@ -278,11 +316,11 @@ enum Command {
         #[arg(long = "param", value_parser = eval::pipeline_cli::parse_param)]
         params: Vec<(String, String)>,
         /// Intensity alignment of the right image.
-        #[arg(long, default_value = "offset", value_parser = ["none", "offset", "linear", "auto"])]
-        align: String,
+        #[arg(long, value_enum, default_value_t = AlignArg::Offset)]
+        align: AlignArg,
         /// Match on intensity or on the Sobel gradient magnitude.
-        #[arg(long = "match", default_value = "sobel", value_parser = ["intensity", "sobel"])]
-        match_on: String,
+        #[arg(long = "match", value_enum, default_value_t = MatchOn::Sobel)]
+        match_on: MatchOn,
         /// Fill holes by diamond morphology.
         #[arg(long)]
         fill_in: bool,
@@ -752,7 +790,15 @@ fn one_line(text: &str) -> String {
         return "invalid arguments".into();
     };
     if !first.trim_end().ends_with(':') {
-        return first.to_string();
+        // A refused value names the values clap takes on a line of its own: keep them.
+        return match text
+            .lines()
+            .map(str::trim)
+            .find(|l| l.starts_with("[possible values:"))
+        {
+            Some(values) => format!("{first} {values}"),
+            None => first.to_string(),
+        };
     }
     let listed: Vec<&str> = lines
         .take_while(|l| !l.trim().is_empty())
@@ -1211,8 +1257,8 @@ fn run(cli: Cli) -> Result<()> {
                 cutoff,
                 lr_tolerance,
                 filter: filter.map(|f| (f, params)),
-                align: pipeline::alignment::AlignMethod::parse(&align)?,
-                sobel: match_on == "sobel",
+                align: align.method(),
+                sobel: match_on == MatchOn::Sobel,
                 fill_in: fill_in.then_some((fill_radius, fill_threshold)),
                 geometry,
                 sensors: sensors.zip(pair),

@@ -102,8 +102,9 @@ pub fn write_report(out_dir: &Path, header_note: &str) -> Result<(), EvalError> 
          claim are listed under [Scorecard rules](#scorecard-rules); the same table is `scorecard.csv`. \
          `robust` is the claim's `robust_fraction`: the share of the `sensitivity` runs (each uncertain \
          constant at the low and the high end of its range, quick scale) keeping the verdict of that \
-         experiment's baseline run (1 for a claim by construction, whose verdict no constant can change); empty \
-         when no sensitivity run is in the folder or the claim cannot be tested at quick scale.\n",
+         experiment's baseline run; empty for a claim by construction (a seed input fixes its verdict, so no \
+         constant can change it and a fraction would say nothing), when no sensitivity run is in the folder, or \
+         when the claim cannot be tested at quick scale.\n",
         Verdict::RULE,
         SIMILAR,
         VISIBILITY_FACTOR

@@ -75,6 +75,15 @@ fn bad_arguments_give_one_line() {
     assert_one_line_error(&o, "K/N");
     let o = smokebench(&["frobnicate"]);
     assert_one_line_error(&o, "frobnicate");
+    // A refused choice names the values taken, on the one line.
+    let o = smokebench(&[
+        "stereo", "--left", "l.png", "--right", "r.png", "--align", "bogus",
+    ]);
+    assert_one_line_error(&o, "[possible values: none, offset, linear, auto]");
+    let o = smokebench(&[
+        "stereo", "--left", "l.png", "--right", "r.png", "--match", "edges",
+    ]);
+    assert_one_line_error(&o, "[possible values: intensity, sobel]");
     let o = smokebench(&["render", "hallway-large-scale", "--time", "NaN"]);
     assert_one_line_error(&o, "--time");
     let dir = temp_dir("bad-args");

@@ -284,7 +284,9 @@ pub fn robust_fractions(jobs: &[Job], rows: &[Row]) -> BTreeMap<String, f64> {
         let Some(base) = baseline.get(r.claim.as_str()) else {
             continue;
         };
-        if *base == Verdict::NotTestable.name() {
+        // A claim by construction keeps its verdict whatever a constant does: a fraction of 1
+        // would say nothing, so it gets none.
+        if *base == Verdict::NotTestable.name() || *base == Verdict::ByConstruction.name() {
             continue;
         }
         let c = counts.entry(r.claim.as_str()).or_default();
@@ -503,7 +505,8 @@ fn write_outputs(
          range, one at a time, {} jobs. Every job re-runs at quick scale the experiments the constant can change \
          ({}), and the claims that read them are re-scored; `robust_fraction` is the share of the runs varying a \
          constant that can change a claim in which the claim keeps the verdict of the baseline run (quick \
-         scale, table values). The quick-scale baseline can \
+         scale, table values); a claim by construction has none (its verdict is fixed by a seed input). The \
+         quick-scale baseline can \
          differ from the default-scale scorecard: both are shown in the report's scorecard. {}\n\n",
         all.len(),
         if options.scale == Scale::Quick {
@@ -730,7 +733,7 @@ mod tests {
     }
 
     /// Property: robust_fraction is the share of varied runs with the baseline's verdict; claims
-    /// not testable in the baseline get none.
+    /// not testable or by construction in the baseline get none.
     #[test]
     fn robust_fraction_counts_kept_verdicts() {
         let jobs = jobs(&RunOptions::default());
@@ -742,9 +745,12 @@ mod tests {
             row(4, "a", "reproduced"),
             row(0, "b", "not testable"),
             row(1, "b", "partly"),
+            row(0, "c", "by construction"),
+            row(1, "c", "by construction"),
         ];
         let r = robust_fractions(&jobs, &rows);
         assert_eq!(r.get("a"), Some(&0.75));
         assert_eq!(r.get("b"), None);
+        assert_eq!(r.get("c"), None);
     }
 }
