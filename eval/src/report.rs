@@ -113,7 +113,10 @@ pub fn write_report(out_dir: &Path, header_note: &str) -> Result<(), EvalError> 
     if !replicated.is_empty() {
         let _ = writeln!(
             md,
-            "The claims on {} read the seed replicates of [Seed replicates](#seed-replicates): a value is the mean              over the seeds, and a check holds only when the seeds decide it (a comparison of two metrics when the              95% interval of their paired per-seed difference lies wholly on the claimed side, a metric against a              number when its own 95% interval does); `ours` gives the means with their intervals.\n",
+            "The claims on {} read the seed replicates of [Seed replicates](#seed-replicates): a value is the mean \
+             over the seeds, and a check holds only when the seeds decide it (a comparison of two metrics when the \
+             95% interval of their paired per-seed difference lies wholly on the claimed side, a metric against a \
+             number when its own 95% interval does); `ours` gives the means with their intervals.\n",
             replicated
                 .iter()
                 .map(|d| format!("`{}`", d.trim_end_matches("-seeds")))
