@@ -102,6 +102,24 @@ impl Summary {
     }
 }
 
+/// A number as the scorecard and the rankings show it: 3 decimals without trailing zeros, and
+/// [`format_number`]'s 6 significant digits below 0.01.
+///
+/// ```
+/// assert_eq!(eval::summary::format_short(0.72345), "0.723");
+/// assert_eq!(eval::summary::format_short(-12.5), "-12.5");
+/// assert_eq!(eval::summary::format_short(0.00176), "0.00176");
+/// assert_eq!(eval::summary::format_short(0.0), "0");
+/// ```
+pub fn format_short(x: f64) -> String {
+    if x.abs() >= 0.01 || x == 0.0 {
+        let s = format!("{x:.3}");
+        s.trim_end_matches('0').trim_end_matches('.').to_string()
+    } else {
+        format_number(x)
+    }
+}
+
 /// A number with up to 6 significant digits, without trailing zeros.
 ///
 /// ```

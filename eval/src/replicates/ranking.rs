@@ -5,7 +5,7 @@
 
 use super::interval::{ReplicateStats, paired_stats, replicate_stats};
 use crate::experiments::ch4::{HALLWAY_SENSORS, PHASES, REGIONS, STATES};
-use crate::summary::format_number;
+use crate::summary::{format_number, format_short};
 use pipeline::fusion::Variant;
 
 /// Which end of a metric is better.
@@ -266,9 +266,9 @@ impl Ranking {
             s.push_str(&format!(
                 "{} {} [{}, {}]",
                 it.item,
-                round3(it.stats.mean),
-                round3(low),
-                round3(high)
+                format_short(it.stats.mean),
+                format_short(low),
+                format_short(high)
             ));
         }
         s
@@ -313,15 +313,6 @@ pub const RANKINGS_HEADER: [&str; 11] = [
     "better_than",
     "not_separated_from",
 ];
-
-fn round3(x: f64) -> String {
-    if !x.is_finite() {
-        return x.to_string();
-    }
-    let s = format!("{x:.3}");
-    let s = s.trim_end_matches('0').trim_end_matches('.');
-    if s == "-0" { "0".into() } else { s.to_string() }
-}
 
 #[cfg(test)]
 mod tests {

@@ -8,7 +8,7 @@
 //! a number when the metric's own 95% interval does.
 
 use crate::replicates::{PerSeed, ReplicateStats, paired_stats, read_per_seed, replicate_stats};
-use crate::summary::format_number;
+use crate::summary::format_short as num;
 use crate::{EvalError, Summary};
 use std::cell::RefCell;
 use std::collections::BTreeMap;
@@ -437,15 +437,6 @@ impl Check {
             ours: ours.into(),
             holds,
         }
-    }
-}
-
-fn num(x: f64) -> String {
-    if x.abs() >= 0.01 || x == 0.0 {
-        let s = format!("{x:.3}");
-        s.trim_end_matches('0').trim_end_matches('.').to_string()
-    } else {
-        format_number(x)
     }
 }
 

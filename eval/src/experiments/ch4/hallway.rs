@@ -469,7 +469,11 @@ fn figure61_visual_images(
         return Ok(());
     };
     let pair = ch4.hallway.rig.stereo.iter().find(|p| &p.name == name);
-    let Some(pair) = pair.filter(|p| matches!(p.left.params.kind, sim::camera::CameraKind::Visual(_))) else {
+    let visual = pair.and_then(|p| match p.left.params.kind {
+        sim::camera::CameraKind::Visual(params) => Some((&p.left, params)),
+        _ => None,
+    });
+    let Some((camera, params)) = visual else {
         out.note(&format!(
             "Figure 61 (visual images) is not drawn: the scene has no visual stereo pair '{name}' (hallway.visual_pair).\n"
         ));
@@ -483,15 +487,17 @@ fn figure61_visual_images(
     if frames.is_empty() {
         return Ok(());
     }
-    let renderer = sim::camera::StereoRenderer::new(&ch4.hallway.world.geometry, pair, seed);
+    // The left camera alone, with the noise stream the pair's renderer gives it.
+    let renderer = sim::camera::CameraRenderer::new(&ch4.hallway.world.geometry, camera);
+    let sensor = sim::camera::VisualSensor::new(params, &camera.name, seed);
     let mut cells = Vec::with_capacity(frames.len());
     for f in frames {
         let frame = test_frame(f.frame, h.frame_s, true);
         let t = frame.lwir_t_s.unwrap_or(frame.lidar_t0_s);
-        let rendered = renderer.render(&ch4.hallway.world.at(t), frame.number, true);
-        let sim::camera::CameraImage::Visual(left) = rendered.left else {
+        let Some(radiance) = renderer.visual_radiance(&ch4.hallway.world.at(t)) else {
             continue;
         };
+        let left = sensor.expose(&radiance, frame.number, true);
         // Shown at half resolution (2 x 2 pixel means), which keeps the figure's file small.
         let (w, h) = (left.width() / 2, left.height() / 2);
         let rgb = image::RgbImage::from_fn(w as u32, h as u32, |col, row| {
