@@ -26,7 +26,11 @@ def csv_rows(path):
 
 def note_lines(path):
     with open(path) as f:
-        return [l for l in f.read().splitlines() if not l.startswith("Merged from ")]
+        lines = [l for l in f.read().splitlines() if not l.startswith("Merged from ")]
+    # The merge's note is its own paragraph: the blank line before it goes with it.
+    while lines and not lines[-1].strip():
+        lines.pop()
+    return lines
 
 
 def main():

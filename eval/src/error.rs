@@ -53,6 +53,14 @@ pub enum EvalError {
     /// smokebench, not of the user's input.
     #[error("built-in data: {0}")]
     Builtin(String),
+    /// An error of one part of a larger run (an experiment of `reproduce`, a suite), named.
+    #[error("{what}: {inner}")]
+    In {
+        /// The part: `experiment ch4-hallway`, `suite hallway-density`.
+        what: String,
+        /// Its error.
+        inner: Box<EvalError>,
+    },
     /// A figure could not be drawn.
     #[error("figure {path}: {message}")]
     Figure {
@@ -64,6 +72,14 @@ pub enum EvalError {
 }
 
 impl EvalError {
+    /// This error as one of the part `what` of a larger run.
+    pub fn within(self, what: impl Into<String>) -> Self {
+        Self::In {
+            what: what.into(),
+            inner: Box::new(self),
+        }
+    }
+
     /// A failed read or write of `path`.
     pub fn io(path: &std::path::Path, source: std::io::Error) -> Self {
         Self::Io {

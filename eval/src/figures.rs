@@ -454,6 +454,21 @@ pub fn bar_axis(panel: &BarPanel) -> (f64, f64) {
     }
 }
 
+/// Estimated width of a character of the category labels, px per point of font size (the
+/// mean advance of the sans-serif digits and lower case plotters draws, about half an em).
+const LABEL_CHAR_WIDTH: f64 = 0.5;
+
+/// Whether the category labels of a panel `width_px` wide are drawn upright (rotated a
+/// quarter turn) because side by side they would overprint: the longest label, at `font_px`,
+/// is wider than its category's share of the plot.
+pub fn upright_categories(categories: &[String], font_px: u32, width_px: u32) -> bool {
+    let longest = categories.iter().map(|c| c.chars().count()).max().unwrap_or(0);
+    let label_px = longest as f64 * LABEL_CHAR_WIDTH * f64::from(font_px);
+    // The plot is the panel less its margins and the y label area.
+    let share = f64::from(width_px.saturating_sub(12 * 2 + 60)) / categories.len().max(1) as f64;
+    label_px > 0.9 * share
+}
+
 fn draw_bars(
     panel: &BarPanel,
     area: &DrawingArea<BitMapBackend, plotters::coord::Shift>,
@@ -462,27 +477,54 @@ fn draw_bars(
     // Headroom above the bars for the legend; a fixed range is widened to hold every bar.
     let (y0, y1) = bar_axis(panel);
     let categories = panel.categories.clone();
+    let font_px = if n > 6 { 10 } else { 12 };
+    let upright = upright_categories(&categories, font_px, area.dim_in_pixel().0);
+    let longest = categories.iter().map(|c| c.chars().count()).max().unwrap_or(0);
+    let label_area = if upright {
+        ((longest + 2) as f64 * LABEL_CHAR_WIDTH * f64::from(font_px)).ceil() as u32 + 16
+    } else {
+        40
+    };
     let mut chart = ChartBuilder::on(area)
         .caption(&panel.title, ("sans-serif", 18))
         .margin(12)
-        .x_label_area_size(40)
+        .x_label_area_size(label_area)
         .y_label_area_size(60)
         .build_cartesian_2d(-0.5..n as f64 - 0.5, y0..y1)
         .map_err(|e| e.to_string())?;
-    chart
-        .configure_mesh()
-        .disable_x_mesh()
+    let x_style = if upright {
+        ("sans-serif", font_px)
+            .into_font()
+            .transform(FontTransform::Rotate90)
+            .into_text_style(area)
+    } else {
+        ("sans-serif", font_px).into_font().into_text_style(area)
+    };
+    let mut mesh = chart.configure_mesh();
+    if upright {
+        // A tick would run through the first letters of an upright label.
+        mesh.set_tick_mark_size(LabelAreaPosition::Bottom, 0);
+    }
+    mesh.disable_x_mesh()
         .x_labels(n)
         .x_label_formatter(&|x: &f64| {
             let i = x.round();
             if i >= 0.0 && (x - i).abs() < 1e-6 {
-                categories.get(i as usize).cloned().unwrap_or_default()
+                let label = categories.get(i as usize).cloned().unwrap_or_default();
+                if upright {
+                    // Upright labels are centred on their tick: padded to one length, clear
+                    // of the tick, they all start just below the axis.
+                    format!("  {label:<longest$}")
+                } else {
+                    label
+                }
             } else {
                 String::new()
             }
         })
         .y_desc(&panel.y_label)
-        .label_style(("sans-serif", if n > 6 { 10 } else { 12 }))
+        .label_style(("sans-serif", font_px))
+        .x_label_style(x_style)
         .draw()
         .map_err(|e| e.to_string())?;
     let k = panel.series.len().max(1) as f64;
@@ -602,6 +644,12 @@ mod tests {
         };
         let (lo, hi) = bar_axis(&bars);
         assert!(lo <= -1.0 && hi >= 3.0, "{lo} {hi}");
+        // Category labels that would overprint side by side are drawn upright: 19 labels of
+        // 14 characters do not fit 700 px, 17 filter names fit 1500 px, 7 variants 750 px.
+        let labels = |n: usize, chars: usize| vec!["x".repeat(chars); n];
+        assert!(upright_categories(&labels(19, 14), 10, 700));
+        assert!(!upright_categories(&labels(17, 10), 10, 1500));
+        assert!(!upright_categories(&labels(7, 16), 10, 750));
     }
 
     /// Property: the legend goes to the corner with the fewest points.

@@ -13,6 +13,50 @@ pub enum Region {
     Slice(f64),
 }
 
+/// The two measures of a map's [`StateScore`] (section 4.4.1.2.2), named as the results name
+/// them.
+///
+/// ```
+/// use eval::fusion_metrics::{Measure, StateScore};
+/// let s = StateScore { accuracy: 0.9, inaccuracy: 0.2, ..Default::default() };
+/// assert_eq!(Measure::ALL.map(|m| m.of(&s)), [0.9, 0.2]);
+/// assert_eq!(format!("{}.{}", Measure::Accuracy, Measure::Inaccuracy), "accuracy.inaccuracy");
+/// ```
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Measure {
+    /// Matching indicated voxels over truth voxels.
+    Accuracy,
+    /// Mismatching indicated voxels over truth voxels.
+    Inaccuracy,
+}
+
+impl Measure {
+    /// Both, in table order.
+    pub const ALL: [Measure; 2] = [Measure::Accuracy, Measure::Inaccuracy];
+
+    /// `accuracy` or `inaccuracy`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Measure::Accuracy => "accuracy",
+            Measure::Inaccuracy => "inaccuracy",
+        }
+    }
+
+    /// This measure of `score`.
+    pub fn of(self, score: &StateScore) -> f64 {
+        match self {
+            Measure::Accuracy => score.accuracy,
+            Measure::Inaccuracy => score.inaccuracy,
+        }
+    }
+}
+
+impl std::fmt::Display for Measure {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
 /// Accuracy and inaccuracy of one state (section 4.4.1.2.2): accuracy = voxels indicated as
 /// the state whose truth is that state / truth voxels of the state; inaccuracy = voxels
 /// indicated as the state whose truth is anything else (the other state or unknown) / truth

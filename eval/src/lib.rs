@@ -22,6 +22,7 @@ pub mod recording;
 pub mod render;
 pub mod replicates;
 pub mod report;
+pub mod reproduce;
 pub mod score_cli;
 pub mod scorecard;
 pub mod sensors_file;

@@ -856,13 +856,20 @@ fn constants_are_overridden_and_recorded() {
 #[test]
 fn sensitivity_shards_and_merge_refuses_a_partial_set() {
     let dir = temp_dir("sensitivity");
-    let shard = dir.join("s19");
+    // As many shards as jobs, so the last shard runs the last job alone.
+    let jobs = eval::experiments::sensitivity::jobs(&eval::RunOptions {
+        scale: eval::Scale::Quick,
+        ..Default::default()
+    })
+    .len();
+    assert!(jobs > 2, "{jobs} sensitivity jobs");
+    let shard = dir.join("last");
     let o = smokebench(&[
         "run",
         "sensitivity",
         "--quick",
         "--shard",
-        "19/19",
+        &format!("{jobs}/{jobs}"),
         "--out",
         &shard.to_string_lossy(),
     ]);
@@ -875,7 +882,8 @@ fn sensitivity_shards_and_merge_refuses_a_partial_set() {
     );
     let runs = std::fs::read_to_string(folder.join("runs.csv")).unwrap_or_default();
     assert!(runs.lines().count() > 1);
-    assert!(runs.lines().skip(1).all(|l| l.starts_with("18,")), "{runs}");
+    let last = format!("{},", jobs - 1);
+    assert!(runs.lines().skip(1).all(|l| l.starts_with(&last)), "{runs}");
     assert!(
         !folder.join(".runs").exists(),
         "the job's scratch runs were left behind"
@@ -887,7 +895,7 @@ fn sensitivity_shards_and_merge_refuses_a_partial_set() {
         "--out",
         &merged.to_string_lossy(),
     ]);
-    assert_one_line_error(&o, "of the 19 jobs of sensitivity are missing");
+    assert_one_line_error(&o, &format!("of the {jobs} jobs of sensitivity are missing"));
     assert!(!merged.join("sensitivity").exists());
     std::fs::remove_dir_all(&dir).ok();
 }

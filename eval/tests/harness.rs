@@ -700,3 +700,34 @@ fn scene_times_beyond_the_heating_horizon_are_refused() {
     let left = common::files_under(&out);
     assert!(left.is_empty(), "a refused run left files: {left:?}");
 }
+
+/// Property: the slice views carry the seed's figure numbers 66-70 for the first five slice
+/// frames only; a sixth frame a user asks for is drawn unnumbered instead of taking figure
+/// 71's number.
+#[test]
+fn slice_frames_beyond_the_seeds_five_are_unnumbered() {
+    let dir = temp_dir("slices");
+    let out = dir.join("out");
+    let o = smokebench(&[
+        "run",
+        "ch4-hallway",
+        "--quick",
+        "--set",
+        "hallway.slice_frames=[5,10,15,20,25,30]",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", text(&o));
+    let folder = out.join("ch4-hallway");
+    for (fig, frame) in [(66, 5), (67, 10), (68, 15), (69, 20), (70, 25)] {
+        assert!(
+            folder
+                .join(format!("figure{fig}_slices_frame{frame}.png"))
+                .is_file(),
+            "{fig}"
+        );
+    }
+    assert!(folder.join("slices_frame30.png").is_file());
+    assert!(!folder.join("figure71_slices_frame30.png").exists());
+    std::fs::remove_dir_all(&dir).ok();
+}

@@ -513,12 +513,13 @@ fn build(raw: ScenarioFile, ctx: &Ctx) -> Result<Scenario, ScenarioError> {
                     });
                 }
                 "radars" => {
-                    let Some(radar) = sim::rangefinder::Radar::preset(&r.model, &r.name, pose) else {
+                    let Some(mut radar) = sim::rangefinder::Radar::preset(&r.model, &r.name, pose) else {
                         return Err(ctx.err(
                             &format!("{f}.model"),
                             format!("unknown radar '{}' (micropilot_m, fmcw_24ghz)", r.model),
                         ));
                     };
+                    apply_radar_constants(&mut radar, &r.model)?;
                     rig.radars.push(radar);
                 }
                 _ => {
@@ -627,7 +628,17 @@ fn flames(
             base_center: ctx.vec3(&field("base_center_m"), f.base_center_m)?,
             diameter_m,
             heat_release_kw: ctx.positive(&field("heat_release_kw"), f.heat_release_kw)?,
-            absorption_per_m: ctx.non_negative(&field("absorption_per_m"), f.absorption_per_m)?,
+            absorption_per_m: match (f.absorption_per_m, f.fuel) {
+                (Some(v), _) => ctx.non_negative(&field("absorption_per_m"), v)?,
+                (None, Some(fuel)) => non_negative_constant(fuel.absorption_constant())?,
+                (None, None) => {
+                    return Err(ctx.err(
+                        &field("absorption_per_m"),
+                        "give absorption_per_m (1/m) or the fuel (wood_crib, heptane) whose coefficient \
+                         the constants table holds",
+                    ));
+                }
+            },
             puffing_amplitude: match f.puffing_amplitude {
                 Some(a) if (0.0..1.0).contains(&a) => a,
                 Some(a) => {
@@ -1048,6 +1059,25 @@ fn positive_constant(name: &str) -> Result<f64, ScenarioError> {
     }
 }
 
+/// A non-negative constant of the table.
+fn non_negative_constant(name: &str) -> Result<f64, ScenarioError> {
+    let v = crate::constants::known(name);
+    if v.is_finite() && v >= 0.0 {
+        Ok(v)
+    } else {
+        Err(constant_error(name, format!("{v} must be a finite number >= 0")))
+    }
+}
+
+/// The radar constants of the table (`radar.<model>.range_noise_m`) on a preset.
+fn apply_radar_constants(radar: &mut sim::rangefinder::Radar, model_name: &str) -> Result<(), ScenarioError> {
+    let name = format!("radar.{model_name}.range_noise_m");
+    if crate::constants::table().contains_key(&name) {
+        radar.range_noise_m = non_negative_constant(&name)?;
+    }
+    Ok(())
+}
+
 /// The LIDAR constants of the table (`lidar.<family>.*`) on a preset of that family.
 fn apply_lidar_constants(model_name: &str, model: &mut sim::lidar::LidarModel) -> Result<(), ScenarioError> {
     let family = match model_name {
@@ -1064,6 +1094,7 @@ fn apply_lidar_constants(model_name: &str, model: &mut sim::lidar::LidarModel) -
         ));
     }
     model.full_overlap_m = overlap;
+    model.noise_std = positive_constant(&format!("lidar.{family}.noise_std"))?;
     if family == "utm30lx" {
         let d = positive_constant("lidar.utm30lx.divergence_deg")?;
         model.divergence_deg = [d, d];
@@ -1177,6 +1208,16 @@ fn camera_params(c: &CameraFile, field: &str, ctx: &Ctx) -> Result<CameraParams,
             }
         }
         CameraKind::Visual(p) => {
+            match c.model.as_str() {
+                "webcam" | "kinect_rgb" | "bumblebee2" => {
+                    p.read_noise_e = non_negative_constant("visual.cmos.read_noise_e")?;
+                }
+                "atn_night_vision" => {
+                    p.read_noise_e = non_negative_constant("visual.night_vision.read_noise_e")?;
+                    p.ambient_radiance = positive_constant("visual.night_vision.ambient_radiance")?;
+                }
+                _ => {}
+            }
             if let Some((name, _)) = lwir_fields.iter().find(|(_, given)| *given) {
                 return Err(ctx.err(
                     &f(name),
@@ -1673,11 +1714,17 @@ fn turbulence(
             v
         }
     };
-    let length = ctx.positive(&f("length_scale_m"), t.length_scale_m)?;
+    let length = match t.length_scale_m {
+        Some(v) => ctx.positive(&f("length_scale_m"), v)?,
+        None => positive_constant("smoke.turbulence_length_scale_m")?,
+    };
     let width = ctx.non_negative(&f("interface_width_m"), t.interface_width_m)?;
     if intensity == 0.0 && width == 0.0 {
         return Ok(None);
     }
+    let Some(region) = mean.bounds() else {
+        return Err(ctx.err(field, "this smoke field cannot carry a turbulent structure"));
+    };
     let velocity = match t.velocity_m_s {
         Some(v) => ctx.vec3(&f("velocity_m_s"), v)?,
         None => mean.mean_velocity_m_s(),
@@ -1698,9 +1745,6 @@ fn turbulence(
             }
             length / (ratio * speed)
         }
-    };
-    let Some(region) = mean.bounds() else {
-        return Err(ctx.err(field, "this smoke field cannot carry a turbulent structure"));
     };
     let spec = TurbulenceSpec {
         intensity,
@@ -1774,6 +1818,75 @@ look_at_m = [1.0, 0.0, 0.0]
         Scenario::from_toml(text, "t.toml", &EmbeddedSource)
     }
 
+    /// Property: where a scenario leaves them out, a flame's absorption comes from its fuel's
+    /// constant, a radar's range noise, a visual camera's read noise and the night vision's
+    /// ambient light from the constants table, and a turbulent layer's length scale too; a
+    /// value the file gives wins, and a flame with neither value nor fuel is refused naming
+    /// its field.
+    #[test]
+    fn constants_fill_what_the_file_leaves_out() {
+        let known = crate::constants::known;
+        let flame = |extra: &str| {
+            format!(
+                "{GOOD}\n[[flames]]\nname = \"f\"\nbase_center_m = [3.0, 0.0, 0.0]\ndiameter_m = 0.4\n\
+                 heat_release_kw = 200.0\n{extra}"
+            )
+        };
+        let s = load(&flame("fuel = \"heptane\"\n")).unwrap_or_else(|e| panic!("{e}"));
+        assert_eq!(
+            s.world.flames[0].spec().absorption_per_m,
+            known("flame.heptane.absorption_per_m")
+        );
+        let s = load(&flame("fuel = \"wood_crib\"\n")).unwrap_or_else(|e| panic!("{e}"));
+        assert_eq!(
+            s.world.flames[0].spec().absorption_per_m,
+            known("flame.wood_crib.absorption_per_m")
+        );
+        let s =
+            load(&flame("fuel = \"heptane\"\nabsorption_per_m = 0.3\n")).unwrap_or_else(|e| panic!("{e}"));
+        assert_eq!(s.world.flames[0].spec().absorption_per_m, 0.3);
+        let e = load(&flame("")).unwrap_err().to_string();
+        assert!(
+            e.contains("field flames[0].absorption_per_m: give absorption_per_m"),
+            "{e}"
+        );
+        let e = load(&flame("fuel = \"peat\"\n")).unwrap_err().to_string();
+        assert!(e.contains("peat"), "{e}");
+
+        let sensors = format!(
+            "{GOOD}\n[[radars]]\nname = \"r\"\nmodel = \"fmcw_24ghz\"\nposition_m = [0.0, 0.0, 0.0]\n\
+             yaw_pitch_roll_deg = [0.0, 0.0, 0.0]\n\
+             [[cameras]]\nname = \"nv\"\nmodel = \"atn_night_vision\"\nwidth = 32\nheight = 24\n\
+             focal_length_px = 40.0\nposition_m = [0.0, 0.0, 0.0]\nlook_at_m = [1.0, 0.0, 0.0]\n\
+             [[cameras]]\nname = \"web\"\nmodel = \"webcam\"\nwidth = 32\nheight = 24\n\
+             focal_length_px = 40.0\nposition_m = [0.0, 0.0, 0.0]\nlook_at_m = [1.0, 0.0, 0.0]\n\
+             read_noise_e = 9.0\n"
+        );
+        let s = load(&sensors).unwrap_or_else(|e| panic!("{e}"));
+        assert_eq!(
+            s.rig.radars[0].range_noise_m,
+            known("radar.fmcw_24ghz.range_noise_m")
+        );
+        let visual = |name: &str| match s.rig.camera(name).map(|m| &m.params.kind) {
+            Some(sim::camera::CameraKind::Visual(v)) => *v,
+            _ => panic!("{name} is a visual camera"),
+        };
+        assert_eq!(
+            visual("nv").read_noise_e,
+            known("visual.night_vision.read_noise_e")
+        );
+        assert_eq!(
+            visual("nv").ambient_radiance,
+            known("visual.night_vision.ambient_radiance")
+        );
+        assert_eq!(visual("web").read_noise_e, 9.0);
+        assert_ne!(
+            known("visual.cmos.read_noise_e"),
+            9.0,
+            "the file's value must differ to be seen"
+        );
+    }
+
     /// Property: `[[smoke]]` tables superpose (optical depth exactly the sum of the fields'),
     /// the single `[smoke]` table still loads, a second table of other optics is refused with
     /// its field and line named, and a suite-style override changes every table.
@@ -1840,6 +1953,23 @@ look_at_m = [1.0, 0.0, 0.0]
             1,
         );
         assert!(load(&text).unwrap().world.smoke.structure.is_none());
+        // Without intensity and length scale, the constants table's.
+        let text = GOOD.replacen(
+            "region_max_m = [10.0, 10.0, 2.0]",
+            "region_max_m = [10.0, 10.0, 2.0]\n[smoke.turbulence]\ninterface_width_m = 0.2\n\
+             velocity_m_s = [0.5, 0.0, 0.0]",
+            1,
+        );
+        let s = load(&text).unwrap();
+        let t = s.world.smoke.structure.as_ref().expect("a structure");
+        assert_eq!(
+            t.spec().intensity,
+            crate::constants::known("smoke.turbulence_intensity")
+        );
+        assert_eq!(
+            t.spec().length_scale_m,
+            crate::constants::known("smoke.turbulence_length_scale_m")
+        );
     }
 
     /// Property: each kind of bad input gives an error naming file, line and field.

@@ -72,6 +72,18 @@ const DATA: &[(&str, &str)] = &[
         include_str!("../data/timelines/appA_wood_mass_concentration.csv"),
     ),
     (
+        "timelines/appA_latex_heat_release.csv",
+        include_str!("../data/timelines/appA_latex_heat_release.csv"),
+    ),
+    (
+        "timelines/appA_propane_heat_release.csv",
+        include_str!("../data/timelines/appA_propane_heat_release.csv"),
+    ),
+    (
+        "timelines/appA_wood_heat_release.csv",
+        include_str!("../data/timelines/appA_wood_heat_release.csv"),
+    ),
+    (
         "experiments/appA-smoke.toml",
         include_str!("../data/experiments/appA-smoke.toml"),
     ),

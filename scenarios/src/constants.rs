@@ -189,6 +189,29 @@ mod tests {
         assert_eq!(known("lidar.utm30lx.full_overlap_m"), utm.full_overlap_m);
         assert_eq!(known("lidar.ibeo_lux.full_overlap_m"), ibeo.full_overlap_m);
         assert_eq!(known("lidar.utm30lx.divergence_deg"), utm.divergence_deg[0]);
+        assert_eq!(known("lidar.utm30lx.noise_std"), utm.noise_std);
+        assert_eq!(known("lidar.ibeo_lux.noise_std"), ibeo.noise_std);
+        let pose = sim::transform::RigidTransform::IDENTITY;
+        for model in ["micropilot_m", "fmcw_24ghz"] {
+            let radar = sim::rangefinder::Radar::preset(model, model, pose).expect("radar preset");
+            assert_eq!(
+                known(&format!("radar.{model}.range_noise_m")),
+                radar.range_noise_m
+            );
+        }
+        let visual = |model: &str| match sim::camera::preset(model) {
+            Some(sim::camera::CameraParams {
+                kind: sim::camera::CameraKind::Visual(v),
+                ..
+            }) => v,
+            _ => panic!("{model} is a visual preset"),
+        };
+        for model in ["webcam", "kinect_rgb", "bumblebee2"] {
+            assert_eq!(known("visual.cmos.read_noise_e"), visual(model).read_noise_e);
+        }
+        let nv = visual("atn_night_vision");
+        assert_eq!(known("visual.night_vision.read_noise_e"), nv.read_noise_e);
+        assert_eq!(known("visual.night_vision.ambient_radiance"), nv.ambient_radiance);
         let Some(sim::camera::CameraParams {
             kind: sim::camera::CameraKind::Lwir(lwir),
             ..

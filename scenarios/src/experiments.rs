@@ -41,9 +41,32 @@ pub struct AppASmokeFile {
     pub alternative_sigma_s_m2_per_g: f64,
     /// Jin's constant for visibility.
     pub visibility_constant: f64,
+    /// The fire room at the end of the hallway (figures 85-87 (a)).
+    pub room: AppARoomFile,
     /// The smokes.
     pub smokes: Vec<AppASmokeRunFile>,
 }
+
+/// The fire room of appendix A's tests, for its ceiling gas temperatures (figures 85-87 (a)).
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct AppARoomFile {
+    /// Floor dimensions, m.
+    pub floor_m: [f64; 2],
+    /// Ceiling height, m.
+    pub height_m: f64,
+    /// The doorway to the hallway: width and height, m.
+    pub opening_m: [f64; 2],
+    /// Thermal preset of the lining (`sim::thermal::PRESETS`).
+    pub lining: String,
+    /// The fire's place on the floor, world frame, m.
+    pub fire_xy_m: [f64; 2],
+    /// The ceiling thermocouples' places, world frame, m.
+    pub thermocouples_xy_m: Vec<[f64; 2]>,
+}
+
+/// The largest number of room thermocouples.
+pub const MAX_ROOM_THERMOCOUPLES: usize = 64;
 
 /// One smoke of appendix A.
 #[derive(Clone, Debug, Deserialize, PartialEq)]
@@ -55,6 +78,13 @@ pub struct AppASmokeRunFile {
     pub laser_noise_std: f64,
     /// Gravimetric flow time, minutes (table 10).
     pub gravimetric_flow_min: f64,
+    /// The fire's heat release rate history (CSV `t_s,heat_release_kw`, relative to
+    /// `scenarios/data/`).
+    pub heat_release_timeline: String,
+    /// Ignition time, s (the room's lining starts to heat).
+    pub ignition_s: f64,
+    /// Height of the fire's base (the top of the fuel) above the floor, m.
+    pub fire_base_m: f64,
     /// Fields replacing those of the scenario's `[smoke]` table (none: the scenario's smoke).
     #[serde(default)]
     pub smoke: toml::Table,
@@ -69,6 +99,10 @@ pub struct AppASmoke {
     pub sampler_point: DVec3,
     /// Per smoke: its configuration and the hallway with that smoke.
     pub runs: Vec<(AppASmokeRunFile, Scenario)>,
+    /// The fire room.
+    pub room: sim::thermal::Room,
+    /// Per smoke (as `runs`): the fire's heat release rate, kW.
+    pub heat_release: Vec<sim::Timeline>,
 }
 
 /// The text of the built-in experiment configuration `name` (`scenarios/data/experiments/
@@ -123,15 +157,31 @@ impl AppASmoke {
             config.alternative_sigma_s_m2_per_g,
         )?;
         ctx.positive("visibility_constant", config.visibility_constant)?;
+        let room = appa_room(&ctx, &config.room)?;
         // Fails early on an unknown scenario; each smoke then gets its own copy.
         load_builtin(&ctx, &config.scenario, "scenario")?;
         let mut runs = Vec::new();
+        let mut heat_release = Vec::new();
         for (k, run) in config.smokes.iter().enumerate() {
             ctx.non_negative(&format!("smokes[{k}].laser_noise_std"), run.laser_noise_std)?;
             ctx.positive(
                 &format!("smokes[{k}].gravimetric_flow_min"),
                 run.gravimetric_flow_min,
             )?;
+            ctx.non_negative(&format!("smokes[{k}].ignition_s"), run.ignition_s)?;
+            let base = ctx.non_negative(&format!("smokes[{k}].fire_base_m"), run.fire_base_m)?;
+            if base >= room.height_m {
+                return Err(ctx.err(
+                    &format!("smokes[{k}].fire_base_m"),
+                    format!("{base} must lie below the room's {} m ceiling", room.height_m),
+                ));
+            }
+            heat_release.push(ctx.timeline(
+                &format!("smokes[{k}].heat_release_timeline"),
+                &run.heat_release_timeline,
+                "heat_release_kw",
+                sim::ValueBound::AtLeast(0.0),
+            )?);
             let mut scenario = load_builtin(&ctx, &config.scenario, "scenario")?;
             if !scenario.laser_extinction.iter().any(|l| l.name == config.laser) {
                 return Err(ctx.err(
@@ -157,8 +207,64 @@ impl AppASmoke {
             config,
             sampler_point,
             runs,
+            room,
+            heat_release,
         })
     }
+}
+
+/// The fire room of an appendix A configuration, checked: sizes positive, the doorway within a
+/// wall, a known lining, the fire and thermocouples given.
+fn appa_room(ctx: &Ctx, r: &AppARoomFile) -> Result<sim::thermal::Room, ScenarioError> {
+    for (k, v) in r.floor_m.iter().enumerate() {
+        ctx.positive(&format!("room.floor_m[{k}]"), *v)?;
+    }
+    let height_m = ctx.positive("room.height_m", r.height_m)?;
+    for (k, v) in r.opening_m.iter().enumerate() {
+        ctx.positive(&format!("room.opening_m[{k}]"), *v)?;
+    }
+    if r.opening_m[0] > r.floor_m[0].max(r.floor_m[1]) || r.opening_m[1] > height_m {
+        return Err(ctx.err(
+            "room.opening_m",
+            format!(
+                "{:?} does not fit in a wall of the {:?} m x {height_m} m room",
+                r.opening_m, r.floor_m
+            ),
+        ));
+    }
+    let Some(lining) = sim::thermal::PRESETS.iter().find(|p| p.name == r.lining) else {
+        return Err(ctx.err(
+            "room.lining",
+            format!(
+                "unknown thermal preset '{}' ({})",
+                r.lining,
+                sim::thermal::PRESETS.map(|p| p.name).join(", ")
+            ),
+        ));
+    };
+    for (k, v) in r.fire_xy_m.iter().enumerate() {
+        ctx.finite(&format!("room.fire_xy_m[{k}]"), *v)?;
+    }
+    if r.thermocouples_xy_m.is_empty() || r.thermocouples_xy_m.len() > MAX_ROOM_THERMOCOUPLES {
+        return Err(ctx.err(
+            "room.thermocouples_xy_m",
+            format!(
+                "{} thermocouples: give 1 to {MAX_ROOM_THERMOCOUPLES}",
+                r.thermocouples_xy_m.len()
+            ),
+        ));
+    }
+    for (k, p) in r.thermocouples_xy_m.iter().enumerate() {
+        for (j, v) in p.iter().enumerate() {
+            ctx.finite(&format!("room.thermocouples_xy_m[{k}][{j}]"), *v)?;
+        }
+    }
+    Ok(sim::thermal::Room {
+        floor_m: r.floor_m,
+        height_m,
+        opening_m: r.opening_m,
+        lining: lining.properties,
+    })
 }
 
 /// The built-in scenario `name`, loaded; an unknown name is an error on `field` of the
@@ -1224,13 +1330,61 @@ mod tests {
         assert!(smoke.interface_height_m.is_none() && smoke.interface_timeline.is_some());
     }
 
-    /// Property: the separation settings come from `[fusion.separation]` as written there, and
-    /// values the fit or the filter cannot use are refused naming the field and the line.
+    /// Property: appendix A's fire room is read as written (its lining the named preset, one
+    /// heat release history per smoke), and bad room or fire values are refused naming the
+    /// field.
+    #[test]
+    fn appa_room_is_read_and_checked() {
+        let (text, _) = builtin_config("appA-smoke").unwrap();
+        let exp = AppASmoke::from_toml(text, "a.toml").unwrap();
+        assert_eq!(exp.room.opening_m, [0.9, 2.0]);
+        assert_eq!(exp.room.lining.thickness_m, 0.016);
+        assert_eq!(exp.heat_release.len(), exp.runs.len());
+        // The propane burner's 35 kW (section A.3.2) between ignition and shut-off.
+        assert_eq!(exp.heat_release[1].value_at(600.0), 35.0);
+        for (old, new, field) in [
+            ("height_m = 2.44", "height_m = 0.0", "room.height_m"),
+            (
+                "opening_m = [0.9, 2.0]",
+                "opening_m = [0.9, 3.0]",
+                "room.opening_m",
+            ),
+            (
+                "lining = \"gypsum-board-16mm\"",
+                "lining = \"cardboard\"",
+                "room.lining",
+            ),
+            (
+                "thermocouples_xy_m = [[7.85, 0.0], [8.75, 0.0], [9.65, 0.0]]",
+                "thermocouples_xy_m = []",
+                "room.thermocouples_xy_m",
+            ),
+            ("fire_base_m = 0.3", "fire_base_m = 2.5", "smokes[1].fire_base_m"),
+            ("ignition_s = 30.0", "ignition_s = -1.0", "smokes[0].ignition_s"),
+            (
+                "timelines/appA_wood_heat_release.csv",
+                "timelines/none.csv",
+                "smokes[2].heat_release_timeline",
+            ),
+        ] {
+            assert!(text.contains(old), "{old}");
+            let e = AppASmoke::from_toml(&text.replacen(old, new, 1), "a.toml").unwrap_err();
+            assert!(e.to_string().contains(field), "{new}: {e}");
+        }
+    }
+
+    /// Property: the separation settings come from `[fusion.separation]` as written there (and
+    /// equal the pipeline's defaults), and values the fit or the filter cannot use are refused
+    /// naming the field and the line.
     #[test]
     fn separation_settings_are_read_and_checked() {
         let sep = Ch4::builtin().unwrap().config.fusion.separation;
         assert_eq!(sep.outlier_filter().radius_m, 0.1);
         assert_eq!(sep.curve_fit().bins, 24);
+        // The pipeline's defaults (what `smokebench fuse` and library users get) are these
+        // settings, so the two cannot drift apart.
+        assert_eq!(sep.outlier_filter(), pipeline::fusion::OutlierFilter::default());
+        assert_eq!(sep.curve_fit(), pipeline::fusion::CurveFit::default());
         for (old, new, field) in [
             (
                 "curve_quantile = 0.005",

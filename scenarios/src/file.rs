@@ -82,14 +82,38 @@ pub struct FlameFile {
     pub diameter_m: f64,
     /// Heat release rate, kW.
     pub heat_release_kw: f64,
-    /// The luminous flame's effective absorption coefficient, 1/m.
-    pub absorption_per_m: f64,
+    /// The luminous flame's effective absorption coefficient, 1/m (default: the constants
+    /// table's `flame.<fuel>.absorption_per_m` of the flame's `fuel`).
+    pub absorption_per_m: Option<f64>,
+    /// The fuel, naming the constants table's absorption coefficient when `absorption_per_m`
+    /// is not given.
+    pub fuel: Option<FlameFuel>,
     /// Relative amplitude of the flame height's puffing (default `sim::flames` value).
     pub puffing_amplitude: Option<f64>,
     /// Relative standard deviation of the soot's turbulent fluctuation.
     pub turbulence_intensity: Option<f64>,
     /// Correlation length of that fluctuation, m (default a quarter of the diameter).
     pub turbulence_length_m: Option<f64>,
+}
+
+/// A flame's fuel, for the constants table's absorption coefficient of its flames.
+#[derive(Clone, Copy, Debug, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "snake_case")]
+pub enum FlameFuel {
+    /// A wood crib (`flame.wood_crib.absorption_per_m`).
+    WoodCrib,
+    /// A heptane pool (`flame.heptane.absorption_per_m`).
+    Heptane,
+}
+
+impl FlameFuel {
+    /// The constant of the table holding this fuel's flame absorption coefficient.
+    pub fn absorption_constant(self) -> &'static str {
+        match self {
+            FlameFuel::WoodCrib => "flame.wood_crib.absorption_per_m",
+            FlameFuel::Heptane => "flame.heptane.absorption_per_m",
+        }
+    }
 }
 
 /// How surfaces that heat are discretised (every field optional).
@@ -322,8 +346,9 @@ pub struct TurbulenceFile {
     /// Relative standard deviation of the concentration (0: no concentration fluctuation;
     /// default: `smoke.turbulence_intensity` of the constants table).
     pub intensity: Option<f64>,
-    /// Integral length scale of the fluctuations, m.
-    pub length_scale_m: f64,
+    /// Integral length scale of the fluctuations, m (default: `smoke.turbulence_length_scale_m`
+    /// of the constants table).
+    pub length_scale_m: Option<f64>,
     /// Width `w` of the interface's time-mean profile `(1 + erf((z - z_i) / w)) / 2`, m (0: a
     /// flat interface).
     pub interface_width_m: f64,

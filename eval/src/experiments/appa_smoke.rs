@@ -44,6 +44,10 @@ struct SmokeRun {
     drx_saturated: Vec<bool>,
     /// Gas temperature 0.1 m below the hallway ceiling at [`CEILING_X_M`], C, per time.
     ceiling_c: Vec<[f64; 4]>,
+    /// The fire's heat release rate, kW, per time.
+    heat_release_kw: Vec<f64>,
+    /// Gas temperature at the room's ceiling thermocouples, C, per time.
+    room_c: Vec<Vec<f64>>,
     arrival_s: Option<f64>,
     gravimetric_mg: Option<f64>,
     baseline_std: Option<f64>,
@@ -75,6 +79,111 @@ impl SmokeRun {
     fn noise_floor(&self) -> f64 {
         2.0 * self.noise_std / (self.window as f64).sqrt()
     }
+}
+
+/// Figures 85-87: (a) the room's ceiling gas temperatures from each fire's heat release (MQH's
+/// layer and Alpert's jet) and (b) the smoke layer's gas temperature along the hallway ceiling.
+fn write_ceiling_temperatures(
+    runs: &[SmokeRun],
+    exp: &AppASmoke,
+    out: &ExperimentOutput,
+) -> Result<(), EvalError> {
+    let room_tcs = &exp.config.room.thermocouples_xy_m;
+    let mut header = vec!["t_s".to_string()];
+    for r in runs {
+        header.push(format!("{}_heat_release_kw", r.name));
+        for k in 0..room_tcs.len() {
+            header.push(format!("{}_room_tc{}_c", r.name, k + 1));
+        }
+        for x in CEILING_X_M {
+            header.push(format!("{}_x{x:.0}m_c", r.name));
+        }
+    }
+    let rows: Vec<Vec<Option<f64>>> = (0..runs[0].times.len())
+        .step_by(5)
+        .map(|k| {
+            let mut row = vec![Some(runs[0].times[k])];
+            for r in runs {
+                row.push(Some(r.heat_release_kw[k]));
+                row.extend(r.room_c[k].iter().map(|v| Some(*v)));
+                row.extend(r.ceiling_c[k].iter().map(|v| Some(*v)));
+            }
+            row
+        })
+        .collect();
+    let header_refs: Vec<&str> = header.iter().map(String::as_str).collect();
+    out.write_csv("figures85_87_ceiling_temperatures.csv", &header_refs, &rows)?;
+    let series = |name: String, color: usize, values: Vec<(f64, f64)>| Series {
+        name,
+        points: values,
+        color,
+        ..Default::default()
+    };
+    let [fx, fy] = exp.config.room.fire_xy_m;
+    let mut panels = Vec::with_capacity(2 * runs.len());
+    for (i, r) in runs.iter().enumerate() {
+        panels.push(Panel {
+            title: format!(
+                "(figure {}a) {}: room ceiling gas (MQH layer + Alpert jet, peak {:.0} kW)",
+                85 + i,
+                r.name,
+                r.heat_release_kw.iter().cloned().fold(0.0, f64::max)
+            ),
+            x_label: "time [s]".into(),
+            y_label: "gas temperature [C]".into(),
+            series: room_tcs
+                .iter()
+                .enumerate()
+                .map(|(j, [x, y])| {
+                    series(
+                        format!("{:.2} m from the plume", (x - fx).hypot(y - fy)),
+                        j,
+                        r.times
+                            .iter()
+                            .zip(&r.room_c)
+                            .step_by(5)
+                            .map(|(t, c)| (*t, c[j]))
+                            .collect(),
+                    )
+                })
+                .collect(),
+            ..Default::default()
+        });
+        panels.push(Panel {
+            title: format!(
+                "(figure {}b) {}: hallway layer gas {:.1} m below the ceiling",
+                85 + i,
+                r.name,
+                2.44 - CEILING_PROBE_Z_M
+            ),
+            x_label: "time [s]".into(),
+            y_label: "gas temperature [C]".into(),
+            series: CEILING_X_M
+                .iter()
+                .enumerate()
+                .map(|(j, x)| {
+                    series(
+                        format!("{x:.0} m into the hallway"),
+                        j,
+                        r.times
+                            .iter()
+                            .zip(&r.ceiling_c)
+                            .step_by(5)
+                            .map(|(t, c)| (*t, c[j]))
+                            .collect(),
+                    )
+                })
+                .collect(),
+            ..Default::default()
+        });
+    }
+    line_chart(
+        &out.path("figures85_87_ceiling_temperatures.png"),
+        &panels,
+        runs.len(),
+        2,
+        (1500, 1000),
+    )
 }
 
 /// The known reason for a difference from the seed, by metric.
@@ -114,6 +223,12 @@ fn difference_reason(metric: &str) -> Option<&'static str> {
         m if m.ends_with(".model_mass_extinction.hene_m2_g") => Some(
             "RDG-FA with published soot indices falls short of measured soot extinction (Bond and Bergstrom 2006); \
              the sensors use the seed's sigma_s, so this row only documents the model's own magnitude",
+        ),
+        m if m.ends_with(".room.peak_ceiling_c") => Some(
+            "the room's temperatures are computed from heat release histories partly assumed (the wood's density and \
+             spread time, the latex block's density, heat of combustion and burning time; the timeline CSVs say which), \
+             by quasi-steady correlations (MQH's layer, Alpert's jet added on it) at assumed thermocouple places; the \
+             seed gives only the peaks, not the fires' heat release",
         ),
         "latex.laser.intensity_ratio" => Some(
             "the mean over the 5-minute flow includes the first 30 s after arrival, while the layer thickens; \
@@ -181,7 +296,7 @@ impl Experiment for AppASmokeExperiment {
         let progress = crate::progress::bar(exp.runs.len() as u64, "appA-smoke");
 
         let mut runs = Vec::new();
-        for (run, scenario) in &exp.runs {
+        for ((run, scenario), fire) in exp.runs.iter().zip(&exp.heat_release) {
             let Some(base_laser) = scenario.laser_extinction.iter().find(|l| l.name == c.laser) else {
                 return Err(EvalError::Scene(format!(
                     "no laser {} in {}",
@@ -204,7 +319,26 @@ impl Experiment for AppASmokeExperiment {
                 Vec::with_capacity(n),
             );
             let mut ceiling_c = Vec::with_capacity(n);
+            let (mut heat_release_kw, mut room_c) = (Vec::with_capacity(n), Vec::with_capacity(n));
+            let ambient_c = scenario.world.ambient_k - sim::ZERO_CELSIUS_K;
+            let [fx, fy] = c.room.fire_xy_m;
             for &t in &times {
+                // The room: MQH's layer and Alpert's jet, quasi-steady in the fire's heat release.
+                let q = fire.value_at(t);
+                heat_release_kw.push(q);
+                room_c.push(
+                    c.room
+                        .thermocouples_xy_m
+                        .iter()
+                        .map(|[x, y]| {
+                            let r = (x - fx).hypot(y - fy);
+                            ambient_c
+                                + exp
+                                    .room
+                                    .ceiling_excess_k(q, t - run.ignition_s, run.fire_base_m, r)
+                        })
+                        .collect::<Vec<f64>>(),
+                );
                 let smoke = scenario.world.smoke.at(t);
                 ceiling_c.push(CEILING_X_M.map(|x| {
                     smoke.gas_temperature(glam::DVec3::new(x, 0.0, CEILING_PROBE_Z_M)) - sim::ZERO_CELSIUS_K
@@ -252,6 +386,8 @@ impl Experiment for AppASmokeExperiment {
                 drx_mg,
                 drx_saturated,
                 ceiling_c,
+                heat_release_kw,
+                room_c,
                 arrival_s,
                 gravimetric_mg,
                 baseline_std,
@@ -266,14 +402,71 @@ impl Experiment for AppASmokeExperiment {
     }
 }
 
-fn write_outputs(runs: &[SmokeRun], exp: &AppASmoke, out: &mut ExperimentOutput) -> Result<(), EvalError> {
-    let c = &exp.config;
-    let sigma = c.assumed_sigma_s_m2_per_g;
-    let sigma_alt = c.alternative_sigma_s_m2_per_g;
-    let vis_c = c.visibility_constant;
-    let find = |name: &str| runs.iter().find(|r| r.name == name);
+/// (metric, ours, seed, unit, note) of one summary row.
+type Row = (String, Option<f64>, Option<f64>, &'static str, String);
 
-    // ---- Figure 88 and the DRX histories ----
+/// The run of the smoke `name`.
+fn find<'a>(runs: &'a [SmokeRun], name: &str) -> Option<&'a SmokeRun> {
+    runs.iter().find(|r| r.name == name)
+}
+
+/// A number for a table cell (empty when missing).
+fn fmt(x: Option<f64>) -> String {
+    x.map(crate::summary::format_number).unwrap_or_default()
+}
+
+/// The filtered laser ratio and the DRX reading at the table times after arrival `tt`.
+fn table_values(r: &SmokeRun, tt: &[f64]) -> (Vec<Option<f64>>, Vec<Option<f64>>) {
+    let laser = tt
+        .iter()
+        .map(|t| r.arrival_s.and_then(|a| r.filtered_at(a + t)))
+        .collect();
+    let drx = tt
+        .iter()
+        .map(|t| r.arrival_s.and_then(|a| r.drx_at(a + t)))
+        .collect();
+    (laser, drx)
+}
+
+/// Writes every output: figures 85-88, the DRX histories, tables 11, 15 and 16, the summary
+/// (with the known reason of each difference from the seed) and the notes.
+fn write_outputs(runs: &[SmokeRun], exp: &AppASmoke, out: &mut ExperimentOutput) -> Result<(), EvalError> {
+    write_figure88(runs, out)?;
+    write_ceiling_temperatures(runs, exp, out)?;
+    write_drx_histories(runs, out)?;
+    let tt = &exp.config.table_times_after_arrival_s;
+    write_table11(runs, tt, out)?;
+    let mut summary_rows = consistency_tables(runs, exp, out)?;
+    summary_rows.extend(latex_rows(runs, exp));
+    summary_rows.extend(visibility_rows(runs, &exp.config));
+    summary_rows.extend(room_rows(runs));
+    // ---- The smokes' optics from the particles ----
+    let smokes: Vec<(&str, &sim::smoke::SmokeOptics)> = exp
+        .runs
+        .iter()
+        .map(|(run, s)| (run.name.as_str(), &s.world.smoke.optics))
+        .collect();
+    summary_rows.extend(super::appa_optics::write_optics(&smokes, out)?);
+
+    for (metric, ours, seed, unit, note) in summary_rows {
+        out.summary.push(&metric, ours, seed, unit, &note);
+    }
+    // Why ours differs from the seed's, where it does.
+    for row in &mut out.summary.rows {
+        if crate::report::differs(row).is_none() {
+            continue;
+        }
+        if let Some(reason) = difference_reason(&row.metric) {
+            row.note = format!("{}. Differs: {reason}", row.note);
+        }
+    }
+
+    out.note(&notes(runs, exp, out));
+    Ok(())
+}
+
+/// Figure 88: the photodiode's raw and filtered intensity ratio and the exact transmittance.
+fn write_figure88(runs: &[SmokeRun], out: &ExperimentOutput) -> Result<(), EvalError> {
     let mut header = vec!["t_s".to_string()];
     for r in runs {
         for col in ["true", "raw", "filtered"] {
@@ -331,66 +524,11 @@ fn write_outputs(runs: &[SmokeRun], exp: &AppASmoke, out: &mut ExperimentOutput)
         1,
         (900, 1100),
     )?;
+    Ok(())
+}
 
-    // Figures 85-87: the smoke's gas temperature along the hallway ceiling (the scene has no
-    // fire room, so only the hallway's half of each seed figure).
-    let mut t_header = vec!["t_s".to_string()];
-    for r in runs {
-        for x in CEILING_X_M {
-            t_header.push(format!("{}_x{x:.0}m_c", r.name));
-        }
-    }
-    let t_rows: Vec<Vec<Option<f64>>> = (0..runs[0].times.len())
-        .step_by(5)
-        .map(|k| {
-            let mut row = vec![Some(runs[0].times[k])];
-            for r in runs {
-                row.extend(r.ceiling_c[k].iter().map(|v| Some(*v)));
-            }
-            row
-        })
-        .collect();
-    let t_header_refs: Vec<&str> = t_header.iter().map(String::as_str).collect();
-    out.write_csv("figures85_87_ceiling_temperatures.csv", &t_header_refs, &t_rows)?;
-    let t_panels: Vec<Panel> = runs
-        .iter()
-        .enumerate()
-        .map(|(i, r)| Panel {
-            title: format!(
-                "(figure {}) {} smoke: instantaneous gas temperature {:.1} m below the hallway ceiling",
-                85 + i,
-                r.name,
-                2.44 - CEILING_PROBE_Z_M
-            ),
-            x_label: "time [s]".into(),
-            y_label: "gas temperature [C]".into(),
-            series: CEILING_X_M
-                .iter()
-                .enumerate()
-                .map(|(j, x)| Series {
-                    name: format!("{x:.0} m into the hallway"),
-                    points: r
-                        .times
-                        .iter()
-                        .zip(&r.ceiling_c)
-                        .step_by(5)
-                        .map(|(t, c)| (*t, c[j]))
-                        .collect(),
-                    color: j,
-                    ..Default::default()
-                })
-                .collect(),
-            ..Default::default()
-        })
-        .collect();
-    line_chart(
-        &out.path("figures85_87_ceiling_temperatures.png"),
-        &t_panels,
-        t_panels.len(),
-        1,
-        (900, 1000),
-    )?;
-
+/// The DustTrak DRX histories (figures 92, 95, 98).
+fn write_drx_histories(runs: &[SmokeRun], out: &ExperimentOutput) -> Result<(), EvalError> {
     let mut drx_header = vec!["t_s".to_string()];
     for r in runs {
         drx_header.push(format!("{}_drx_mg_m3", r.name));
@@ -430,24 +568,15 @@ fn write_outputs(runs: &[SmokeRun], exp: &AppASmoke, out: &mut ExperimentOutput)
         1,
         (900, 450),
     )?;
+    Ok(())
+}
 
-    // ---- Tables 11, 15, 16 ----
-    let tt = &c.table_times_after_arrival_s;
-    let table_values = |r: &SmokeRun| -> (Vec<Option<f64>>, Vec<Option<f64>>) {
-        let laser = tt
-            .iter()
-            .map(|t| r.arrival_s.and_then(|a| r.filtered_at(a + t)))
-            .collect();
-        let drx = tt
-            .iter()
-            .map(|t| r.arrival_s.and_then(|a| r.drx_at(a + t)))
-            .collect();
-        (laser, drx)
-    };
-    let (propane, wood) = (find("propane"), find("wood"));
+/// Table 11: the filtered laser ratio of propane and wood at the table times.
+fn write_table11(runs: &[SmokeRun], tt: &[f64], out: &ExperimentOutput) -> Result<(), EvalError> {
+    let (propane, wood) = (find(runs, "propane"), find(runs, "wood"));
     if let (Some(p), Some(w)) = (propane, wood) {
-        let (pl, _) = table_values(p);
-        let (wl, _) = table_values(w);
+        let (pl, _) = table_values(p, tt);
+        let (wl, _) = table_values(w, tt);
         let rows: Vec<Vec<Option<f64>>> = tt
             .iter()
             .enumerate()
@@ -473,12 +602,22 @@ fn write_outputs(runs: &[SmokeRun], exp: &AppASmoke, out: &mut ExperimentOutput)
             &rows,
         )?;
     }
+    Ok(())
+}
 
-    // (metric, ours, seed, unit, note)
-    type Row<'a> = (String, Option<f64>, Option<f64>, &'a str, String);
-    let mut summary_rows: Vec<Row> = Vec::new();
+/// Tables 15 and 16 (propane and wood: the laser, gravimetric and DRX routes of the
+/// consistency analysis, section A.5.1) and their summary rows.
+fn consistency_tables(
+    runs: &[SmokeRun],
+    exp: &AppASmoke,
+    out: &ExperimentOutput,
+) -> Result<Vec<Row>, EvalError> {
+    let c = &exp.config;
+    let (sigma, sigma_alt) = (c.assumed_sigma_s_m2_per_g, c.alternative_sigma_s_m2_per_g);
+    let tt = &c.table_times_after_arrival_s;
+    let (propane, wood) = (find(runs, "propane"), find(runs, "wood"));
     let path_of = |r: &SmokeRun| r.path_m;
-    let fmt = |x: Option<f64>| x.map(crate::summary::format_number).unwrap_or_default();
+    let mut summary_rows: Vec<Row> = Vec::new();
     for (
         r,
         table_name,
@@ -511,7 +650,7 @@ fn write_outputs(runs: &[SmokeRun], exp: &AppASmoke, out: &mut ExperimentOutput)
         ),
     ] {
         let Some(r) = r else { continue };
-        let (laser, drx) = table_values(r);
+        let (laser, drx) = table_values(r, tt);
         let l = path_of(r);
         let grav_ratio = r
             .gravimetric_mg
@@ -691,9 +830,16 @@ fn write_outputs(runs: &[SmokeRun], exp: &AppASmoke, out: &mut ExperimentOutput)
             ));
         }
     }
+    Ok(summary_rows)
+}
 
-    // ---- Latex foam (section A.5.2) ----
-    if let Some(r) = find("latex") {
+/// The latex foam analysis of section A.5.2: gravimetric, laser and DRX-100 rows.
+fn latex_rows(runs: &[SmokeRun], exp: &AppASmoke) -> Vec<Row> {
+    let c = &exp.config;
+    let sigma = c.assumed_sigma_s_m2_per_g;
+    let path_of = |r: &SmokeRun| r.path_m;
+    let mut summary_rows: Vec<Row> = Vec::new();
+    if let Some(r) = find(runs, "latex") {
         let l = path_of(r);
         let grav_ratio = r
             .gravimetric_mg
@@ -790,8 +936,15 @@ fn write_outputs(runs: &[SmokeRun], exp: &AppASmoke, out: &mut ExperimentOutput)
             "1 when the DRX reached its 150 mg/m^3 maximum (the seed's did); by construction (the latex concentration history is built from the seed's readings, which saturated)".into(),
         ));
     }
+    summary_rows
+}
 
-    // ---- Visibility, optical thickness, noise (sections A.4.2, A.5.3) ----
+/// Visibility, optical thickness, photodiode noise and arrival of each smoke (sections A.4.2,
+/// A.5.3).
+fn visibility_rows(runs: &[SmokeRun], c: &scenarios::experiments::AppASmokeFile) -> Vec<Row> {
+    let vis_c = c.visibility_constant;
+    let path_of = |r: &SmokeRun| r.path_m;
+    let mut summary_rows: Vec<Row> = Vec::new();
     for r in runs {
         let l = path_of(r);
         let floor = r.noise_floor();
@@ -857,29 +1010,49 @@ fn write_outputs(runs: &[SmokeRun], exp: &AppASmoke, out: &mut ExperimentOutput)
             ),
         ));
     }
+    summary_rows
+}
 
-    // ---- The smokes' optics from the particles ----
-    let smokes: Vec<(&str, &sim::smoke::SmokeOptics)> = exp
-        .runs
-        .iter()
-        .map(|(run, s)| (run.name.as_str(), &s.world.smoke.optics))
-        .collect();
-    summary_rows.extend(super::appa_optics::write_optics(&smokes, out)?);
-
-    for (metric, ours, seed, unit, note) in summary_rows {
-        out.summary.push(&metric, ours, seed, unit, &note);
+/// The room's ceiling temperature peaks against the seed's (section A.4.1: 107, 117 and
+/// 254 C) and the fires' peak heat release.
+fn room_rows(runs: &[SmokeRun]) -> Vec<Row> {
+    let mut summary_rows: Vec<Row> = Vec::new();
+    for r in runs {
+        let seed_peak = match r.name.as_str() {
+            "latex" => Some(107.0),
+            "propane" => Some(117.0),
+            "wood" => Some(254.0),
+            _ => None,
+        };
+        let peak = r
+            .room_c
+            .iter()
+            .flat_map(|row| row.iter().copied())
+            .fold(None, |m: Option<f64>, v| Some(m.map_or(v, |m| m.max(v))));
+        summary_rows.push((
+            format!("{}.room.peak_ceiling_c", r.name),
+            peak,
+            seed_peak,
+            "C",
+            "peak gas temperature at the room's ceiling thermocouples: MQH's hot layer plus Alpert's ceiling jet \
+             (sim::thermal::Room) from the fire's heat release history (derived from the seed's fuel, with assumed \
+             properties: the timeline CSVs say which), computed, not an input"
+                .into(),
+        ));
+        summary_rows.push((
+            format!("{}.room.peak_heat_release_kw", r.name),
+            Some(r.heat_release_kw.iter().cloned().fold(0.0, f64::max)),
+            None,
+            "kW",
+            "peak of the fire's heat release history (an input)".into(),
+        ));
     }
-    // Why ours differs from the seed's, where it does.
-    for row in &mut out.summary.rows {
-        if crate::report::differs(row).is_none() {
-            continue;
-        }
-        if let Some(reason) = difference_reason(&row.metric) {
-            row.note = format!("{}. Differs: {reason}", row.note);
-        }
-    }
+    summary_rows
+}
 
-    out.note(&format!(
+/// The experiment's notes.
+fn notes(runs: &[SmokeRun], exp: &AppASmoke, out: &ExperimentOutput) -> String {
+    format!(
         "The three tests run in the `{}` scenario with its two-zone smoke layer; the laser crosses the hallway \
          ({} m path) 1.1 m in at 1.5 m height, the gravimetric sampler and DRX sit 1.2 m in at 1.6 m. \
          The concentration histories are inputs built from the seed's own measurements (latex: the gravimetric \
@@ -896,13 +1069,27 @@ fn write_outputs(runs: &[SmokeRun], exp: &AppASmoke, out: &mut ExperimentOutput)
          where the seed's was steady. The seed's instruments also disagreed for propane's filters (24 mg/m^3 \
          where its DRX read 54); the seed attributes this to sub-micron soot passing its 1-um filters, which our \
          ideal filters do not model. Rows marked as built from the DRX agree by construction in their mean.\n\n\
-         Figures 85-87 give the layer's instantaneous gas temperature at points 0.1 m below the hallway ceiling \
+         Figures 85-87 (b) give the layer's instantaneous gas temperature at points 0.1 m below the hallway ceiling \
          (the two-zone layer's ceiling temperatures of appA-smoke.toml with the turbulent structure on top, no \
-         thermocouple lag, so the spikes are sharper than a thermocouple's); the scene has no fire room, so only \
-         the hallway half of each seed figure is drawn.",
-        exp.runs.first().map_or("hallway-large-scale", |(_, s)| s.name.as_str()),
+         thermocouple lag, so the spikes are sharper than a thermocouple's). For propane and wood the layer's \
+         temperature at the fire-room end is the seed's own room peak (117 and 254 C), an input, so the hallway half \
+         repeats it by construction. Figures 85-87 (a) compute the room's ceiling gas instead, from each fire's \
+         heat release history (the seed's 35 kW propane burner; the wood crib's rate from its stick geometry by \
+         Babrauskas's crib correlation; the latex block's energy over an assumed burning time): McCaffrey, \
+         Quintiere and Harkleroad's hot-layer correlation for the 3 m x 3 m gypsum room with its doorway, plus \
+         Alpert's ceiling jet at each thermocouple's distance from the plume. Both are quasi-steady (the gas \
+         follows the heat release without lag and cools as soon as the fire dies), the jet is added to the layer as \
+         if the plume entrained ambient air (an upper estimate near the plume), and the room's thermocouple places \
+         are assumed. The `room.peak_ceiling_c` rows compare the computed peaks with the seed's (section A.4.1).",
+        exp.runs
+            .first()
+            .map_or("hallway-large-scale", |(_, s)| s.name.as_str()),
         crate::summary::format_number(runs[0].path_m),
-        match exp.runs.first().and_then(|(_, s)| s.world.smoke.structure.as_ref()) {
+        match exp
+            .runs
+            .first()
+            .and_then(|(_, s)| s.world.smoke.structure.as_ref())
+        {
             Some(t) => format!(
                 "The layer is turbulent (the scenario's `[smoke.turbulence]`: concentration fluctuations of intensity \
                  {} and integral scale {} m, a wavy interface whose time-mean profile is an error function of width {} m, \
@@ -921,6 +1108,5 @@ fn write_outputs(runs: &[SmokeRun], exp: &AppASmoke, out: &mut ExperimentOutput)
             .ours("propane.laser.intensity_ratio_laminar")
             .map_or("-".into(), crate::summary::format_number),
         mean(&seed::PROPANE_LASER).map_or("-".into(), crate::summary::format_number),
-    ));
-    Ok(())
+    )
 }

@@ -12,7 +12,7 @@ use super::ch4::{find_lidar, find_pair, regions};
 use crate::EvalError;
 use crate::experiments::{Experiment, RunOptions, Scale};
 use crate::figures::{Panel, Series, line_chart};
-use crate::fusion_metrics::{StateScore, truth_states};
+use crate::fusion_metrics::{Measure, StateScore, truth_states};
 use crate::fusion_view::{compose_grid, slice_compare, slice_origin, with_metre_axes, write_rgb};
 use crate::harness::{
     LwirFrame, LwirHead, MovingHead, Regions, STATES, Stages, clear_curve_of, fusion_for, lidar_frame,
@@ -633,7 +633,7 @@ fn write_scores_over_time(run: &MovingRun, out: &mut ExperimentOutput) -> Result
     )?;
     let mut panels = Vec::new();
     for state in STATES {
-        for metric in ["accuracy", "inaccuracy"] {
+        for metric in Measure::ALL {
             let mut series = Vec::new();
             for (v, view) in VIEWS.iter().enumerate() {
                 for (s, sensor) in SENSORS.iter().enumerate() {
@@ -645,16 +645,7 @@ fn write_scores_over_time(run: &MovingRun, out: &mut ExperimentOutput) -> Result
                             x.scores
                                 .iter()
                                 .find(|(st, r, _)| *st == state && r == "overall")
-                                .map(|(_, _, sc)| {
-                                    (
-                                        x.t_s,
-                                        if metric == "accuracy" {
-                                            sc.accuracy
-                                        } else {
-                                            sc.inaccuracy
-                                        },
-                                    )
-                                })
+                                .map(|(_, _, sc)| (x.t_s, metric.of(sc)))
                         })
                         .collect();
                     series.push(Series {
@@ -669,7 +660,7 @@ fn write_scores_over_time(run: &MovingRun, out: &mut ExperimentOutput) -> Result
             panels.push(Panel {
                 title: format!("{} {metric}, accumulated map (overall)", state.name()),
                 x_label: "time (s)".into(),
-                y_label: metric.into(),
+                y_label: metric.name().into(),
                 series,
                 y_range: Some((0.0, 1.0)),
                 ..Default::default()
@@ -785,14 +776,8 @@ fn write_summary(run: &MovingRun, out: &mut ExperimentOutput) {
     for view in VIEWS {
         for sensor in SENSORS {
             for state in STATES {
-                for metric in ["accuracy", "inaccuracy"] {
-                    let v = final_score(run, view, sensor, state, "overall").map(|x| {
-                        if metric == "accuracy" {
-                            x.accuracy
-                        } else {
-                            x.inaccuracy
-                        }
-                    });
+                for metric in Measure::ALL {
+                    let v = final_score(run, view, sensor, state, "overall").map(|x| metric.of(&x));
                     let prefix = if sensor == "fused" { "map" } else { "lidar" };
                     s.push(
                         &format!("{prefix}.{}.{metric}.final.{}", state.name(), view.name()),
@@ -809,14 +794,8 @@ fn write_summary(run: &MovingRun, out: &mut ExperimentOutput) {
         }
     }
     for (tag, view) in [("on", View::TruePose), ("off", View::NoDeskew)] {
-        for metric in ["accuracy", "inaccuracy"] {
-            let v = final_score(run, view, "fused", VoxelState::Occupied, "overall").map(|x| {
-                if metric == "accuracy" {
-                    x.accuracy
-                } else {
-                    x.inaccuracy
-                }
-            });
+        for metric in Measure::ALL {
+            let v = final_score(run, view, "fused", VoxelState::Occupied, "overall").map(|x| metric.of(&x));
             s.push(
                 &format!("deskew.occupied.{metric}.{tag}"),
                 v,

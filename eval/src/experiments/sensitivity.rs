@@ -3,8 +3,8 @@
 //! the share of runs in which a claim keeps its verdict is its `robust_fraction`.
 //!
 //! Every job is one setting of the constants (job 0: the table as it is). A job re-runs, at
-//! quick scale, the experiments the claims read that the constant can change, scores the claims
-//! on them, and keeps one row per claim. Jobs shard with `--shard K/N` and join with
+//! quick scale (default scale when the sweep runs at `--full`), the experiments the claims read
+//! that the constant can change, scores the claims on them, and keeps one row per claim. Jobs shard with `--shard K/N` and join with
 //! `smokebench merge` like the chapter 3 sweeps.
 
 use super::{Experiment, RunOptions, Scale};
@@ -80,6 +80,10 @@ fn affected(constant: &str) -> Vec<&'static str> {
     };
     match constant.split('.').next().unwrap_or("") {
         "lidar" => vec!["ch2-small-scale", "ch2-large-scale", "ch4-hallway", "ch4-saffir"],
+        // The radars and the visual and night-vision cameras are chapter 2's sensors.
+        "radar" | "visual" => vec!["ch2-small-scale", "ch2-large-scale"],
+        // Flames burn in the chapter 3 fire scene and the SAFFiR compartment.
+        "flame" => vec!["ch3-alignment", "ch4-saffir"],
         // Appendix A's instruments are a laser, filters and a particle analyser.
         "lwir" => all_but(&["appA-smoke"]),
         // The small-scale apparatus's surfaces do not heat (no thermal properties).
@@ -173,7 +177,17 @@ impl Drop for OverrideGuard {
     }
 }
 
-/// Runs one job: its experiments at quick scale into `scratch`, scored, then removed.
+/// The scale of a job's experiment runs: quick, or default when the sweep runs at `--full`
+/// (the robustness of the default-scale scorecard itself, a cluster's work).
+pub fn job_scale(sweep: Scale) -> Scale {
+    if sweep == Scale::Full {
+        Scale::Default
+    } else {
+        Scale::Quick
+    }
+}
+
+/// Runs one job: its experiments at [`job_scale`] into `scratch`, scored, then removed.
 fn run_job(k: usize, job: &Job, options: &RunOptions, scratch: &Path) -> Result<Vec<Row>, EvalError> {
     let overrides: BTreeMap<String, f64> = job.settings.iter().cloned().collect();
     let _guard = OverrideGuard;
@@ -205,7 +219,7 @@ fn run_job(k: usize, job: &Job, options: &RunOptions, scratch: &Path) -> Result<
         .collect();
     let sub = RunOptions {
         seed: options.seed,
-        scale: Scale::Quick,
+        scale: job_scale(options.scale),
         shard: None,
         ..Default::default()
     };
@@ -238,7 +252,7 @@ impl Experiment for SensitivityExperiment {
     }
 
     fn description(&self) -> &'static str {
-        "Each uncertain constant of constants.toml at the low and high end of its range, one at a time: the claims re-scored (quick-scale runs)"
+        "Each uncertain constant of constants.toml at the low and high end of its range, one at a time: the claims re-scored (quick-scale runs; default scale at --full)"
     }
 
     fn run(&self, options: &RunOptions, out: &mut ExperimentOutput) -> Result<(), EvalError> {
@@ -262,12 +276,20 @@ impl Experiment for SensitivityExperiment {
                 started.elapsed().as_secs_f64()
             );
         }
+        canonical_order(&mut rows);
         write_outputs(&all, &rows, options, out)
     }
 
     fn shardable(&self) -> bool {
         true
     }
+}
+
+/// Rows by job, then claim, each pair once: the order a run and a merge of its shards both
+/// write, so the two give the same files.
+fn canonical_order(rows: &mut Vec<Row>) {
+    rows.sort_by(|a, b| a.job.cmp(&b.job).then(a.claim.cmp(&b.claim)));
+    rows.dedup_by(|a, b| a.job == b.job && a.claim == b.claim);
 }
 
 /// The share of the varied runs in which each claim keeps its baseline verdict, over the runs
@@ -502,17 +524,22 @@ fn write_outputs(
     let mut notes = format!(
         "Each uncertain constant of `scenarios/data/constants.toml` (kinds literature, datasheet, assumed; \
          calibrations are the seed's own measurements and are not varied) at the low and the high end of its \
-         range, one at a time, {} jobs. Every job re-runs at quick scale the experiments the constant can change \
+         range, one at a time, {} jobs. Every job re-runs at {} scale the experiments the constant can change \
          ({}), and the claims that read them are re-scored; `robust_fraction` is the share of the runs varying a \
-         constant that can change a claim in which the claim keeps the verdict of the baseline run (quick \
-         scale, table values); a claim by construction has none (its verdict is fixed by a seed input). The \
-         quick-scale baseline can \
-         differ from the default-scale scorecard: both are shown in the report's scorecard. {}\n\n",
+         constant that can change a claim in which the claim keeps the verdict of the baseline run (same \
+         scale, table values); a claim by construction has none (its verdict is fixed by a seed input). {} {}\n\n",
         all.len(),
+        job_scale(options.scale).name(),
         if options.scale == Scale::Quick {
             format!("at --quick only {}", QUICK_EXPERIMENTS.join(", "))
         } else {
             "of those the claims read".to_string()
+        },
+        if options.scale == Scale::Full {
+            "The runs are at default scale, as the scorecard's own, so the baseline is the scorecard's values."
+        } else {
+            "The quick-scale baseline can differ from the default-scale scorecard (both are shown in the report's \
+             scorecard); `--full` re-runs at default scale."
         },
         if options.scale == Scale::Full {
             format!(
@@ -635,11 +662,10 @@ pub fn merge(dirs: &[std::path::PathBuf], out_dir: &Path) -> Result<std::path::P
             all.len()
         )));
     }
-    rows.sort_by(|a, b| a.job.cmp(&b.job).then(a.claim.cmp(&b.claim)));
-    rows.dedup_by(|a, b| a.job == b.job && a.claim == b.claim);
+    canonical_order(&mut rows);
     let mut out = ExperimentOutput::begin(out_dir, "sensitivity")?;
     write_outputs(&all, &rows, options, &mut out)?;
-    out.note(&format!("Merged from {} shard folders.\n", dirs.len()));
+    out.note(&format!("\nMerged from {} shard folders.\n", dirs.len()));
     let info = format!(
         "experiment = \"sensitivity\"\nseed = {}\nscale = \"{}\"\nshard = \"\"\nmerged_shards = {}\nsmokebench = \"{}\"\n",
         options.seed,
@@ -685,6 +711,29 @@ mod tests {
                 assert_eq!(ends, [("low", c.low), ("high", c.high)], "{name}");
             }
         }
+    }
+
+    /// Property: every constant of the table can change some claim-bearing experiment (a new
+    /// family of constants must be mapped to the experiments it enters), and the jobs re-run
+    /// at quick scale unless the sweep runs at --full, where they re-run at default scale.
+    #[test]
+    fn constants_reach_experiments_at_the_sweeps_scale() {
+        for name in constants::table().keys() {
+            let exps = affected(name);
+            assert!(!exps.is_empty(), "{name}");
+            assert!(exps.iter().all(|e| CLAIM_EXPERIMENTS.contains(e)), "{name}");
+        }
+        assert_eq!(
+            affected("radar.fmcw_24ghz.range_noise_m"),
+            ["ch2-small-scale", "ch2-large-scale"]
+        );
+        assert_eq!(
+            affected("flame.heptane.absorption_per_m"),
+            ["ch3-alignment", "ch4-saffir"]
+        );
+        assert_eq!(job_scale(Scale::Quick), Scale::Quick);
+        assert_eq!(job_scale(Scale::Default), Scale::Quick);
+        assert_eq!(job_scale(Scale::Full), Scale::Default);
     }
 
     /// Property: at --full, the Latin-hypercube samples use each stratum of each constant's range

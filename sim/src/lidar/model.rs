@@ -146,7 +146,10 @@ impl LidarModel {
     /// 30 m), `utm30lx_ew` (the multi-echo UTM-30LX-EW, up to 3 echoes), `ibeo_lux` (IBEO Lux:
     /// 110 deg at 0.25 deg, 4 layers 0.8 deg apart, 12.5 Hz, 3 echoes, 200 m). Pulse half-power
     /// width 3 ns (0.45 m FWHM in range); receiver noise set so a white target (0.9) is
-    /// detected to 30 m and a 10% one to about 10 m (the UTM-30LX range specifications).
+    /// detected to 30 m and a 10% one to about 10 m (the UTM-30LX range specifications), and
+    /// for the IBEO Lux so a 10% target is detected to 50 m (its datasheet's range at 10%
+    /// remission). The scenario builder replaces both by the constants table's
+    /// `lidar.<family>.noise_std`.
     pub fn preset(name: &str) -> Option<Self> {
         let hokuyo = LidarModel {
             name: name.to_string(),
@@ -184,7 +187,7 @@ impl LidarModel {
                 max_echoes: 3,
                 selection: EchoSelection::Nearest,
                 max_range_m: 200.0,
-                noise_std: 1.0e-5,
+                noise_std: 2.5e-6,
                 full_overlap_m: 1.0,
                 divergence_deg: IBEO_LUX_DIVERGENCE_DEG,
                 ..hokuyo

@@ -3,6 +3,7 @@
 //! radiation from the smoke, the other surfaces and the openings, integrated from the start of
 //! the experiment.
 
+mod compartment;
 mod conduction;
 mod heating;
 mod patches;
@@ -10,6 +11,7 @@ mod properties;
 mod radiation;
 mod texture;
 
+pub use compartment::{Room, alpert_ceiling_jet_excess_k, mqh_lining_coefficient_kw_m2k};
 pub use conduction::{FaceFlux, Slab, SlabGrid, SlabScratch, erfc};
 pub use heating::{
     HeatAt, HeatHistory, HeatingConfig, MAX_HEAT_RECORD_VALUES, MAX_SOURCE_PAIRS, SurfaceHeating,

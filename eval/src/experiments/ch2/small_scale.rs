@@ -1153,7 +1153,10 @@ fn write_small_scale(ch2: &Ch2, run: &SmallScaleRun, out: &mut ExperimentOutput)
          attenuation {}, failure {}); the seed saw the distance affected from 4 m. Our beams have a footprint \
          (7 sub-rays over the divergence), but the smoke's return is taken along the axis for the whole \
          footprint, and the overlap function is still a smooth step between two assumed ranges, which set \
-         where the layer's echo overtakes the ceiling.\n\
+         where the layer's echo overtakes the ceiling. The IBEO reports its last echo, and its receiver is about 25 \
+         times as sensitive as the UTM-30LX's (both set from their datasheets' ranges on a 10% target, 50 m and \
+         10 m), so its last echo stays on the ceiling for as long as the ceiling's return clears its threshold \
+         (attenuation {}, failure {}); `sensitivity` varies that noise over its range.\n\
          - Visual cameras: the edge metric with a fixed threshold is sensitive to the contrast of each camera's view: \
          the Kinect camera's ceiling edges lie near the threshold and lose 10% already at {}, the webcam's at {} \
          (seed: 8 m for both). In the light test the propane layer's dip to 5 m visibility costs the Kinect \
@@ -1168,6 +1171,8 @@ fn write_small_scale(ch2: &Ch2, run: &SmallScaleRun, out: &mut ExperimentOutput)
          the same test without the flame's light (seed: flooded during the whole light test).\n",
         f(j("hokuyo_utm30lx", dense).attenuation_visibility_m),
         f(j("hokuyo_utm30lx", dense).failure_visibility_m),
+        f(j("ibeo_lux", dense).attenuation_visibility_m),
+        f(j("ibeo_lux", dense).failure_visibility_m),
         f(j("kinect_rgb", dense).attenuation_visibility_m),
         f(j("hp_webcam", dense).attenuation_visibility_m),
         j("kinect_rgb", light).max_change_pct,

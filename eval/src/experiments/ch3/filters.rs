@@ -1025,7 +1025,7 @@ pub fn merge_sweeps(
         write_figure37(&data, &out)?;
     }
     write_sweep(sweep, &all_jobs, &results, scale, None, &mut out)?;
-    out.note(&format!("Merged from {} shard folders.\n", dirs.len()));
+    out.note(&format!("\nMerged from {} shard folders.\n", dirs.len()));
     let info = format!(
         "experiment = \"{id}\"\nseed = {seed}\nscale = \"{scale_name}\"\nshard = \"\"\nmerged_shards = {}\nsmokebench = \"{}\"\n",
         dirs.len(),

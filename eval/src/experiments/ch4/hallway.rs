@@ -7,11 +7,11 @@
 //! LWIR pair pre-processed, the sensor models, the fusion variants, and the scores against
 //! exact truth and against the baseline.
 
-use super::{REGIONS, SENSORS, STATES, clear_clouds, find_lidar, find_pair, mean, regions, test_frame};
+use super::{REGIONS, STATES, clear_clouds, find_lidar, find_pair, mean, regions, test_frame};
 use crate::EvalError;
 use crate::experiments::{Experiment, RunOptions, Scale};
 use crate::figures::{Panel, Series, line_chart};
-use crate::fusion_metrics::smoke_percentage;
+use crate::fusion_metrics::{Measure, smoke_percentage};
 use crate::fusion_view::{
     VIEW_SHADE_M, compose_grid, occupied_view, slice_compare, slice_origin, with_distance_scale,
     with_metre_axes, write_rgb,
@@ -33,6 +33,19 @@ pub const HALLWAY_SENSORS: [(&str, Variant); 3] = [
     ("lidar", Variant::LidarOnly),
     ("lwir", Variant::LwirOnly),
     ("fused", Variant::Ds),
+];
+
+/// The seed's figure numbers of the slice frames' views (figures 66-70), in frame order.
+const SLICE_FIGURES: [u32; 5] = [66, 67, 68, 69, 70];
+
+/// The seed's figures of the scores over the test: region, measure, figure number (71-76).
+const SCORE_FIGURES: [(&str, Measure, u32); 6] = [
+    (REGIONS[0], Measure::Accuracy, 71),
+    (REGIONS[0], Measure::Inaccuracy, 72),
+    (REGIONS[1], Measure::Accuracy, 73),
+    (REGIONS[1], Measure::Inaccuracy, 74),
+    (REGIONS[2], Measure::Accuracy, 75),
+    (REGIONS[2], Measure::Inaccuracy, 76),
 ];
 
 /// What a hallway run computes.
@@ -936,7 +949,12 @@ fn figures66_70_slices(ch4: &Ch4, run: &HallwayRun, out: &mut ExperimentOutput) 
                 }
             }
         }
-        let fig = format!("figure{}_slices_frame{k}.png", 66 + n);
+        // The seed's figures 66-70 are its five slice frames; further frames a user asks for
+        // are drawn without a seed figure number.
+        let fig = match SLICE_FIGURES.get(n) {
+            Some(number) => format!("figure{number}_slices_frame{k}.png"),
+            None => format!("slices_frame{k}.png"),
+        };
         let cols = f.maps.len() * STATES.len();
         write_rgb(
             &out.path(&fig),
@@ -1011,58 +1029,48 @@ fn figures71_76_scores(run: &HallwayRun, out: &mut ExperimentOutput) -> Result<(
         ],
         &rows,
     )?;
-    let mut fig = 71;
-    for region in REGIONS {
-        for metric in ["accuracy", "inaccuracy"] {
-            let mut header = vec!["frame".to_string()];
-            let mut csv_rows: Vec<Vec<Option<f64>>> =
-                run.fused.iter().map(|f| vec![Some(f.frame as f64)]).collect();
-            let mut panels = Vec::new();
-            for state in STATES {
-                let mut series = Vec::new();
-                for (c, sensor) in SENSORS.iter().enumerate() {
-                    header.push(format!("{}_{sensor}", state.name()));
-                    let mut points = Vec::new();
-                    for (row, f) in csv_rows.iter_mut().zip(&run.fused) {
-                        let v = f
-                            .scores
-                            .iter()
-                            .find(|s| s.map == *sensor && s.state == state && s.region == region)
-                            .map(|s| {
-                                if metric == "accuracy" {
-                                    s.truth.accuracy
-                                } else {
-                                    s.truth.inaccuracy
-                                }
-                            });
-                        row.push(v);
-                        points.push((f.frame as f64, v.unwrap_or(f64::NAN)));
-                    }
-                    series.push(Series {
-                        name: (*sensor).into(),
-                        points,
-                        color: c,
-                        markers: false,
-                        thin: false,
-                    });
+    for (region, metric, fig) in SCORE_FIGURES {
+        let mut header = vec!["frame".to_string()];
+        let mut csv_rows: Vec<Vec<Option<f64>>> =
+            run.fused.iter().map(|f| vec![Some(f.frame as f64)]).collect();
+        let mut panels = Vec::new();
+        for state in STATES {
+            let mut series = Vec::new();
+            for (c, (sensor, _)) in HALLWAY_SENSORS.iter().enumerate() {
+                header.push(format!("{}_{sensor}", state.name()));
+                let mut points = Vec::new();
+                for (row, f) in csv_rows.iter_mut().zip(&run.fused) {
+                    let v = f
+                        .scores
+                        .iter()
+                        .find(|s| s.map == *sensor && s.state == state && s.region == region)
+                        .map(|s| metric.of(&s.truth));
+                    row.push(v);
+                    points.push((f.frame as f64, v.unwrap_or(f64::NAN)));
                 }
-                panels.push(Panel {
-                    x_log: false,
-                    y_log: false,
-                    title: format!("{} {metric}, {region}", state.name()),
-                    x_label: "frame".into(),
-                    y_label: metric.into(),
-                    series,
-                    x_range: None,
-                    y_range: Some((0.0, 1.0)),
+                series.push(Series {
+                    name: (*sensor).into(),
+                    points,
+                    color: c,
+                    markers: false,
+                    thin: false,
                 });
             }
-            let name = format!("figure{fig}_{metric}_{region}");
-            let header_refs: Vec<&str> = header.iter().map(|s| s.as_str()).collect();
-            out.write_csv(&format!("{name}.csv"), &header_refs, &csv_rows)?;
-            line_chart(&out.path(&format!("{name}.png")), &panels, 1, 2, (1100, 420))?;
-            fig += 1;
+            panels.push(Panel {
+                x_log: false,
+                y_log: false,
+                title: format!("{} {metric}, {region}", state.name()),
+                x_label: "frame".into(),
+                y_label: metric.name().into(),
+                series,
+                x_range: None,
+                y_range: Some((0.0, 1.0)),
+            });
         }
+        let name = format!("figure{fig}_{metric}_{region}");
+        let header_refs: Vec<&str> = header.iter().map(|s| s.as_str()).collect();
+        out.write_csv(&format!("{name}.csv"), &header_refs, &csv_rows)?;
+        line_chart(&out.path(&format!("{name}.png")), &panels, 1, 2, (1100, 420))?;
     }
     Ok(())
 }
@@ -1162,17 +1170,11 @@ fn summary(ch4: &Ch4, run: &HallwayRun, seed: u64, out: &mut ExperimentOutput) -
     }
     for state in STATES {
         for region in REGIONS {
-            for sensor in SENSORS {
-                for metric in ["accuracy", "inaccuracy"] {
+            for (sensor, _) in HALLWAY_SENSORS {
+                for metric in Measure::ALL {
                     for phase in PHASES {
                         let name = format!("{}.{region}.{sensor}.{metric}.{phase}", state.name());
-                        let ours = phase_mean(run, sensor, state, region, phase, |s| {
-                            if metric == "accuracy" {
-                                s.truth.accuracy
-                            } else {
-                                s.truth.inaccuracy
-                            }
-                        });
+                        let ours = phase_mean(run, sensor, state, region, phase, |s| metric.of(&s.truth));
                         let (seed, note) = seed_claim(&name);
                         out.summary.push(&name, ours, seed, "fraction", note);
                     }
@@ -1181,16 +1183,12 @@ fn summary(ch4: &Ch4, run: &HallwayRun, seed: u64, out: &mut ExperimentOutput) -
         }
     }
     for state in STATES {
-        for sensor in SENSORS {
-            for metric in ["accuracy", "inaccuracy"] {
+        for (sensor, _) in HALLWAY_SENSORS {
+            for metric in Measure::ALL {
                 for phase in PHASES {
                     let name = format!("seed_protocol.{}.overall.{sensor}.{metric}.{phase}", state.name());
                     let ours = phase_mean(run, sensor, state, "overall", phase, |s| {
-                        if metric == "accuracy" {
-                            s.baseline.map_or(f64::NAN, |b| b.accuracy)
-                        } else {
-                            s.baseline.map_or(f64::NAN, |b| b.inaccuracy)
-                        }
+                        s.baseline.map_or(f64::NAN, |b| metric.of(&b))
                     });
                     out.summary.push(
                         &name,

@@ -30,14 +30,13 @@ pub const HALLWAY_SCENE: crate::experiments::SceneKeys = crate::experiments::Sce
     clear: &["hallway.smoke"],
 };
 
-/// The sensors scored per frame, in table order.
-pub const SENSORS: [&str; 3] = ["lidar", "lwir", "fused"];
 /// The regions scored.
 pub const REGIONS: [&str; 3] = ["overall", "upper", "lower"];
 
-/// The chapter 4 regions: `overall`, the `upper` slice at `upper_z` and the `lower` one.
+/// The chapter 4 regions, named as [`REGIONS`]: `overall`, the `upper` slice at `upper_z` and
+/// the `lower` one.
 pub fn regions(upper_z: f64, lower_z: f64) -> Regions {
-    Regions::overall_and(&[("upper", upper_z), ("lower", lower_z)])
+    Regions::overall_and(&[(REGIONS[1], upper_z), (REGIONS[2], lower_z)])
 }
 
 /// Frame `k` (1-based) of a test with `frame_s`-s clouds: its cloud covers

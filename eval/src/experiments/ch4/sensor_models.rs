@@ -1,5 +1,5 @@
-//! Figures 53-55: the sensor models as the fusion applies them, on a row of fine voxels along
-//! one ray (computed by the models themselves, not drawn from their formulas).
+//! Figures 47 and 53-55: the sensor models as the fusion applies them, on a row of fine voxels
+//! along one ray (computed by the models themselves, not drawn from their formulas).
 
 use crate::EvalError;
 use crate::figures::{Panel, Series, line_chart};
@@ -36,19 +36,73 @@ fn along(space: &FusionSpace, map: &pipeline::fusion::EvidenceMap) -> Vec<(f64, 
         .collect()
 }
 
-/// Writes figure 53 (the LIDAR model for a return at 2.002 m) and figures 54-55 (the LWIR
-/// model's occupied evidence against distance, cost and points, and its free evidence).
+/// Writes figure 47, the seed's sample sensor model (section 4.2.2.1: evidence against distance
+/// to and beyond the nominal return): the basic probability assignments of each voxel along the
+/// ray of one low-attenuation LIDAR return, `S_Occ`, `S_F` and the ignorance
+/// `S_{Occ,F} = 1 - (S_Occ + S_F)` (seed eq. 12), as the fusion's own LIDAR model gives them.
+fn write_figure47(row: &[(f64, f64, f64)], return_m: f64, out: &ExperimentOutput) -> Result<(), EvalError> {
+    let rows: Vec<Vec<Option<f64>>> = row
+        .iter()
+        .map(|&(x, o, f)| vec![Some(x), Some(o), Some(f), Some(1.0 - o - f)])
+        .collect();
+    out.write_csv(
+        "figure47_sensor_model.csv",
+        &["distance_m", "s_occ", "s_f", "s_occ_f"],
+        &rows,
+    )?;
+    let series = |name: &str, k: usize, color: usize| Series {
+        name: name.into(),
+        points: rows
+            .iter()
+            .filter_map(|r| Some((r[0]?, r[k]?)))
+            .filter(|(x, _)| (return_m - 0.2..=return_m + 0.2).contains(x))
+            .collect(),
+        color,
+        ..Default::default()
+    };
+    line_chart(
+        &out.path("figure47_sensor_model.png"),
+        &[Panel {
+            title: format!(
+                "LIDAR sensor model, one low-attenuation return at {return_m} m ({} mm voxels; the CSV holds the whole ray)",
+                ROW_VOXEL_M * 1000.0
+            ),
+            x_label: "distance along the ray (m)".into(),
+            y_label: "basic probability assignment".into(),
+            series: vec![
+                series("S_Occ (occupied)", 1, 0),
+                series("S_F (free)", 2, 1),
+                series("S_{Occ,F} (ignorance)", 3, 2),
+            ],
+            // Headroom above the free and ignorance levels for the legend.
+            y_range: Some((0.0, 1.4)),
+            ..Default::default()
+        }],
+        1,
+        1,
+        (900, 420),
+    )
+}
+
+/// Writes figures 47 and 53 (the LIDAR model for a return at 2.002 m) and figures 54-55 (the
+/// LWIR model's occupied evidence against distance, cost and points, and its free evidence).
 pub fn write_sensor_model_figures(
     lidar: &LidarSensorModel,
     lwir: &LwirSensorModel,
     out: &ExperimentOutput,
 ) -> Result<(), EvalError> {
-    // Figure 53: one low-attenuation and one high-attenuation return at 2.002 m.
+    write_lidar_model_figures(lidar, out)?;
+    write_lwir_model_figures(lwir, out)
+}
+
+/// Figures 47 and 53: one low-attenuation and one high-attenuation LIDAR return at 2.002 m.
+fn write_lidar_model_figures(lidar: &LidarSensorModel, out: &ExperimentOutput) -> Result<(), EvalError> {
     let space = row(2.4, ROW_VOXEL_M)?;
     let origin = [0.0, 0.5 * ROW_VOXEL_M, 0.5 * ROW_VOXEL_M];
     let target = [2.002, origin[1], origin[2]];
     let low = along(&space, &lidar.apply(&space, origin, &[target], &[]).0);
     let high = along(&space, &lidar.apply(&space, origin, &[], &[target]).0);
+    write_figure47(&low, target[0], out)?;
     let rows: Vec<Vec<Option<f64>>> = low
         .iter()
         .zip(&high)
@@ -99,8 +153,12 @@ pub fn write_sensor_model_figures(
         1,
         2,
         (1100, 420),
-    )?;
+    )
+}
 
+/// Figures 54-55: the LWIR model's peak occupied evidence of one point against distance, cost
+/// and points, and its free evidence along the ray.
+fn write_lwir_model_figures(lwir: &LwirSensorModel, out: &ExperimentOutput) -> Result<(), EvalError> {
     // Figure 54: the LWIR model's peak occupied evidence of one point.
     let voxel = 0.05;
     let lwir_space = row(12.0, voxel)?;
@@ -235,6 +293,5 @@ pub fn write_sensor_model_figures(
         2,
         2,
         (1200, 800),
-    )?;
-    Ok(())
+    )
 }

@@ -7,6 +7,7 @@ use super::{REGIONS, STATES};
 use crate::EvalError;
 use crate::experiments::{Experiment, RunOptions, Scale};
 use crate::figures::{BarPanel, bar_chart};
+use crate::fusion_metrics::Measure;
 use crate::output::ExperimentOutput;
 use pipeline::fusion::Variant;
 use scenarios::experiments::Ch4;
@@ -95,7 +96,7 @@ impl Experiment for FusionVariantsExperiment {
         let categories: Vec<String> = variants.iter().map(|(n, _)| n.to_string()).collect();
         let mut panels = Vec::new();
         for state in STATES {
-            for metric in ["accuracy", "inaccuracy"] {
+            for metric in Measure::ALL {
                 let series = PHASES
                     .iter()
                     .map(|phase| {
@@ -104,13 +105,7 @@ impl Experiment for FusionVariantsExperiment {
                             variants
                                 .iter()
                                 .map(|(n, _)| {
-                                    phase_mean(&run, n, state, "overall", phase, |s| {
-                                        if metric == "accuracy" {
-                                            s.truth.accuracy
-                                        } else {
-                                            s.truth.inaccuracy
-                                        }
-                                    })
+                                    phase_mean(&run, n, state, "overall", phase, |s| metric.of(&s.truth))
                                 })
                                 .collect(),
                         )
@@ -118,7 +113,7 @@ impl Experiment for FusionVariantsExperiment {
                     .collect();
                 panels.push(BarPanel {
                     title: format!("{} {metric}, overall, by phase", state.name()),
-                    y_label: metric.into(),
+                    y_label: metric.name().into(),
                     categories: categories.clone(),
                     series,
                     y_range: None,
@@ -128,15 +123,9 @@ impl Experiment for FusionVariantsExperiment {
         bar_chart(&out.path("variants.png"), &panels, 2, 2, (1500, 900))?;
         for (name, _) in &variants {
             for state in STATES {
-                for metric in ["accuracy", "inaccuracy"] {
+                for metric in Measure::ALL {
                     for phase in PHASES {
-                        let ours = phase_mean(&run, name, state, "overall", phase, |s| {
-                            if metric == "accuracy" {
-                                s.truth.accuracy
-                            } else {
-                                s.truth.inaccuracy
-                            }
-                        });
+                        let ours = phase_mean(&run, name, state, "overall", phase, |s| metric.of(&s.truth));
                         out.summary.push(
                             &format!("{name}.{}.overall.{metric}.{phase}", state.name()),
                             ours,
@@ -158,14 +147,8 @@ impl Experiment for FusionVariantsExperiment {
 
 fn variant_notes(run: &super::hallway::HallwayRun, variants: &[(&str, Variant)]) -> String {
     use pipeline::fusion::VoxelState;
-    let g = |v: &str, state: VoxelState, metric: &str, phase: &str| {
-        phase_mean(run, v, state, "overall", phase, |s| {
-            if metric == "accuracy" {
-                s.truth.accuracy
-            } else {
-                s.truth.inaccuracy
-            }
-        })
+    let g = |v: &str, state: VoxelState, metric: Measure, phase: &str| {
+        phase_mean(run, v, state, "overall", phase, |s| metric.of(&s.truth))
     };
     let f = |v: Option<f64>| v.map(|v| format!("{v:.3}")).unwrap_or_else(|| "n/a".into());
     let mut s = format!(
@@ -178,8 +161,8 @@ fn variant_notes(run: &super::hallway::HallwayRun, variants: &[(&str, Variant)])
     let occ = VoxelState::Occupied;
     for phase in ["dense", "all"] {
         let (ds, nosep) = (
-            g("ds", occ, "inaccuracy", phase),
-            g("ds-no-separation", occ, "inaccuracy", phase),
+            g("ds", occ, Measure::Inaccuracy, phase),
+            g("ds-no-separation", occ, Measure::Inaccuracy, phase),
         );
         s.push_str(&format!(
             "- Occupied inaccuracy ({phase}): ds {}, ds-no-separation {} (seed: without separation, smoke \
@@ -191,14 +174,14 @@ fn variant_notes(run: &super::hallway::HallwayRun, variants: &[(&str, Variant)])
     for state in [occ, VoxelState::Free] {
         let mut ranked: Vec<(&str, f64)> = variants
             .iter()
-            .filter_map(|(n, _)| g(n, state, "accuracy", "all").map(|v| (*n, v)))
+            .filter_map(|(n, _)| g(n, state, Measure::Accuracy, "all").map(|v| (*n, v)))
             .collect();
         ranked.sort_by(|a, b| b.1.total_cmp(&a.1).then(a.0.cmp(b.0)));
         let listed: Vec<String> = ranked
             .iter()
-            .map(|(n, v)| format!("{n} {v:.3} ({})", f(g(n, state, "inaccuracy", "all"))))
+            .map(|(n, v)| format!("{n} {v:.3} ({})", f(g(n, state, Measure::Inaccuracy, "all"))))
             .collect();
-        let above_ds: Vec<&str> = match g("ds", state, "accuracy", "all") {
+        let above_ds: Vec<&str> = match g("ds", state, Measure::Accuracy, "all") {
             Some(ds) => ranked.iter().filter(|(_, v)| *v > ds).map(|(n, _)| *n).collect(),
             None => Vec::new(),
         };
