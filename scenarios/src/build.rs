@@ -1718,11 +1718,25 @@ fn turbulence(
         Some(v) => ctx.positive(&f("length_scale_m"), v)?,
         None => positive_constant("smoke.turbulence_length_scale_m")?,
     };
-    let width = ctx.non_negative(&f("interface_width_m"), t.interface_width_m)?;
+    let region = mean.bounds();
+    let width = match t.interface_width_m {
+        Some(v) => ctx.non_negative(&f("interface_width_m"), v)?,
+        None => {
+            let fraction = non_negative_constant("smoke.interface_width_fraction")?;
+            let Some(ceiling_m) = region.map(|r| r.hi.z).filter(|z| *z > 0.0) else {
+                return Err(ctx.err(
+                    field,
+                    "the layer has no ceiling above the floor z = 0 to scale the default interface \
+                     width by: give interface_width_m",
+                ));
+            };
+            fraction * ceiling_m
+        }
+    };
     if intensity == 0.0 && width == 0.0 {
         return Ok(None);
     }
-    let Some(region) = mean.bounds() else {
+    let Some(region) = region else {
         return Err(ctx.err(field, "this smoke field cannot carry a turbulent structure"));
     };
     let velocity = match t.velocity_m_s {
@@ -1970,6 +1984,17 @@ look_at_m = [1.0, 0.0, 0.0]
             t.spec().length_scale_m,
             crate::constants::known("smoke.turbulence_length_scale_m")
         );
+        // Without an interface width, the constants table's fraction of the 2 m ceiling.
+        let text = GOOD.replacen(
+            "region_max_m = [10.0, 10.0, 2.0]",
+            "region_max_m = [10.0, 10.0, 2.0]\n[smoke.turbulence]\nvelocity_m_s = [0.5, 0.0, 0.0]",
+            1,
+        );
+        let s = load(&text).unwrap();
+        let t = s.world.smoke.structure.as_ref().expect("a structure");
+        let width_m = crate::constants::known("smoke.interface_width_fraction") * 2.0;
+        assert!(width_m > 0.0);
+        assert!((t.spec().interface_std_m - width_m / std::f64::consts::SQRT_2).abs() < 1e-15);
     }
 
     /// Property: each kind of bad input gives an error naming file, line and field.

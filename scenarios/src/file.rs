@@ -350,8 +350,9 @@ pub struct TurbulenceFile {
     /// of the constants table).
     pub length_scale_m: Option<f64>,
     /// Width `w` of the interface's time-mean profile `(1 + erf((z - z_i) / w)) / 2`, m (0: a
-    /// flat interface).
-    pub interface_width_m: f64,
+    /// flat interface; default: `smoke.interface_width_fraction` of the constants table times
+    /// the height of the layer's ceiling, the top of its region, above the floor z = 0).
+    pub interface_width_m: Option<f64>,
     /// Mean velocity advecting the structure, m/s (default: the field's own flow; a two-zone
     /// layer flows from its source at its front speed).
     pub velocity_m_s: Option<[f64; 3]>,

@@ -210,6 +210,30 @@ impl Evidence {
         Check::new(test, ours, holds)
     }
 
+    /// `check` of a metric that reports where a threshold was crossed (e.g. the visibility at
+    /// which a signal first attenuated by 10%), failing where the threshold was never crossed:
+    /// `key` present without a value, or, replicated, without one in any seed. A claim that a
+    /// device fails at some visibility is then not reproduced, not untested. An absent `key`
+    /// stays untested (`check` decides).
+    pub fn crossed(&self, what: &str, key: &str, check: impl FnOnce(&Self) -> Check) -> Check {
+        let inner = check(self);
+        let never = match self.seeds_of(key) {
+            Some((seeds, values)) => {
+                let missing = values.iter().filter(|v| v.is_none()).count();
+                (missing > 0).then(|| format!("{what}: never, in {missing} of {} seeds", seeds.len()))
+            }
+            None => matches!(self.reading(key), Reading::Empty).then(|| format!("{what}: never")),
+        };
+        match never {
+            Some(ours) => Check {
+                ours,
+                holds: Some(false),
+                ..inner
+            },
+            None => inner,
+        }
+    }
+
     /// Holds when `key` is within a factor `factor` of `seed` (either side; replicated: its
     /// whole 95% interval).
     pub fn near_factor(&self, what: &str, key: &str, seed: f64, factor: f64) -> Check {
@@ -543,6 +567,29 @@ mod tests {
         assert_eq!(ev.below("f", "x/f", 3.0).holds, None, "one seed bounds nothing");
         let read = ev.take_read();
         assert!(read.iter().all(|k| k.starts_with("x-seeds/")), "{read:?}");
+    }
+
+    /// Property: a threshold that was never crossed fails a claim that it was crossed near some
+    /// visibility (a single run, or any seed of replicates), while a missing metric stays
+    /// untested and a crossing passes through to the inner check.
+    #[test]
+    fn a_crossing_that_never_happened_fails() {
+        let ev = evidence(&[("a", Some(4.2)), ("e", None)]);
+        let near = |key: &'static str| move |ev: &Evidence| ev.near_factor("v", key, 4.0, 1.25);
+        assert_eq!(ev.crossed("v", "x/a", near("x/a")).holds, Some(true));
+        let never = ev.crossed("v", "x/e", near("x/e"));
+        assert_eq!(never.holds, Some(false));
+        assert_eq!(never.ours, "v: never");
+        assert_eq!(never.test, ev.near_factor("v", "x/e", 4.0, 1.25).test);
+        assert_eq!(ev.crossed("v", "x/z", near("x/z")).holds, None);
+        let ev = replicated(&[
+            ("a", [Some(4.0), Some(4.1), Some(3.9), Some(4.0)]),
+            ("f", [Some(4.0), None, Some(4.1), Some(3.9)]),
+        ]);
+        assert_eq!(ev.crossed("v", "x/a", near("x/a")).holds, Some(true));
+        let some_never = ev.crossed("v", "x/f", near("x/f"));
+        assert_eq!(some_never.holds, Some(false));
+        assert_eq!(some_never.ours, "v: never, in 1 of 4 seeds");
     }
 
     /// Property: each comparison holds exactly on its side of the bound, and is undecided (None)

@@ -41,7 +41,8 @@ impl Verdict {
     /// The rule, as written in every claim's note.
     pub const RULE: &'static str = "reproduced when every check holds, not reproduced when none does, partly \
          otherwise; by construction when the claim's outcome follows from an input taken from the seed (the \
-         checks are still shown); not testable when a metric a check needs is absent";
+         checks are still shown); not testable when a metric a check needs is absent (a threshold that was never crossed is \
+         not absent: a check that it was crossed near some visibility fails)";
 }
 
 /// The verdict of a claim from its checks; `by_construction` when its outcome follows from a

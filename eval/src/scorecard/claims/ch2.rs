@@ -34,21 +34,18 @@ fn flooded(ev: &Evidence, what: &str, id: &str) -> Check {
     }
 }
 
+/// Each device's dense-test attenuation and failure visibilities within a factor of the seed's;
+/// a threshold the device never crossed fails (the seed saw it cross).
 fn thresholds(ev: &Evidence, devices: &[(&str, &str)], attenuation_m: f64, failure_m: f64) -> Vec<Check> {
     let mut checks = Vec::new();
     for (id, label) in devices {
-        checks.push(ev.near_factor(
-            &format!("{label} attenuation visibility"),
-            &small(&format!("{id}.dense.attenuation_visibility_m")),
-            attenuation_m,
-            VISIBILITY_FACTOR,
-        ));
-        checks.push(ev.near_factor(
-            &format!("{label} failure visibility"),
-            &small(&format!("{id}.dense.failure_visibility_m")),
-            failure_m,
-            VISIBILITY_FACTOR,
-        ));
+        for (threshold, seed_m) in [("attenuation", attenuation_m), ("failure", failure_m)] {
+            let what = format!("{label} {threshold} visibility");
+            let key = small(&format!("{id}.dense.{threshold}_visibility_m"));
+            checks.push(ev.crossed(&what, &key, |ev| {
+                ev.near_factor(&what, &key, seed_m, VISIBILITY_FACTOR)
+            }));
+        }
     }
     checks
 }
@@ -171,10 +168,16 @@ pub(super) const CLAIMS: &[Claim] = &[
                fraction changing by 90% or more (the experiment's failure criterion for images)",
         checks: |ev| {
             vec![
-                ev.above(
+                ev.crossed(
                     "Kinect depth dense failure visibility",
                     &small("kinect_depth.dense.failure_visibility_m"),
-                    8.0 / VISIBILITY_FACTOR,
+                    |ev| {
+                        ev.above(
+                            "Kinect depth dense failure visibility",
+                            &small("kinect_depth.dense.failure_visibility_m"),
+                            8.0 / VISIBILITY_FACTOR,
+                        )
+                    },
                 ),
                 flooded(ev, "Kinect depth light-test change %", "kinect_depth"),
             ]
@@ -189,11 +192,17 @@ pub(super) const CLAIMS: &[Claim] = &[
                changing by 90% or more (the experiment's failure criterion for images)",
         checks: |ev| {
             vec![
-                ev.near_factor(
+                ev.crossed(
                     "night vision failure visibility",
                     &small("atn_night_vision.dense.failure_visibility_m"),
-                    4.0,
-                    VISIBILITY_FACTOR,
+                    |ev| {
+                        ev.near_factor(
+                            "night vision failure visibility",
+                            &small("atn_night_vision.dense.failure_visibility_m"),
+                            4.0,
+                            VISIBILITY_FACTOR,
+                        )
+                    },
                 ),
                 flooded(ev, "night vision light-test change %", "atn_night_vision"),
             ]
@@ -317,12 +326,10 @@ pub(super) const CLAIMS: &[Claim] = &[
         by_construction: None,
         rule: "the highest visibility at which a target's range first shortens by 10% within a factor 1.25 of 5 m",
         checks: |ev| {
-            vec![ev.near_factor(
-                "LIDAR onset visibility",
-                &large("lidar.attenuation_onset_visibility_m"),
-                5.0,
-                VISIBILITY_FACTOR,
-            )]
+            let key = large("lidar.attenuation_onset_visibility_m");
+            vec![ev.crossed("LIDAR onset visibility", &key, |ev| {
+                ev.near_factor("LIDAR onset visibility", &key, 5.0, VISIBILITY_FACTOR)
+            })]
         },
     },
     Claim {
