@@ -23,6 +23,7 @@ pub mod render;
 pub mod replicates;
 pub mod report;
 pub mod reproduce;
+pub mod run_record;
 pub mod score_cli;
 pub mod scorecard;
 pub mod sensors_file;

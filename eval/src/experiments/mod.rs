@@ -240,24 +240,8 @@ pub fn all() -> Vec<&'static dyn Experiment> {
 
 /// The experiment, seed and scale a result folder's `run.toml` records.
 pub fn run_meta(dir: &Path) -> Result<(String, u64, Scale), EvalError> {
-    let run = dir.join("run.toml");
-    let text = std::fs::read_to_string(&run).map_err(|e| EvalError::io(&run, e))?;
-    let value: toml::Table = toml::from_str(&text).map_err(|e| EvalError::data(&run, e.message()))?;
-    let experiment = match value.get("experiment") {
-        Some(toml::Value::String(s)) => s.clone(),
-        _ => return Err(EvalError::data(&run, "no experiment")),
-    };
-    let seed = match value.get("seed") {
-        Some(toml::Value::Integer(i)) if *i >= 0 => *i as u64,
-        _ => return Err(EvalError::data(&run, "no seed")),
-    };
-    let scale = match value.get("scale").and_then(|v| v.as_str()) {
-        Some("quick") => Scale::Quick,
-        Some("default") => Scale::Default,
-        Some("full") => Scale::Full,
-        _ => return Err(EvalError::data(&run, "no scale")),
-    };
-    Ok((experiment, seed, scale))
+    let run = crate::run_record::RunRecord::read(dir)?;
+    Ok((run.experiment()?.to_string(), run.seed()?, run.scale()?))
 }
 
 /// The experiment with this id.

@@ -189,12 +189,8 @@ pub fn read_per_seed(dir: &Path) -> Result<Option<PerSeed>, EvalError> {
     if !path.is_file() || !run.is_file() {
         return Ok(None);
     }
-    let text = std::fs::read_to_string(&run).map_err(|e| EvalError::io(&run, e))?;
-    let info: toml::Table = toml::from_str(&text).map_err(|e| EvalError::data(&run, e.message()))?;
-    let (Some("replicates"), Some(of)) = (
-        info.get("experiment").and_then(|v| v.as_str()),
-        info.get("of").and_then(|v| v.as_str()),
-    ) else {
+    let info = crate::run_record::RunRecord::read(dir)?;
+    let (Some("replicates"), Some(of)) = (info.str("experiment"), info.str("of")) else {
         return Ok(None);
     };
     let mut reader = csv::Reader::from_path(&path).map_err(|e| EvalError::format(&path, e))?;

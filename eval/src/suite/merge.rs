@@ -16,19 +16,15 @@ pub fn merge(shards: &[PathBuf], out_dir: &Path) -> Result<PathBuf, EvalError> {
     let mut facts: Vec<LevelFacts> = Vec::new();
     let mut total = None;
     for dir in shards {
-        let run_path = dir.join("run.toml");
-        let text = std::fs::read_to_string(&run_path).map_err(|e| EvalError::io(&run_path, e))?;
-        let run: toml::Table = toml::from_str(&text).map_err(|e| EvalError::data(&run_path, e.message()))?;
+        let record = crate::run_record::RunRecord::read(dir)?;
+        let run_path = record.path().to_path_buf();
+        let run = record.table();
         let suite_path = dir.join("suite.toml");
         let suite_text = std::fs::read_to_string(&suite_path).map_err(|e| EvalError::io(&suite_path, e))?;
-        let shard = run.get("shard").and_then(|v| v.as_str()).unwrap_or_default();
-        let Some((k, n)) = shard
-            .split_once('/')
-            .and_then(|(k, n)| Some((k.parse::<usize>().ok()?, n.parse::<usize>().ok()?)))
-        else {
+        let Some((k, n)) = record.shard() else {
             return Err(EvalError::data(
                 &run_path,
-                format!("shard '{shard}' is not K/N: not a shard"),
+                format!("shard '{}' is not K/N: not a shard", record.text("shard")),
             ));
         };
         if *total.get_or_insert(n) != n {

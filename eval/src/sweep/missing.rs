@@ -3,6 +3,7 @@
 
 use super::plan::{SweepPlan, Workload, seed_dir, shard_dir};
 use crate::EvalError;
+use crate::run_record::RunRecord;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
@@ -158,27 +159,19 @@ pub fn check(dirs: &[PathBuf]) -> Result<MissingReport, EvalError> {
 
 /// The fields of a result's `run.toml` that identify a shard: (name, seed, scale, shard).
 fn run_identity(dir: &Path) -> Result<(String, String, String, String), String> {
-    let path = dir.join("run.toml");
-    let text = match std::fs::read_to_string(&path) {
-        Ok(t) => t,
-        Err(e) if e.kind() == std::io::ErrorKind::NotFound => {
-            return Err("no run.toml: not a finished result".into());
-        }
-        Err(e) => return Err(format!("cannot read run.toml: {e}")),
-    };
-    let value: toml::Table = toml::from_str(&text).map_err(|e| format!("run.toml: {}", e.message()))?;
-    let field = |k: &str| -> String {
-        match value.get(k) {
-            Some(toml::Value::String(s)) => s.clone(),
-            Some(v) => v.to_string(),
-            None => String::new(),
-        }
-    };
-    let name = match field("experiment").as_str() {
-        "suite" => field("suite"),
+    if !dir.join("run.toml").exists() {
+        return Err("no run.toml: not a finished result".into());
+    }
+    let run = RunRecord::read(dir).map_err(|e| match e {
+        EvalError::Io { source, .. } => format!("cannot read run.toml: {source}"),
+        EvalError::Data { message, .. } => format!("run.toml: {message}"),
+        other => other.to_string(),
+    })?;
+    let name = match run.text("experiment").as_str() {
+        "suite" => run.text("suite"),
         other => other.to_string(),
     };
-    Ok((name, field("seed"), field("scale"), field("shard")))
+    Ok((name, run.text("seed"), run.text("scale"), run.text("shard")))
 }
 
 /// The staging folders an unfinished run left in `parent` for a result named `name`.

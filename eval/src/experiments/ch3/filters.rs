@@ -901,17 +901,13 @@ pub fn merge_sweeps(
     let mut meta: Option<(String, String, String)> = None;
     let mut found: BTreeMap<usize, (String, String, Vec<JobResult>)> = BTreeMap::new();
     for dir in dirs {
-        let run = dir.join("run.toml");
-        let text = std::fs::read_to_string(&run).map_err(|e| EvalError::io(&run, e))?;
-        let value: toml::Table = toml::from_str(&text).map_err(|e| EvalError::data(&run, e.message()))?;
-        let field = |k: &str| -> String {
-            match value.get(k) {
-                Some(toml::Value::String(s)) => s.clone(),
-                Some(v) => v.to_string(),
-                None => String::new(),
-            }
-        };
-        let m = (field("experiment"), field("seed"), field("scale"));
+        let record = crate::run_record::RunRecord::read(dir)?;
+        let run = record.path();
+        let m = (
+            record.text("experiment"),
+            record.text("seed"),
+            record.text("scale"),
+        );
         if !m.0.starts_with("ch3-filters-") {
             return Err(EvalError::Usage(format!(
                 "{}: experiment {} is not a ch3 filter sweep",
