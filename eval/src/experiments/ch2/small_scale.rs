@@ -672,19 +672,57 @@ impl Experiment for Ch2SmallScaleExperiment {
     }
 }
 
+/// The index of sensor `id` in [`SENSORS`] (0 if unknown).
+fn k_of(id: &str) -> usize {
+    SENSORS.iter().position(|s| s.id == id).unwrap_or(0)
+}
+
+/// The four small-scale tests a result is written from.
+#[derive(Clone, Copy)]
+struct Tests<'a> {
+    dense: &'a TestRun,
+    light: &'a TestRun,
+    /// The light test with the flame's light removed.
+    no_flame: &'a TestRun,
+    /// The light test with the gas at ambient temperature.
+    cold_gas: &'a TestRun,
+}
+
+impl<'a> Tests<'a> {
+    fn of(run: &'a SmallScaleRun) -> Result<Self, EvalError> {
+        let test = |n: &str| {
+            run.test(n)
+                .ok_or_else(|| EvalError::Usage(format!("ch2-small-scale: test {n} did not run")))
+        };
+        Ok(Self {
+            dense: test("dense")?,
+            light: test("light")?,
+            no_flame: test("light_without_flame")?,
+            cold_gas: test("light_ambient_gas")?,
+        })
+    }
+}
+
+/// Writes the small-scale result: the LIDARs' footprints, the signals, figures 5-13 and 18,
+/// table 3 with its summary rows, and the notes.
 fn write_small_scale(ch2: &Ch2, run: &SmallScaleRun, out: &mut ExperimentOutput) -> Result<(), EvalError> {
     let cfg = &ch2.config.small_scale;
-    let missing = |n: &str| EvalError::Usage(format!("ch2-small-scale: test {n} did not run"));
-    let dense = run.test("dense").ok_or_else(|| missing("dense"))?;
-    let light = run.test("light").ok_or_else(|| missing("light"))?;
-    let no_flame = run
-        .test("light_without_flame")
-        .ok_or_else(|| missing("light_without_flame"))?;
-    let cold_gas = run
-        .test("light_ambient_gas")
-        .ok_or_else(|| missing("light_ambient_gas"))?;
+    let tests = Tests::of(run)?;
+    write_footprints(ch2, out);
+    write_signals(run, out)?;
+    write_signal_figures(tests, out)?;
+    write_figure18(cfg, tests.dense, out)?;
+    let rows = table3_rows(cfg, tests, out);
+    write_sonar_errors(tests.light, out);
+    write_target_contrast(cfg, tests, out);
+    write_test_extremes(tests, out);
+    write_table3(&rows, out)?;
+    out.note(&notes(cfg, tests, &rows));
+    Ok(())
+}
 
-    // The LIDARs' beam footprints.
+/// The LIDARs' beam footprints (summary rows).
+fn write_footprints(ch2: &Ch2, out: &mut ExperimentOutput) {
     for id in ["hokuyo_utm30lx", "ibeo_lux"] {
         if let Some(l) = ch2.dense.rig.lidars.iter().find(|l| l.name == id) {
             let m = &l.model;
@@ -701,8 +739,10 @@ fn write_small_scale(ch2: &Ch2, run: &SmallScaleRun, out: &mut ExperimentOutput)
             );
         }
     }
+}
 
-    // Signals per test (CSV).
+/// `signals_<test>.csv`: every sample of every test.
+fn write_signals(run: &SmallScaleRun, out: &mut ExperimentOutput) -> Result<(), EvalError> {
     for test in &run.tests {
         let mut header: Vec<String> = vec!["t_s".into(), "visibility_m".into(), "gas_temperature_c".into()];
         header.extend(SENSORS.iter().map(|s| s.id.to_string()));
@@ -741,8 +781,12 @@ fn write_small_scale(ch2: &Ch2, run: &SmallScaleRun, out: &mut ExperimentOutput)
         let h: Vec<&str> = header.iter().map(|s| s.as_str()).collect();
         out.write_csv(&format!("signals_{}.csv", test.name), &h, &rows)?;
     }
+    Ok(())
+}
 
-    // Figures 5-13 and 18.
+/// Figures 5-13: visibility and gas temperature, and every sensor's signal in both tests.
+fn write_signal_figures(tests: Tests, out: &ExperimentOutput) -> Result<(), EvalError> {
+    let Tests { dense, light, .. } = tests;
     let series = |test: &TestRun, name: &str, color: usize, f: &dyn Fn(&Sample) -> f64| Series {
         name: name.into(),
         points: test.samples.iter().map(|s| (s.t_s, f(s))).collect(),
@@ -760,7 +804,6 @@ fn write_small_scale(ch2: &Ch2, run: &SmallScaleRun, out: &mut ExperimentOutput)
         x_range: None,
         y_range: None,
     };
-    let k_of = |id: &str| SENSORS.iter().position(|s| s.id == id).unwrap_or(0);
     let mut figures: Vec<(String, Vec<Panel>)> = Vec::new();
     figures.push((
         "figure5_visibility_temperature".into(),
@@ -888,7 +931,11 @@ fn write_small_scale(ch2: &Ch2, run: &SmallScaleRun, out: &mut ExperimentOutput)
         )?;
         write_panels_csv(out, &format!("{name}.csv"), panels)?;
     }
-    // Figure 18: response relative to clear against visibility (dense test).
+    Ok(())
+}
+
+/// Figure 18: response relative to clear against visibility (dense test).
+fn write_figure18(cfg: &Ch2SmallFile, dense: &TestRun, out: &ExperimentOutput) -> Result<(), EvalError> {
     let rel = |k: usize, f: &dyn Fn(&Sample) -> f64| -> Vec<(f64, f64)> {
         let clear = judge(cfg, dense, k).clear;
         dense
@@ -945,8 +992,18 @@ fn write_small_scale(ch2: &Ch2, run: &SmallScaleRun, out: &mut ExperimentOutput)
         (900, 500),
     )?;
     write_panels_csv(out, "figure18_visibility_response.csv", &fig18)?;
+    Ok(())
+}
 
-    // Table 3 and the summary.
+/// Table 3's rows, every sensor judged in the dense and the light test, and their summary
+/// rows.
+fn table3_rows(cfg: &Ch2SmallFile, tests: Tests, out: &mut ExperimentOutput) -> Vec<Vec<String>> {
+    let Tests {
+        dense,
+        light,
+        no_flame,
+        cold_gas,
+    } = tests;
     let mut rows = Vec::new();
     for (k, s) in SENSORS.iter().enumerate() {
         let jd = judge(cfg, dense, k);
@@ -1042,6 +1099,11 @@ fn write_small_scale(ch2: &Ch2, run: &SmallScaleRun, out: &mut ExperimentOutput)
             "largest excess, sample by sample, of the change with the hot gas over the change with the gas at ambient temperature",
         );
     }
+    rows
+}
+
+/// The sonars' largest light-test errors, raw and corrected (summary rows).
+fn write_sonar_errors(light: &TestRun, out: &mut ExperimentOutput) {
     for (j, id) in ["senscomp_6500", "maxbotix_7092"].iter().enumerate() {
         let k = k_of(id);
         let err = |f: &dyn Fn(&Sample) -> f64| {
@@ -1067,6 +1129,11 @@ fn write_small_scale(ch2: &Ch2, run: &SmallScaleRun, out: &mut ExperimentOutput)
             "the same after the correction with the path's mean gas temperature (eq. 3)",
         );
     }
+}
+
+/// The largest changes of the thermal cameras' 100 C target contrast (summary rows).
+fn write_target_contrast(cfg: &Ch2SmallFile, tests: Tests, out: &mut ExperimentOutput) {
+    let Tests { dense, light, .. } = tests;
     for (j, id) in ["flir_sc655", "flir_tau320"].iter().enumerate() {
         let change = |t: &TestRun| {
             let c = clear_mean(cfg, t, |s| s.target_contrast[j]);
@@ -1091,6 +1158,11 @@ fn write_small_scale(ch2: &Ch2, run: &SmallScaleRun, out: &mut ExperimentOutput)
             "the same over the light test",
         );
     }
+}
+
+/// The dense test's lowest visibility and the light test's hottest gas (summary rows).
+fn write_test_extremes(tests: Tests, out: &mut ExperimentOutput) {
+    let Tests { dense, light, .. } = tests;
     let min_vis = dense
         .samples
         .iter()
@@ -1116,6 +1188,10 @@ fn write_small_scale(ch2: &Ch2, run: &SmallScaleRun, out: &mut ExperimentOutput)
         "C",
         "thermocouple 0.15 m below the ceiling; seed: about 250 C; by construction (the light test's temperature history is shaped on figure 5a's 250 C peak)",
     );
+}
+
+/// `table3.csv`.
+fn write_table3(rows: &[Vec<String>], out: &ExperimentOutput) -> Result<(), EvalError> {
     out.write_text_csv(
         "table3.csv",
         &[
@@ -1131,15 +1207,26 @@ fn write_small_scale(ch2: &Ch2, run: &SmallScaleRun, out: &mut ExperimentOutput)
             "dense (seed)",
             "light (seed)",
         ],
-        &rows,
+        rows,
     )?;
+    Ok(())
+}
+
+/// The notes: table 3 beside the seed's, and where ours differs, and why.
+fn notes(cfg: &Ch2SmallFile, tests: Tests, rows: &[Vec<String>]) -> String {
+    let Tests {
+        dense,
+        light,
+        no_flame,
+        ..
+    } = tests;
     let mut notes = String::from(
         "Table 3 computed from the simulated signals (`table3.csv`): each sensor's signal against its clear value \
          (the readings before ignition at 10 s), visibility from the simulated laser extinction system. The \
          effects of gas temperature and flame light are separated by re-running the light test with the gas at \
          ambient temperature and with the flame's light removed.\n\n| sensor | dense (ours) | dense (seed) | light (ours) | light (seed) |\n|---|---|---|---|---|\n",
     );
-    for r in &rows {
+    for r in rows {
         notes.push_str(&format!(
             "| {} | {} | {} | {} | {} |\n",
             r[0], r[4], r[9], r[8], r[10]
@@ -1192,6 +1279,5 @@ fn write_small_scale(ch2: &Ch2, run: &SmallScaleRun, out: &mut ExperimentOutput)
         f(j("atn_night_vision", dense).failure_visibility_m),
         effect(cfg, light, no_flame, k_of("atn_night_vision")),
     ));
-    out.note(&notes);
-    Ok(())
+    notes
 }
