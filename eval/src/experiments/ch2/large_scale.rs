@@ -309,480 +309,555 @@ impl Experiment for Ch2LargeScaleExperiment {
                 .ok_or_else(|| EvalError::Scene(format!("large_scale: no stereo pair {name}")))
         };
         let (ir, visual) = (pair(&l.ir_stereo)?, pair(&l.visual_stereo)?);
-        // Table 2.
-        let mut rows = Vec::new();
-        let mut notes = String::new();
-        for (system, rig, thermal) in [("ir_stereo", ir, true), ("visual_stereo", visual, false)] {
-            for (condition, t) in [("clear", l.clear_time_s), ("dense", l.dense_time_s)] {
-                let (d, left) = stereo_distances(&ch2, rig, t, options.seed, thermal)?;
-                out.write_png8(
-                    &format!("table2_{system}_{condition}_left.png"),
-                    &display8(&left, thermal),
-                )?;
-                for (target, (value, fraction, matched)) in l.stereo_targets.iter().zip(d) {
-                    out.summary.push(
-                        &format!("{system}.{}.{condition}_matched_px", target.name),
-                        Some(matched as f64),
-                        None,
-                        "px",
-                        "pixels of the target's face and outline with a disparity (a distance needs 20)",
-                    );
-                    let metric = format!("{system}.{}.{condition}_m", target.name);
-                    let seed = seed_table2(system, &target.name, condition);
-                    let note = format!(
-                        "median distance of the matched pixels over the target's face and outline; {:.1}% of them matched (no value below {} pixels); actual {:.2} m",
-                        100.0 * fraction,
-                        l.min_valid_pixels,
-                        target.distance_m
-                    );
-                    out.summary.push(&metric, value, seed, "m", &note);
-                    rows.push(vec![
-                        system.to_string(),
-                        target.name.clone(),
-                        condition.to_string(),
-                        format!("{:.2}", target.distance_m),
-                        value
-                            .map(|v| format!("{v:.3}"))
-                            .unwrap_or_else(|| "No value".into()),
-                        format!("{:.3}", fraction),
-                        seed.map(|v| format!("{v:.2}"))
-                            .unwrap_or_else(|| "No value".into()),
-                    ]);
-                    if value.is_some() != seed.is_some() {
-                        notes.push_str(&format!(
-                            "- {metric}: ours {}, the seed's {}.\n",
-                            value
-                                .map(|v| format!("{v:.2} m"))
-                                .unwrap_or_else(|| "no value".into()),
-                            seed.map(|v| format!("{v:.2} m"))
-                                .unwrap_or_else(|| "no value".into())
-                        ));
-                    }
-                }
-            }
-        }
-        // The room light the visual pair sees (sim::lighting), clear and dense.
-        if let sim::camera::CameraKind::Visual(vp) = visual.left.params.kind {
-            let lambda = vp.band.effective_wavelength_um();
-            for (condition, t) in [("clear", l.clear_time_s), ("dense", l.dense_time_s)] {
-                let world = s.world.at(t);
-                if world.luminaires.is_empty() {
-                    break;
-                }
-                let light = sim::lighting::RoomLight::new(
-                    &world,
-                    world.smoke.optics.mass_extinction(lambda),
-                    world.smoke.optics.albedo(lambda),
-                );
-                let floor: Vec<f64> = (0..27)
-                    .map(|k| {
-                        let p = DVec3::new(0.5 + 0.25 * k as f64, 0.0, 0.0);
-                        light.illuminance_lx(&world, p, DVec3::Z)
-                    })
-                    .collect();
-                out.summary.push(
-                    &format!("lighting.floor_illuminance_lx.{condition}"),
-                    Some(floor.iter().sum::<f64>() / floor.len() as f64),
-                    None,
-                    "lx",
-                    &format!(
-                        "mean illuminance on the hallway floor's centreline (x 0.5-7.0 m) at {t} s, the luminaires' direct \
-                         light plus the interreflected; the luminaires' flux was set by the lumen method for 100 lx"
-                    ),
-                );
-                let ir = light.interreflection();
-                out.summary.push(
-                    &format!("lighting.interreflected_lx.{condition}"),
-                    Some(ir.illuminance_lx),
-                    None,
-                    "lx",
-                    &format!(
-                        "Sumpner's integrating-sphere estimate at {t} s: enclosure {:.1} m^2, mean reflectance {:.2}, \
-                         {:.0}% of directions escape, smoke absorption {:.3} 1/m over a {:.2} m mean chord",
-                        ir.area_m2,
-                        ir.mean_reflectance,
-                        100.0 * ir.escape_fraction,
-                        ir.smoke_absorption_per_m,
-                        ir.mean_chord_m
-                    ),
-                );
-            }
-        }
-        out.write_text_csv(
-            "table2.csv",
-            &[
-                "system",
-                "target",
-                "condition",
-                "actual_m",
-                "ours_m",
-                "matched_fraction",
-                "seed_m",
-            ],
-            &rows,
-        )?;
-        // The surfaces' heating (figure of wall temperatures; rises at the dense time).
-        super::wall_heating::write_wall_heating(s, 3.65, &[0.0, 100.0, l.dense_time_s, 600.0], out)?;
-        let axis = DVec3::new(2.0, 0.0, 1.3);
-        for (metric, to, what) in [
-            (
-                "hallway.upper_wall.temperature_rise_k",
-                DVec3::new(2.0, -0.75, 2.2),
-                "the right wall 2.2 m up, 2 m into the hallway (inside the layer)",
-            ),
-            (
-                "hallway.lower_wall.temperature_rise_k",
-                DVec3::new(2.0, -0.75, 0.8),
-                "the right wall 0.8 m up, 2 m into the hallway (below the layer)",
-            ),
-            (
-                "hallway.target1.temperature_rise_k",
-                DVec3::new(3.2, 0.3, 1.85),
-                "the face of target 1 (plywood, inside the layer)",
-            ),
-            (
-                "hallway.target2.temperature_rise_k",
-                DVec3::new(5.1, -0.3, 1.85),
-                "the face of target 2 (plywood, inside the layer)",
-            ),
-        ] {
-            let t = l.dense_time_s;
-            out.summary.push(
-                &format!("{metric}.t{}", t as i64),
-                super::wall_heating::temperature_rise(s, axis, to, 0.0, t),
-                None,
-                "K",
-                &format!(
-                    "surface temperature rise of {what} from 0 to {t:.0} s (1-D conduction under convection and radiation, sim::thermal)"
-                ),
-            );
-        }
-        // Figures 15-17.
+        let (rows, missing_values) = table2_rows(&ch2, ir, visual, options.seed, out)?;
+        write_lighting(s, l, visual, out);
+        write_table2(&rows, out)?;
+        write_heating(s, l, out)?;
         let dt = if options.scale == Scale::Quick {
             l.quick_sample_s
         } else {
             l.sample_s
         };
         let samples = samples(&ch2, l, dt, options.seed)?;
-        let clear: Vec<f64> = (0..l.lidar_targets.len())
-            .map(|k| {
-                let v: Vec<f64> = samples
-                    .iter()
-                    .filter(|s| s.t < l.clear_time_s + 1e-9)
-                    .map(|s| s.lidar[k])
-                    .filter(|x| x.is_finite())
-                    .collect();
-                v.iter().sum::<f64>() / v.len().max(1) as f64
-            })
-            .collect();
-        let mut onset: Option<f64> = None;
-        for (k, target) in l.lidar_targets.iter().enumerate() {
-            let first = samples
-                .iter()
-                .find(|s| !s.lidar[k].is_finite() || s.lidar[k] < 0.9 * clear[k])
-                .map(|s| s.visibility_m);
+        write_lidar_onset(l, &samples, out);
+        write_radar_variation(l, &samples, out);
+        write_min_visibility(&samples, out);
+        write_figures(&ch2, &samples, out)?;
+        out.note(&format!(
+            "Thermal pair: offset alignment, undistortion, {} (default parameters), bi-directional SAD (box {}, cutoff {}) on \
+             intensity; visual pair: undistortion and the same SAD (the seed used the Bumblebee2's own software). Clear \
+             pairs at {} s, dense at {} s (visibility below 1 m). The LIDAR's targets are the beams toward the points of \
+             `lidar_targets` in `ch2.toml` (the seed's targets were 1.25 m and 3.0 m away).\n{}",
+            l.ir_filter, l.sad_box, l.sad_cutoff, l.clear_time_s, l.dense_time_s, missing_values
+        ));
+        let why = why_ours_differs(l, ir, visual, out);
+        out.note(&why);
+        Ok(())
+    }
+}
+
+/// Table 2's rows (and the summary's): both pairs' distances to the targets, clear and
+/// dense, with the left images; and a note line for every value ours has where the seed's
+/// has none or the other way round.
+fn table2_rows(
+    ch2: &Ch2,
+    ir: &sim::StereoRig,
+    visual: &sim::StereoRig,
+    seed: u64,
+    out: &mut ExperimentOutput,
+) -> Result<(Vec<Vec<String>>, String), EvalError> {
+    let l = &ch2.config.large_scale;
+    let mut rows = Vec::new();
+    let mut notes = String::new();
+    for (system, rig, thermal) in [("ir_stereo", ir, true), ("visual_stereo", visual, false)] {
+        for (condition, t) in [("clear", l.clear_time_s), ("dense", l.dense_time_s)] {
+            let (d, left) = stereo_distances(ch2, rig, t, seed, thermal)?;
+            out.write_png8(
+                &format!("table2_{system}_{condition}_left.png"),
+                &display8(&left, thermal),
+            )?;
+            for (target, (value, fraction, matched)) in l.stereo_targets.iter().zip(d) {
+                out.summary.push(
+                    &format!("{system}.{}.{condition}_matched_px", target.name),
+                    Some(matched as f64),
+                    None,
+                    "px",
+                    "pixels of the target's face and outline with a disparity (a distance needs 20)",
+                );
+                let metric = format!("{system}.{}.{condition}_m", target.name);
+                let seed_m = seed_table2(system, &target.name, condition);
+                let note = format!(
+                    "median distance of the matched pixels over the target's face and outline; {:.1}% of them matched (no value below {} pixels); actual {:.2} m",
+                    100.0 * fraction,
+                    l.min_valid_pixels,
+                    target.distance_m
+                );
+                out.summary.push(&metric, value, seed_m, "m", &note);
+                rows.push(vec![
+                    system.to_string(),
+                    target.name.clone(),
+                    condition.to_string(),
+                    format!("{:.2}", target.distance_m),
+                    value
+                        .map(|v| format!("{v:.3}"))
+                        .unwrap_or_else(|| "No value".into()),
+                    format!("{:.3}", fraction),
+                    seed_m
+                        .map(|v| format!("{v:.2}"))
+                        .unwrap_or_else(|| "No value".into()),
+                ]);
+                if value.is_some() != seed_m.is_some() {
+                    notes.push_str(&format!(
+                        "- {metric}: ours {}, the seed's {}.\n",
+                        value
+                            .map(|v| format!("{v:.2} m"))
+                            .unwrap_or_else(|| "no value".into()),
+                        seed_m
+                            .map(|v| format!("{v:.2} m"))
+                            .unwrap_or_else(|| "no value".into())
+                    ));
+                }
+            }
+        }
+    }
+    Ok((rows, notes))
+}
+
+/// The room light the visual pair sees (sim::lighting), clear and dense (summary rows).
+fn write_lighting(
+    s: &scenarios::Scenario,
+    l: &Ch2LargeFile,
+    visual: &sim::StereoRig,
+    out: &mut ExperimentOutput,
+) {
+    if let sim::camera::CameraKind::Visual(vp) = visual.left.params.kind {
+        let lambda = vp.band.effective_wavelength_um();
+        for (condition, t) in [("clear", l.clear_time_s), ("dense", l.dense_time_s)] {
+            let world = s.world.at(t);
+            if world.luminaires.is_empty() {
+                break;
+            }
+            let light = sim::lighting::RoomLight::new(
+                &world,
+                world.smoke.optics.mass_extinction(lambda),
+                world.smoke.optics.albedo(lambda),
+            );
+            let floor: Vec<f64> = (0..27)
+                .map(|k| {
+                    let p = DVec3::new(0.5 + 0.25 * k as f64, 0.0, 0.0);
+                    light.illuminance_lx(&world, p, DVec3::Z)
+                })
+                .collect();
             out.summary.push(
-                &format!("lidar.{}.attenuation_onset_visibility_m", target.name),
-                first,
+                &format!("lighting.floor_illuminance_lx.{condition}"),
+                Some(floor.iter().sum::<f64>() / floor.len() as f64),
                 None,
-                "m",
+                "lx",
                 &format!(
-                    "visibility when the range to this target (clear {:.2} m) first shortens by 10%",
-                    clear[k]
+                    "mean illuminance on the hallway floor's centreline (x 0.5-7.0 m) at {t} s, the luminaires' direct \
+                     light plus the interreflected; the luminaires' flux was set by the lumen method for 100 lx"
                 ),
             );
-            if let Some(v) = first {
-                onset = Some(onset.map_or(v, |o: f64| o.max(v)));
-            }
+            let ir = light.interreflection();
+            out.summary.push(
+                &format!("lighting.interreflected_lx.{condition}"),
+                Some(ir.illuminance_lx),
+                None,
+                "lx",
+                &format!(
+                    "Sumpner's integrating-sphere estimate at {t} s: enclosure {:.1} m^2, mean reflectance {:.2}, \
+                     {:.0}% of directions escape, smoke absorption {:.3} 1/m over a {:.2} m mean chord",
+                    ir.area_m2,
+                    ir.mean_reflectance,
+                    100.0 * ir.escape_fraction,
+                    ir.smoke_absorption_per_m,
+                    ir.mean_chord_m
+                ),
+            );
         }
+    }
+}
+
+/// `table2.csv`.
+fn write_table2(rows: &[Vec<String>], out: &ExperimentOutput) -> Result<(), EvalError> {
+    out.write_text_csv(
+        "table2.csv",
+        &[
+            "system",
+            "target",
+            "condition",
+            "actual_m",
+            "ours_m",
+            "matched_fraction",
+            "seed_m",
+        ],
+        rows,
+    )?;
+    Ok(())
+}
+
+/// The surfaces' heating: the wall temperature figure and the rises of the walls and targets
+/// at the dense time.
+fn write_heating(
+    s: &scenarios::Scenario,
+    l: &Ch2LargeFile,
+    out: &mut ExperimentOutput,
+) -> Result<(), EvalError> {
+    super::wall_heating::write_wall_heating(s, 3.65, &[0.0, 100.0, l.dense_time_s, 600.0], out)?;
+    let axis = DVec3::new(2.0, 0.0, 1.3);
+    for (metric, to, what) in [
+        (
+            "hallway.upper_wall.temperature_rise_k",
+            DVec3::new(2.0, -0.75, 2.2),
+            "the right wall 2.2 m up, 2 m into the hallway (inside the layer)",
+        ),
+        (
+            "hallway.lower_wall.temperature_rise_k",
+            DVec3::new(2.0, -0.75, 0.8),
+            "the right wall 0.8 m up, 2 m into the hallway (below the layer)",
+        ),
+        (
+            "hallway.target1.temperature_rise_k",
+            DVec3::new(3.2, 0.3, 1.85),
+            "the face of target 1 (plywood, inside the layer)",
+        ),
+        (
+            "hallway.target2.temperature_rise_k",
+            DVec3::new(5.1, -0.3, 1.85),
+            "the face of target 2 (plywood, inside the layer)",
+        ),
+    ] {
+        let t = l.dense_time_s;
         out.summary.push(
-            "lidar.attenuation_onset_visibility_m",
-            onset,
-            Some(5.0),
-            "m",
-            "the highest visibility at which a target's range first shortens by 10% (seed: began decreasing at 5 m)",
+            &format!("{metric}.t{}", t as i64),
+            super::wall_heating::temperature_rise(s, axis, to, 0.0, t),
+            None,
+            "K",
+            &format!(
+                "surface temperature rise of {what} from 0 to {t:.0} s (1-D conduction under convection and radiation, sim::thermal)"
+            ),
         );
-        let mut worst: Option<f64> = None;
-        for (k, name) in l.radars.iter().enumerate() {
-            let r: Vec<f64> = samples
+    }
+    Ok(())
+}
+
+/// The visibility at which the LIDAR's range to each target first shortens by 10%, and the
+/// highest of them (summary rows).
+fn write_lidar_onset(l: &Ch2LargeFile, samples: &[Sample], out: &mut ExperimentOutput) {
+    let clear: Vec<f64> = (0..l.lidar_targets.len())
+        .map(|k| {
+            let v: Vec<f64> = samples
                 .iter()
-                .map(|s| s.radar_m[k])
-                .filter(|v| v.is_finite())
+                .filter(|s| s.t < l.clear_time_s + 1e-9)
+                .map(|s| s.lidar[k])
+                .filter(|x| x.is_finite())
                 .collect();
-            if r.is_empty() {
-                out.summary.push(
-                    &format!("radar.{name}.variation_mm"),
-                    None,
-                    None,
-                    "mm",
-                    "no reading",
-                );
-                continue;
-            }
-            let variation = 1000.0
-                * (r.iter().cloned().fold(f64::NEG_INFINITY, f64::max)
-                    - r.iter().cloned().fold(f64::INFINITY, f64::min));
-            let mean = r.iter().sum::<f64>() / r.len() as f64;
+            v.iter().sum::<f64>() / v.len().max(1) as f64
+        })
+        .collect();
+    let mut onset: Option<f64> = None;
+    for (k, target) in l.lidar_targets.iter().enumerate() {
+        let first = samples
+            .iter()
+            .find(|s| !s.lidar[k].is_finite() || s.lidar[k] < 0.9 * clear[k])
+            .map(|s| s.visibility_m);
+        out.summary.push(
+            &format!("lidar.{}.attenuation_onset_visibility_m", target.name),
+            first,
+            None,
+            "m",
+            &format!(
+                "visibility when the range to this target (clear {:.2} m) first shortens by 10%",
+                clear[k]
+            ),
+        );
+        if let Some(v) = first {
+            onset = Some(onset.map_or(v, |o: f64| o.max(v)));
+        }
+    }
+    out.summary.push(
+        "lidar.attenuation_onset_visibility_m",
+        onset,
+        Some(5.0),
+        "m",
+        "the highest visibility at which a target's range first shortens by 10% (seed: began decreasing at 5 m)",
+    );
+}
+
+/// Each radar's range variation over the test, and the larger (summary rows).
+fn write_radar_variation(l: &Ch2LargeFile, samples: &[Sample], out: &mut ExperimentOutput) {
+    let mut worst: Option<f64> = None;
+    for (k, name) in l.radars.iter().enumerate() {
+        let r: Vec<f64> = samples
+            .iter()
+            .map(|s| s.radar_m[k])
+            .filter(|v| v.is_finite())
+            .collect();
+        if r.is_empty() {
             out.summary.push(
                 &format!("radar.{name}.variation_mm"),
-                Some(variation),
+                None,
                 None,
                 "mm",
-                &format!("largest minus smallest range over the test; mean range {mean:.3} m"),
+                "no reading",
             );
-            worst = Some(worst.map_or(variation, |w: f64| w.max(variation)));
+            continue;
         }
+        let variation = 1000.0
+            * (r.iter().cloned().fold(f64::NEG_INFINITY, f64::max)
+                - r.iter().cloned().fold(f64::INFINITY, f64::min));
+        let mean = r.iter().sum::<f64>() / r.len() as f64;
         out.summary.push(
-            "radar.max_variation_mm",
-            worst,
-            Some(5.0),
+            &format!("radar.{name}.variation_mm"),
+            Some(variation),
+            None,
             "mm",
-            "the larger variation (largest minus smallest range) of the two radar targets over the test; seed: under 5 mm",
+            &format!("largest minus smallest range over the test; mean range {mean:.3} m"),
         );
-        let min_vis = samples
-            .iter()
-            .map(|s| s.visibility_m)
-            .fold(f64::INFINITY, f64::min);
-        out.summary.push(
-            "min_visibility_m",
-            Some(min_vis),
-            Some(1.0),
-            "m",
-            "lowest laser visibility; seed: below 1 m (figure 15); by construction (the hallway's visibility history is shaped on figure 15)",
-        );
-        let time = |f: &dyn Fn(&Sample) -> f64| samples.iter().map(|s| (s.t, f(s))).collect::<Vec<_>>();
-        let panels16 = vec![
-            Panel {
-                x_log: false,
-                y_log: false,
-                title: "LIDAR ranges to the targets".into(),
-                x_label: "time (s)".into(),
-                y_label: "range (m)".into(),
-                series: l
-                    .lidar_targets
-                    .iter()
-                    .enumerate()
-                    .map(|(k, t)| Series {
-                        name: t.name.clone(),
-                        points: time(&|s| s.lidar[k]),
-                        color: k,
-                        markers: false,
-                        thin: false,
-                    })
-                    .collect(),
-                x_range: None,
-                y_range: Some((0.0, 3.5)),
-            },
-            Panel {
-                x_log: false,
-                y_log: false,
-                title: "Visibility (laser at 1.1 m)".into(),
-                x_label: "time (s)".into(),
-                y_label: "visibility (m)".into(),
-                series: vec![Series {
-                    name: "visibility".into(),
-                    points: time(&|s| s.visibility_m.min(30.0)),
-                    color: 2,
-                    markers: false,
-                    thin: false,
-                }],
-                x_range: None,
-                y_range: Some((0.0, 30.0)),
-            },
-        ];
-        line_chart(&out.path("figure16_lidar.png"), &panels16, 2, 1, (900, 700))?;
-        write_panels_csv(out, "figure16_lidar.csv", &panels16)?;
-        let panels14 = vec![
-            Panel {
-                x_log: false,
-                y_log: false,
-                title: "(a) ceiling gas temperatures".into(),
-                x_label: "time (s)".into(),
-                y_label: "temperature (C)".into(),
-                series: CEILING_X_M
-                    .iter()
-                    .enumerate()
-                    .map(|(k, x)| Series {
-                        name: format!("{x} m"),
-                        points: time(&|s| s.ceiling_c[k]),
-                        color: k,
-                        markers: false,
-                        thin: false,
-                    })
-                    .collect(),
-                x_range: None,
-                y_range: None,
-            },
-            Panel {
-                x_log: false,
-                y_log: false,
-                title: "(b) 3.6 m into the hallway, by height".into(),
-                x_label: "time (s)".into(),
-                y_label: "temperature (C)".into(),
-                series: PROFILE_Z_M
-                    .iter()
-                    .enumerate()
-                    .map(|(k, z)| Series {
-                        name: format!("z = {z} m"),
-                        points: time(&|s| s.profile_c[k]),
-                        color: k,
-                        markers: false,
-                        thin: false,
-                    })
-                    .collect(),
-                x_range: None,
-                y_range: None,
-            },
-        ];
-        line_chart(
-            &out.path("figure14_gas_temperatures.png"),
-            &panels14,
-            1,
-            2,
-            (1200, 450),
-        )?;
-        write_panels_csv(out, "figure14_gas_temperatures.csv", &panels14)?;
-        let panels15 = vec![Panel {
+        worst = Some(worst.map_or(variation, |w: f64| w.max(variation)));
+    }
+    out.summary.push(
+        "radar.max_variation_mm",
+        worst,
+        Some(5.0),
+        "mm",
+        "the larger variation (largest minus smallest range) of the two radar targets over the test; seed: under 5 mm",
+    );
+}
+
+/// The test's lowest laser visibility (summary row).
+fn write_min_visibility(samples: &[Sample], out: &mut ExperimentOutput) {
+    let min_vis = samples
+        .iter()
+        .map(|s| s.visibility_m)
+        .fold(f64::INFINITY, f64::min);
+    out.summary.push(
+        "min_visibility_m",
+        Some(min_vis),
+        Some(1.0),
+        "m",
+        "lowest laser visibility; seed: below 1 m (figure 15); by construction (the hallway's visibility history is shaped on figure 15)",
+    );
+}
+
+/// Figures 14-17: gas temperatures, visibility, LIDAR ranges and radar ranges over the test.
+fn write_figures(ch2: &Ch2, samples: &[Sample], out: &ExperimentOutput) -> Result<(), EvalError> {
+    let l = &ch2.config.large_scale;
+    let time = |f: &dyn Fn(&Sample) -> f64| samples.iter().map(|s| (s.t, f(s))).collect::<Vec<_>>();
+    let panels16 = vec![
+        Panel {
             x_log: false,
             y_log: false,
-            title: "Visibility (laser extinction, C = 2.3)".into(),
+            title: "LIDAR ranges to the targets".into(),
             x_label: "time (s)".into(),
-            y_label: "visibility (m)".into(),
-            series: ch2
-                .hallway
-                .laser_extinction
+            y_label: "range (m)".into(),
+            series: l
+                .lidar_targets
                 .iter()
                 .enumerate()
-                .map(|(k, x)| Series {
-                    name: x.name.clone(),
-                    points: time(&|s| s.lasers_m[k].min(30.0)),
+                .map(|(k, t)| Series {
+                    name: t.name.clone(),
+                    points: time(&|s| s.lidar[k]),
                     color: k,
                     markers: false,
                     thin: false,
                 })
                 .collect(),
             x_range: None,
+            y_range: Some((0.0, 3.5)),
+        },
+        Panel {
+            x_log: false,
+            y_log: false,
+            title: "Visibility (laser at 1.1 m)".into(),
+            x_label: "time (s)".into(),
+            y_label: "visibility (m)".into(),
+            series: vec![Series {
+                name: "visibility".into(),
+                points: time(&|s| s.visibility_m.min(30.0)),
+                color: 2,
+                markers: false,
+                thin: false,
+            }],
+            x_range: None,
             y_range: Some((0.0, 30.0)),
-        }];
-        line_chart(&out.path("figure15_visibility.png"), &panels15, 1, 1, (900, 450))?;
-        write_panels_csv(out, "figure15_visibility.csv", &panels15)?;
-        let panels17: Vec<Panel> = l
-            .radars
+        },
+    ];
+    line_chart(&out.path("figure16_lidar.png"), &panels16, 2, 1, (900, 700))?;
+    write_panels_csv(out, "figure16_lidar.csv", &panels16)?;
+    let panels14 = vec![
+        Panel {
+            x_log: false,
+            y_log: false,
+            title: "(a) ceiling gas temperatures".into(),
+            x_label: "time (s)".into(),
+            y_label: "temperature (C)".into(),
+            series: CEILING_X_M
+                .iter()
+                .enumerate()
+                .map(|(k, x)| Series {
+                    name: format!("{x} m"),
+                    points: time(&|s| s.ceiling_c[k]),
+                    color: k,
+                    markers: false,
+                    thin: false,
+                })
+                .collect(),
+            x_range: None,
+            y_range: None,
+        },
+        Panel {
+            x_log: false,
+            y_log: false,
+            title: "(b) 3.6 m into the hallway, by height".into(),
+            x_label: "time (s)".into(),
+            y_label: "temperature (C)".into(),
+            series: PROFILE_Z_M
+                .iter()
+                .enumerate()
+                .map(|(k, z)| Series {
+                    name: format!("z = {z} m"),
+                    points: time(&|s| s.profile_c[k]),
+                    color: k,
+                    markers: false,
+                    thin: false,
+                })
+                .collect(),
+            x_range: None,
+            y_range: None,
+        },
+    ];
+    line_chart(
+        &out.path("figure14_gas_temperatures.png"),
+        &panels14,
+        1,
+        2,
+        (1200, 450),
+    )?;
+    write_panels_csv(out, "figure14_gas_temperatures.csv", &panels14)?;
+    let panels15 = vec![Panel {
+        x_log: false,
+        y_log: false,
+        title: "Visibility (laser extinction, C = 2.3)".into(),
+        x_label: "time (s)".into(),
+        y_label: "visibility (m)".into(),
+        series: ch2
+            .hallway
+            .laser_extinction
             .iter()
             .enumerate()
-            .map(|(k, name)| {
-                let pts = time(&|s| s.radar_m[k]);
-                let fin: Vec<f64> = pts.iter().map(|p| p.1).filter(|v| v.is_finite()).collect();
-                let mean = fin.iter().sum::<f64>() / fin.len().max(1) as f64;
-                Panel {
-                    x_log: false,
-                    y_log: false,
-                    title: format!("Radar range, {name}"),
-                    x_label: "time (s)".into(),
-                    y_label: "range (m)".into(),
-                    series: vec![Series {
-                        name: name.clone(),
-                        points: pts,
-                        color: k,
-                        markers: false,
-                        thin: false,
-                    }],
-                    x_range: None,
-                    y_range: Some((mean - 0.05, mean + 0.05)),
-                }
+            .map(|(k, x)| Series {
+                name: x.name.clone(),
+                points: time(&|s| s.lasers_m[k].min(30.0)),
+                color: k,
+                markers: false,
+                thin: false,
             })
-            .collect();
-        line_chart(
-            &out.path("figure17_radar.png"),
-            &panels17,
-            1,
-            panels17.len().max(1),
-            (1200, 420),
-        )?;
-        write_panels_csv(out, "figure17_radar.csv", &panels17)?;
-        out.note(&format!(
-            "Thermal pair: offset alignment, undistortion, {} (default parameters), bi-directional SAD (box {}, cutoff {}) on \
-             intensity; visual pair: undistortion and the same SAD (the seed used the Bumblebee2's own software). Clear \
-             pairs at {} s, dense at {} s (visibility below 1 m). The LIDAR's targets are the beams toward the points of \
-             `lidar_targets` in `ch2.toml` (the seed's targets were 1.25 m and 3.0 m away).\n{}",
-            l.ir_filter, l.sad_box, l.sad_cutoff, l.clear_time_s, l.dense_time_s, notes
-        ));
-        let clear_thermal: Vec<String> = l
-            .stereo_targets
-            .iter()
-            .map(|t| {
-                let px = out
-                    .summary
-                    .ours(&format!("ir_stereo.{}.clear_matched_px", t.name))
-                    .unwrap_or(0.0);
-                let m = out
-                    .summary
-                    .ours(&format!("ir_stereo.{}.clear_m", t.name))
-                    .map_or_else(
-                        || "no value".to_string(),
-                        |v| format!("{} m", crate::summary::format_number(v)),
-                    );
-                format!("{} {px:.0} px, {m} (actual {:.2} m)", t.name, t.distance_m)
-            })
-            .collect();
-        let mut why = format!(
-            "\nWhy ours differs: (1) before the fire our hallway's only thermal structure is its texture (the air's \
-             stratification and the surfaces' correlated temperature and emissivity offsets, `[thermal.texture]`, \
-             tenths of a kelvin), so the clear thermal pair matches few pixels of the targets ({}); where the matches \
-             are few, their median can sit off the target's disparity (a mismatch, not a range); the seed's clear \
-             hallway had enough thermal structure for 3.00 and 4.91 m. Once the layer heats the walls and targets, \
-             ours matches many more (the dense rows), as the seed saw. (2) Our disparities are whole pixels \
-             (appendix B), so distances come in steps:",
-            clear_thermal.join("; ")
-        );
-        for (name, rig) in [("thermal", ir), ("visual", visual)] {
-            for t in &l.stereo_targets {
-                let d = rig.baseline_m * rig.left.camera.fx / t.distance_m;
-                why.push_str(&format!(
-                    " {name} {} at {:.2} m has disparity {d:.2} px, between {:.3} m ({} px) and {:.3} m ({} px);",
-                    t.name,
-                    t.distance_m,
-                    rig.baseline_m * rig.left.camera.fx / d.ceil(),
-                    d.ceil(),
-                    rig.baseline_m * rig.left.camera.fx / d.floor().max(1.0),
-                    d.floor()
-                ));
+            .collect(),
+        x_range: None,
+        y_range: Some((0.0, 30.0)),
+    }];
+    line_chart(&out.path("figure15_visibility.png"), &panels15, 1, 1, (900, 450))?;
+    write_panels_csv(out, "figure15_visibility.csv", &panels15)?;
+    let panels17: Vec<Panel> = l
+        .radars
+        .iter()
+        .enumerate()
+        .map(|(k, name)| {
+            let pts = time(&|s| s.radar_m[k]);
+            let fin: Vec<f64> = pts.iter().map(|p| p.1).filter(|v| v.is_finite()).collect();
+            let mean = fin.iter().sum::<f64>() / fin.len().max(1) as f64;
+            Panel {
+                x_log: false,
+                y_log: false,
+                title: format!("Radar range, {name}"),
+                x_label: "time (s)".into(),
+                y_label: "range (m)".into(),
+                series: vec![Series {
+                    name: name.clone(),
+                    points: pts,
+                    color: k,
+                    markers: false,
+                    thin: false,
+                }],
+                x_range: None,
+                y_range: Some((mean - 0.05, mean + 0.05)),
             }
-        }
-        why.push_str(" the seed's Bumblebee2 software interpolates sub-pixel disparities.");
-        let dense_visual: Vec<String> = l
-            .stereo_targets
-            .iter()
-            .filter_map(|t| {
-                let v = out.summary.ours(&format!("visual_stereo.{}.dense_m", t.name))?;
-                Some(format!(
-                    "{} {} m (actual {:.2} m)",
-                    t.name,
-                    crate::summary::format_number(v),
-                    t.distance_m
-                ))
-            })
-            .collect();
-        if !dense_visual.is_empty() {
+        })
+        .collect();
+    line_chart(
+        &out.path("figure17_radar.png"),
+        &panels17,
+        1,
+        panels17.len().max(1),
+        (1200, 420),
+    )?;
+    write_panels_csv(out, "figure17_radar.csv", &panels17)?;
+    Ok(())
+}
+
+/// The note on why ours differs from the seed: the clear hallway's thermal structure,
+/// whole-pixel disparities, and the visual pair in dense smoke.
+fn why_ours_differs(
+    l: &Ch2LargeFile,
+    ir: &sim::StereoRig,
+    visual: &sim::StereoRig,
+    out: &ExperimentOutput,
+) -> String {
+    let clear_thermal: Vec<String> = l
+        .stereo_targets
+        .iter()
+        .map(|t| {
+            let px = out
+                .summary
+                .ours(&format!("ir_stereo.{}.clear_matched_px", t.name))
+                .unwrap_or(0.0);
+            let m = out
+                .summary
+                .ours(&format!("ir_stereo.{}.clear_m", t.name))
+                .map_or_else(
+                    || "no value".to_string(),
+                    |v| format!("{} m", crate::summary::format_number(v)),
+                );
+            format!("{} {px:.0} px, {m} (actual {:.2} m)", t.name, t.distance_m)
+        })
+        .collect();
+    let mut why = format!(
+        "\nWhy ours differs: (1) before the fire our hallway's only thermal structure is its texture (the air's \
+         stratification and the surfaces' correlated temperature and emissivity offsets, `[thermal.texture]`, \
+         tenths of a kelvin), so the clear thermal pair matches few pixels of the targets ({}); where the matches \
+         are few, their median can sit off the target's disparity (a mismatch, not a range); the seed's clear \
+         hallway had enough thermal structure for 3.00 and 4.91 m. Once the layer heats the walls and targets, \
+         ours matches many more (the dense rows), as the seed saw. (2) Our disparities are whole pixels \
+         (appendix B), so distances come in steps:",
+        clear_thermal.join("; ")
+    );
+    for (name, rig) in [("thermal", ir), ("visual", visual)] {
+        for t in &l.stereo_targets {
+            let d = rig.baseline_m * rig.left.camera.fx / t.distance_m;
             why.push_str(&format!(
-                " (3) In dense smoke the visual pair still matches on a few pixels of the targets ({}): the layer's \
-                 turbulent structure gives its airlight a texture, and the pair ranges that texture in the smoke \
-                 between it and the targets (the seed's visual system gave no value).{}",
-                dense_visual.join(", "),
-                match (
-                    out.summary.ours("lighting.floor_illuminance_lx.clear"),
-                    out.summary.ours("lighting.floor_illuminance_lx.dense"),
-                ) {
-                    (Some(c), Some(d)) => format!(
-                        " The hallway's ceiling luminaires sit in the layer: the floor receives {d:.1} lx in dense smoke \
-                         against {c:.0} lx in clear air, and the light the smoke scatters glows around the luminaires."
-                    ),
-                    _ => String::new(),
-                }
+                " {name} {} at {:.2} m has disparity {d:.2} px, between {:.3} m ({} px) and {:.3} m ({} px);",
+                t.name,
+                t.distance_m,
+                rig.baseline_m * rig.left.camera.fx / d.ceil(),
+                d.ceil(),
+                rig.baseline_m * rig.left.camera.fx / d.floor().max(1.0),
+                d.floor()
             ));
         }
-        why.push('\n');
-        out.note(&why);
-        Ok(())
     }
+    why.push_str(" the seed's Bumblebee2 software interpolates sub-pixel disparities.");
+    let dense_visual: Vec<String> = l
+        .stereo_targets
+        .iter()
+        .filter_map(|t| {
+            let v = out.summary.ours(&format!("visual_stereo.{}.dense_m", t.name))?;
+            Some(format!(
+                "{} {} m (actual {:.2} m)",
+                t.name,
+                crate::summary::format_number(v),
+                t.distance_m
+            ))
+        })
+        .collect();
+    if !dense_visual.is_empty() {
+        why.push_str(&format!(
+            " (3) In dense smoke the visual pair still matches on a few pixels of the targets ({}): the layer's \
+             turbulent structure gives its airlight a texture, and the pair ranges that texture in the smoke \
+             between it and the targets (the seed's visual system gave no value).{}",
+            dense_visual.join(", "),
+            match (
+                out.summary.ours("lighting.floor_illuminance_lx.clear"),
+                out.summary.ours("lighting.floor_illuminance_lx.dense"),
+            ) {
+                (Some(c), Some(d)) => format!(
+                    " The hallway's ceiling luminaires sit in the layer: the floor receives {d:.1} lx in dense smoke \
+                     against {c:.0} lx in clear air, and the light the smoke scatters glows around the luminaires."
+                ),
+                _ => String::new(),
+            }
+        ));
+    }
+    why.push('\n');
+    why
 }
