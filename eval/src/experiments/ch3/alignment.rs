@@ -11,7 +11,8 @@ use glam::DVec3;
 use pipeline::Image;
 use pipeline::alignment::{AlignMethod, AlignOptions, align};
 use pipeline::calibration::undistort_map;
-use scenarios::experiments::Ch3;
+use scenarios::Scenario;
+use scenarios::experiments::{AlignmentSceneFile, Ch3};
 use sim::camera::{CameraImage, StereoRenderer};
 
 /// The `ch3-alignment` experiment.
@@ -72,329 +73,409 @@ impl Experiment for Ch3AlignmentExperiment {
         let mut ch3 = Ch3::from_toml(&text, &file)?;
         ch3.set_seed(options.seed);
         let mut rows = Vec::new();
-        let mut notes = String::from(
-            "Average absolute intensity difference (14-bit counts) between a feature's window in the left image and in \
-             the aligned right image, both undistorted, the windows centred on the feature's projection in each camera \
-             (the A35 pair's right camera reads 170 counts higher on an isothermal scene at the room's temperature, the \
-             seed's own measurement of its cameras: the isothermal scene's original differences repeat it by \
-             construction; the gains are equal, no camera-to-camera gain spread being found published; NETD noise and \
-             fixed-pattern noise included). Pixels within 6% of saturation are ignored by both methods (section 3.4.1).\n\n",
-        );
         for (k, (scene, scenario)) in ch3.config.alignment.iter().zip(&ch3.alignment).enumerate() {
-            let Some(pair) = scenario.rig.stereo.iter().find(|p| p.name == scene.stereo) else {
-                return Err(EvalError::Scene(format!(
-                    "alignment[{k}]: no stereo pair {}",
-                    scene.stereo
-                )));
-            };
-            let renderer = StereoRenderer::new(
-                &scenario.world.geometry,
-                pair,
-                sim::rng::stream_seed(options.seed, k as u64, &scene.scene),
-            );
-            let frame = renderer.render(&scenario.world.at(0.0), 1, true);
-            let (CameraImage::Lwir(l), CameraImage::Lwir(r)) = (&frame.left, &frame.right) else {
-                return Err(EvalError::Scene(format!(
-                    "alignment[{k}]: stereo pair {} is not LWIR",
-                    scene.stereo
-                )));
-            };
-            let left = undistort_map(&pair.left.camera_model()).apply(&l.values(), 0.0);
-            let right = undistort_map(&pair.right.camera_model()).apply(&r.values(), 0.0);
-            let project = |m: &sim::CameraMount, p: [f64; 3]| {
-                m.camera.project(
-                    m.world_from_camera
-                        .inverse()
-                        .transform_point(DVec3::from(p))
-                        .to_array(),
-                )
-            };
-            let mut hist_panels = Vec::new();
-            let mut line_panels = Vec::new();
-            let (lo, hi) = left
-                .as_slice()
-                .iter()
-                .chain(right.as_slice())
-                .fold((f32::INFINITY, f32::NEG_INFINITY), |(a, b), &x| {
-                    (a.min(x), b.max(x))
-                });
-            // Each feature's point: given, or found on a flame's axis (the lowest window of
-            // the left image with at most one saturated pixel).
-            let opts = AlignOptions::default();
-            let saturated = opts.saturation - opts.saturation_margin * opts.full_scale;
-            let mut points = Vec::with_capacity(scene.features.len());
-            for f in &scene.features {
-                let point = match (&f.point_m, &f.on_flame) {
-                    (Some(p), _) => *p,
-                    (None, Some(name)) => {
-                        let Some(flame) = scenario.world.flames.iter().find(|fl| &fl.spec().name == name)
-                        else {
-                            return Err(EvalError::Scene(format!("{}: no flame {name}", scene.scene)));
-                        };
-                        let (base, _, height) = flame.bounds();
-                        let steps = (height / 0.01).ceil() as usize;
-                        let at = |k: usize| (base + DVec3::Z * (k as f64 * 0.01)).to_array();
-                        (0..=steps)
-                            .map(at)
-                            .find(|p| {
-                                project(&pair.left, *p)
-                                    .and_then(|pl| window(&left, pl, f.size))
-                                    .is_some_and(|w| w.iter().filter(|x| **x >= saturated).count() <= 1)
-                            })
-                            .unwrap_or_else(|| at(steps))
-                    }
-                    (None, None) => {
-                        return Err(EvalError::Scene(format!(
-                            "{}: feature {} has no point",
-                            scene.scene, f.name
-                        )));
-                    }
-                };
-                points.push(point);
-            }
-            for (method_name, method) in METHODS {
-                let aligned = align(&left, &right, method, &AlignOptions::default())?;
-                for (f, point) in scene.features.iter().zip(&points) {
-                    let (Some(pl), Some(pr)) = (project(&pair.left, *point), project(&pair.right, *point))
-                    else {
-                        return Err(EvalError::Scene(format!(
-                            "{}: feature {} is behind a camera",
-                            scene.scene, f.name
-                        )));
-                    };
-                    let (Some(a), Some(b)) = (window(&left, pl, f.size), window(&aligned.right, pr, f.size))
-                    else {
-                        return Err(EvalError::Scene(format!(
-                            "{}: feature {} is out of view",
-                            scene.scene, f.name
-                        )));
-                    };
-                    let diff = a
-                        .iter()
-                        .zip(&b)
-                        .map(|(x, y)| f64::from((x - y).abs()))
-                        .sum::<f64>()
-                        / a.len() as f64;
-                    let seed = seed_table4(&scene.scene, &f.name);
-                    let j = METHODS.iter().position(|m| m.0 == method_name).unwrap_or(0);
-                    out.summary.push(
-                        &format!("{}.{}.{method_name}", scene.scene, f.name),
-                        Some(diff),
-                        seed.map(|s| s[j]),
-                        "counts",
-                        &format!(
-                            "average absolute difference over the {0}x{0} feature windows; gain {1:.4}, offset {2:.1}{3}",
-                            f.size,
-                            aligned.gain,
-                            aligned.offset,
-                            if scene.scene == "isothermal" && method_name == "original" {
-                                "; by construction (the pair's offset is calibrated on this row of table 4)"
-                            } else {
-                                ""
-                            }
-                        ),
-                    );
-                    rows.push(vec![
-                        scene.scene.clone(),
-                        f.name.clone(),
-                        format!("{0}x{0}", f.size),
-                        method_name.to_string(),
-                        format!("{diff:.1}"),
-                        seed.map(|s| format!("{:.1}", s[j])).unwrap_or_default(),
-                    ]);
-                }
-                // Histograms (64 bins over the pair's range) and epipolar lines (rows 50, 150).
-                let bins = 64usize;
-                let hist = |img: &Image<f32>| -> Vec<(f64, f64)> {
-                    let mut h = vec![0usize; bins];
-                    for &x in img.as_slice() {
-                        let b = (((x - lo) / (hi - lo).max(1e-6)) * bins as f32) as usize;
-                        h[b.min(bins - 1)] += 1;
-                    }
-                    h.iter()
-                        .enumerate()
-                        .map(|(i, &c)| {
-                            (
-                                f64::from(lo) + (i as f64 + 0.5) * f64::from(hi - lo) / bins as f64,
-                                c as f64,
-                            )
-                        })
-                        .collect()
-                };
-                hist_panels.push(Panel {
-                    x_log: false,
-                    // The seed's figure 27 (fire) uses a log count axis to show the hot tail.
-                    y_log: scene.scene == "fire",
-                    title: format!("{}: {method_name}", scene.scene),
-                    x_label: "intensity (counts)".into(),
-                    y_label: "pixels".into(),
-                    series: vec![
-                        Series {
-                            name: "left".into(),
-                            points: hist(&left),
-                            color: 0,
-                            markers: false,
-                            thin: false,
-                        },
-                        Series {
-                            name: "right".into(),
-                            points: hist(&aligned.right),
-                            color: 1,
-                            markers: false,
-                            thin: false,
-                        },
-                    ],
-                    x_range: None,
-                    y_range: None,
-                });
-                for row in [50usize, 150] {
-                    let line = |img: &Image<f32>| -> Vec<(f64, f64)> {
-                        (0..img.width())
-                            .map(|v| (v as f64, f64::from(img.get(row.min(img.height() - 1), v))))
-                            .collect()
-                    };
-                    line_panels.push(Panel {
-                        x_log: false,
-                        y_log: false,
-                        title: format!("{}: {method_name}, row {row}", scene.scene),
-                        x_label: "column".into(),
-                        y_label: "intensity (counts)".into(),
-                        series: vec![
-                            Series {
-                                name: "left".into(),
-                                points: line(&left),
-                                color: 0,
-                                markers: false,
-                                thin: true,
-                            },
-                            Series {
-                                name: "right".into(),
-                                points: line(&aligned.right),
-                                color: 1,
-                                markers: false,
-                                thin: true,
-                            },
-                        ],
-                        x_range: None,
-                        y_range: None,
-                    });
-                }
-            }
-            // Flickering flames and unsynchronised cameras: the same pair with the right camera
-            // exposed half a frame and one frame (60 Hz) after the left, as free-running
-            // cameras are (the seed's pair was recorded at 10 Hz; its synchronisation is not
-            // stated).
-            if !scenario.world.flames.is_empty() {
-                for delay_ms in [8.3, 16.7] {
-                    let frame = renderer.render_pair(
-                        &scenario.world.at(0.0),
-                        &scenario.world.at(delay_ms / 1000.0),
-                        1,
-                        true,
-                    );
-                    let (CameraImage::Lwir(l), CameraImage::Lwir(r)) = (&frame.left, &frame.right) else {
-                        continue;
-                    };
-                    let left = undistort_map(&pair.left.camera_model()).apply(&l.values(), 0.0);
-                    let right = undistort_map(&pair.right.camera_model()).apply(&r.values(), 0.0);
-                    for (method_name, method) in METHODS {
-                        let aligned = align(&left, &right, method, &AlignOptions::default())?;
-                        for (f, point) in scene.features.iter().zip(&points) {
-                            let (Some(pl), Some(pr)) =
-                                (project(&pair.left, *point), project(&pair.right, *point))
-                            else {
-                                continue;
-                            };
-                            let diff = window(&left, pl, f.size)
-                                .zip(window(&aligned.right, pr, f.size))
-                                .map(|(a, b)| {
-                                    a.iter()
-                                        .zip(&b)
-                                        .map(|(x, y)| f64::from((x - y).abs()))
-                                        .sum::<f64>()
-                                        / a.len() as f64
-                                });
-                            out.summary.push(
-                                &format!("{}.{}.{method_name}.right_delay_{:.0}ms", scene.scene, f.name, delay_ms.round()),
-                                diff,
-                                None,
-                                "counts",
-                                &format!(
-                                    "as {}.{}.{method_name}, the right camera exposed {delay_ms} ms after the left (unsynchronised 60 Hz cameras; the flames flicker at {:.1} Hz)",
-                                    scene.scene,
-                                    f.name,
-                                    scenario.world.flames[0].frequency_hz()
-                                ),
-                            );
-                        }
-                    }
-                }
-            }
-            let n = 25 + k;
-            let name = format!("figure{n}_histograms_{}", scene.scene);
-            line_chart(&out.path(&format!("{name}.png")), &hist_panels, 1, 3, (1500, 420))?;
-            write_panels_csv(out, &format!("{name}.csv"), &hist_panels)?;
-            let name = format!("figure{}_epipolar_{}", 28 + k, scene.scene);
-            line_chart(
-                &out.path(&format!("{name}.png")),
-                &line_panels,
-                3,
-                2,
-                (1200, 1000),
-            )?;
-            write_panels_csv(out, &format!("{name}.csv"), &line_panels)?;
+            rows.extend(align_scene(k, scene, scenario, options.seed, out)?);
         }
-        out.write_text_csv(
-            "table4.csv",
-            &[
-                "scene",
-                "feature",
-                "feature_size",
-                "method",
-                "avg_abs_difference_counts",
-                "seed_counts",
-            ],
-            &rows,
-        )?;
-        notes.push_str("| scene | feature | method | ours | seed |\n|---|---|---|---:|---:|\n");
-        for r in &rows {
-            notes.push_str(&format!(
-                "| {} | {} | {} | {} | {} |\n",
-                r[0], r[1], r[3], r[4], r[5]
-            ));
-        }
-        let get = |scene: &str, feature: &str, method: &str| {
-            rows.iter()
-                .find(|r| r[0] == scene && r[1] == feature && r[3] == method)
-                .and_then(|r| r[4].parse::<f64>().ok())
-                .unwrap_or(f64::NAN)
-        };
-        let (fo, ff) = (get("fire", "fire", "original"), get("fire", "fire", "offset"));
-        notes.push_str(&format!(
-            "\n- The fire feature: original {fo:.1}, offset {ff:.1}, linear {:.1} counts (seed: 545.0, 654.0, 512.5; \
-             neither method helps, the offset worsens it; scorecard `ch3.fire_feature_not_fixed`). Our fire is a volumetric flame (`sim::flames`: \
-             Heskestad height, McCaffrey temperatures, puffing at 1.5/sqrt(D) Hz, turbulent fluctuations); the two \
-             cameras see it along different chords, so its radiance differs between the views even when they expose \
-             together. With free-running cameras the right one exposes later and the flame has moved: original \
-             {:.1} and {:.1} counts with the right camera 8.3 and 16.7 ms late (the `right_delay` rows), which no \
-             global alignment can remove.\n",
-            get("fire", "fire", "linear"),
-            out.summary.ours("fire.fire.original.right_delay_8ms").unwrap_or(f64::NAN),
-            out.summary.ours("fire.fire.original.right_delay_17ms").unwrap_or(f64::NAN),
-        ));
-        notes.push_str(
-            "- Whether both methods reduce every other feature's difference (seed: they do) is scorecard claim \
-             `ch3.alignment_both_better_than_none`, by construction here: the pair's calibrated offset is what they remove.\n\
-             - Whether the linear fit beats the offset on both pipe features of the thermally diverse scene (seed: it \
-             does, because the right camera's gain differs) is `ch3.linear_better_when_diverse`; our cameras' gains are \
-             equal (no camera-to-camera gain spread found published), so the linear fit has no gain difference to \
-             correct, and its slope follows the scene's noise and structure instead.\n\
-             - Our differences are set by the simulated cameras' 170-count offset difference (calibration: table 4's \
-             isothermal originals, so those rows hold by construction), their noise and the scene's own structure \
-             seen from two viewpoints; the seed's by its two A35s, so the sizes differ while the ordering is the \
-             physics of eq. 4-8.\n",
-        );
+        write_table4(&rows, out)?;
+        let notes = notes(&rows, out);
         out.note(&notes);
         Ok(())
     }
+}
+
+/// A world point's projection into camera `m`, pixels.
+fn project(m: &sim::CameraMount, point_in_world: [f64; 3]) -> Option<(f64, f64)> {
+    m.camera.project(
+        m.world_from_camera
+            .inverse()
+            .transform_point(DVec3::from(point_in_world))
+            .to_array(),
+    )
+}
+
+/// The mean absolute difference of two feature windows, counts.
+fn mean_abs_difference(a: &[f32], b: &[f32]) -> f64 {
+    a.iter()
+        .zip(b)
+        .map(|(x, y)| f64::from((x - y).abs()))
+        .sum::<f64>()
+        / a.len() as f64
+}
+
+/// The pair's LWIR frame (both cameras exposed at `world_left` and `world_right`), undistorted;
+/// `None` when the pair is not LWIR.
+fn undistorted_pair(
+    renderer: &StereoRenderer,
+    pair: &sim::StereoRig,
+    world_left: &sim::WorldAt,
+    world_right: &sim::WorldAt,
+) -> Option<(Image<f32>, Image<f32>)> {
+    let frame = renderer.render_pair(world_left, world_right, 1, true);
+    let (CameraImage::Lwir(l), CameraImage::Lwir(r)) = (&frame.left, &frame.right) else {
+        return None;
+    };
+    Some((
+        undistort_map(&pair.left.camera_model()).apply(&l.values(), 0.0),
+        undistort_map(&pair.right.camera_model()).apply(&r.values(), 0.0),
+    ))
+}
+
+/// One scene of table 4: its pair rendered and undistorted, every feature's difference after
+/// each method (rows of table 4, and the summary's), the unsynchronised exposures of a scene
+/// with flames, and its histogram (figures 25-27) and epipolar line (28-30) figures.
+fn align_scene(
+    k: usize,
+    scene: &AlignmentSceneFile,
+    scenario: &Scenario,
+    seed: u64,
+    out: &mut ExperimentOutput,
+) -> Result<Vec<Vec<String>>, EvalError> {
+    let Some(pair) = scenario.rig.stereo.iter().find(|p| p.name == scene.stereo) else {
+        return Err(EvalError::Scene(format!(
+            "alignment[{k}]: no stereo pair {}",
+            scene.stereo
+        )));
+    };
+    let renderer = StereoRenderer::new(
+        &scenario.world.geometry,
+        pair,
+        sim::rng::stream_seed(seed, k as u64, &scene.scene),
+    );
+    let world = scenario.world.at(0.0);
+    let Some((left, right)) = undistorted_pair(&renderer, pair, &world, &world) else {
+        return Err(EvalError::Scene(format!(
+            "alignment[{k}]: stereo pair {} is not LWIR",
+            scene.stereo
+        )));
+    };
+    let points = feature_points(scene, scenario, pair, &left)?;
+    let range = left
+        .as_slice()
+        .iter()
+        .chain(right.as_slice())
+        .fold((f32::INFINITY, f32::NEG_INFINITY), |(a, b), &x| {
+            (a.min(x), b.max(x))
+        });
+    let mut rows = Vec::new();
+    let mut hist_panels = Vec::new();
+    let mut line_panels = Vec::new();
+    for (j, (method_name, method)) in METHODS.into_iter().enumerate() {
+        let aligned = align(&left, &right, method, &AlignOptions::default())?;
+        for (f, point) in scene.features.iter().zip(&points) {
+            let (Some(pl), Some(pr)) = (project(&pair.left, *point), project(&pair.right, *point)) else {
+                return Err(EvalError::Scene(format!(
+                    "{}: feature {} is behind a camera",
+                    scene.scene, f.name
+                )));
+            };
+            let (Some(a), Some(b)) = (window(&left, pl, f.size), window(&aligned.right, pr, f.size)) else {
+                return Err(EvalError::Scene(format!(
+                    "{}: feature {} is out of view",
+                    scene.scene, f.name
+                )));
+            };
+            let diff = mean_abs_difference(&a, &b);
+            let seed = seed_table4(&scene.scene, &f.name);
+            out.summary.push(
+                &format!("{}.{}.{method_name}", scene.scene, f.name),
+                Some(diff),
+                seed.map(|s| s[j]),
+                "counts",
+                &format!(
+                    "average absolute difference over the {0}x{0} feature windows; gain {1:.4}, offset {2:.1}{3}",
+                    f.size,
+                    aligned.gain,
+                    aligned.offset,
+                    if scene.scene == "isothermal" && method_name == "original" {
+                        "; by construction (the pair's offset is calibrated on this row of table 4)"
+                    } else {
+                        ""
+                    }
+                ),
+            );
+            rows.push(vec![
+                scene.scene.clone(),
+                f.name.clone(),
+                format!("{0}x{0}", f.size),
+                method_name.to_string(),
+                format!("{diff:.1}"),
+                seed.map(|s| format!("{:.1}", s[j])).unwrap_or_default(),
+            ]);
+        }
+        hist_panels.push(histogram_panel(
+            &scene.scene,
+            method_name,
+            &left,
+            &aligned.right,
+            range,
+        ));
+        line_panels.extend(epipolar_panels(&scene.scene, method_name, &left, &aligned.right));
+    }
+    if !scenario.world.flames.is_empty() {
+        write_delayed_exposures(scene, scenario, pair, &renderer, &points, out)?;
+    }
+    let name = format!("figure{}_histograms_{}", 25 + k, scene.scene);
+    line_chart(&out.path(&format!("{name}.png")), &hist_panels, 1, 3, (1500, 420))?;
+    write_panels_csv(out, &format!("{name}.csv"), &hist_panels)?;
+    let name = format!("figure{}_epipolar_{}", 28 + k, scene.scene);
+    line_chart(
+        &out.path(&format!("{name}.png")),
+        &line_panels,
+        3,
+        2,
+        (1200, 1000),
+    )?;
+    write_panels_csv(out, &format!("{name}.csv"), &line_panels)?;
+    Ok(rows)
+}
+
+/// Each feature's point: given, or found on a flame's axis (the lowest window of the left
+/// image with at most one saturated pixel).
+fn feature_points(
+    scene: &AlignmentSceneFile,
+    scenario: &Scenario,
+    pair: &sim::StereoRig,
+    left: &Image<f32>,
+) -> Result<Vec<[f64; 3]>, EvalError> {
+    let opts = AlignOptions::default();
+    let saturated = opts.saturation - opts.saturation_margin * opts.full_scale;
+    let mut points = Vec::with_capacity(scene.features.len());
+    for f in &scene.features {
+        let point = match (&f.point_m, &f.on_flame) {
+            (Some(p), _) => *p,
+            (None, Some(name)) => {
+                let Some(flame) = scenario.world.flames.iter().find(|fl| &fl.spec().name == name) else {
+                    return Err(EvalError::Scene(format!("{}: no flame {name}", scene.scene)));
+                };
+                let (base, _, height) = flame.bounds();
+                let steps = (height / 0.01).ceil() as usize;
+                let at = |k: usize| (base + DVec3::Z * (k as f64 * 0.01)).to_array();
+                (0..=steps)
+                    .map(at)
+                    .find(|p| {
+                        project(&pair.left, *p)
+                            .and_then(|pl| window(left, pl, f.size))
+                            .is_some_and(|w| w.iter().filter(|x| **x >= saturated).count() <= 1)
+                    })
+                    .unwrap_or_else(|| at(steps))
+            }
+            (None, None) => {
+                return Err(EvalError::Scene(format!(
+                    "{}: feature {} has no point",
+                    scene.scene, f.name
+                )));
+            }
+        };
+        points.push(point);
+    }
+    Ok(points)
+}
+
+/// One panel of figures 25-27: the left and the aligned right image's histograms, 64 bins over
+/// the pair's range `(lo, hi)`.
+fn histogram_panel(
+    scene: &str,
+    method_name: &str,
+    left: &Image<f32>,
+    right: &Image<f32>,
+    (lo, hi): (f32, f32),
+) -> Panel {
+    let bins = 64usize;
+    let hist = |img: &Image<f32>| -> Vec<(f64, f64)> {
+        let mut h = vec![0usize; bins];
+        for &x in img.as_slice() {
+            let b = (((x - lo) / (hi - lo).max(1e-6)) * bins as f32) as usize;
+            h[b.min(bins - 1)] += 1;
+        }
+        h.iter()
+            .enumerate()
+            .map(|(i, &c)| {
+                (
+                    f64::from(lo) + (i as f64 + 0.5) * f64::from(hi - lo) / bins as f64,
+                    c as f64,
+                )
+            })
+            .collect()
+    };
+    Panel {
+        x_log: false,
+        // The seed's figure 27 (fire) uses a log count axis to show the hot tail.
+        y_log: scene == "fire",
+        title: format!("{scene}: {method_name}"),
+        x_label: "intensity (counts)".into(),
+        y_label: "pixels".into(),
+        series: vec![
+            Series {
+                name: "left".into(),
+                points: hist(left),
+                color: 0,
+                markers: false,
+                thin: false,
+            },
+            Series {
+                name: "right".into(),
+                points: hist(right),
+                color: 1,
+                markers: false,
+                thin: false,
+            },
+        ],
+        x_range: None,
+        y_range: None,
+    }
+}
+
+/// The panels of figures 28-30: the left and the aligned right image along rows 50 and 150.
+fn epipolar_panels(scene: &str, method_name: &str, left: &Image<f32>, right: &Image<f32>) -> Vec<Panel> {
+    [50usize, 150]
+        .into_iter()
+        .map(|row| {
+            let line = |img: &Image<f32>| -> Vec<(f64, f64)> {
+                (0..img.width())
+                    .map(|v| (v as f64, f64::from(img.get(row.min(img.height() - 1), v))))
+                    .collect()
+            };
+            Panel {
+                x_log: false,
+                y_log: false,
+                title: format!("{scene}: {method_name}, row {row}"),
+                x_label: "column".into(),
+                y_label: "intensity (counts)".into(),
+                series: vec![
+                    Series {
+                        name: "left".into(),
+                        points: line(left),
+                        color: 0,
+                        markers: false,
+                        thin: true,
+                    },
+                    Series {
+                        name: "right".into(),
+                        points: line(right),
+                        color: 1,
+                        markers: false,
+                        thin: true,
+                    },
+                ],
+                x_range: None,
+                y_range: None,
+            }
+        })
+        .collect()
+}
+
+/// Flickering flames and unsynchronised cameras: the same pair with the right camera exposed
+/// half a frame and one frame (60 Hz) after the left, as free-running cameras are (the seed's
+/// pair was recorded at 10 Hz; its synchronisation is not stated); summary rows
+/// `<scene>.<feature>.<method>.right_delay_<ms>ms`.
+fn write_delayed_exposures(
+    scene: &AlignmentSceneFile,
+    scenario: &Scenario,
+    pair: &sim::StereoRig,
+    renderer: &StereoRenderer,
+    points: &[[f64; 3]],
+    out: &mut ExperimentOutput,
+) -> Result<(), EvalError> {
+    for delay_ms in [8.3, 16.7] {
+        let Some((left, right)) = undistorted_pair(
+            renderer,
+            pair,
+            &scenario.world.at(0.0),
+            &scenario.world.at(delay_ms / 1000.0),
+        ) else {
+            continue;
+        };
+        for (method_name, method) in METHODS {
+            let aligned = align(&left, &right, method, &AlignOptions::default())?;
+            for (f, point) in scene.features.iter().zip(points) {
+                let (Some(pl), Some(pr)) = (project(&pair.left, *point), project(&pair.right, *point)) else {
+                    continue;
+                };
+                let diff = window(&left, pl, f.size)
+                    .zip(window(&aligned.right, pr, f.size))
+                    .map(|(a, b)| mean_abs_difference(&a, &b));
+                out.summary.push(
+                    &format!("{}.{}.{method_name}.right_delay_{:.0}ms", scene.scene, f.name, delay_ms.round()),
+                    diff,
+                    None,
+                    "counts",
+                    &format!(
+                        "as {}.{}.{method_name}, the right camera exposed {delay_ms} ms after the left (unsynchronised 60 Hz cameras; the flames flicker at {:.1} Hz)",
+                        scene.scene,
+                        f.name,
+                        scenario.world.flames[0].frequency_hz()
+                    ),
+                );
+            }
+        }
+    }
+    Ok(())
+}
+
+/// `table4.csv`.
+fn write_table4(rows: &[Vec<String>], out: &ExperimentOutput) -> Result<(), EvalError> {
+    out.write_text_csv(
+        "table4.csv",
+        &[
+            "scene",
+            "feature",
+            "feature_size",
+            "method",
+            "avg_abs_difference_counts",
+            "seed_counts",
+        ],
+        rows,
+    )
+}
+
+/// The notes: table 4 beside the seed's, the fire feature, and what the scorecard's claims on
+/// alignment test.
+fn notes(rows: &[Vec<String>], out: &ExperimentOutput) -> String {
+    let mut notes = String::from(
+        "Average absolute intensity difference (14-bit counts) between a feature's window in the left image and in \
+         the aligned right image, both undistorted, the windows centred on the feature's projection in each camera \
+         (the A35 pair's right camera reads 170 counts higher on an isothermal scene at the room's temperature, the \
+         seed's own measurement of its cameras: the isothermal scene's original differences repeat it by \
+         construction; the gains are equal, no camera-to-camera gain spread being found published; NETD noise and \
+         fixed-pattern noise included). Pixels within 6% of saturation are ignored by both methods (section 3.4.1).\n\n",
+    );
+    notes.push_str("| scene | feature | method | ours | seed |\n|---|---|---|---:|---:|\n");
+    for r in rows {
+        notes.push_str(&format!(
+            "| {} | {} | {} | {} | {} |\n",
+            r[0], r[1], r[3], r[4], r[5]
+        ));
+    }
+    let get = |scene: &str, feature: &str, method: &str| {
+        rows.iter()
+            .find(|r| r[0] == scene && r[1] == feature && r[3] == method)
+            .and_then(|r| r[4].parse::<f64>().ok())
+            .unwrap_or(f64::NAN)
+    };
+    let (fo, ff) = (get("fire", "fire", "original"), get("fire", "fire", "offset"));
+    notes.push_str(&format!(
+        "\n- The fire feature: original {fo:.1}, offset {ff:.1}, linear {:.1} counts (seed: 545.0, 654.0, 512.5; \
+         neither method helps, the offset worsens it; scorecard `ch3.fire_feature_not_fixed`). Our fire is a volumetric flame (`sim::flames`: \
+         Heskestad height, McCaffrey temperatures, puffing at 1.5/sqrt(D) Hz, turbulent fluctuations); the two \
+         cameras see it along different chords, so its radiance differs between the views even when they expose \
+         together. With free-running cameras the right one exposes later and the flame has moved: original \
+         {:.1} and {:.1} counts with the right camera 8.3 and 16.7 ms late (the `right_delay` rows), which no \
+         global alignment can remove.\n",
+        get("fire", "fire", "linear"),
+        out.summary.ours("fire.fire.original.right_delay_8ms").unwrap_or(f64::NAN),
+        out.summary.ours("fire.fire.original.right_delay_17ms").unwrap_or(f64::NAN),
+    ));
+    notes.push_str(
+        "- Whether both methods reduce every other feature's difference (seed: they do) is scorecard claim \
+         `ch3.alignment_both_better_than_none`, by construction here: the pair's calibrated offset is what they remove.\n\
+         - Whether the linear fit beats the offset on both pipe features of the thermally diverse scene (seed: it \
+         does, because the right camera's gain differs) is `ch3.linear_better_when_diverse`; our cameras' gains are \
+         equal (no camera-to-camera gain spread found published), so the linear fit has no gain difference to \
+         correct, and its slope follows the scene's noise and structure instead.\n\
+         - Our differences are set by the simulated cameras' 170-count offset difference (calibration: table 4's \
+         isothermal originals, so those rows hold by construction), their noise and the scene's own structure \
+         seen from two viewpoints; the seed's by its two A35s, so the sizes differ while the ordering is the \
+         physics of eq. 4-8.\n",
+    );
+    notes
 }
