@@ -607,230 +607,319 @@ fn write_table11(runs: &[SmokeRun], tt: &[f64], out: &ExperimentOutput) -> Resul
 
 /// Tables 15 and 16 (propane and wood: the laser, gravimetric and DRX routes of the
 /// consistency analysis, section A.5.1) and their summary rows.
+/// The seed's table 15 or 16: one fuel's laser, DRX and gravimetric readings.
+struct SeedTable {
+    /// The fuel's run.
+    fuel: &'static str,
+    /// The table's file.
+    file: &'static str,
+    /// Laser I/I0 at the five table times.
+    laser: [f64; 5],
+    /// DRX-100 mass concentration at the table times, mg/m^3.
+    drx_mg: [f64; 5],
+    /// Eq. 28's I/I0 from the DRX readings.
+    drx_ratio: [f64; 5],
+    /// Gravimetric mass concentration, mg/m^3.
+    grav_mg: f64,
+    /// Eq. 28's I/I0 from it.
+    grav_ratio: f64,
+    /// Two standard deviations of the laser's and the DRX's ratios.
+    two_sigma: (f64, f64),
+}
+
+/// Tables 15 (propane) and 16 (wood) of the seed.
+const SEED_TABLES: [SeedTable; 2] = [
+    SeedTable {
+        fuel: "propane",
+        file: "table15_propane.csv",
+        laser: seed::PROPANE_LASER,
+        drx_mg: seed::PROPANE_DRX_MG,
+        drx_ratio: seed::PROPANE_DRX_RATIO,
+        grav_mg: 24.0,
+        grav_ratio: 0.72,
+        two_sigma: (0.14, 0.03),
+    },
+    SeedTable {
+        fuel: "wood",
+        file: "table16_wood.csv",
+        laser: seed::WOOD_LASER,
+        drx_mg: seed::WOOD_DRX_MG,
+        drx_ratio: seed::WOOD_DRX_RATIO,
+        grav_mg: 15.0,
+        grav_ratio: 0.82,
+        two_sigma: (0.11, 0.30),
+    },
+];
+
+/// One fuel's readings at the table times: the laser's I/I0, the DRX's concentrations and
+/// eq. 28's I/I0 from them and from the gravimetric concentration.
+struct FuelReadings {
+    laser: Vec<Option<f64>>,
+    drx: Vec<Option<f64>>,
+    drx_ratio: Vec<Option<f64>>,
+    grav_ratio: Option<f64>,
+}
+
+impl FuelReadings {
+    fn of(r: &SmokeRun, tt: &[f64], sigma: f64) -> Self {
+        let (laser, drx) = table_values(r, tt);
+        let l = r.path_m;
+        let grav_ratio = r
+            .gravimetric_mg
+            .map(|m| mass_intensity_ratio(sigma, m / 1000.0, l));
+        let drx_ratio = drx
+            .iter()
+            .map(|m| m.map(|m| mass_intensity_ratio(sigma, m / 1000.0, l)))
+            .collect();
+        Self {
+            laser,
+            drx,
+            drx_ratio,
+            grav_ratio,
+        }
+    }
+
+    /// The laser's ratios that have a value.
+    fn laser_values(&self) -> Vec<f64> {
+        self.laser.iter().flatten().copied().collect()
+    }
+
+    /// The DRX's ratios that have a value.
+    fn drx_values(&self) -> Vec<f64> {
+        self.drx_ratio.iter().flatten().copied().collect()
+    }
+}
+
+/// Tables 15 and 16 (the propane and wood tests' laser, DRX and gravimetric consistency), and
+/// their summary rows.
 fn consistency_tables(
     runs: &[SmokeRun],
     exp: &AppASmoke,
     out: &ExperimentOutput,
 ) -> Result<Vec<Row>, EvalError> {
     let c = &exp.config;
-    let (sigma, sigma_alt) = (c.assumed_sigma_s_m2_per_g, c.alternative_sigma_s_m2_per_g);
     let tt = &c.table_times_after_arrival_s;
-    let (propane, wood) = (find(runs, "propane"), find(runs, "wood"));
-    let path_of = |r: &SmokeRun| r.path_m;
     let mut summary_rows: Vec<Row> = Vec::new();
-    for (
-        r,
-        table_name,
-        seed_laser,
-        seed_drx_mg,
-        seed_drx_ratio,
-        seed_grav_mg,
-        seed_grav_ratio,
-        seed_two_sigma,
-    ) in [
-        (
-            propane,
-            "table15_propane.csv",
-            seed::PROPANE_LASER,
-            seed::PROPANE_DRX_MG,
-            seed::PROPANE_DRX_RATIO,
-            24.0,
-            0.72,
-            (0.14, 0.03),
-        ),
-        (
-            wood,
-            "table16_wood.csv",
-            seed::WOOD_LASER,
-            seed::WOOD_DRX_MG,
-            seed::WOOD_DRX_RATIO,
-            15.0,
-            0.82,
-            (0.11, 0.30),
-        ),
-    ] {
-        let Some(r) = r else { continue };
-        let (laser, drx) = table_values(r, tt);
-        let l = path_of(r);
-        let grav_ratio = r
-            .gravimetric_mg
-            .map(|m| mass_intensity_ratio(sigma, m / 1000.0, l));
-        let drx_ratio: Vec<Option<f64>> = drx
-            .iter()
-            .map(|m| m.map(|m| mass_intensity_ratio(sigma, m / 1000.0, l)))
-            .collect();
-        let mut rows: Vec<Vec<String>> = Vec::new();
-        for k in 0..tt.len() {
-            rows.push(vec![
-                fmt(Some(tt[k])),
-                fmt(laser[k]),
-                fmt(seed_laser.get(k).copied()),
-                fmt(r.gravimetric_mg),
-                fmt(Some(seed_grav_mg)),
-                fmt(grav_ratio),
-                fmt(Some(seed_grav_ratio)),
-                fmt(drx[k]),
-                fmt(seed_drx_mg.get(k).copied()),
-                fmt(drx_ratio[k]),
-                fmt(seed_drx_ratio.get(k).copied()),
-            ]);
-        }
-        let laser_v: Vec<f64> = laser.iter().flatten().copied().collect();
-        let drx_v: Vec<f64> = drx_ratio.iter().flatten().copied().collect();
-        let seed_avg = |x: &[f64]| mean(x);
-        rows.push(vec![
-            "average".into(),
-            fmt(mean(&laser_v)),
-            fmt(seed_avg(&seed_laser)),
-            String::new(),
-            String::new(),
-            fmt(grav_ratio),
-            fmt(Some(seed_grav_ratio)),
-            String::new(),
-            String::new(),
-            fmt(mean(&drx_v)),
-            fmt(seed_avg(&seed_drx_ratio)),
-        ]);
-        rows.push(vec![
-            "two_sigma".into(),
-            fmt(two_sigma(&laser_v)),
-            fmt(Some(seed_two_sigma.0)),
-            String::new(),
-            String::new(),
-            String::new(),
-            String::new(),
-            String::new(),
-            String::new(),
-            fmt(two_sigma(&drx_v)),
-            fmt(Some(seed_two_sigma.1)),
-        ]);
-        out.write_text_csv(
-            table_name,
-            &[
-                "time_after_arrival_s",
-                "laser_ratio_ours",
-                "laser_ratio_seed",
-                "gravimetric_mg_m3_ours",
-                "gravimetric_mg_m3_seed",
-                "gravimetric_ratio_ours",
-                "gravimetric_ratio_seed",
-                "drx_mg_m3_ours",
-                "drx_mg_m3_seed",
-                "drx_ratio_ours",
-                "drx_ratio_seed",
-            ],
-            &rows,
-        )?;
-
-        let name = &r.name;
-        let by_construction = "the DRX's input concentration history is built from the seed's DRX readings, so \
-            agreement of the mean is by construction; the layer's turbulence makes our 1-s readings fluctuate about it";
-        summary_rows.push((
-            format!("{name}.laser.intensity_ratio"),
-            mean(&laser_v),
-            seed_avg(&seed_laser),
-            "",
-            "mean filtered photodiode I/I0 at the five table times".into(),
-        ));
-        summary_rows.push((
-            format!("{name}.laser.two_sigma"),
-            two_sigma(&laser_v),
-            Some(seed_two_sigma.0),
-            "",
-            "2 sample standard deviations over the five table times".into(),
-        ));
-        let laminar: Vec<f64> = tt
-            .iter()
-            .filter_map(|t| r.arrival_s.and_then(|a| r.laminar_at(a + t)))
-            .collect();
-        summary_rows.push((
-            format!("{name}.laser.intensity_ratio_laminar"),
-            mean(&laminar),
-            None,
-            "",
-            "exact I/I0 at the five table times of the same smoke without its turbulent structure (a counterfactual: \
-             the mean concentration, a flat interface)"
-                .into(),
-        ));
-        summary_rows.push((
-            format!("{name}.gravimetric.mass_concentration_mg_m3"),
-            r.gravimetric_mg,
-            Some(seed_grav_mg),
-            "mg/m^3",
-            format!(
-                "time average over the {} min flow from arrival; ideal filter (capture efficiency {})",
-                fmt(Some(
-                    exp.runs
-                        .iter()
-                        .find(|(f, _)| &f.name == name)
-                        .map_or(0.0, |(f, _)| f.gravimetric_flow_min)
-                )),
-                c.gravimetric_capture_efficiency
-            ),
-        ));
-        summary_rows.push((
-            format!("{name}.gravimetric.intensity_ratio"),
-            grav_ratio,
-            Some(seed_grav_ratio),
-            "",
-            format!("eq. 28 with sigma_s = {sigma} m^2/g, L_p = {} m", fmt(Some(l))),
-        ));
-        summary_rows.push((
-            format!("{name}.drx.mass_concentration_mg_m3"),
-            mean(&drx.iter().flatten().copied().collect::<Vec<_>>()),
-            seed_avg(&seed_drx_mg),
-            "mg/m^3",
-            by_construction.into(),
-        ));
-        summary_rows.push((
-            format!("{name}.drx.intensity_ratio"),
-            mean(&drx_v),
-            seed_avg(&seed_drx_ratio),
-            "",
-            format!("eq. 28 with sigma_s = {sigma} m^2/g; {by_construction}"),
-        ));
-        summary_rows.push((
-            format!("{name}.drx.two_sigma"),
-            two_sigma(&drx_v),
-            Some(seed_two_sigma.1),
-            "",
-            by_construction.into(),
-        ));
-        if name == "propane" {
-            let g = r
-                .gravimetric_mg
-                .map(|m| mass_intensity_ratio(sigma_alt, m / 1000.0, l));
-            let d: Vec<f64> = drx
-                .iter()
-                .flatten()
-                .map(|m| mass_intensity_ratio(sigma_alt, m / 1000.0, l))
-                .collect();
-            summary_rows.push((
-                "propane.sigma6_5.gravimetric.intensity_ratio".into(),
-                g,
-                Some(0.79),
-                "",
-                format!("eq. 28 with sigma_s = {sigma_alt} m^2/g"),
-            ));
-            summary_rows.push((
-                "propane.sigma6_5.drx.intensity_ratio".into(),
-                mean(&d),
-                Some(0.59),
-                "",
-                format!("eq. 28 with sigma_s = {sigma_alt} m^2/g; {by_construction}"),
-            ));
-        }
-        for (k, t) in tt.iter().enumerate() {
-            summary_rows.push((
-                format!("{name}.laser.t{}.intensity_ratio", *t as i64),
-                laser[k],
-                seed_laser.get(k).copied(),
-                "",
-                "table 11: filtered photodiode I/I0".into(),
-            ));
-        }
+    for table in &SEED_TABLES {
+        let Some(r) = find(runs, table.fuel) else {
+            continue;
+        };
+        let readings = FuelReadings::of(r, tt, c.assumed_sigma_s_m2_per_g);
+        write_consistency_table(table, r, &readings, tt, out)?;
+        summary_rows.extend(consistency_rows(table, r, &readings, exp));
     }
     Ok(summary_rows)
+}
+
+/// One fuel's table (15 or 16): ours beside the seed's at each table time, the average and
+/// two standard deviations.
+fn write_consistency_table(
+    table: &SeedTable,
+    r: &SmokeRun,
+    readings: &FuelReadings,
+    tt: &[f64],
+    out: &ExperimentOutput,
+) -> Result<(), EvalError> {
+    let FuelReadings {
+        laser,
+        drx,
+        drx_ratio,
+        grav_ratio,
+    } = readings;
+    let grav_ratio = *grav_ratio;
+    let (seed_laser, seed_drx_mg, seed_drx_ratio) = (table.laser, table.drx_mg, table.drx_ratio);
+    let (seed_grav_mg, seed_grav_ratio, seed_two_sigma) = (table.grav_mg, table.grav_ratio, table.two_sigma);
+    let mut rows: Vec<Vec<String>> = Vec::new();
+    for k in 0..tt.len() {
+        rows.push(vec![
+            fmt(Some(tt[k])),
+            fmt(laser[k]),
+            fmt(seed_laser.get(k).copied()),
+            fmt(r.gravimetric_mg),
+            fmt(Some(seed_grav_mg)),
+            fmt(grav_ratio),
+            fmt(Some(seed_grav_ratio)),
+            fmt(drx[k]),
+            fmt(seed_drx_mg.get(k).copied()),
+            fmt(drx_ratio[k]),
+            fmt(seed_drx_ratio.get(k).copied()),
+        ]);
+    }
+    let laser_v: Vec<f64> = laser.iter().flatten().copied().collect();
+    let drx_v: Vec<f64> = drx_ratio.iter().flatten().copied().collect();
+    let seed_avg = |x: &[f64]| mean(x);
+    rows.push(vec![
+        "average".into(),
+        fmt(mean(&laser_v)),
+        fmt(seed_avg(&seed_laser)),
+        String::new(),
+        String::new(),
+        fmt(grav_ratio),
+        fmt(Some(seed_grav_ratio)),
+        String::new(),
+        String::new(),
+        fmt(mean(&drx_v)),
+        fmt(seed_avg(&seed_drx_ratio)),
+    ]);
+    rows.push(vec![
+        "two_sigma".into(),
+        fmt(two_sigma(&laser_v)),
+        fmt(Some(seed_two_sigma.0)),
+        String::new(),
+        String::new(),
+        String::new(),
+        String::new(),
+        String::new(),
+        String::new(),
+        fmt(two_sigma(&drx_v)),
+        fmt(Some(seed_two_sigma.1)),
+    ]);
+    out.write_text_csv(
+        table.file,
+        &[
+            "time_after_arrival_s",
+            "laser_ratio_ours",
+            "laser_ratio_seed",
+            "gravimetric_mg_m3_ours",
+            "gravimetric_mg_m3_seed",
+            "gravimetric_ratio_ours",
+            "gravimetric_ratio_seed",
+            "drx_mg_m3_ours",
+            "drx_mg_m3_seed",
+            "drx_ratio_ours",
+            "drx_ratio_seed",
+        ],
+        &rows,
+    )?;
+    Ok(())
+}
+
+/// One fuel's summary rows of tables 15 and 16.
+fn consistency_rows(table: &SeedTable, r: &SmokeRun, readings: &FuelReadings, exp: &AppASmoke) -> Vec<Row> {
+    let c = &exp.config;
+    let (sigma, sigma_alt) = (c.assumed_sigma_s_m2_per_g, c.alternative_sigma_s_m2_per_g);
+    let tt = &c.table_times_after_arrival_s;
+    let l = r.path_m;
+    let (seed_laser, seed_drx_mg, seed_drx_ratio) = (table.laser, table.drx_mg, table.drx_ratio);
+    let (seed_grav_mg, seed_grav_ratio, seed_two_sigma) = (table.grav_mg, table.grav_ratio, table.two_sigma);
+    let FuelReadings {
+        laser,
+        drx,
+        grav_ratio,
+        ..
+    } = readings;
+    let grav_ratio = *grav_ratio;
+    let (laser_v, drx_v) = (readings.laser_values(), readings.drx_values());
+    let seed_avg = |x: &[f64]| mean(x);
+    let mut summary_rows: Vec<Row> = Vec::new();
+    let name = &r.name;
+    let by_construction = "the DRX's input concentration history is built from the seed's DRX readings, so \
+        agreement of the mean is by construction; the layer's turbulence makes our 1-s readings fluctuate about it";
+    summary_rows.push((
+        format!("{name}.laser.intensity_ratio"),
+        mean(&laser_v),
+        seed_avg(&seed_laser),
+        "",
+        "mean filtered photodiode I/I0 at the five table times".into(),
+    ));
+    summary_rows.push((
+        format!("{name}.laser.two_sigma"),
+        two_sigma(&laser_v),
+        Some(seed_two_sigma.0),
+        "",
+        "2 sample standard deviations over the five table times".into(),
+    ));
+    let laminar: Vec<f64> = tt
+        .iter()
+        .filter_map(|t| r.arrival_s.and_then(|a| r.laminar_at(a + t)))
+        .collect();
+    summary_rows.push((
+        format!("{name}.laser.intensity_ratio_laminar"),
+        mean(&laminar),
+        None,
+        "",
+        "exact I/I0 at the five table times of the same smoke without its turbulent structure (a counterfactual: \
+         the mean concentration, a flat interface)"
+            .into(),
+    ));
+    summary_rows.push((
+        format!("{name}.gravimetric.mass_concentration_mg_m3"),
+        r.gravimetric_mg,
+        Some(seed_grav_mg),
+        "mg/m^3",
+        format!(
+            "time average over the {} min flow from arrival; ideal filter (capture efficiency {})",
+            fmt(Some(
+                exp.runs
+                    .iter()
+                    .find(|(f, _)| &f.name == name)
+                    .map_or(0.0, |(f, _)| f.gravimetric_flow_min)
+            )),
+            c.gravimetric_capture_efficiency
+        ),
+    ));
+    summary_rows.push((
+        format!("{name}.gravimetric.intensity_ratio"),
+        grav_ratio,
+        Some(seed_grav_ratio),
+        "",
+        format!("eq. 28 with sigma_s = {sigma} m^2/g, L_p = {} m", fmt(Some(l))),
+    ));
+    summary_rows.push((
+        format!("{name}.drx.mass_concentration_mg_m3"),
+        mean(&drx.iter().flatten().copied().collect::<Vec<_>>()),
+        seed_avg(&seed_drx_mg),
+        "mg/m^3",
+        by_construction.into(),
+    ));
+    summary_rows.push((
+        format!("{name}.drx.intensity_ratio"),
+        mean(&drx_v),
+        seed_avg(&seed_drx_ratio),
+        "",
+        format!("eq. 28 with sigma_s = {sigma} m^2/g; {by_construction}"),
+    ));
+    summary_rows.push((
+        format!("{name}.drx.two_sigma"),
+        two_sigma(&drx_v),
+        Some(seed_two_sigma.1),
+        "",
+        by_construction.into(),
+    ));
+    if name == "propane" {
+        let g = r
+            .gravimetric_mg
+            .map(|m| mass_intensity_ratio(sigma_alt, m / 1000.0, l));
+        let d: Vec<f64> = drx
+            .iter()
+            .flatten()
+            .map(|m| mass_intensity_ratio(sigma_alt, m / 1000.0, l))
+            .collect();
+        summary_rows.push((
+            "propane.sigma6_5.gravimetric.intensity_ratio".into(),
+            g,
+            Some(0.79),
+            "",
+            format!("eq. 28 with sigma_s = {sigma_alt} m^2/g"),
+        ));
+        summary_rows.push((
+            "propane.sigma6_5.drx.intensity_ratio".into(),
+            mean(&d),
+            Some(0.59),
+            "",
+            format!("eq. 28 with sigma_s = {sigma_alt} m^2/g; {by_construction}"),
+        ));
+    }
+    for (k, t) in tt.iter().enumerate() {
+        summary_rows.push((
+            format!("{name}.laser.t{}.intensity_ratio", *t as i64),
+            laser[k],
+            seed_laser.get(k).copied(),
+            "",
+            "table 11: filtered photodiode I/I0".into(),
+        ));
+    }
+    summary_rows
 }
 
 /// The latex foam analysis of section A.5.2: gravimetric, laser and DRX-100 rows.
