@@ -214,15 +214,18 @@ impl Scorecard {
                 .collect::<Vec<_>>()
                 .join(", ")
         };
+        let untestable = match self.count(Verdict::NotTestable) {
+            0 => String::new(),
+            k => format!(" and {k} cannot be tested with the experiments in this folder"),
+        };
         let mut s = format!(
             "Of the {n} claims of the seed tested here, {} are reproduced, {} partly, {} not reproduced; {} hold or fail \
              by construction (their outcome follows from an input taken from the seed, so they are no evidence \
-             either way) and {} cannot be tested with the experiments in this folder.",
+             either way){untestable}.",
             self.count(Verdict::Reproduced),
             self.count(Verdict::Partly),
             self.count(Verdict::NotReproduced),
             self.count(Verdict::ByConstruction),
-            self.count(Verdict::NotTestable),
         );
         let reproduced = ids(Verdict::Reproduced);
         if !reproduced.is_empty() {
