@@ -621,6 +621,36 @@ fn write_figure37(data: &[SceneData], out: &ExperimentOutput) -> Result<(), Eval
 }
 
 /// Writes a sweep's results (`results`: job index and its result per scene).
+/// One filter at its best setting in one scene (or the combined scenes): its mean scores over
+/// the scene's results.
+struct Top {
+    filter: String,
+    accurate_pct: f64,
+    inaccurate_pct: f64,
+    time_ms: f64,
+    setting: String,
+}
+
+impl Top {
+    /// The ranking score: accurate minus inaccurate, %.
+    fn score(&self) -> f64 {
+        self.accurate_pct - self.inaccurate_pct
+    }
+}
+
+/// The filters of the sweep, in the order of their first job.
+fn filters_of(all_jobs: &[Job]) -> Vec<String> {
+    let mut filters: Vec<String> = Vec::new();
+    for j in all_jobs {
+        if !filters.contains(&j.filter) {
+            filters.push(j.filter.clone());
+        }
+    }
+    filters
+}
+
+/// Writes a sweep's result: every job's scores, each filter's top setting per scene (tables
+/// 17-18 or 19-20, figures 34-36 or 38-40, summary rows) and the ranking notes.
 fn write_sweep(
     sweep: Sweep,
     all_jobs: &[Job],
@@ -629,7 +659,58 @@ fn write_sweep(
     shard: Option<(usize, usize)>,
     out: &mut ExperimentOutput,
 ) -> Result<(), EvalError> {
-    // jobs.csv: every job on every scene (what `--shard` slices and `smokebench merge` joins).
+    write_jobs(all_jobs, results, out)?;
+    let filters = filters_of(all_jobs);
+    let mut table = Vec::new();
+    let mut panels = Vec::new();
+    let mut ranking = String::new();
+    for scene in ["isothermal", "diverse", "combined"] {
+        let tops = scene_tops(sweep, scene, &filters, all_jobs, results, out);
+        ranking.push_str(&ranking_line(sweep, scene, &tops));
+        for t in &tops {
+            table.push(vec![
+                scene.to_string(),
+                t.filter.clone(),
+                format!("{:.2}", t.accurate_pct),
+                format!("{:.2}", t.inaccurate_pct),
+                format!("{:.2}", t.score()),
+                format!("{:.2}", t.time_ms),
+                t.setting.clone(),
+            ]);
+        }
+        panels.push(top_panel(sweep, scene, &tops));
+    }
+    write_top_settings(sweep, &table, &panels, out)?;
+    out.note(&format!(
+        "Ranking by accurate minus inaccurate (each filter at its best setting):\n\n{ranking}\n\
+         Where the rankings differ, our scenes are simulated with their own noise (NETD, fixed pattern) and \
+         textures, and the default scale varies one parameter at a time around the seed's top settings where \
+         the seed searched the whole grid (`--full`, as shards).\n\n"
+    ));
+    out.note(&format!(
+        "{} jobs ({} scale{}); each job's best of the 10 stereo settings of table 8 (box 3 and 5, cutoffs \
+         ((box - 1) / 2) x [10, 30, 50, 70, 90]); disparities 0-32. {} Scores against exact truth from the scene \
+         geometry. The filter order is the seed's: offset alignment, filter, undistortion, Sobel, SAD. x in the \
+         CSV beside the bar chart is the filter's index in the chart.\n",
+        results.len(),
+        scale.name(),
+        shard.map(|(k, n)| format!(", shard {k}/{n}")).unwrap_or_default(),
+        match sweep {
+            Sweep::Object =>
+                "Accurate: the target's closest or second-closest whole disparity (table 7); per target, averaged over the bucket and the heater.",
+            Sweep::Boundary =>
+                "Accurate: within one disparity plus the 30 mm LIDAR accuracy of the true disparity, over every pixel with truth.",
+        }
+    ));
+    Ok(())
+}
+
+/// `jobs.csv`: every job on every scene (what `--shard` slices and `smokebench merge` joins).
+fn write_jobs(
+    all_jobs: &[Job],
+    results: &[(usize, Vec<JobResult>)],
+    out: &ExperimentOutput,
+) -> Result<(), EvalError> {
     let mut rows = Vec::new();
     for (i, r) in results {
         let job = &all_jobs[*i];
@@ -661,132 +742,168 @@ fn write_sweep(
             "filter_time_ms",
         ],
         &rows,
-    )?;
-    // The top setting of each filter per scene and for the combined scenes.
-    let mut filters: Vec<String> = Vec::new();
-    for j in all_jobs {
-        if !filters.contains(&j.filter) {
-            filters.push(j.filter.clone());
-        }
-    }
-    let mut table = Vec::new();
-    let mut panels = Vec::new();
-    let mut ranking = String::new();
-    for scene in ["isothermal", "diverse", "combined"] {
-        let value = |r: &Vec<JobResult>| -> (f64, f64) {
-            let pick: Vec<&JobResult> = r
-                .iter()
-                .filter(|x| scene == "combined" || x.scene == scene)
-                .collect();
-            let n = pick.len().max(1) as f64;
-            (
-                pick.iter().map(|x| x.accurate_pct).sum::<f64>() / n,
-                pick.iter().map(|x| x.inaccurate_pct).sum::<f64>() / n,
-            )
-        };
-        let mut tops: Vec<(String, f64, f64, f64, String)> = Vec::new();
-        for f in &filters {
-            let best = results
-                .iter()
-                .filter(|(i, _)| &all_jobs[*i].filter == f)
-                .map(|(i, r)| {
-                    let (a, b) = value(r);
-                    let t = r.iter().map(|x| x.time_ms).sum::<f64>() / r.len().max(1) as f64;
-                    (*i, a, b, t)
-                })
-                .fold(None, |best: Option<(usize, f64, f64, f64)>, x| match best {
-                    Some(b) if b.1 - b.2 >= x.1 - x.2 => Some(b),
-                    _ => Some(x),
-                });
-            let Some((i, a, b, t)) = best else {
-                continue;
-            };
-            let (seed, note) = seed_value(sweep, scene, f);
-            let settings = all_jobs[i].label();
-            out.summary.push(
-                &format!("{}.{scene}.{f}.accurate_minus_inaccurate_pct", sweep.name()),
-                Some(a - b),
-                seed,
-                "%",
-                &format!(
-                    "{note}; setting: {}",
-                    if settings.is_empty() {
-                        "defaults".into()
-                    } else {
-                        settings.clone()
-                    }
-                ),
-            );
-            out.summary.push(
-                &format!("{}.{scene}.{f}.time_ms", sweep.name()),
-                Some(t),
-                None,
-                "ms",
-                "filter time for the pair at the best setting (wall clock; not a result to compare)",
-            );
-            tops.push((f.clone(), a, b, t, settings));
-        }
-        if let Some(top) = tops.iter().filter(|t| t.0 != "none").fold(
-            None,
-            |b: Option<&(String, f64, f64, f64, String)>, x| match b {
+    )
+}
+
+/// Each filter's top setting in `scene` (`combined`: both scenes), with its summary rows, and the
+/// scene's top filter other than `none`.
+fn scene_tops(
+    sweep: Sweep,
+    scene: &str,
+    filters: &[String],
+    all_jobs: &[Job],
+    results: &[(usize, Vec<JobResult>)],
+    out: &mut ExperimentOutput,
+) -> Vec<Top> {
+    let value = |r: &Vec<JobResult>| -> (f64, f64) {
+        let pick: Vec<&JobResult> = r
+            .iter()
+            .filter(|x| scene == "combined" || x.scene == scene)
+            .collect();
+        let n = pick.len().max(1) as f64;
+        (
+            pick.iter().map(|x| x.accurate_pct).sum::<f64>() / n,
+            pick.iter().map(|x| x.inaccurate_pct).sum::<f64>() / n,
+        )
+    };
+    let mut tops: Vec<Top> = Vec::new();
+    for f in filters {
+        let best = results
+            .iter()
+            .filter(|(i, _)| &all_jobs[*i].filter == f)
+            .map(|(i, r)| {
+                let (a, b) = value(r);
+                let t = r.iter().map(|x| x.time_ms).sum::<f64>() / r.len().max(1) as f64;
+                (*i, a, b, t)
+            })
+            .fold(None, |best: Option<(usize, f64, f64, f64)>, x| match best {
                 Some(b) if b.1 - b.2 >= x.1 - x.2 => Some(b),
                 _ => Some(x),
-            },
-        ) {
-            out.summary.push(
-                &format!("{}.{scene}.top_filter", sweep.name()),
-                Some(top.1 - top.2),
-                None,
-                "%",
-                &format!("{} (accurate minus inaccurate of the winner; seed: StereoWienFC is the top filter overall)", top.0),
-            );
-        }
-        let mut ranked: Vec<&(String, f64, f64, f64, String)> = tops.iter().collect();
-        ranked.sort_by(|a, b| (b.1 - b.2).total_cmp(&(a.1 - a.2)));
-        let rank_of = |f: &str| ranked.iter().position(|t| t.0 == f).map(|p| p + 1);
-        let none = tops
-            .iter()
-            .find(|t| t.0 == "none")
-            .map(|t| t.1 - t.2)
-            .unwrap_or(f64::NAN);
-        let better = tops.iter().filter(|t| t.0 != "none" && t.1 - t.2 > none).count();
-        ranking.push_str(&format!(
-            "- {scene}: top three {}; StereoWienFC ranks {} of {}; unfiltered {none:.2}%, bettered by {better} of {} filters (seed: {}).\n",
-            ranked.iter().take(3).map(|t| format!("{} {:.2}%", t.0, t.1 - t.2)).collect::<Vec<_>>().join(", "),
-            rank_of("StereoWienFC").map(|r| r.to_string()).unwrap_or_else(|| "-".into()),
-            ranked.len(),
-            tops.len().saturating_sub(1),
-            seed_tops(sweep, scene),
-        ));
-        for t in &tops {
-            table.push(vec![
-                scene.to_string(),
-                t.0.clone(),
-                format!("{:.2}", t.1),
-                format!("{:.2}", t.2),
-                format!("{:.2}", t.1 - t.2),
-                format!("{:.2}", t.3),
-                t.4.clone(),
-            ]);
-        }
-        panels.push(BarPanel {
-            title: format!("{} location, {scene}", sweep.name()),
-            y_label: "% of truth".into(),
-            categories: tops
-                .iter()
-                .map(|t| t.0.trim_start_matches("Stereo").to_string())
-                .collect(),
-            series: vec![
-                ("accurate".into(), tops.iter().map(|t| Some(t.1)).collect()),
-                ("inaccurate".into(), tops.iter().map(|t| Some(t.2)).collect()),
-                (
-                    "accurate - inaccurate".into(),
-                    tops.iter().map(|t| Some(t.1 - t.2)).collect(),
-                ),
-            ],
-            y_range: None,
+            });
+        let Some((i, a, b, t)) = best else {
+            continue;
+        };
+        let (seed, note) = seed_value(sweep, scene, f);
+        let settings = all_jobs[i].label();
+        out.summary.push(
+            &format!("{}.{scene}.{f}.accurate_minus_inaccurate_pct", sweep.name()),
+            Some(a - b),
+            seed,
+            "%",
+            &format!(
+                "{note}; setting: {}",
+                if settings.is_empty() {
+                    "defaults".into()
+                } else {
+                    settings.clone()
+                }
+            ),
+        );
+        out.summary.push(
+            &format!("{}.{scene}.{f}.time_ms", sweep.name()),
+            Some(t),
+            None,
+            "ms",
+            "filter time for the pair at the best setting (wall clock; not a result to compare)",
+        );
+        tops.push(Top {
+            filter: f.clone(),
+            accurate_pct: a,
+            inaccurate_pct: b,
+            time_ms: t,
+            setting: settings,
         });
     }
+    if let Some(top) = tops
+        .iter()
+        .filter(|t| t.filter != "none")
+        .fold(None, |b: Option<&Top>, x| match b {
+            Some(b) if b.score() >= x.score() => Some(b),
+            _ => Some(x),
+        })
+    {
+        out.summary.push(
+            &format!("{}.{scene}.top_filter", sweep.name()),
+            Some(top.score()),
+            None,
+            "%",
+            &format!(
+                "{} (accurate minus inaccurate of the winner; seed: StereoWienFC is the top filter overall)",
+                top.filter
+            ),
+        );
+    }
+    tops
+}
+
+/// The ranking note's line for `scene`: the top three, StereoWienFC's rank, and how many filters
+/// better the unfiltered case.
+fn ranking_line(sweep: Sweep, scene: &str, tops: &[Top]) -> String {
+    let mut ranked: Vec<&Top> = tops.iter().collect();
+    ranked.sort_by(|a, b| b.score().total_cmp(&a.score()));
+    let rank_of = |f: &str| ranked.iter().position(|t| t.filter == f).map(|p| p + 1);
+    let none = tops
+        .iter()
+        .find(|t| t.filter == "none")
+        .map(Top::score)
+        .unwrap_or(f64::NAN);
+    let better = tops
+        .iter()
+        .filter(|t| t.filter != "none" && t.score() > none)
+        .count();
+    format!(
+        "- {scene}: top three {}; StereoWienFC ranks {} of {}; unfiltered {none:.2}%, bettered by {better} of {} filters (seed: {}).\n",
+        ranked
+            .iter()
+            .take(3)
+            .map(|t| format!("{} {:.2}%", t.filter, t.score()))
+            .collect::<Vec<_>>()
+            .join(", "),
+        rank_of("StereoWienFC")
+            .map(|r| r.to_string())
+            .unwrap_or_else(|| "-".into()),
+        ranked.len(),
+        tops.len().saturating_sub(1),
+        seed_tops(sweep, scene),
+    )
+}
+
+/// One panel of figures 34-36 or 38-40: every filter's top accurate, inaccurate and their
+/// difference in `scene`.
+fn top_panel(sweep: Sweep, scene: &str, tops: &[Top]) -> BarPanel {
+    BarPanel {
+        title: format!("{} location, {scene}", sweep.name()),
+        y_label: "% of truth".into(),
+        categories: tops
+            .iter()
+            .map(|t| t.filter.trim_start_matches("Stereo").to_string())
+            .collect(),
+        series: vec![
+            (
+                "accurate".into(),
+                tops.iter().map(|t| Some(t.accurate_pct)).collect(),
+            ),
+            (
+                "inaccurate".into(),
+                tops.iter().map(|t| Some(t.inaccurate_pct)).collect(),
+            ),
+            (
+                "accurate - inaccurate".into(),
+                tops.iter().map(|t| Some(t.score())).collect(),
+            ),
+        ],
+        y_range: None,
+    }
+}
+
+/// Tables 17-18 or 19-20 (`tables*_top_settings.csv`) and figures 34-36 or 38-40 with the CSV
+/// beside them.
+fn write_top_settings(
+    sweep: Sweep,
+    table: &[Vec<String>],
+    panels: &[BarPanel],
+    out: &ExperimentOutput,
+) -> Result<(), EvalError> {
     let (first, id) = match sweep {
         Sweep::Object => (34, "tables17_18_top_settings.csv"),
         Sweep::Boundary => (38, "tables19_20_top_settings.csv"),
@@ -802,10 +919,10 @@ fn write_sweep(
             "filter_time_ms",
             "setting",
         ],
-        &table,
+        table,
     )?;
     let name = format!("figures{}_{}_top_filters", first, first + 2);
-    bar_chart(&out.path(&format!("{name}.png")), &panels, 3, 1, (1500, 1300))?;
+    bar_chart(&out.path(&format!("{name}.png")), panels, 3, 1, (1500, 1300))?;
     let line_panels: Vec<crate::figures::Panel> = panels
         .iter()
         .map(|p| crate::figures::Panel {
@@ -826,29 +943,7 @@ fn write_sweep(
             ..Default::default()
         })
         .collect();
-    write_panels_csv(out, &format!("{name}.csv"), &line_panels)?;
-    out.note(&format!(
-        "Ranking by accurate minus inaccurate (each filter at its best setting):\n\n{ranking}\n\
-         Where the rankings differ, our scenes are simulated with their own noise (NETD, fixed pattern) and \
-         textures, and the default scale varies one parameter at a time around the seed's top settings where \
-         the seed searched the whole grid (`--full`, as shards).\n\n"
-    ));
-    out.note(&format!(
-        "{} jobs ({} scale{}); each job's best of the 10 stereo settings of table 8 (box 3 and 5, cutoffs \
-         ((box - 1) / 2) x [10, 30, 50, 70, 90]); disparities 0-32. {} Scores against exact truth from the scene \
-         geometry. The filter order is the seed's: offset alignment, filter, undistortion, Sobel, SAD. x in the \
-         CSV beside the bar chart is the filter's index in the chart.\n",
-        results.len(),
-        scale.name(),
-        shard.map(|(k, n)| format!(", shard {k}/{n}")).unwrap_or_default(),
-        match sweep {
-            Sweep::Object =>
-                "Accurate: the target's closest or second-closest whole disparity (table 7); per target, averaged over the bucket and the heater.",
-            Sweep::Boundary =>
-                "Accurate: within one disparity plus the 30 mm LIDAR accuracy of the true disparity, over every pixel with truth.",
-        }
-    ));
-    Ok(())
+    write_panels_csv(out, &format!("{name}.csv"), &line_panels)
 }
 
 impl Experiment for Ch3FiltersObjectExperiment {
