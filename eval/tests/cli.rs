@@ -234,7 +234,7 @@ fn malformed_scenario_files_name_file_line_and_field() {
         (
             "albedo = 0.5\n",
             "albedo = 0.5\nalbedoo = 1\n",
-            "bad.toml:10: field albedoo: unknown field `albedoo`",
+            "bad.toml:10: field materials[0].albedoo: unknown field `albedoo`",
         ),
         ("name = \"box\"", "name = \"box", "bad.toml:1:"),
         (

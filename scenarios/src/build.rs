@@ -2,8 +2,9 @@
 //! value on the way.
 
 use crate::file::{
-    CameraFile, LaserFile, MaterialFile, ObjectFile, RangefinderFile, ScenarioFile, SmokeFile, ThermalFile,
-    TurbulenceFile,
+    BackFaceFile, CameraFile, CameraModelFile, ConcentrationFields, DistributionFile, GridFile, LaserFile,
+    LwirCameraFile, MaterialFile, ObjectFile, RangefinderFile, RawConventionFile, ScenarioFile, ShapeFile,
+    SmokeFieldFile, SmokeFile, StereoFile, ThermalFile, TurbulenceFile, TwoZoneFile, VisualCameraFile,
 };
 use crate::{DataSource, EmbeddedSource, ScenarioError, line_of};
 use glam::{DQuat, DVec3};
@@ -279,7 +280,8 @@ impl Scenario {
     /// let mut clear = toml::Table::new();
     /// clear.insert("concentration_mg_m3".into(), toml::Value::Float(0.0));
     /// s.override_smoke(&clear, "level").unwrap();
-    /// assert_eq!(s.raw.smoke[0].concentration_mg_m3, Some(0.0));
+    /// let c = s.raw.smoke[0].field.concentration().unwrap();
+    /// assert_eq!(c.concentration_mg_m3, Some(0.0));
     /// ```
     pub fn override_smoke(&mut self, overrides: &toml::Table, field: &str) -> Result<(), ScenarioError> {
         if self.raw.smoke.is_empty() {
@@ -334,6 +336,42 @@ impl Scenario {
 
 fn build(raw: ScenarioFile, ctx: &Ctx) -> Result<Scenario, ScenarioError> {
     let ambient_k = ctx.celsius("ambient_temperature_c", raw.ambient_temperature_c)?;
+    let materials = materials_of(&raw, ambient_k, ctx)?;
+    let geometry = geometry_of(&raw, ctx)?;
+    let smoke = scene_smoke(&raw.smoke, ambient_k, ctx)?;
+    let flames = flames(&raw, ambient_k, &smoke.optics, ctx)?;
+    let heating = heating(&raw, &geometry, &materials, &flames, ambient_k, ctx)?;
+    let luminaires = luminaires(&raw, &geometry, ctx)?;
+    let mut rig = cameras_of(&raw, &geometry, ambient_k, ctx)?;
+    let lasers = raw
+        .laser_extinction
+        .iter()
+        .enumerate()
+        .map(|(k, l)| laser(l, k, ctx))
+        .collect::<Result<_, _>>()?;
+    rangefinders_of(&raw, &geometry, &mut rig, ctx)?;
+    Ok(Scenario {
+        name: raw.name.clone(),
+        description: raw.description.clone(),
+        file: ctx.file.to_string(),
+        data_dir: None,
+        world: World {
+            geometry,
+            materials,
+            smoke,
+            ambient_k,
+            heating,
+            flames,
+            luminaires,
+        },
+        rig,
+        laser_extinction: lasers,
+        raw,
+    })
+}
+
+/// The scene's materials, each name defined once.
+fn materials_of(raw: &ScenarioFile, ambient_k: f64, ctx: &Ctx) -> Result<Vec<Material>, ScenarioError> {
     let mut materials = Vec::new();
     for (k, m) in raw.materials.iter().enumerate() {
         if raw.materials[..k].iter().any(|o| o.name == m.name) {
@@ -344,6 +382,11 @@ fn build(raw: ScenarioFile, ctx: &Ctx) -> Result<Scenario, ScenarioError> {
         }
         materials.push(material(m, k, ambient_k, ctx)?);
     }
+    Ok(materials)
+}
+
+/// The scene's objects, each name defined once.
+fn geometry_of(raw: &ScenarioFile, ctx: &Ctx) -> Result<Geometry, ScenarioError> {
     let mut specs = Vec::new();
     for (k, o) in raw.objects.iter().enumerate() {
         if raw.objects[..k].iter().any(|p| p.name == o.name) {
@@ -354,12 +397,17 @@ fn build(raw: ScenarioFile, ctx: &Ctx) -> Result<Scenario, ScenarioError> {
         }
         specs.push(object(o, k, &raw.materials, ctx)?);
     }
-    let geometry = Geometry::new(specs).map_err(|e| sim_error(ctx.file, e))?;
-    let smoke = scene_smoke(&raw.smoke, ambient_k, ctx)?;
-    let flames = flames(&raw, ambient_k, &smoke.optics, ctx)?;
-    let heating = heating(&raw, &geometry, &materials, &flames, ambient_k, ctx)?;
-    let luminaires = luminaires(&raw, &geometry, ctx)?;
+    Geometry::new(specs).map_err(|e| sim_error(ctx.file, e))
+}
 
+/// The rig's single cameras and stereo pairs: named once each, none inside a solid, the main
+/// camera one of them.
+fn cameras_of(
+    raw: &ScenarioFile,
+    geometry: &Geometry,
+    ambient_k: f64,
+    ctx: &Ctx,
+) -> Result<Rig, ScenarioError> {
     let mut rig = Rig::default();
     for (k, c) in raw.cameras.iter().enumerate() {
         let field = format!("cameras[{k}]");
@@ -369,41 +417,7 @@ fn build(raw: ScenarioFile, ctx: &Ctx) -> Result<Scenario, ScenarioError> {
         rig.cameras.push(camera(c, &name, &field, ctx)?);
     }
     for (k, s) in raw.stereo.iter().enumerate() {
-        let field = format!("stereo[{k}]");
-        if s.camera.name.is_some() {
-            return Err(ctx.err(
-                &format!("{field}.camera.name"),
-                "stereo cameras are named after their rig",
-            ));
-        }
-        let baseline = ctx.positive(&format!("{field}.baseline_m"), s.baseline_m)?;
-        let left = camera(&s.camera, &s.name, &format!("{field}.camera"), ctx)?;
-        let mut pair = StereoRig::new(&s.name, left, baseline).map_err(|e| sim_error(ctx.file, e))?;
-        let right_given = s.right_gain_ratio.is_some()
-            || s.right_offset_counts.is_some()
-            || s.right_drift_counts_per_min.is_some();
-        match &mut pair.right.params.kind {
-            CameraKind::Lwir(p) => {
-                if let Some(v) = s.right_gain_ratio {
-                    p.gain_ratio *= ctx.positive(&format!("{field}.right_gain_ratio"), v)?;
-                }
-                if let Some(v) = s.right_offset_counts {
-                    p.offset_counts += ctx.finite(&format!("{field}.right_offset_counts"), v)?;
-                }
-                if let Some(v) = s.right_drift_counts_per_min {
-                    p.drift_counts_per_s =
-                        ctx.finite(&format!("{field}.right_drift_counts_per_min"), v)? / 60.0;
-                }
-            }
-            CameraKind::Visual(_) | CameraKind::Depth(_) if right_given => {
-                return Err(ctx.err(
-                    &format!("{field}.right_gain_ratio"),
-                    "right-camera counts apply to LWIR pairs only",
-                ));
-            }
-            CameraKind::Visual(_) | CameraKind::Depth(_) => {}
-        }
-        rig.stereo.push(pair);
+        rig.stereo.push(stereo_pair(s, &format!("stereo[{k}]"), ctx)?);
     }
     // Every LWIR camera's gain turns about the room's air temperature: an isothermal scene
     // there reads the camera's offset from nominal (how a pair's offset is measured).
@@ -441,116 +455,160 @@ fn build(raw: ScenarioFile, ctx: &Ctx) -> Result<Scenario, ScenarioError> {
         }
         rig.main_camera = Some(main.clone());
     }
-    let mut lasers = Vec::new();
-    for (k, l) in raw.laser_extinction.iter().enumerate() {
-        lasers.push(laser(l, k, ctx)?);
+    Ok(rig)
+}
+
+/// A stereo pair at `field`: its left camera, the baseline, and an LWIR right camera's
+/// differences from the left.
+fn stereo_pair(s: &StereoFile, field: &str, ctx: &Ctx) -> Result<StereoRig, ScenarioError> {
+    if s.camera.name.is_some() {
+        return Err(ctx.err(
+            &format!("{field}.camera.name"),
+            "stereo cameras are named after their rig",
+        ));
     }
-    let mut rangefinder_names = std::collections::HashSet::new();
-    for (list, field) in [
-        (&raw.lidars, "lidars"),
-        (&raw.radars, "radars"),
-        (&raw.sonars, "sonars"),
-    ] {
-        for (k, r) in list.iter().enumerate() {
-            let f = format!("{field}[{k}]");
-            if !rangefinder_names.insert(r.name.clone()) {
-                return Err(ctx.err(
-                    &format!("{f}.name"),
-                    format!("sensor name '{}' is used twice", r.name),
-                ));
+    let baseline = ctx.positive(&format!("{field}.baseline_m"), s.baseline_m)?;
+    let left = camera(&s.camera, &s.name, &format!("{field}.camera"), ctx)?;
+    let mut pair = StereoRig::new(&s.name, left, baseline).map_err(|e| sim_error(ctx.file, e))?;
+    let right_given = s.right_gain_ratio.is_some()
+        || s.right_offset_counts.is_some()
+        || s.right_drift_counts_per_min.is_some();
+    match &mut pair.right.params.kind {
+        CameraKind::Lwir(p) => {
+            if let Some(v) = s.right_gain_ratio {
+                p.gain_ratio *= ctx.positive(&format!("{field}.right_gain_ratio"), v)?;
             }
-            let pose = forward_pose(r, &f, ctx)?;
-            if let Some(id) = geometry.solid_containing(pose.translation) {
-                return Err(ctx.err(
-                    &format!("{f}.position_m"),
-                    format!(
-                        "sensor '{}' sits inside object '{}'",
-                        r.name,
-                        geometry.object(id).spec.name
-                    ),
-                ));
+            if let Some(v) = s.right_offset_counts {
+                p.offset_counts += ctx.finite(&format!("{field}.right_offset_counts"), v)?;
             }
-            if field != "lidars" && r.sub_rays.is_some() {
-                return Err(ctx.err(&format!("{f}.sub_rays"), "only LIDARs have sub-rays"));
-            }
-            if field != "lidars" && r.spin_rev_per_s.is_some() {
-                return Err(ctx.err(&format!("{f}.spin_rev_per_s"), "only LIDARs spin"));
-            }
-            match field {
-                "lidars" => {
-                    let Some(mut model) = sim::lidar::LidarModel::preset(&r.model) else {
-                        return Err(ctx.err(
-                            &format!("{f}.model"),
-                            format!(
-                                "unknown LIDAR '{}' ({})",
-                                r.model,
-                                sim::lidar::LidarModel::preset_names().join(", ")
-                            ),
-                        ));
-                    };
-                    apply_lidar_constants(&r.model, &mut model)?;
-                    if let Some(n) = r.sub_rays {
-                        if !sim::lidar::is_hexagonal_count(n) {
-                            return Err(ctx.err(
-                                &format!("{f}.sub_rays"),
-                                format!("{n} is not a centred hexagonal number (1, 7, 19, 37, 61, ...)"),
-                            ));
-                        }
-                        model.sub_rays = n;
-                    }
-                    let spin = match r.spin_rev_per_s {
-                        Some(v) => Some(sim::lidar::Spin {
-                            axis_in_lidar: DVec3::X,
-                            rev_per_s: ctx.positive(&format!("{f}.spin_rev_per_s"), v)?,
-                        }),
-                        None => None,
-                    };
-                    rig.lidars.push(sim::lidar::Lidar {
-                        name: r.name.clone(),
-                        model,
-                        world_from_lidar: pose,
-                        spin,
-                    });
-                }
-                "radars" => {
-                    let Some(mut radar) = sim::rangefinder::Radar::preset(&r.model, &r.name, pose) else {
-                        return Err(ctx.err(
-                            &format!("{f}.model"),
-                            format!("unknown radar '{}' (micropilot_m, fmcw_24ghz)", r.model),
-                        ));
-                    };
-                    apply_radar_constants(&mut radar, &r.model)?;
-                    rig.radars.push(radar);
-                }
-                _ => {
-                    let Some(sonar) = sim::rangefinder::Sonar::preset(&r.model, &r.name, pose) else {
-                        return Err(ctx.err(
-                            &format!("{f}.model"),
-                            format!("unknown sonar '{}' (maxbotix_7092, senscomp_6500)", r.model),
-                        ));
-                    };
-                    rig.sonars.push(sonar);
-                }
+            if let Some(v) = s.right_drift_counts_per_min {
+                p.drift_counts_per_s = ctx.finite(&format!("{field}.right_drift_counts_per_min"), v)? / 60.0;
             }
         }
+        CameraKind::Visual(_) | CameraKind::Depth(_) if right_given => {
+            return Err(ctx.err(
+                &format!("{field}.right_gain_ratio"),
+                "right-camera counts apply to LWIR pairs only",
+            ));
+        }
+        CameraKind::Visual(_) | CameraKind::Depth(_) => {}
     }
-    Ok(Scenario {
-        name: raw.name.clone(),
-        description: raw.description.clone(),
-        file: ctx.file.to_string(),
-        data_dir: None,
-        world: World {
-            geometry,
-            materials,
-            smoke,
-            ambient_k,
-            heating,
-            flames,
-            luminaires,
-        },
-        rig,
-        laser_extinction: lasers,
-        raw,
+    Ok(pair)
+}
+
+/// The rig's LIDARs, radars and sonars: one name each across the three lists, none inside a
+/// solid, the LIDAR-only fields on LIDARs only.
+fn rangefinders_of(
+    raw: &ScenarioFile,
+    geometry: &Geometry,
+    rig: &mut Rig,
+    ctx: &Ctx,
+) -> Result<(), ScenarioError> {
+    let mut names = std::collections::HashSet::new();
+    let mut placed = |r: &RangefinderFile, f: &str| -> Result<RigidTransform, ScenarioError> {
+        if !names.insert(r.name.clone()) {
+            return Err(ctx.err(
+                &format!("{f}.name"),
+                format!("sensor name '{}' is used twice", r.name),
+            ));
+        }
+        let pose = forward_pose(r, f, ctx)?;
+        if let Some(id) = geometry.solid_containing(pose.translation) {
+            return Err(ctx.err(
+                &format!("{f}.position_m"),
+                format!(
+                    "sensor '{}' sits inside object '{}'",
+                    r.name,
+                    geometry.object(id).spec.name
+                ),
+            ));
+        }
+        Ok(pose)
+    };
+    for (k, r) in raw.lidars.iter().enumerate() {
+        let f = format!("lidars[{k}]");
+        let pose = placed(r, &f)?;
+        rig.lidars.push(lidar(r, &f, pose, ctx)?);
+    }
+    for (k, r) in raw.radars.iter().enumerate() {
+        let f = format!("radars[{k}]");
+        let pose = placed(r, &f)?;
+        refuse_lidar_fields(r, &f, ctx)?;
+        let Some(mut radar) = sim::rangefinder::Radar::preset(&r.model, &r.name, pose) else {
+            return Err(ctx.err(
+                &format!("{f}.model"),
+                format!("unknown radar '{}' (micropilot_m, fmcw_24ghz)", r.model),
+            ));
+        };
+        apply_radar_constants(&mut radar, &r.model)?;
+        rig.radars.push(radar);
+    }
+    for (k, r) in raw.sonars.iter().enumerate() {
+        let f = format!("sonars[{k}]");
+        let pose = placed(r, &f)?;
+        refuse_lidar_fields(r, &f, ctx)?;
+        let Some(sonar) = sim::rangefinder::Sonar::preset(&r.model, &r.name, pose) else {
+            return Err(ctx.err(
+                &format!("{f}.model"),
+                format!("unknown sonar '{}' (maxbotix_7092, senscomp_6500)", r.model),
+            ));
+        };
+        rig.sonars.push(sonar);
+    }
+    Ok(())
+}
+
+/// A radar or sonar given a LIDAR's fields.
+fn refuse_lidar_fields(r: &RangefinderFile, f: &str, ctx: &Ctx) -> Result<(), ScenarioError> {
+    if r.sub_rays.is_some() {
+        return Err(ctx.err(&format!("{f}.sub_rays"), "only LIDARs have sub-rays"));
+    }
+    if r.spin_rev_per_s.is_some() {
+        return Err(ctx.err(&format!("{f}.spin_rev_per_s"), "only LIDARs spin"));
+    }
+    Ok(())
+}
+
+/// A LIDAR at `f`: its preset with the constants table's values, its footprint's sub-rays and
+/// its spin.
+fn lidar(
+    r: &RangefinderFile,
+    f: &str,
+    pose: RigidTransform,
+    ctx: &Ctx,
+) -> Result<sim::lidar::Lidar, ScenarioError> {
+    let Some(mut model) = sim::lidar::LidarModel::preset(&r.model) else {
+        return Err(ctx.err(
+            &format!("{f}.model"),
+            format!(
+                "unknown LIDAR '{}' ({})",
+                r.model,
+                sim::lidar::LidarModel::preset_names().join(", ")
+            ),
+        ));
+    };
+    apply_lidar_constants(&r.model, &mut model)?;
+    if let Some(n) = r.sub_rays {
+        if !sim::lidar::is_hexagonal_count(n) {
+            return Err(ctx.err(
+                &format!("{f}.sub_rays"),
+                format!("{n} is not a centred hexagonal number (1, 7, 19, 37, 61, ...)"),
+            ));
+        }
+        model.sub_rays = n;
+    }
+    let spin = match r.spin_rev_per_s {
+        Some(v) => Some(sim::lidar::Spin {
+            axis_in_lidar: DVec3::X,
+            rev_per_s: ctx.positive(&format!("{f}.spin_rev_per_s"), v)?,
+        }),
+        None => None,
+    };
+    Ok(sim::lidar::Lidar {
+        name: r.name.clone(),
+        model,
+        world_from_lidar: pose,
+        spin,
     })
 }
 
@@ -588,15 +646,9 @@ fn luminaires(raw: &ScenarioFile, geometry: &Geometry, ctx: &Ctx) -> Result<Vec<
                 format!("{:?} has no direction", l.aim.unwrap_or_default()),
             ));
         }
-        let distribution = match l.distribution.as_deref() {
-            None | Some("lambertian") => Distribution::Lambertian,
-            Some("isotropic") => Distribution::Isotropic,
-            Some(other) => {
-                return Err(ctx.err(
-                    &field("distribution"),
-                    format!("unknown distribution '{other}' (lambertian, isotropic)"),
-                ));
-            }
+        let distribution = match l.distribution {
+            None | Some(DistributionFile::Lambertian) => Distribution::Lambertian,
+            Some(DistributionFile::Isotropic) => Distribution::Isotropic,
         };
         out.push(Luminaire {
             name: l.name.clone(),
@@ -803,15 +855,9 @@ fn thermal_properties(t: &ThermalFile, field: &str, ctx: &Ctx) -> Result<Thermal
             (None, None) => Err(ctx.err(field, format!("needs {name} (or a preset)"))),
         }
     };
-    let back = match (t.back.as_deref(), base) {
-        (Some("insulated"), _) => BackFace::Insulated,
-        (Some("ambient"), _) => BackFace::Ambient,
-        (Some(other), _) => {
-            return Err(ctx.err(
-                &f("back"),
-                format!("unknown back face '{other}' (insulated, ambient)"),
-            ));
-        }
+    let back = match (t.back, base) {
+        (Some(BackFaceFile::Insulated), _) => BackFace::Insulated,
+        (Some(BackFaceFile::Ambient), _) => BackFace::Ambient,
         (None, Some(b)) => b.back,
         (None, None) => BackFace::Insulated,
     };
@@ -902,50 +948,23 @@ fn object(
             ),
         ));
     };
-    let require = |value: Option<f64>, name: &str| -> Result<f64, ScenarioError> {
-        match value {
-            Some(v) => ctx.length(&f(name), v),
-            None => Err(ctx.err(&f("shape"), format!("a {} needs {name}", o.shape))),
-        }
-    };
-    let refuse = |present: bool, name: &str| -> Result<(), ScenarioError> {
-        if present {
-            Err(ctx.err(&f(name), format!("not used by a {}", o.shape)))
-        } else {
-            Ok(())
-        }
-    };
-    let shape = match o.shape.as_str() {
-        "cuboid" => {
-            refuse(o.radius_m.is_some(), "radius_m")?;
-            refuse(o.height_m.is_some(), "height_m")?;
-            let Some(size) = o.size_m else {
-                return Err(ctx.err(&f("shape"), "a cuboid needs size_m"));
-            };
-            ShapeKind::Cuboid {
-                half_extents: ctx.positive_vec3(&f("size_m"), size)? * 0.5,
-            }
-        }
-        "cylinder" => {
-            refuse(o.size_m.is_some(), "size_m")?;
-            ShapeKind::Cylinder {
-                half_height: require(o.height_m, "height_m")? * 0.5,
-                radius: require(o.radius_m, "radius_m")?,
-            }
-        }
-        "ball" => {
-            refuse(o.size_m.is_some(), "size_m")?;
-            refuse(o.height_m.is_some(), "height_m")?;
-            ShapeKind::Ball {
-                radius: require(o.radius_m, "radius_m")?,
-            }
-        }
-        "mesh" => {
-            let (Some(vertices), Some(triangles)) = (&o.vertices_m, &o.triangles) else {
-                return Err(ctx.err(&f("shape"), "a mesh needs vertices_m and triangles"));
-            };
-            let mut v = Vec::with_capacity(vertices.len());
-            for (i, p) in vertices.iter().enumerate() {
+    let shape = match &o.shape {
+        ShapeFile::Cuboid { size_m } => ShapeKind::Cuboid {
+            half_extents: ctx.positive_vec3(&f("size_m"), *size_m)? * 0.5,
+        },
+        ShapeFile::Cylinder { radius_m, height_m } => ShapeKind::Cylinder {
+            half_height: ctx.length(&f("height_m"), *height_m)? * 0.5,
+            radius: ctx.length(&f("radius_m"), *radius_m)?,
+        },
+        ShapeFile::Ball { radius_m } => ShapeKind::Ball {
+            radius: ctx.length(&f("radius_m"), *radius_m)?,
+        },
+        ShapeFile::Mesh {
+            vertices_m,
+            triangles,
+        } => {
+            let mut v = Vec::with_capacity(vertices_m.len());
+            for (i, p) in vertices_m.iter().enumerate() {
                 v.push(ctx.vec3(&f(&format!("vertices_m[{i}]")), *p)?);
             }
             for (i, t) in triangles.iter().enumerate() {
@@ -960,12 +979,6 @@ fn object(
                 vertices: v,
                 indices: triangles.clone(),
             }
-        }
-        other => {
-            return Err(ctx.err(
-                &f("shape"),
-                format!("unknown shape '{other}' (cuboid, cylinder, ball, mesh)"),
-            ));
         }
     };
     let rotation = rotation_from_deg(ctx, &f("rotation_deg"), o.rotation_deg)?;
@@ -1037,7 +1050,7 @@ fn camera(c: &CameraFile, name: &str, field: &str, ctx: &Ctx) -> Result<CameraMo
     };
     Ok(CameraMount {
         name: name.to_string(),
-        model: c.model.clone(),
+        model: c.model.name().to_string(),
         camera,
         world_from_camera,
         params: camera_params(c, field, ctx)?,
@@ -1105,12 +1118,12 @@ fn apply_lidar_constants(model_name: &str, model: &mut sim::lidar::LidarModel) -
 /// The model's preset with the constants table's values and the file's overrides.
 fn camera_params(c: &CameraFile, field: &str, ctx: &Ctx) -> Result<CameraParams, ScenarioError> {
     let f = |n: &str| format!("{field}.{n}");
-    let Some(mut params) = preset(&c.model) else {
+    let model = c.model.name();
+    let Some(mut params) = preset(model) else {
         return Err(ctx.err(
             &f("model"),
             format!(
-                "unknown camera model '{}' ({})",
-                c.model,
+                "built-in data: camera model '{model}' has no preset ({})",
                 model_names().join(", ")
             ),
         ));
@@ -1124,130 +1137,109 @@ fn camera_params(c: &CameraFile, field: &str, ctx: &Ctx) -> Result<CameraParams,
     if let Some(b) = c.blur_px {
         params.lens.blur_px = ctx.non_negative(&f("blur_px"), b)?;
     }
-    let lwir_fields = [
-        ("netd_mk", c.netd_mk.is_some()),
-        ("gain_ratio", c.gain_ratio.is_some()),
-        ("offset_counts", c.offset_counts.is_some()),
-        ("drift_counts_per_min", c.drift_counts_per_min.is_some()),
-        ("nuc_interval_s", c.nuc_interval_s.is_some()),
-        ("nuc_step_counts", c.nuc_step_counts.is_some()),
-        ("fpn_gain_std", c.fpn_gain_std.is_some()),
-        ("fpn_offset_counts", c.fpn_offset_counts.is_some()),
-        ("scene_min_c", c.scene_min_c.is_some()),
-        ("scene_max_c", c.scene_max_c.is_some()),
-        ("raw_convention", c.raw_convention.is_some()),
-    ];
-    let visual_fields = [
-        ("auto_exposure", c.auto_exposure.is_some()),
-        ("ambient_radiance", c.ambient_radiance.is_some()),
-        ("read_noise_e", c.read_noise_e.is_some()),
-    ];
-    match &mut params.kind {
-        CameraKind::Lwir(p) => {
-            if matches!(c.model.as_str(), "tau324" | "tau320" | "a35") {
-                p.netd_k = positive_constant("lwir.netd_k")?;
-                let fpn = crate::constants::known("lwir.fpn_offset_counts");
-                if !(fpn.is_finite() && fpn >= 0.0) {
-                    return Err(constant_error(
-                        "lwir.fpn_offset_counts",
-                        format!("{fpn} must be a finite number >= 0"),
-                    ));
-                }
-                p.fpn_offset_counts = fpn;
-            }
-            if let Some((name, _)) = visual_fields.iter().find(|(_, given)| *given) {
-                return Err(ctx.err(
-                    &f(name),
-                    format!("not used by the LWIR camera model '{}'", c.model),
+    use CameraModelFile as M;
+    match (&c.model, &mut params.kind) {
+        (M::Tau324(l) | M::Tau320(l) | M::A35(l), CameraKind::Lwir(p)) => {
+            p.netd_k = positive_constant("lwir.netd_k")?;
+            let fpn = crate::constants::known("lwir.fpn_offset_counts");
+            if !(fpn.is_finite() && fpn >= 0.0) {
+                return Err(constant_error(
+                    "lwir.fpn_offset_counts",
+                    format!("{fpn} must be a finite number >= 0"),
                 ));
             }
-            if let Some(v) = c.netd_mk {
-                p.netd_k = ctx.non_negative(&f("netd_mk"), v)? / 1000.0;
-            }
-            if let Some(v) = c.gain_ratio {
-                p.gain_ratio = ctx.positive(&f("gain_ratio"), v)?;
-            }
-            if let Some(v) = c.offset_counts {
-                p.offset_counts = ctx.finite(&f("offset_counts"), v)?;
-            }
-            if let Some(v) = c.drift_counts_per_min {
-                p.drift_counts_per_s = ctx.finite(&f("drift_counts_per_min"), v)? / 60.0;
-            }
-            if let Some(v) = c.nuc_interval_s {
-                p.nuc_interval_s = ctx.non_negative(&f("nuc_interval_s"), v)?;
-            }
-            if let Some(v) = c.nuc_step_counts {
-                p.nuc_step_counts = ctx.non_negative(&f("nuc_step_counts"), v)?;
-            }
-            if let Some(v) = c.fpn_gain_std {
-                p.fpn_gain_std = ctx.non_negative(&f("fpn_gain_std"), v)?;
-            }
-            if let Some(v) = c.fpn_offset_counts {
-                p.fpn_offset_counts = ctx.non_negative(&f("fpn_offset_counts"), v)?;
-            }
-            if let Some(v) = c.scene_min_c {
-                p.scene_min_k = ctx.celsius(&f("scene_min_c"), v)?;
-            }
-            if let Some(v) = c.scene_max_c {
-                p.scene_max_k = ctx.celsius(&f("scene_max_c"), v)?;
-            }
-            if p.scene_max_k <= p.scene_min_k {
-                return Err(ctx.err(&f("scene_max_c"), "must exceed scene_min_c"));
-            }
-            if let Some(conv) = &c.raw_convention {
-                p.raw_convention = match conv.as_str() {
-                    "unsigned" => RawConvention::Unsigned,
-                    "seed" => RawConvention::Seed,
-                    other => {
-                        return Err(ctx.err(
-                            &f("raw_convention"),
-                            format!("unknown convention '{other}' (unsigned, seed)"),
-                        ));
-                    }
-                };
-            }
+            p.fpn_offset_counts = fpn;
+            lwir_overrides(l, p, field, ctx)?;
         }
-        CameraKind::Visual(p) => {
-            match c.model.as_str() {
-                "webcam" | "kinect_rgb" | "bumblebee2" => {
-                    p.read_noise_e = non_negative_constant("visual.cmos.read_noise_e")?;
-                }
-                "atn_night_vision" => {
-                    p.read_noise_e = non_negative_constant("visual.night_vision.read_noise_e")?;
-                    p.ambient_radiance = positive_constant("visual.night_vision.ambient_radiance")?;
-                }
-                _ => {}
-            }
-            if let Some((name, _)) = lwir_fields.iter().find(|(_, given)| *given) {
-                return Err(ctx.err(
-                    &f(name),
-                    format!("not used by the visual camera model '{}'", c.model),
-                ));
-            }
-            if let Some(v) = c.auto_exposure {
-                p.auto_exposure = v;
-            }
-            if let Some(v) = c.ambient_radiance {
-                p.ambient_radiance = ctx.positive(&f("ambient_radiance"), v)?;
-            }
-            if let Some(v) = c.read_noise_e {
-                p.read_noise_e = ctx.non_negative(&f("read_noise_e"), v)?;
-            }
+        (M::Sc655(l), CameraKind::Lwir(p)) => lwir_overrides(l, p, field, ctx)?,
+        (M::Webcam(v) | M::KinectRgb(v) | M::Bumblebee2(v), CameraKind::Visual(p)) => {
+            p.read_noise_e = non_negative_constant("visual.cmos.read_noise_e")?;
+            visual_overrides(v, p, field, ctx)?;
         }
-        CameraKind::Depth(_) => {
-            if let Some((name, _)) = lwir_fields
-                .iter()
-                .chain(visual_fields.iter())
-                .find(|(_, given)| *given)
-            {
-                return Err(ctx.err(
-                    &f(name),
-                    format!("not used by the depth camera model '{}'", c.model),
-                ));
-            }
+        (M::AtnNightVision(v), CameraKind::Visual(p)) => {
+            p.read_noise_e = non_negative_constant("visual.night_vision.read_noise_e")?;
+            p.ambient_radiance = positive_constant("visual.night_vision.ambient_radiance")?;
+            visual_overrides(v, p, field, ctx)?;
+        }
+        (M::KinectDepth(_), CameraKind::Depth(_)) => {}
+        _ => {
+            return Err(ctx.err(
+                &f("model"),
+                format!("built-in data: camera model '{model}' has a preset of another kind of sensor"),
+            ));
         }
     }
     Ok(params)
+}
+
+/// An LWIR camera's fields over its preset.
+fn lwir_overrides(
+    c: &LwirCameraFile,
+    p: &mut sim::camera::LwirParams,
+    field: &str,
+    ctx: &Ctx,
+) -> Result<(), ScenarioError> {
+    let f = |n: &str| format!("{field}.{n}");
+    if let Some(v) = c.netd_mk {
+        p.netd_k = ctx.non_negative(&f("netd_mk"), v)? / 1000.0;
+    }
+    if let Some(v) = c.gain_ratio {
+        p.gain_ratio = ctx.positive(&f("gain_ratio"), v)?;
+    }
+    if let Some(v) = c.offset_counts {
+        p.offset_counts = ctx.finite(&f("offset_counts"), v)?;
+    }
+    if let Some(v) = c.drift_counts_per_min {
+        p.drift_counts_per_s = ctx.finite(&f("drift_counts_per_min"), v)? / 60.0;
+    }
+    if let Some(v) = c.nuc_interval_s {
+        p.nuc_interval_s = ctx.non_negative(&f("nuc_interval_s"), v)?;
+    }
+    if let Some(v) = c.nuc_step_counts {
+        p.nuc_step_counts = ctx.non_negative(&f("nuc_step_counts"), v)?;
+    }
+    if let Some(v) = c.fpn_gain_std {
+        p.fpn_gain_std = ctx.non_negative(&f("fpn_gain_std"), v)?;
+    }
+    if let Some(v) = c.fpn_offset_counts {
+        p.fpn_offset_counts = ctx.non_negative(&f("fpn_offset_counts"), v)?;
+    }
+    if let Some(v) = c.scene_min_c {
+        p.scene_min_k = ctx.celsius(&f("scene_min_c"), v)?;
+    }
+    if let Some(v) = c.scene_max_c {
+        p.scene_max_k = ctx.celsius(&f("scene_max_c"), v)?;
+    }
+    if p.scene_max_k <= p.scene_min_k {
+        return Err(ctx.err(&f("scene_max_c"), "must exceed scene_min_c"));
+    }
+    if let Some(conv) = c.raw_convention {
+        p.raw_convention = match conv {
+            RawConventionFile::Unsigned => RawConvention::Unsigned,
+            RawConventionFile::Seed => RawConvention::Seed,
+        };
+    }
+    Ok(())
+}
+
+/// A visual camera's fields over its preset.
+fn visual_overrides(
+    c: &VisualCameraFile,
+    p: &mut sim::camera::VisualParams,
+    field: &str,
+    ctx: &Ctx,
+) -> Result<(), ScenarioError> {
+    let f = |n: &str| format!("{field}.{n}");
+    if let Some(v) = c.auto_exposure {
+        p.auto_exposure = v;
+    }
+    if let Some(v) = c.ambient_radiance {
+        p.ambient_radiance = ctx.positive(&f("ambient_radiance"), v)?;
+    }
+    if let Some(v) = c.read_noise_e {
+        p.read_noise_e = ctx.non_negative(&f("read_noise_e"), v)?;
+    }
+    Ok(())
 }
 
 /// The pose of an x-forward, y-left, z-up sensor frame.
@@ -1312,7 +1304,10 @@ fn scene_smoke(tables: &[SmokeFile], ambient_k: f64, ctx: &Ctx) -> Result<Smoke,
                         format!(
                             "superposed smoke fields must share one particulate's optics: smoke[0] is {} ({} m^2/g), \
                              this one {} ({} m^2/g) or has other particle parameters",
-                            first.kind, optics.sigma_s_m2_per_g, table.kind, smoke.optics.sigma_s_m2_per_g
+                            first.kind.name(),
+                            optics.sigma_s_m2_per_g,
+                            table.kind.name(),
+                            smoke.optics.sigma_s_m2_per_g
                         ),
                     ));
                 }
@@ -1340,295 +1335,31 @@ pub fn build_smoke(
 }
 
 fn build_smoke_ctx(s: &SmokeFile, field: &str, ambient_k: f64, ctx: &Ctx) -> Result<Smoke, ScenarioError> {
-    let f = |n: &str| format!("{field}.{n}");
-    let Some(kind) = SmokeKind::parse(&s.kind) else {
-        return Err(ctx.err(
-            &f("kind"),
-            format!("unknown smoke '{}' (latex, propane, wood)", s.kind),
-        ));
-    };
-    let optics = smoke_optics(s, kind, field, ctx)?;
+    let optics = smoke_optics(s, s.kind.to_sim(), field, ctx)?;
     let sigma = optics.sigma_s_m2_per_g;
-
-    // Which optional fields each field type uses; any other given field is an error.
-    let given: Vec<(&str, bool)> = vec![
-        ("concentration_mg_m3", s.concentration_mg_m3.is_some()),
-        ("concentration_timeline", s.concentration_timeline.is_some()),
-        ("visibility_timeline", s.visibility_timeline.is_some()),
-        ("visibility_constant", s.visibility_constant.is_some()),
-        ("region_min_m", s.region_min_m.is_some()),
-        ("region_max_m", s.region_max_m.is_some()),
-        ("temperature_c", s.temperature_c.is_some()),
-        ("temperature_timeline", s.temperature_timeline.is_some()),
-        ("interface_height_m", s.interface_height_m.is_some()),
-        ("interface_timeline", s.interface_timeline.is_some()),
-        ("lower_layer_fraction", s.lower_layer_fraction.is_some()),
-        ("front_source_x_m", s.front_source_x_m.is_some()),
-        ("front_speed_m_s", s.front_speed_m_s.is_some()),
-        ("front_start_time_s", s.front_start_time_s.is_some()),
-        (
-            "ceiling_temperature_source_c",
-            s.ceiling_temperature_source_c.is_some(),
-        ),
-        (
-            "ceiling_temperature_source_timeline",
-            s.ceiling_temperature_source_timeline.is_some(),
-        ),
-        ("ceiling_temperature_far_c", s.ceiling_temperature_far_c.is_some()),
-        (
-            "ceiling_temperature_far_timeline",
-            s.ceiling_temperature_far_timeline.is_some(),
-        ),
-        ("origin_m", s.origin_m.is_some()),
-        ("voxel_size_m", s.voxel_size_m.is_some()),
-        ("dims", s.dims.is_some()),
-        ("file", s.file.is_some()),
-        ("scale_timeline", s.scale_timeline.is_some()),
-        ("turbulence", s.turbulence.is_some()),
-    ];
-    const CONCENTRATION: [&str; 4] = [
-        "concentration_mg_m3",
-        "concentration_timeline",
-        "visibility_timeline",
-        "visibility_constant",
-    ];
-    let allowed: Vec<&str> = match s.field.as_str() {
-        "none" => vec![],
-        "uniform-layer" => [
-            &CONCENTRATION[..],
-            &[
-                "region_min_m",
-                "region_max_m",
-                "temperature_c",
-                "temperature_timeline",
-                "turbulence",
-            ],
-        ]
-        .concat(),
-        "two-zone" => [
-            &CONCENTRATION[..],
-            &[
-                "region_min_m",
-                "region_max_m",
-                "interface_height_m",
-                "interface_timeline",
-                "lower_layer_fraction",
-                "front_source_x_m",
-                "front_speed_m_s",
-                "front_start_time_s",
-                "ceiling_temperature_source_c",
-                "ceiling_temperature_source_timeline",
-                "ceiling_temperature_far_c",
-                "ceiling_temperature_far_timeline",
-                "turbulence",
-            ],
-        ]
-        .concat(),
-        "grid" => vec!["origin_m", "voxel_size_m", "dims", "file", "scale_timeline"],
-        other => {
-            return Err(ctx.err(
-                &f("field"),
-                format!("unknown smoke field '{other}' (none, uniform-layer, two-zone, grid)"),
-            ));
-        }
-    };
-    for (name, present) in &given {
-        if *present && !allowed.contains(name) {
-            return Err(ctx.err(&f(name), format!("not used by a {} field", s.field)));
-        }
-    }
-
-    let concentration = || -> Result<Timeline, ScenarioError> {
-        let c = s
-            .visibility_constant
-            .map(|c| ctx.positive(&f("visibility_constant"), c))
-            .transpose()?;
-        match (
-            &s.concentration_mg_m3,
-            &s.concentration_timeline,
-            &s.visibility_timeline,
-        ) {
-            (Some(m), None, None) => Ok(Timeline::constant(
-                ctx.non_negative(&f("concentration_mg_m3"), *m)? / 1000.0,
-            )),
-            (None, Some(path), None) => {
-                let tl = ctx.timeline(
-                    &f("concentration_timeline"),
-                    path,
-                    "mass_concentration_mg_m3",
-                    sim::ValueBound::AtLeast(0.0),
-                )?;
-                Ok(tl.map(|m| m / 1000.0))
-            }
-            (None, None, Some(path)) => {
-                let tl = ctx.timeline(
-                    &f("visibility_timeline"),
-                    path,
-                    "visibility_m",
-                    sim::ValueBound::Above(0.0),
-                )?;
-                let c = c.unwrap_or(sim::smoke::visibility::C_APPENDIX_A);
-                // V = C / beta and beta = sigma_s * M_s at 632.8 nm (eq. 28-29, 32).
-                Ok(tl.map(|v| sim::smoke::visibility::extinction_from_visibility(v, c) / sigma))
-            }
-            _ => Err(ctx.err(
-                &f("field"),
-                "give exactly one of concentration_mg_m3, concentration_timeline, visibility_timeline",
-            )),
-        }
-    };
-    let temperature =
-        |value: Option<f64>, timeline: &Option<String>, name: &str| -> Result<Timeline, ScenarioError> {
-            match (timeline, value) {
-                (Some(path), _) => Ok(ctx
-                    .timeline(
-                        &f(&format!("{name}_timeline")),
-                        path,
-                        "temperature_c",
-                        sim::ValueBound::Above(-sim::ZERO_CELSIUS_K),
-                    )?
-                    .map(|c| c + ZERO_CELSIUS_K)),
-                (None, Some(c)) => Ok(Timeline::constant(ctx.celsius(&f(&format!("{name}_c")), c)?)),
-                (None, None) => Ok(Timeline::constant(ambient_k)),
-            }
-        };
-    let region = |finite_required: bool| -> Result<AxisBox, ScenarioError> {
-        let (Some(lo), Some(hi)) = (s.region_min_m, s.region_max_m) else {
-            return Err(ctx.err(
-                &f("field"),
-                format!("a {} field needs region_min_m and region_max_m", s.field),
-            ));
-        };
-        for a in 0..3 {
-            let (fl, fh) = (f(&format!("region_min_m[{a}]")), f(&format!("region_max_m[{a}]")));
-            if lo[a].is_nan() || (finite_required && !lo[a].is_finite()) {
-                return Err(ctx.err(&fl, format!("{} is not a finite number", lo[a])));
-            }
-            if hi[a].is_nan() || (finite_required && !hi[a].is_finite()) {
-                return Err(ctx.err(&fh, format!("{} is not a finite number", hi[a])));
-            }
-            if lo[a] >= hi[a] {
-                return Err(ctx.err(
-                    &fh,
-                    format!("{} must exceed region_min_m[{a}] = {}", hi[a], lo[a]),
-                ));
-            }
-        }
-        Ok(AxisBox::new(DVec3::from(lo), DVec3::from(hi)))
-    };
-
-    let field_box: Box<dyn sim::SmokeField> = match s.field.as_str() {
-        "none" => Box::new(NoSmoke { ambient_k }),
-        "uniform-layer" => Box::new(UniformLayer {
-            region: region(false)?,
-            concentration: concentration()?,
-            temperature: temperature(s.temperature_c, &s.temperature_timeline, "temperature")?,
+    let field_box: Box<dyn sim::SmokeField> = match &s.field {
+        SmokeFieldFile::None {} => Box::new(NoSmoke { ambient_k }),
+        SmokeFieldFile::UniformLayer(l) => Box::new(UniformLayer {
+            region: layer_region(l.region_min_m, l.region_max_m, false, field, ctx)?,
+            concentration: layer_concentration(l.concentration(), sigma, field, ctx)?,
+            temperature: gas_temperature(
+                l.temperature_c,
+                &l.temperature_timeline,
+                "temperature",
+                ambient_k,
+                field,
+                ctx,
+            )?,
             ambient_k,
         }),
-        "two-zone" => {
-            let region = region(true)?;
-            let interface_height = match (&s.interface_timeline, s.interface_height_m) {
-                (Some(path), None) => ctx.timeline(
-                    &f("interface_timeline"),
-                    path,
-                    "interface_height_m",
-                    sim::ValueBound::Any,
-                )?,
-                (None, Some(z)) => Timeline::constant(ctx.finite(&f("interface_height_m"), z)?),
-                _ => {
-                    return Err(ctx.err(
-                        &f("field"),
-                        "a two-zone field needs exactly one of interface_height_m, interface_timeline",
-                    ));
-                }
-            };
-            let Some(speed) = s.front_speed_m_s else {
-                return Err(ctx.err(&f("field"), "a two-zone field needs front_speed_m_s"));
-            };
-            let source_x = match s.front_source_x_m {
-                Some(x) => {
-                    let x = ctx.finite(&f("front_source_x_m"), x)?;
-                    if x < region.lo.x || x > region.hi.x {
-                        return Err(ctx.err(
-                            &f("front_source_x_m"),
-                            format!("{x} lies outside the region's x range"),
-                        ));
-                    }
-                    x
-                }
-                None => region.hi.x,
-            };
-            Box::new(TwoZoneLayer {
-                region,
-                interface_height,
-                concentration: concentration()?,
-                lower_layer_fraction: match s.lower_layer_fraction {
-                    Some(v) => ctx.unit(&f("lower_layer_fraction"), v)?,
-                    None => 0.0,
-                },
-                front_source_x: source_x,
-                front_speed_m_s: ctx.positive(&f("front_speed_m_s"), speed)?,
-                front_start_time_s: match s.front_start_time_s {
-                    Some(t) => ctx.finite(&f("front_start_time_s"), t)?,
-                    None => 0.0,
-                },
-                ambient_k,
-                ceiling_temperature_source: temperature(
-                    s.ceiling_temperature_source_c,
-                    &s.ceiling_temperature_source_timeline,
-                    "ceiling_temperature_source",
-                )?,
-                ceiling_temperature_far: temperature(
-                    s.ceiling_temperature_far_c,
-                    &s.ceiling_temperature_far_timeline,
-                    "ceiling_temperature_far",
-                )?,
-            })
+        SmokeFieldFile::TwoZone(l) => {
+            let concentration = layer_concentration(l.concentration(), sigma, field, ctx)?;
+            Box::new(two_zone_layer(l, concentration, ambient_k, field, ctx)?)
         }
-        "grid" => {
-            let (Some(origin), Some(size), Some(dims), Some(path)) =
-                (s.origin_m, s.voxel_size_m, s.dims, &s.file)
-            else {
-                return Err(ctx.err(
-                    &f("field"),
-                    "a grid field needs origin_m, voxel_size_m, dims and file",
-                ));
-            };
-            let origin = ctx.vec3(&f("origin_m"), origin)?;
-            let size = ctx.positive_vec3(&f("voxel_size_m"), size)?;
-            let mut n = [0usize; 3];
-            for a in 0..3 {
-                if dims[a] <= 0 {
-                    return Err(ctx.err(
-                        &f(&format!("dims[{a}]")),
-                        format!("{} must be a positive number of voxels", dims[a]),
-                    ));
-                }
-                n[a] = dims[a] as usize;
-            }
-            if n.iter().product::<usize>() > 50_000_000 {
-                return Err(ctx.err(&f("dims"), format!("{n:?} is more than 50 million voxels")));
-            }
-            let grid = GridSpec::new(origin.to_array(), size.to_array(), n)
-                .map_err(|e| ctx.err(&f("dims"), e.to_string()))?;
-            let scale = match &s.scale_timeline {
-                Some(p) => ctx.timeline(&f("scale_timeline"), p, "scale", sim::ValueBound::AtLeast(0.0))?,
-                None => Timeline::constant(1.0),
-            };
-            let (text, shown) = ctx.source.read(path, ctx.file).map_err(|mut e| {
-                e.line = line_of(ctx.text, &f("file"));
-                e.field = Some(f("file"));
-                e
-            })?;
-            Box::new(
-                VoxelGridSmoke::parse_csv(&text, &shown, grid, ambient_k, scale)
-                    .map_err(|e| sim_error(&shown, e))?,
-            )
-        }
-        _ => unreachable!("checked above"),
+        SmokeFieldFile::Grid(g) => Box::new(grid_smoke(g, ambient_k, field, ctx)?),
     };
-    let structure = match &s.turbulence {
-        Some(t) => turbulence(t, field_box.as_ref(), &f("turbulence"), ctx)?,
+    let structure = match s.field.turbulence() {
+        Some(t) => turbulence(t, field_box.as_ref(), &format!("{field}.turbulence"), ctx)?,
         None => None,
     };
     Ok(Smoke {
@@ -1636,6 +1367,213 @@ fn build_smoke_ctx(s: &SmokeFile, field: &str, ambient_k: f64, ctx: &Ctx) -> Res
         optics,
         structure,
     })
+}
+
+/// A layer's mass concentration history, kg/m^3, from exactly one of its concentration fields.
+fn layer_concentration(
+    c: ConcentrationFields,
+    sigma_s_m2_per_g: f64,
+    field: &str,
+    ctx: &Ctx,
+) -> Result<Timeline, ScenarioError> {
+    let f = |n: &str| format!("{field}.{n}");
+    let constant = c
+        .visibility_constant
+        .map(|v| ctx.positive(&f("visibility_constant"), v))
+        .transpose()?;
+    match (
+        c.concentration_mg_m3,
+        c.concentration_timeline,
+        c.visibility_timeline,
+    ) {
+        (Some(m), None, None) => Ok(Timeline::constant(
+            ctx.non_negative(&f("concentration_mg_m3"), m)? / 1000.0,
+        )),
+        (None, Some(path), None) => {
+            let tl = ctx.timeline(
+                &f("concentration_timeline"),
+                path,
+                "mass_concentration_mg_m3",
+                sim::ValueBound::AtLeast(0.0),
+            )?;
+            Ok(tl.map(|m| m / 1000.0))
+        }
+        (None, None, Some(path)) => {
+            let tl = ctx.timeline(
+                &f("visibility_timeline"),
+                path,
+                "visibility_m",
+                sim::ValueBound::Above(0.0),
+            )?;
+            let constant = constant.unwrap_or(sim::smoke::visibility::C_APPENDIX_A);
+            // V = C / beta and beta = sigma_s * M_s at 632.8 nm (eq. 28-29, 32).
+            Ok(
+                tl.map(|v| {
+                    sim::smoke::visibility::extinction_from_visibility(v, constant) / sigma_s_m2_per_g
+                }),
+            )
+        }
+        _ => Err(ctx.err(
+            &f("field"),
+            "give exactly one of concentration_mg_m3, concentration_timeline, visibility_timeline",
+        )),
+    }
+}
+
+/// A gas temperature history, K, from `<name>_timeline`, else `<name>_c`, else the ambient air.
+fn gas_temperature(
+    value: Option<f64>,
+    timeline: &Option<String>,
+    name: &str,
+    ambient_k: f64,
+    field: &str,
+    ctx: &Ctx,
+) -> Result<Timeline, ScenarioError> {
+    match (timeline, value) {
+        (Some(path), _) => Ok(ctx
+            .timeline(
+                &format!("{field}.{name}_timeline"),
+                path,
+                "temperature_c",
+                sim::ValueBound::Above(-sim::ZERO_CELSIUS_K),
+            )?
+            .map(|c| c + ZERO_CELSIUS_K)),
+        (None, Some(c)) => Ok(Timeline::constant(ctx.celsius(&format!("{field}.{name}_c"), c)?)),
+        (None, None) => Ok(Timeline::constant(ambient_k)),
+    }
+}
+
+/// The box a layer fills; a two-zone layer's must be finite (its front runs along x).
+fn layer_region(
+    lo: [f64; 3],
+    hi: [f64; 3],
+    finite_required: bool,
+    field: &str,
+    ctx: &Ctx,
+) -> Result<AxisBox, ScenarioError> {
+    for a in 0..3 {
+        let (fl, fh) = (
+            format!("{field}.region_min_m[{a}]"),
+            format!("{field}.region_max_m[{a}]"),
+        );
+        if lo[a].is_nan() || (finite_required && !lo[a].is_finite()) {
+            return Err(ctx.err(&fl, format!("{} is not a finite number", lo[a])));
+        }
+        if hi[a].is_nan() || (finite_required && !hi[a].is_finite()) {
+            return Err(ctx.err(&fh, format!("{} is not a finite number", hi[a])));
+        }
+        if lo[a] >= hi[a] {
+            return Err(ctx.err(
+                &fh,
+                format!("{} must exceed region_min_m[{a}] = {}", hi[a], lo[a]),
+            ));
+        }
+    }
+    Ok(AxisBox::new(DVec3::from(lo), DVec3::from(hi)))
+}
+
+/// A two-zone layer (`field = "two-zone"`).
+fn two_zone_layer(
+    l: &TwoZoneFile,
+    concentration: Timeline,
+    ambient_k: f64,
+    field: &str,
+    ctx: &Ctx,
+) -> Result<TwoZoneLayer, ScenarioError> {
+    let f = |n: &str| format!("{field}.{n}");
+    let region = layer_region(l.region_min_m, l.region_max_m, true, field, ctx)?;
+    let interface_height = match (&l.interface_timeline, l.interface_height_m) {
+        (Some(path), None) => ctx.timeline(
+            &f("interface_timeline"),
+            path,
+            "interface_height_m",
+            sim::ValueBound::Any,
+        )?,
+        (None, Some(z)) => Timeline::constant(ctx.finite(&f("interface_height_m"), z)?),
+        _ => {
+            return Err(ctx.err(
+                &f("field"),
+                "a two-zone field needs exactly one of interface_height_m, interface_timeline",
+            ));
+        }
+    };
+    let front_source_x = match l.front_source_x_m {
+        Some(x) => {
+            let x = ctx.finite(&f("front_source_x_m"), x)?;
+            if x < region.lo.x || x > region.hi.x {
+                return Err(ctx.err(
+                    &f("front_source_x_m"),
+                    format!("{x} lies outside the region's x range"),
+                ));
+            }
+            x
+        }
+        None => region.hi.x,
+    };
+    Ok(TwoZoneLayer {
+        region,
+        interface_height,
+        concentration,
+        lower_layer_fraction: match l.lower_layer_fraction {
+            Some(v) => ctx.unit(&f("lower_layer_fraction"), v)?,
+            None => 0.0,
+        },
+        front_source_x,
+        front_speed_m_s: ctx.positive(&f("front_speed_m_s"), l.front_speed_m_s)?,
+        front_start_time_s: match l.front_start_time_s {
+            Some(t) => ctx.finite(&f("front_start_time_s"), t)?,
+            None => 0.0,
+        },
+        ambient_k,
+        ceiling_temperature_source: gas_temperature(
+            l.ceiling_temperature_source_c,
+            &l.ceiling_temperature_source_timeline,
+            "ceiling_temperature_source",
+            ambient_k,
+            field,
+            ctx,
+        )?,
+        ceiling_temperature_far: gas_temperature(
+            l.ceiling_temperature_far_c,
+            &l.ceiling_temperature_far_timeline,
+            "ceiling_temperature_far",
+            ambient_k,
+            field,
+            ctx,
+        )?,
+    })
+}
+
+/// A voxel grid read from its file (`field = "grid"`), at most 50 million voxels.
+fn grid_smoke(g: &GridFile, ambient_k: f64, field: &str, ctx: &Ctx) -> Result<VoxelGridSmoke, ScenarioError> {
+    let f = |n: &str| format!("{field}.{n}");
+    let origin = ctx.vec3(&f("origin_m"), g.origin_m)?;
+    let size = ctx.positive_vec3(&f("voxel_size_m"), g.voxel_size_m)?;
+    let mut n = [0usize; 3];
+    for a in 0..3 {
+        if g.dims[a] <= 0 {
+            return Err(ctx.err(
+                &f(&format!("dims[{a}]")),
+                format!("{} must be a positive number of voxels", g.dims[a]),
+            ));
+        }
+        n[a] = g.dims[a] as usize;
+    }
+    if n.iter().product::<usize>() > 50_000_000 {
+        return Err(ctx.err(&f("dims"), format!("{n:?} is more than 50 million voxels")));
+    }
+    let grid = GridSpec::new(origin.to_array(), size.to_array(), n)
+        .map_err(|e| ctx.err(&f("dims"), e.to_string()))?;
+    let scale = match &g.scale_timeline {
+        Some(p) => ctx.timeline(&f("scale_timeline"), p, "scale", sim::ValueBound::AtLeast(0.0))?,
+        None => Timeline::constant(1.0),
+    };
+    let (text, shown) = ctx.source.read(&g.file, ctx.file).map_err(|mut e| {
+        e.line = line_of(ctx.text, &f("file"));
+        e.field = Some(f("file"));
+        e
+    })?;
+    VoxelGridSmoke::parse_csv(&text, &shown, grid, ambient_k, scale).map_err(|e| sim_error(&shown, e))
 }
 
 /// A simulator parameter error as a scenario error at `prefix.field`.
@@ -1832,6 +1770,35 @@ look_at_m = [1.0, 0.0, 0.0]
         Scenario::from_toml(text, "t.toml", &EmbeddedSource)
     }
 
+    /// Property: the schema's camera models are exactly the simulator's presets, each taking
+    /// the fields of its preset's kind of sensor: a model loads with a field of its own kind
+    /// and is refused, naming the field, with one of another kind.
+    #[test]
+    fn camera_models_are_the_presets_with_their_own_fields() {
+        assert_eq!(&CameraModelFile::NAMES[..], model_names());
+        for name in CameraModelFile::NAMES {
+            let kind = preset(name).map(|p| p.kind);
+            let (own, other) = match kind {
+                Some(CameraKind::Lwir(_)) => ("netd_mk = 40.0", "read_noise_e = 2.0"),
+                Some(CameraKind::Visual(_)) => ("read_noise_e = 2.0", "netd_mk = 40.0"),
+                Some(CameraKind::Depth(_)) => ("", "netd_mk = 40.0"),
+                None => panic!("no preset for the schema's model {name}"),
+            };
+            let with =
+                |extra: &str| GOOD.replace("model = \"tau320\"", &format!("model = \"{name}\"\n{extra}"));
+            let s = load(&with(own)).unwrap_or_else(|e| panic!("{name}: {e}"));
+            assert_eq!(s.rig.cameras[0].model, name);
+            let e = load(&with(other)).expect_err(name).to_string();
+            let key = other.split(' ').next().unwrap_or_default();
+            assert!(
+                e.starts_with(&format!(
+                    "t.toml:28: field cameras[0].{key}: unknown field `{key}`"
+                )),
+                "{name}: {e}"
+            );
+        }
+    }
+
     /// Property: where a scenario leaves them out, a flame's absorption comes from its fuel's
     /// constant, a radar's range noise, a visual camera's read noise and the night vision's
     /// ambient light from the constants table, and a turbulent layer's length scale too; a
@@ -1941,7 +1908,12 @@ look_at_m = [1.0, 0.0, 0.0]
         clear.insert("concentration_mg_m3".into(), toml::Value::Float(0.0));
         two.override_smoke(&clear, "level").unwrap();
         assert_eq!(two.world.smoke.at(0.0).optical_depth(a, b, 0.6328), 0.0);
-        assert!(two.raw.smoke.iter().all(|s| s.concentration_mg_m3 == Some(0.0)));
+        assert!(
+            two.raw
+                .smoke
+                .iter()
+                .all(|s| s.field.concentration().and_then(|c| c.concentration_mg_m3) == Some(0.0))
+        );
     }
 
     /// Property: a turbulence table gives the smoke a structure with the file's parameters (the
@@ -2035,17 +2007,17 @@ look_at_m = [1.0, 0.0, 0.0]
             (
                 "shape = \"cuboid\"",
                 "shape = \"cone\"",
-                "t.toml:14: field objects[0].shape: unknown shape 'cone' (cuboid, cylinder, ball, mesh)",
+                "t.toml:14: field objects[0].shape: unknown variant `cone`, expected one of `cuboid`, `cylinder`, `ball`, `mesh`",
             ),
             (
                 "width = 32",
                 "width = \"wide\"",
-                "t.toml:28: field width: invalid type: string \"wide\", expected i64",
+                "t.toml:28: field cameras[0].width: invalid type: string \"wide\", expected i64",
             ),
             (
                 "albedo = 0.5\n",
                 "albedo = 0.5\ncolour = 3\n",
-                "t.toml:10: field colour: unknown field `colour`",
+                "t.toml:10: field materials[0].colour: unknown field `colour`",
             ),
             (
                 "position_m = [0.0, 0.0, 0.0]",
@@ -2055,12 +2027,12 @@ look_at_m = [1.0, 0.0, 0.0]
             (
                 "field = \"uniform-layer\"",
                 "field = \"fog\"",
-                "t.toml:20: field smoke.field: unknown smoke field 'fog'",
+                "t.toml:20: field smoke.field: unknown variant `fog`, expected one of `none`, `uniform-layer`, `two-zone`, `grid`",
             ),
             (
                 "kind = \"latex\"",
                 "kind = \"diesel\"",
-                "t.toml:19: field smoke.kind: unknown smoke 'diesel'",
+                "t.toml:19: field smoke.kind: unknown variant `diesel`, expected one of `latex`, `propane`, `wood`",
             ),
             (
                 "region_max_m = [10.0, 10.0, 2.0]",
@@ -2075,7 +2047,7 @@ look_at_m = [1.0, 0.0, 0.0]
             (
                 "region_max_m = [10.0, 10.0, 2.0]",
                 "region_max_m = [10.0, 10.0, 2.0]\ninterface_height_m = 1.0",
-                "t.toml:24: field smoke.interface_height_m: not used by a uniform-layer field",
+                "t.toml:24: field smoke.interface_height_m: unknown field `interface_height_m`",
             ),
             ("name = \"t\"", "name = \"t", "t.toml:1:"),
             (
@@ -2111,7 +2083,7 @@ look_at_m = [1.0, 0.0, 0.0]
             (
                 "kind = \"latex\"",
                 "kind = \"latex\"\nangstrom_exponent = 1.2",
-                "t.toml:20: field angstrom_exponent: unknown field `angstrom_exponent`",
+                "t.toml:20: field smoke.angstrom_exponent: unknown field `angstrom_exponent`",
             ),
             (
                 "region_max_m = [10.0, 10.0, 2.0]",

@@ -1326,8 +1326,11 @@ mod tests {
         let ch4 = Ch4::builtin().unwrap();
         assert_eq!(ch4.config.hallway.frames, 121);
         let smoke = &ch4.hallway.raw.smoke[0];
-        assert_eq!(smoke.front_start_time_s, Some(55.0));
-        assert!(smoke.interface_height_m.is_none() && smoke.interface_timeline.is_some());
+        let crate::file::SmokeFieldFile::TwoZone(layer) = &smoke.field else {
+            panic!("the hallway's smoke is a two-zone layer: {:?}", smoke.field);
+        };
+        assert_eq!(layer.front_start_time_s, Some(55.0));
+        assert!(layer.interface_height_m.is_none() && layer.interface_timeline.is_some());
     }
 
     /// Property: appendix A's fire room is read as written (its lining the named preset, one

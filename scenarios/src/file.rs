@@ -65,9 +65,19 @@ pub struct LuminaireFile {
     /// Luminous flux, lm.
     pub flux_lm: f64,
     /// `lambertian` (default: a troffer or downlight facing `aim`) or `isotropic` (a bare lamp).
-    pub distribution: Option<String>,
+    pub distribution: Option<DistributionFile>,
     /// Direction the luminaire faces (default straight down, `[0, 0, -1]`).
     pub aim: Option<[f64; 3]>,
+}
+
+/// How a luminaire's intensity is distributed (`sim::lighting::Distribution`).
+#[derive(Clone, Copy, Debug, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "lowercase")]
+pub enum DistributionFile {
+    /// A Lambertian emitter facing `aim`.
+    Lambertian,
+    /// The same intensity in every direction.
+    Isotropic,
 }
 
 /// A fire's flame.
@@ -174,7 +184,17 @@ pub struct ThermalFile {
     /// Thickness, m.
     pub thickness_m: Option<f64>,
     /// Back face: `insulated`, or `ambient` (open to room air and surroundings).
-    pub back: Option<String>,
+    pub back: Option<BackFaceFile>,
+}
+
+/// A wall's back face (`sim::thermal::BackFace`).
+#[derive(Clone, Copy, Debug, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "lowercase")]
+pub enum BackFaceFile {
+    /// No heat crosses it.
+    Insulated,
+    /// Open to room air and surroundings at the ambient temperature.
+    Ambient,
 }
 
 /// A LIDAR, radar or sonar. Its frame has x forward (the beam axis, or the centre of a LIDAR's
@@ -237,26 +257,17 @@ pub struct SootFile {
     pub albedo: f64,
 }
 
-/// A scene object.
+/// A scene object. Its `shape` key chooses the [`ShapeFile`] and with it the fields the table
+/// may hold besides the common ones.
 #[derive(Clone, Debug, Deserialize, PartialEq)]
-#[serde(deny_unknown_fields)]
 pub struct ObjectFile {
     /// Unique name.
     pub name: String,
     /// Material name.
     pub material: String,
-    /// `cuboid`, `cylinder`, `ball` or `mesh`.
-    pub shape: String,
-    /// Cuboid edge lengths, m.
-    pub size_m: Option<[f64; 3]>,
-    /// Cylinder or ball radius, m.
-    pub radius_m: Option<f64>,
-    /// Cylinder height (along the object's z), m.
-    pub height_m: Option<f64>,
-    /// Mesh vertices in the object frame, m.
-    pub vertices_m: Option<Vec<[f64; 3]>>,
-    /// Mesh triangles as vertex indices.
-    pub triangles: Option<Vec<[u32; 3]>>,
+    /// The shape (`shape = "cuboid"`, `"cylinder"`, `"ball"` or `"mesh"`) with its dimensions.
+    #[serde(flatten)]
+    pub shape: ShapeFile,
     /// Centre of the object in the world, m.
     pub center_m: [f64; 3],
     /// Roll, pitch, yaw about the object's x, y, z, degrees.
@@ -264,14 +275,48 @@ pub struct ObjectFile {
     pub rotation_deg: [f64; 3],
 }
 
-/// The smoke of a scenario.
+/// An object's shape, tagged by its `shape` key; each kind takes exactly its own dimensions
+/// (any other key of the object's table is refused, naming the key).
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(tag = "shape", rename_all = "lowercase", deny_unknown_fields)]
+pub enum ShapeFile {
+    /// A box.
+    Cuboid {
+        /// Edge lengths, m.
+        size_m: [f64; 3],
+    },
+    /// A cylinder along the object's z.
+    Cylinder {
+        /// Radius, m.
+        radius_m: f64,
+        /// Height, m.
+        height_m: f64,
+    },
+    /// A sphere.
+    Ball {
+        /// Radius, m.
+        radius_m: f64,
+    },
+    /// A triangle mesh.
+    Mesh {
+        /// Vertices in the object frame, m.
+        vertices_m: Vec<[f64; 3]>,
+        /// Triangles as vertex indices.
+        triangles: Vec<[u32; 3]>,
+    },
+}
+
+/// The smoke of a scenario: the particulate (`kind` and its optics) and the field that carries
+/// it, whose `field` key chooses the [`SmokeFieldFile`] and with it the fields the table may
+/// hold besides the optics.
 #[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
-#[serde(deny_unknown_fields)]
 pub struct SmokeFile {
     /// Fuel: `latex`, `propane` or `wood` (sets the default optics).
-    pub kind: String,
-    /// Field type: `none`, `uniform-layer`, `two-zone` or `grid`.
-    pub field: String,
+    pub kind: SmokeKindFile,
+    /// The field (`field = "none"`, `"uniform-layer"`, `"two-zone"` or `"grid"`) with its
+    /// fields.
+    #[serde(flatten)]
+    pub field: SmokeFieldFile,
     /// Override of the 632.8 nm mass-specific extinction, m^2/g.
     pub sigma_s_m2_per_g: Option<f64>,
     /// Soot's refractive-index data set (`chang-charalampopoulos-1990`, the default;
@@ -289,53 +334,195 @@ pub struct SmokeFile {
     pub aggregate_geometric_std: Option<f64>,
     /// Override of the soot material density, g/cm^3.
     pub soot_density_g_cm3: Option<f64>,
-    /// The layer's turbulent structure (uniform-layer and two-zone fields); laminar without it.
-    pub turbulence: Option<TurbulenceFile>,
-    /// Jin's constant used to convert a visibility timeline (default 3, appendix A).
+}
+
+/// The fuel whose smoke it is (`sim::smoke::SmokeKind`).
+#[derive(Clone, Copy, Debug, Deserialize, Serialize, PartialEq, Eq)]
+#[serde(rename_all = "lowercase")]
+pub enum SmokeKindFile {
+    /// Flexible polyurethane (latex) foam.
+    Latex,
+    /// Propane.
+    Propane,
+    /// Wood.
+    Wood,
+}
+
+impl SmokeKindFile {
+    /// The simulator's kind.
+    pub fn to_sim(self) -> sim::smoke::SmokeKind {
+        match self {
+            SmokeKindFile::Latex => sim::smoke::SmokeKind::Latex,
+            SmokeKindFile::Propane => sim::smoke::SmokeKind::Propane,
+            SmokeKindFile::Wood => sim::smoke::SmokeKind::Wood,
+        }
+    }
+
+    /// The name a file gives it.
+    pub fn name(self) -> &'static str {
+        self.to_sim().name()
+    }
+}
+
+/// A smoke field, tagged by its `field` key; each kind takes exactly its own fields.
+#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
+#[serde(tag = "field", rename_all = "kebab-case", deny_unknown_fields)]
+pub enum SmokeFieldFile {
+    /// Clear air.
+    None {},
+    /// A layer of uniform concentration filling a box (`sim::smoke::UniformLayer`).
+    UniformLayer(UniformLayerFile),
+    /// A hot upper layer over a cleaner lower one, filling from a source end
+    /// (`sim::smoke::TwoZoneLayer`).
+    TwoZone(TwoZoneFile),
+    /// A voxel grid read from a CSV file (`sim::smoke::VoxelGridSmoke`).
+    Grid(GridFile),
+}
+
+/// The concentration fields of a layer, borrowed from its table.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ConcentrationFields<'a> {
+    /// Constant mass concentration, mg/m^3.
+    pub concentration_mg_m3: Option<f64>,
+    /// Mass concentration history file.
+    pub concentration_timeline: Option<&'a str>,
+    /// Visibility history file.
+    pub visibility_timeline: Option<&'a str>,
+    /// Jin's constant for the visibility history.
     pub visibility_constant: Option<f64>,
+}
+
+impl SmokeFieldFile {
+    /// The `field` key's value.
+    pub fn name(&self) -> &'static str {
+        match self {
+            SmokeFieldFile::None {} => "none",
+            SmokeFieldFile::UniformLayer(_) => "uniform-layer",
+            SmokeFieldFile::TwoZone(_) => "two-zone",
+            SmokeFieldFile::Grid(_) => "grid",
+        }
+    }
+
+    /// A layer's concentration fields (none for clear air and grids).
+    pub fn concentration(&self) -> Option<ConcentrationFields<'_>> {
+        match self {
+            SmokeFieldFile::UniformLayer(l) => Some(l.concentration()),
+            SmokeFieldFile::TwoZone(l) => Some(l.concentration()),
+            SmokeFieldFile::None {} | SmokeFieldFile::Grid(_) => None,
+        }
+    }
+
+    /// A layer's turbulent structure, when it has one.
+    pub fn turbulence(&self) -> Option<&TurbulenceFile> {
+        match self {
+            SmokeFieldFile::UniformLayer(l) => l.turbulence.as_ref(),
+            SmokeFieldFile::TwoZone(l) => l.turbulence.as_ref(),
+            SmokeFieldFile::None {} | SmokeFieldFile::Grid(_) => None,
+        }
+    }
+}
+
+/// A uniform layer's fields (`field = "uniform-layer"`).
+#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct UniformLayerFile {
     /// Constant mass concentration, mg/m^3.
     pub concentration_mg_m3: Option<f64>,
     /// Mass concentration history: CSV `t_s,mass_concentration_mg_m3`.
     pub concentration_timeline: Option<String>,
     /// Visibility history at 632.8 nm: CSV `t_s,visibility_m`.
     pub visibility_timeline: Option<String>,
+    /// Jin's constant used to convert a visibility timeline (default 3, appendix A).
+    pub visibility_constant: Option<f64>,
     /// Minimum corner of the region the smoke can fill, m.
-    pub region_min_m: Option<[f64; 3]>,
+    pub region_min_m: [f64; 3],
     /// Maximum corner of that region, m.
-    pub region_max_m: Option<[f64; 3]>,
-    /// Uniform layer: gas temperature, Celsius.
+    pub region_max_m: [f64; 3],
+    /// Gas temperature, Celsius (default: ambient).
     pub temperature_c: Option<f64>,
-    /// Uniform layer: gas temperature history, CSV `t_s,temperature_c`.
+    /// Gas temperature history, CSV `t_s,temperature_c`.
     pub temperature_timeline: Option<String>,
-    /// Two-zone: height of the layer bottom, m.
+    /// The layer's turbulent structure; laminar without it.
+    pub turbulence: Option<TurbulenceFile>,
+}
+
+impl UniformLayerFile {
+    /// Its concentration fields.
+    pub fn concentration(&self) -> ConcentrationFields<'_> {
+        ConcentrationFields {
+            concentration_mg_m3: self.concentration_mg_m3,
+            concentration_timeline: self.concentration_timeline.as_deref(),
+            visibility_timeline: self.visibility_timeline.as_deref(),
+            visibility_constant: self.visibility_constant,
+        }
+    }
+}
+
+/// A two-zone layer's fields (`field = "two-zone"`).
+#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct TwoZoneFile {
+    /// Constant mass concentration, mg/m^3.
+    pub concentration_mg_m3: Option<f64>,
+    /// Mass concentration history: CSV `t_s,mass_concentration_mg_m3`.
+    pub concentration_timeline: Option<String>,
+    /// Visibility history at 632.8 nm: CSV `t_s,visibility_m`.
+    pub visibility_timeline: Option<String>,
+    /// Jin's constant used to convert a visibility timeline (default 3, appendix A).
+    pub visibility_constant: Option<f64>,
+    /// Minimum corner of the region the smoke can fill, m.
+    pub region_min_m: [f64; 3],
+    /// Maximum corner of that region, m.
+    pub region_max_m: [f64; 3],
+    /// Height of the layer bottom, m.
     pub interface_height_m: Option<f64>,
-    /// Two-zone: history of the layer bottom, CSV `t_s,interface_height_m`.
+    /// History of the layer bottom, CSV `t_s,interface_height_m`.
     pub interface_timeline: Option<String>,
-    /// Two-zone: lower-layer concentration as a fraction of the upper, 0..1.
+    /// Lower-layer concentration as a fraction of the upper, 0..1 (default 0).
     pub lower_layer_fraction: Option<f64>,
-    /// Two-zone: x where smoke enters, m.
+    /// x where smoke enters, m (default: the region's high x).
     pub front_source_x_m: Option<f64>,
-    /// Two-zone: front speed, m/s.
-    pub front_speed_m_s: Option<f64>,
-    /// Two-zone: time the front leaves the source, s.
+    /// Front speed, m/s.
+    pub front_speed_m_s: f64,
+    /// Time the front leaves the source, s (default 0).
     pub front_start_time_s: Option<f64>,
-    /// Two-zone: ceiling gas temperature at the source end, Celsius.
+    /// Ceiling gas temperature at the source end, Celsius.
     pub ceiling_temperature_source_c: Option<f64>,
-    /// Two-zone: its history, CSV `t_s,temperature_c`.
+    /// Its history, CSV `t_s,temperature_c`.
     pub ceiling_temperature_source_timeline: Option<String>,
-    /// Two-zone: ceiling gas temperature at the far end, Celsius.
+    /// Ceiling gas temperature at the far end, Celsius.
     pub ceiling_temperature_far_c: Option<f64>,
-    /// Two-zone: its history, CSV `t_s,temperature_c`.
+    /// Its history, CSV `t_s,temperature_c`.
     pub ceiling_temperature_far_timeline: Option<String>,
-    /// Grid: corner of voxel (0, 0, 0), m.
-    pub origin_m: Option<[f64; 3]>,
-    /// Grid: voxel edge lengths, m.
-    pub voxel_size_m: Option<[f64; 3]>,
-    /// Grid: voxels along x, y, z.
-    pub dims: Option<[i64; 3]>,
-    /// Grid: the voxel file, CSV `ix,iy,iz,mass_concentration_mg_m3,temperature_c`.
-    pub file: Option<String>,
-    /// Grid: concentration multiplier history, CSV `t_s,scale`.
+    /// The layer's turbulent structure; laminar without it.
+    pub turbulence: Option<TurbulenceFile>,
+}
+
+impl TwoZoneFile {
+    /// Its concentration fields.
+    pub fn concentration(&self) -> ConcentrationFields<'_> {
+        ConcentrationFields {
+            concentration_mg_m3: self.concentration_mg_m3,
+            concentration_timeline: self.concentration_timeline.as_deref(),
+            visibility_timeline: self.visibility_timeline.as_deref(),
+            visibility_constant: self.visibility_constant,
+        }
+    }
+}
+
+/// A voxel grid's fields (`field = "grid"`).
+#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct GridFile {
+    /// Corner of voxel (0, 0, 0), m.
+    pub origin_m: [f64; 3],
+    /// Voxel edge lengths, m.
+    pub voxel_size_m: [f64; 3],
+    /// Voxels along x, y, z.
+    pub dims: [i64; 3],
+    /// The voxel file, CSV `ix,iy,iz,mass_concentration_mg_m3,temperature_c`.
+    pub file: String,
+    /// Concentration multiplier history, CSV `t_s,scale`.
     pub scale_timeline: Option<String>,
 }
 
@@ -363,14 +550,15 @@ pub struct TurbulenceFile {
     pub velocity_fluctuation_ratio: Option<f64>,
 }
 
-/// Intrinsics and pose of a camera.
+/// Intrinsics and pose of a camera. Its `model` key chooses the [`CameraModelFile`] and with
+/// it the sensor fields the table may hold besides the common ones.
 #[derive(Clone, Debug, Deserialize, PartialEq)]
-#[serde(deny_unknown_fields)]
 pub struct CameraFile {
     /// Unique name (single cameras only; stereo cameras are named after their rig).
     pub name: Option<String>,
-    /// Device model, e.g. `tau324`, `a35`, `sc655`, `webcam`.
-    pub model: String,
+    /// The device model (`model = "a35"`, ...) with its sensor's fields.
+    #[serde(flatten)]
+    pub model: CameraModelFile,
     /// Columns.
     pub width: i64,
     /// Rows.
@@ -393,35 +581,119 @@ pub struct CameraFile {
     pub k2: Option<f64>,
     /// Lens: Gaussian blur, pixels.
     pub blur_px: Option<f64>,
-    /// LWIR: NETD, mK.
+}
+
+/// A camera's device model, tagged by its `model` key (the presets of
+/// `sim::camera::preset`); each kind of sensor takes exactly its own fields.
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(tag = "model", rename_all = "snake_case")]
+pub enum CameraModelFile {
+    /// FLIR Tau 324 (chapter 2 stereo).
+    Tau324(LwirCameraFile),
+    /// FLIR Tau 320.
+    Tau320(LwirCameraFile),
+    /// FLIR A35 (chapter 3-4 stereo).
+    A35(LwirCameraFile),
+    /// FLIR SC655.
+    Sc655(LwirCameraFile),
+    /// HP webcam (auto exposure).
+    Webcam(VisualCameraFile),
+    /// Kinect colour camera.
+    KinectRgb(VisualCameraFile),
+    /// Point Grey Bumblebee2 (visual stereo).
+    Bumblebee2(VisualCameraFile),
+    /// ATN night vision.
+    AtnNightVision(VisualCameraFile),
+    /// Kinect structured-light depth.
+    KinectDepth(DepthCameraFile),
+}
+
+impl CameraModelFile {
+    /// Every model, in the order of `sim::camera::model_names`.
+    pub const NAMES: [&'static str; 9] = [
+        "tau324",
+        "tau320",
+        "a35",
+        "sc655",
+        "webcam",
+        "kinect_rgb",
+        "bumblebee2",
+        "atn_night_vision",
+        "kinect_depth",
+    ];
+
+    /// The `model` key's value (the name of the simulator's preset).
+    pub fn name(&self) -> &'static str {
+        let k = match self {
+            CameraModelFile::Tau324(_) => 0,
+            CameraModelFile::Tau320(_) => 1,
+            CameraModelFile::A35(_) => 2,
+            CameraModelFile::Sc655(_) => 3,
+            CameraModelFile::Webcam(_) => 4,
+            CameraModelFile::KinectRgb(_) => 5,
+            CameraModelFile::Bumblebee2(_) => 6,
+            CameraModelFile::AtnNightVision(_) => 7,
+            CameraModelFile::KinectDepth(_) => 8,
+        };
+        Self::NAMES[k]
+    }
+}
+
+/// The fields of an LWIR (microbolometer) camera; every one optional, over the model's preset.
+#[derive(Clone, Debug, Default, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct LwirCameraFile {
+    /// NETD, mK.
     pub netd_mk: Option<f64>,
-    /// LWIR: gain relative to the model's nominal.
+    /// Gain relative to the model's nominal.
     pub gain_ratio: Option<f64>,
-    /// LWIR: offset relative to the model's nominal, counts.
+    /// Offset relative to the model's nominal, counts.
     pub offset_counts: Option<f64>,
-    /// LWIR: offset drift between NUCs, counts per minute.
+    /// Offset drift between NUCs, counts per minute.
     pub drift_counts_per_min: Option<f64>,
-    /// LWIR: time between NUCs, s (0 = none).
+    /// Time between NUCs, s (0 = none).
     pub nuc_interval_s: Option<f64>,
-    /// LWIR: standard deviation of the NUC offset step, counts.
+    /// Standard deviation of the NUC offset step, counts.
     pub nuc_step_counts: Option<f64>,
-    /// LWIR: fixed-pattern gain non-uniformity (relative).
+    /// Fixed-pattern gain non-uniformity (relative).
     pub fpn_gain_std: Option<f64>,
-    /// LWIR: fixed-pattern offset non-uniformity, counts.
+    /// Fixed-pattern offset non-uniformity, counts.
     pub fpn_offset_counts: Option<f64>,
-    /// LWIR: scene temperature at count 0, Celsius.
+    /// Scene temperature at count 0, Celsius.
     pub scene_min_c: Option<f64>,
-    /// LWIR: scene temperature at count 16383, Celsius.
+    /// Scene temperature at count 16383, Celsius.
     pub scene_max_c: Option<f64>,
-    /// LWIR: `unsigned` (0..16383) or `seed` (-16384..-1).
-    pub raw_convention: Option<String>,
-    /// Visual: re-expose every frame (webcam AGC).
+    /// How raw values are presented (default: the model's).
+    pub raw_convention: Option<RawConventionFile>,
+}
+
+/// How an LWIR camera presents raw values (`sim::camera::RawConvention`).
+#[derive(Clone, Copy, Debug, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "lowercase")]
+pub enum RawConventionFile {
+    /// 0 to 16383.
+    Unsigned,
+    /// -16384 to -1, as the seed read its cameras (section 3.4.2).
+    Seed,
+}
+
+/// The fields of a visual (or night-vision) camera; every one optional, over the model's
+/// preset.
+#[derive(Clone, Debug, Default, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct VisualCameraFile {
+    /// Re-expose every frame (webcam AGC).
     pub auto_exposure: Option<bool>,
-    /// Visual: radiance of a white surface under the room lighting (relative).
+    /// Radiance of a white surface under the room lighting (relative).
     pub ambient_radiance: Option<f64>,
-    /// Visual: read noise, electrons.
+    /// Read noise, electrons.
     pub read_noise_e: Option<f64>,
 }
+
+/// A depth camera takes no sensor fields of its own.
+#[derive(Clone, Debug, Default, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct DepthCameraFile {}
 
 /// A stereo pair.
 #[derive(Clone, Debug, Deserialize, PartialEq)]

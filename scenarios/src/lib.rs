@@ -17,7 +17,7 @@ pub mod config_edit;
 pub mod constants;
 mod error;
 pub mod experiments;
-mod file;
+pub mod file;
 mod locate;
 mod source;
 pub mod toml_text;

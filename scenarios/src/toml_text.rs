@@ -97,13 +97,218 @@ pub fn syntax_error(file: &str, text: &str, e: &toml::de::Error) -> ScenarioErro
         );
         offset = Some(open);
     }
+    if let Some(span) = e.span()
+        && offset == Some(span.start)
+        && let Some((at, path)) = place_in_table(text, span, &message)
+    {
+        return ScenarioError::new(file, Some(line_at(text, at)), Some(&path), message);
+    }
     let line = offset.map(|o| line_at(text, o));
+    if let Some(at) = offset
+        && e.span().is_some_and(|s| !s.is_empty())
+        && let Some(path) = path_of_value_at(text, at)
+    {
+        return ScenarioError::new(file, line, Some(&path), message);
+    }
     let key = line.and_then(|l| text.lines().nth(l - 1)).and_then(|l| {
         let (k, _) = l.split_once('=')?;
         let k = k.trim();
         (!k.is_empty() && !k.starts_with('[')).then(|| k.to_string())
     });
     ScenarioError::new(file, line, key.as_deref(), message)
+}
+
+/// Where in the table spanning bytes `span` an error the parser could place only on that
+/// whole table belongs: the byte offset and dotted path of the key or value the `message`
+/// names, else of the table itself. None when no table spans exactly `span`.
+///
+/// The fields of a tagged kind (an object's `shape`, a smoke's `field`, a camera's `model`)
+/// reach serde as one buffered table, so the parser's span for an error among them is the
+/// table's; serde's message names the key (`unknown field`), the tag's value (`unknown
+/// variant`) or the value (`invalid type: string "x"`), which is found here.
+fn place_in_table(text: &str, span: std::ops::Range<usize>, message: &str) -> Option<(usize, String)> {
+    let doc = DeTable::parse(text).ok()?;
+    let mut tables = Vec::new();
+    tables_of(doc.get_ref(), "", &mut tables);
+    let (path, table, table_span) = tables.into_iter().find(|(_, _, s)| *s == span)?;
+    let table_at = table_span.start;
+    let mut leaves = Vec::new();
+    leaves_of(table, &path, &mut leaves);
+    let quoted = |prefix: &str| -> Option<String> {
+        let rest = message.split_once(prefix)?.1;
+        let rest = rest.strip_prefix('`')?;
+        Some(rest[..rest.find('`')?].to_string())
+    };
+    let found = if let Some(key) = quoted("unknown field ") {
+        leaves
+            .iter()
+            .filter(|l| l.path.rsplit('.').next() == Some(key.as_str()))
+            .min_by_key(|l| l.key_at)
+            .map(|l| (l.key_at, l.path.clone()))
+    } else if let Some(value) = quoted("unknown variant ") {
+        leaves
+            .iter()
+            .filter(|l| matches!(l.value, Leaf::String(ref s) if *s == value))
+            .min_by_key(|l| l.value_at)
+            .map(|l| (l.value_at, l.path.clone()))
+    } else if let Some(unexpected) = message
+        .strip_prefix("invalid type: ")
+        .or_else(|| message.strip_prefix("invalid value: "))
+        .and_then(|m| m.split_once(", expected"))
+        .map(|(u, _)| u)
+    {
+        let wanted = Leaf::from_unexpected(unexpected);
+        leaves
+            .iter()
+            .filter(|l| wanted.as_ref() == Some(&l.value))
+            .min_by_key(|l| l.value_at)
+            .map(|l| (l.value_at, l.path.clone()))
+    } else {
+        None
+    };
+    Some(found.unwrap_or((table_at, path)))
+}
+
+/// The dotted path of the innermost value whose text holds byte `at` (a key's value or an
+/// array element), when the text parses.
+fn path_of_value_at(text: &str, at: usize) -> Option<String> {
+    let doc = DeTable::parse(text).ok()?;
+    let mut leaves = Vec::new();
+    leaves_of(doc.get_ref(), "", &mut leaves);
+    leaves
+        .into_iter()
+        .filter_map(|l| {
+            let within = |a: usize, b: usize| (a <= at && at < b).then_some(b - a);
+            within(l.value_at, l.value_end)
+                .or_else(|| within(l.key_at, l.key_end))
+                .map(|size| (size, l.path))
+        })
+        .min_by_key(|(size, _)| *size)
+        .map(|(_, path)| path)
+}
+
+/// A scalar TOML value as serde describes an unexpected one.
+#[derive(Debug, PartialEq)]
+enum Leaf {
+    String(String),
+    Integer(i64),
+    Float(f64),
+    Boolean(bool),
+    Other,
+}
+
+impl Leaf {
+    /// The value of serde's `Unexpected` text (`string "x"`, ``integer `5` ``, ``floating point
+    /// `1.5` ``, ``boolean `true` ``); None for compound values.
+    fn from_unexpected(u: &str) -> Option<Leaf> {
+        let ticked = |prefix: &str| {
+            u.strip_prefix(prefix)
+                .and_then(|r| r.strip_prefix('`')?.strip_suffix('`'))
+        };
+        if let Some(s) = u.strip_prefix("string \"").and_then(|r| r.strip_suffix('"')) {
+            Some(Leaf::String(s.to_string()))
+        } else if let Some(i) = ticked("integer ") {
+            i.parse().ok().map(Leaf::Integer)
+        } else if let Some(f) = ticked("floating point ") {
+            f.parse().ok().map(Leaf::Float)
+        } else if let Some(b) = ticked("boolean ") {
+            b.parse().ok().map(Leaf::Boolean)
+        } else {
+            None
+        }
+    }
+}
+
+/// A key of a table (at any depth) with its value.
+struct Located {
+    path: String,
+    key_at: usize,
+    key_end: usize,
+    value_at: usize,
+    value_end: usize,
+    value: Leaf,
+}
+
+/// A table with its path and the bytes it spans.
+type Spanned<'a> = (String, &'a DeTable<'a>, std::ops::Range<usize>);
+
+/// Every table of the document (at any depth, inline ones and array elements included) with
+/// its path and the bytes it spans.
+fn tables_of<'a>(table: &'a DeTable<'a>, prefix: &str, out: &mut Vec<Spanned<'a>>) {
+    for (key, value) in table.iter() {
+        let path = join(prefix, key.get_ref());
+        tables_in_value(value, &path, out);
+    }
+}
+
+fn tables_in_value<'a>(value: &'a toml::Spanned<DeValue<'a>>, path: &str, out: &mut Vec<Spanned<'a>>) {
+    match value.get_ref() {
+        DeValue::Table(t) => {
+            out.push((path.to_string(), t, value.span()));
+            tables_of(t, path, out);
+        }
+        DeValue::Array(items) => {
+            for (i, item) in items.iter().enumerate() {
+                tables_in_value(item, &format!("{path}[{i}]"), out);
+            }
+        }
+        _ => {}
+    }
+}
+
+/// Every key under `table` (at any depth; array elements as `key[i]`) with its value.
+fn leaves_of(table: &DeTable, prefix: &str, out: &mut Vec<Located>) {
+    for (key, value) in table.iter() {
+        leaves_in_value(value, &join(prefix, key.get_ref()), key.span(), out);
+    }
+}
+
+fn leaves_in_value(
+    value: &toml::Spanned<DeValue>,
+    path: &str,
+    key: std::ops::Range<usize>,
+    out: &mut Vec<Located>,
+) {
+    let leaf = match value.get_ref() {
+        DeValue::String(s) => Leaf::String(s.to_string()),
+        DeValue::Integer(i) => i64::from_str_radix(&i.as_str().replace('_', ""), i.radix())
+            .map(Leaf::Integer)
+            .unwrap_or(Leaf::Other),
+        DeValue::Float(f) => f
+            .as_str()
+            .replace('_', "")
+            .parse()
+            .map(Leaf::Float)
+            .unwrap_or(Leaf::Other),
+        DeValue::Boolean(b) => Leaf::Boolean(*b),
+        DeValue::Datetime(_) => Leaf::Other,
+        DeValue::Array(items) => {
+            for (i, item) in items.iter().enumerate() {
+                leaves_in_value(item, &format!("{path}[{i}]"), key.clone(), out);
+            }
+            Leaf::Other
+        }
+        DeValue::Table(t) => {
+            leaves_of(t, path, out);
+            Leaf::Other
+        }
+    };
+    out.push(Located {
+        path: path.to_string(),
+        key_at: key.start,
+        key_end: key.end,
+        value_at: value.span().start,
+        value_end: value.span().end,
+        value: leaf,
+    });
+}
+
+fn join(prefix: &str, key: &str) -> String {
+    if prefix.is_empty() {
+        key.to_string()
+    } else {
+        format!("{prefix}.{key}")
+    }
 }
 
 /// The byte offset of the innermost `[` of a value that is still open at byte `at` of `text`
@@ -177,6 +382,88 @@ fn unclosed_bracket_before(text: &str, at: usize) -> Option<usize> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Property: an error serde reports on a whole tagged table (the fields of a kind) is placed
+    /// on the key it names (unknown field, unknown variant, a wrong value's type), with the
+    /// table's path; a missing field names the table; errors elsewhere keep the parser's place.
+    #[test]
+    fn errors_inside_a_tagged_table_are_placed_on_their_key() {
+        let text = std::fs::read_to_string(concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/data/hallway-large-scale.toml"
+        ))
+        .expect("built-in scenario");
+        // The line the edit appended to the scenario starts on.
+        let first = line_at(&format!("{text}\n"), text.len() + 1);
+        let at = |edit: &str| -> (String, String) {
+            let e = parse::<crate::ScenarioFile>(&format!("{text}\n{edit}"), "s.toml").unwrap_err();
+            (e.to_string(), e.field.unwrap_or_default())
+        };
+        let object = |body: &str| {
+            format!("[[objects]]\nname = 'extra'\nmaterial = 'wall'\ncenter_m = [1.0, 1.0, 1.0]\n{body}")
+        };
+        let objects = text.matches("[[objects]]").count();
+        let cases = [
+            (
+                object("shape = 'ball'\nradius_m = 1.0\nsize_m = [1, 2, 3]\n"),
+                "size_m",
+                7,
+                "unknown field `size_m`",
+            ),
+            (object("shape = 'cone'\n"), "shape", 5, "unknown variant `cone`"),
+            (
+                object("shape = 'ball'\nradius_m = 'big'\n"),
+                "radius_m",
+                6,
+                "expected f64",
+            ),
+            (
+                object("shape = 'cylinder'\nradius_m = 1.0\nheight_m = true\n"),
+                "height_m",
+                7,
+                "boolean",
+            ),
+            (object("shape = 'ball'\n"), "", 1, "missing field `radius_m`"),
+        ];
+        for (edit, key, line, says) in cases {
+            let (e, field) = at(&edit);
+            let path = if key.is_empty() {
+                format!("objects[{objects}]")
+            } else {
+                format!("objects[{objects}].{key}")
+            };
+            assert_eq!(field, path, "{e}");
+            assert!(
+                e.starts_with(&format!("s.toml:{}: field {path}: ", first + line - 1)),
+                "{e}"
+            );
+            assert!(e.contains(says), "{e}");
+        }
+        // An inline table, and a key inside a nested table of a tagged kind.
+        let (e, field) = at(
+            "[[stereo]]\nname = 'x'\nbaseline_m = 0.1\ncamera = { model = 'a35', width = 8, height = 8, \
+             focal_length_px = 8.0, position_m = [1.0, 1.0, 1.0], look_at_m = [2.0, 1.0, 1.0], read_noise_e = 2.0 }\n",
+        );
+        assert_eq!(
+            field,
+            format!(
+                "stereo[{}].camera.read_noise_e",
+                text.matches("[[stereo]]").count()
+            ),
+            "{e}"
+        );
+        assert!(e.contains("unknown field `read_noise_e`"), "{e}");
+        let smoke = text.replace("[smoke.turbulence]", "[smoke.turbulence]\nintensty = 0.1");
+        let e = parse::<crate::ScenarioFile>(&smoke, "s.toml").unwrap_err();
+        let line = smoke.lines().position(|l| l.starts_with("intensty")).unwrap() + 1;
+        assert_eq!(e.field.as_deref(), Some("smoke.turbulence.intensty"), "{e}");
+        assert_eq!(e.line, Some(line), "{e}");
+        // A missing top-level field is not put on the first table.
+        let material = "[[materials]]\nname = 'm'\nemissivity = 0.9\nreflectivity_905 = 0.5\nalbedo = 0.5\n";
+        let e = parse::<crate::ScenarioFile>(material, "s.toml").unwrap_err();
+        assert!(e.message.contains("missing field `name`"), "{e}");
+        assert_ne!(e.field.as_deref(), Some("materials[0]"), "{e}");
+    }
 
     /// Property: every spelling of a non-finite float is refused with its field and line;
     /// finite floats, integers and strings containing "nan" pass.

@@ -141,12 +141,14 @@ fn scene_at(suite: &Suite, level: Option<f64>, seed: u64) -> Result<(Scenario, f
         .raw
         .smoke
         .iter()
-        .find(|s| !matches!(s.field.as_str(), "uniform-layer" | "two-zone"))
+        .find(|s| s.field.concentration().is_none())
     {
         return Err(EvalError::Usage(format!(
             "{}: scenario {}: the levels set every smoke layer's concentration; one of its smoke fields is '{}' \
              (uniform-layer or two-zone needed)",
-            suite.source, scenario.name, other.field
+            suite.source,
+            scenario.name,
+            other.field.name()
         )));
     }
     let concentration_mg_m3 = match (level, suite.level_kind) {
@@ -156,7 +158,9 @@ fn scene_at(suite: &Suite, level: Option<f64>, seed: u64) -> Result<(Scenario, f
             // V = C / beta, beta = sigma_s M_s at 632.8 nm (seed eq. 28-29, 32), with the
             // scenario's visibility constant.
             let c = smoke
-                .visibility_constant
+                .field
+                .concentration()
+                .and_then(|c| c.visibility_constant)
                 .unwrap_or(sim::smoke::visibility::C_APPENDIX_A);
             let beta = sim::smoke::visibility::extinction_from_visibility(v, c);
             1000.0 * beta / scenario.world.smoke.optics.sigma_s_m2_per_g

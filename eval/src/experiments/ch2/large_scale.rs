@@ -77,7 +77,7 @@ fn stereo_distances(
                 target.object
             )));
         };
-        let Some(size) = o.size_m else {
+        let scenarios::file::ShapeFile::Cuboid { size_m: size } = o.shape else {
             return Err(EvalError::Scene(format!(
                 "large_scale: target {} is not a cuboid",
                 target.object
