@@ -77,68 +77,109 @@ fn render_into(
 ) -> Result<Vec<PathBuf>, EvalError> {
     let world = scenario.world.at(t);
     let mut written = Vec::new();
-
     let mut cameras = scenario.rig.all_cameras();
     if let Some(main) = scenario.rig.main() {
         cameras.sort_by_key(|c| c.name != main.name);
     }
     let mut lwir_frames: Vec<(String, LwirFrame)> = Vec::new();
     for camera in cameras {
-        let depth = sim::truth::depth_image(world.geometry, camera, MAX_RANGE_M);
-        written.extend(write_depth(out_dir, &camera.name, &depth)?);
-        let renderer = CameraRenderer::new(world.geometry, camera);
-        let (w, h) = (camera.camera.width, camera.camera.height);
-        match camera.params.kind {
-            CameraKind::Lwir(p) => {
-                let Some(radiance) = renderer.lwir_radiance(&world) else {
-                    continue;
-                };
-                let frame = Microbolometer::new(p, &camera.name, w, h, seed).expose(&radiance, t, 0, true);
-                let png = out_dir.join(format!("{}_lwir_raw.png", camera.name));
-                atomic_write(&png, |f| {
-                    pipeline::io::write_gray16(f, &frame.counts).map_err(EvalError::from)
-                })?;
-                let pfm = out_dir.join(format!("{}_lwir_raw.pfm", camera.name));
-                atomic_write(&pfm, |f| {
-                    pipeline::io::write_pfm(f, &frame.values()).map_err(EvalError::from)
-                })?;
-                written.push(png);
-                written.push(pfm);
-                if undistort {
-                    let image = pipeline::calibration::undistort_map(&camera.camera_model())
-                        .apply(&frame.values(), 0.0);
-                    let path = out_dir.join(format!("{}_lwir_raw_undistorted.pfm", camera.name));
-                    atomic_write(&path, |f| {
-                        pipeline::io::write_pfm(f, &image).map_err(EvalError::from)
-                    })?;
-                    written.push(path);
-                }
-                lwir_frames.push((camera.name.clone(), frame));
-            }
-            CameraKind::Visual(p) => {
-                let Some(radiance) = renderer.visual_radiance(&world) else {
-                    continue;
-                };
-                let image = VisualSensor::new(p, &camera.name, seed).expose(&radiance, 0, true);
-                let png = out_dir.join(format!("{}_visual.png", camera.name));
-                atomic_write(&png, |f| {
-                    pipeline::io::write_gray8(f, &image).map_err(EvalError::from)
-                })?;
-                written.push(png);
-            }
-            CameraKind::Depth(_) => {
-                let Some(depth) = renderer.structured_light_depth(&world, seed, 0) else {
-                    continue;
-                };
-                let png = out_dir.join(format!("{}_depth_mm.png", camera.name));
-                atomic_write(&png, |f| {
-                    pipeline::io::write_gray16(f, &depth).map_err(EvalError::from)
-                })?;
-                written.push(png);
-            }
+        let frame = render_camera(camera, &world, t, seed, out_dir, undistort, &mut written)?;
+        if let Some(frame) = frame {
+            lwir_frames.push((camera.name.clone(), frame));
         }
     }
-    // LIDARs: a spinning mount's 5-s cloud from `t`; a fixed LIDAR's single scan at `t`.
+    write_lidars(scenario, t, seed, out_dir, &mut written)?;
+    if !scenario.rig.radars.is_empty() || !scenario.rig.sonars.is_empty() {
+        written.push(write_rangefinders(scenario, &world, seed, out_dir)?);
+    }
+    write_lwir_displays(scenario, &lwir_frames, out_dir, &mut written)?;
+    write_truth_disparities(scenario, &world, out_dir, &mut written)?;
+    if !scenario.laser_extinction.is_empty() {
+        written.push(write_laser_extinction(scenario, &world, out_dir)?);
+    }
+    let sensors = out_dir.join("sensors.toml");
+    let text = crate::sensors_file::SensorsFile::of(scenario, t).to_toml()?;
+    std::fs::write(&sensors, text).map_err(|e| EvalError::io(&sensors, e))?;
+    written.push(sensors);
+    Ok(written)
+}
+
+/// One camera's truth depth and image (raw, and undistorted on request, for an LWIR camera;
+/// 8-bit for a visual one; millimetres for a depth camera); an LWIR camera's frame is returned
+/// for the display images. A camera that sees nothing at `t` writes its depth only.
+fn render_camera(
+    camera: &sim::rig::CameraMount,
+    world: &sim::WorldAt,
+    t: f64,
+    seed: u64,
+    out_dir: &Path,
+    undistort: bool,
+    written: &mut Vec<PathBuf>,
+) -> Result<Option<LwirFrame>, EvalError> {
+    let depth = sim::truth::depth_image(world.geometry, camera, MAX_RANGE_M);
+    written.extend(write_depth(out_dir, &camera.name, &depth)?);
+    let renderer = CameraRenderer::new(world.geometry, camera);
+    let (w, h) = (camera.camera.width, camera.camera.height);
+    match camera.params.kind {
+        CameraKind::Lwir(p) => {
+            let Some(radiance) = renderer.lwir_radiance(world) else {
+                return Ok(None);
+            };
+            let frame = Microbolometer::new(p, &camera.name, w, h, seed).expose(&radiance, t, 0, true);
+            let png = out_dir.join(format!("{}_lwir_raw.png", camera.name));
+            atomic_write(&png, |f| {
+                pipeline::io::write_gray16(f, &frame.counts).map_err(EvalError::from)
+            })?;
+            let pfm = out_dir.join(format!("{}_lwir_raw.pfm", camera.name));
+            atomic_write(&pfm, |f| {
+                pipeline::io::write_pfm(f, &frame.values()).map_err(EvalError::from)
+            })?;
+            written.push(png);
+            written.push(pfm);
+            if undistort {
+                let image =
+                    pipeline::calibration::undistort_map(&camera.camera_model()).apply(&frame.values(), 0.0);
+                let path = out_dir.join(format!("{}_lwir_raw_undistorted.pfm", camera.name));
+                atomic_write(&path, |f| {
+                    pipeline::io::write_pfm(f, &image).map_err(EvalError::from)
+                })?;
+                written.push(path);
+            }
+            return Ok(Some(frame));
+        }
+        CameraKind::Visual(p) => {
+            let Some(radiance) = renderer.visual_radiance(world) else {
+                return Ok(None);
+            };
+            let image = VisualSensor::new(p, &camera.name, seed).expose(&radiance, 0, true);
+            let png = out_dir.join(format!("{}_visual.png", camera.name));
+            atomic_write(&png, |f| {
+                pipeline::io::write_gray8(f, &image).map_err(EvalError::from)
+            })?;
+            written.push(png);
+        }
+        CameraKind::Depth(_) => {
+            let Some(depth) = renderer.structured_light_depth(world, seed, 0) else {
+                return Ok(None);
+            };
+            let png = out_dir.join(format!("{}_depth_mm.png", camera.name));
+            atomic_write(&png, |f| {
+                pipeline::io::write_gray16(f, &depth).map_err(EvalError::from)
+            })?;
+            written.push(png);
+        }
+    }
+    Ok(None)
+}
+
+/// LIDARs: a spinning mount's 5-s cloud from `t`; a fixed LIDAR's single scan at `t`.
+fn write_lidars(
+    scenario: &scenarios::Scenario,
+    t: f64,
+    seed: u64,
+    out_dir: &Path,
+    written: &mut Vec<PathBuf>,
+) -> Result<(), EvalError> {
     for lidar in &scenario.rig.lidars {
         let duration = if lidar.spin.is_some() {
             5.0
@@ -152,56 +193,72 @@ fn render_into(
         })?;
         written.push(ply);
     }
-    if !scenario.rig.radars.is_empty() || !scenario.rig.sonars.is_empty() {
-        let path = out_dir.join("rangefinders.csv");
-        let mut rows: Vec<[String; 6]> = Vec::new();
-        let f = crate::summary::format_number;
-        for (k, radar) in scenario.rig.radars.iter().enumerate() {
-            let view = sim::geometry::Viewpoint::new(world.geometry, radar.world_from_radar.translation);
-            let mut rng = sim::rng::stream(seed, k as u64, &format!("radar/{}", radar.name));
-            let reading = radar.measure(&world, &view, &mut rng);
-            rows.push([
-                radar.name.clone(),
-                "radar".into(),
-                reading.map(|r| f(r.range_m)).unwrap_or_default(),
-                String::new(),
-                reading.map(|r| f(r.true_range_m)).unwrap_or_default(),
-                String::new(),
-            ]);
-        }
-        for sonar in &scenario.rig.sonars {
-            let view = sim::geometry::Viewpoint::new(world.geometry, sonar.world_from_sonar.translation);
-            let reading = sonar.measure(&world, &view);
-            rows.push([
-                sonar.name.clone(),
-                "sonar".into(),
-                reading.map(|r| f(r.range_m)).unwrap_or_default(),
-                reading.map(|r| f(r.corrected_range_m)).unwrap_or_default(),
-                reading.map(|r| f(r.true_range_m)).unwrap_or_default(),
-                reading
-                    .map(|r| f(r.mean_temperature_k - sim::ZERO_CELSIUS_K))
-                    .unwrap_or_default(),
-            ]);
-        }
-        atomic_write(&path, |p| {
-            let mut w = csv::Writer::from_path(p).map_err(|e| EvalError::format(&path, e))?;
-            w.write_record([
-                "name",
-                "kind",
-                "range_m",
-                "corrected_range_m",
-                "true_range_m",
-                "mean_gas_temperature_c",
-            ])
-            .map_err(|e| EvalError::format(&path, e))?;
-            for r in &rows {
-                w.write_record(r).map_err(|e| EvalError::format(&path, e))?;
-            }
-            w.flush().map_err(|e| EvalError::io(&path, e))
-        })?;
-        written.push(path);
+    Ok(())
+}
+
+/// `rangefinders.csv`: each radar's and sonar's reading at `t`.
+fn write_rangefinders(
+    scenario: &scenarios::Scenario,
+    world: &sim::WorldAt,
+    seed: u64,
+    out_dir: &Path,
+) -> Result<PathBuf, EvalError> {
+    let path = out_dir.join("rangefinders.csv");
+    let mut rows: Vec<[String; 6]> = Vec::new();
+    let f = crate::summary::format_number;
+    for (k, radar) in scenario.rig.radars.iter().enumerate() {
+        let view = sim::geometry::Viewpoint::new(world.geometry, radar.world_from_radar.translation);
+        let mut rng = sim::rng::stream(seed, k as u64, &format!("radar/{}", radar.name));
+        let reading = radar.measure(world, &view, &mut rng);
+        rows.push([
+            radar.name.clone(),
+            "radar".into(),
+            reading.map(|r| f(r.range_m)).unwrap_or_default(),
+            String::new(),
+            reading.map(|r| f(r.true_range_m)).unwrap_or_default(),
+            String::new(),
+        ]);
     }
-    // Display images: both cameras of a pair share their limits, as the seed displays them.
+    for sonar in &scenario.rig.sonars {
+        let view = sim::geometry::Viewpoint::new(world.geometry, sonar.world_from_sonar.translation);
+        let reading = sonar.measure(world, &view);
+        rows.push([
+            sonar.name.clone(),
+            "sonar".into(),
+            reading.map(|r| f(r.range_m)).unwrap_or_default(),
+            reading.map(|r| f(r.corrected_range_m)).unwrap_or_default(),
+            reading.map(|r| f(r.true_range_m)).unwrap_or_default(),
+            reading
+                .map(|r| f(r.mean_temperature_k - sim::ZERO_CELSIUS_K))
+                .unwrap_or_default(),
+        ]);
+    }
+    atomic_write(&path, |p| {
+        let mut w = csv::Writer::from_path(p).map_err(|e| EvalError::format(&path, e))?;
+        w.write_record([
+            "name",
+            "kind",
+            "range_m",
+            "corrected_range_m",
+            "true_range_m",
+            "mean_gas_temperature_c",
+        ])
+        .map_err(|e| EvalError::format(&path, e))?;
+        for r in &rows {
+            w.write_record(r).map_err(|e| EvalError::format(&path, e))?;
+        }
+        w.flush().map_err(|e| EvalError::io(&path, e))
+    })?;
+    Ok(path)
+}
+
+/// Display images: both cameras of a pair share their limits, as the seed displays them.
+fn write_lwir_displays(
+    scenario: &scenarios::Scenario,
+    lwir_frames: &[(String, LwirFrame)],
+    out_dir: &Path,
+    written: &mut Vec<PathBuf>,
+) -> Result<(), EvalError> {
     let pair_of = |name: &str| {
         scenario
             .rig
@@ -210,7 +267,7 @@ fn render_into(
             .find(|s| s.left.name == name || s.right.name == name)
             .map(|s| (s.left.name.clone(), s.right.name.clone()))
     };
-    for (name, frame) in &lwir_frames {
+    for (name, frame) in lwir_frames {
         let group: Vec<&LwirFrame> = match pair_of(name) {
             Some((l, r)) => lwir_frames
                 .iter()
@@ -231,6 +288,16 @@ fn render_into(
         })?;
         written.push(png);
     }
+    Ok(())
+}
+
+/// Each stereo pair's truth disparity (PFM, and 16-bit PNG as KITTI scales it).
+fn write_truth_disparities(
+    scenario: &scenarios::Scenario,
+    world: &sim::WorldAt,
+    out_dir: &Path,
+    written: &mut Vec<PathBuf>,
+) -> Result<(), EvalError> {
     for rig in &scenario.rig.stereo {
         let depth = sim::truth::depth_image(world.geometry, &rig.left, MAX_RANGE_M);
         let disparity = sim::truth::disparity_from_depth(&depth, rig.baseline_m, rig.left.camera.fx);
@@ -253,51 +320,54 @@ fn render_into(
         written.push(pfm);
         written.push(png);
     }
-    if !scenario.laser_extinction.is_empty() {
-        let path = out_dir.join("laser_extinction.csv");
-        atomic_write(&path, |p| {
-            let mut w = csv::Writer::from_path(p).map_err(|e| EvalError::format(&path, e))?;
-            let io = |e: csv::Error| EvalError::format(&path, e);
+    Ok(())
+}
+
+/// `laser_extinction.csv`: each instrument's intensity ratio, optical depth, extinction and
+/// visibility at `t`.
+fn write_laser_extinction(
+    scenario: &scenarios::Scenario,
+    world: &sim::WorldAt,
+    out_dir: &Path,
+) -> Result<PathBuf, EvalError> {
+    let path = out_dir.join("laser_extinction.csv");
+    atomic_write(&path, |p| {
+        let mut w = csv::Writer::from_path(p).map_err(|e| EvalError::format(&path, e))?;
+        let io = |e: csv::Error| EvalError::format(&path, e);
+        w.write_record([
+            "name",
+            "path_m",
+            "intensity_ratio",
+            "optical_depth",
+            "extinction_per_m",
+            "visibility_c3_m",
+            "visibility_c2_3_m",
+        ])
+        .map_err(io)?;
+        for l in &scenario.laser_extinction {
+            let ratio = l.true_ratio(&world.smoke);
+            let beta = l.extinction(ratio);
+            let f = crate::summary::format_number;
             w.write_record([
-                "name",
-                "path_m",
-                "intensity_ratio",
-                "optical_depth",
-                "extinction_per_m",
-                "visibility_c3_m",
-                "visibility_c2_3_m",
+                l.name.clone(),
+                f(l.path_length()),
+                f(ratio),
+                f(-ratio.ln()),
+                f(beta),
+                f(visibility::visibility_from_extinction(
+                    beta,
+                    visibility::C_APPENDIX_A,
+                )),
+                f(visibility::visibility_from_extinction(
+                    beta,
+                    visibility::C_CHAPTER_2,
+                )),
             ])
             .map_err(io)?;
-            for l in &scenario.laser_extinction {
-                let ratio = l.true_ratio(&world.smoke);
-                let beta = l.extinction(ratio);
-                let f = crate::summary::format_number;
-                w.write_record([
-                    l.name.clone(),
-                    f(l.path_length()),
-                    f(ratio),
-                    f(-ratio.ln()),
-                    f(beta),
-                    f(visibility::visibility_from_extinction(
-                        beta,
-                        visibility::C_APPENDIX_A,
-                    )),
-                    f(visibility::visibility_from_extinction(
-                        beta,
-                        visibility::C_CHAPTER_2,
-                    )),
-                ])
-                .map_err(io)?;
-            }
-            w.flush().map_err(|e| EvalError::io(&path, e))
-        })?;
-        written.push(path);
-    }
-    let sensors = out_dir.join("sensors.toml");
-    let text = crate::sensors_file::SensorsFile::of(scenario, t).to_toml()?;
-    std::fs::write(&sensors, text).map_err(|e| EvalError::io(&sensors, e))?;
-    written.push(sensors);
-    Ok(written)
+        }
+        w.flush().map_err(|e| EvalError::io(&path, e))
+    })?;
+    Ok(path)
 }
 
 /// The 0.5 and 99.5 percentiles of the counts of a group of frames.

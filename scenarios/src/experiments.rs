@@ -494,7 +494,7 @@ pub struct Ch4HallwayFile {
 #[serde(deny_unknown_fields)]
 pub struct Ch4LwirFile {
     /// `none`, `offset`, `linear` or `auto`.
-    pub align: String,
+    pub align: AlignFile,
     /// Filter name (seed spelling).
     pub filter: String,
     /// Its parameters.
@@ -513,6 +513,34 @@ pub struct Ch4LwirFile {
     pub fill_in_radius: usize,
     /// Diamond fill-in threshold.
     pub fill_in_threshold: f64,
+}
+
+/// The intensity alignment of a stereo pair (`pipeline::alignment::AlignMethod`, section
+/// 3.4.2.1).
+#[derive(Clone, Copy, Debug, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "lowercase")]
+pub enum AlignFile {
+    /// The right image as it is.
+    None,
+    /// Offset alignment (eq. 4).
+    Offset,
+    /// Linear means fitting (eq. 5-8).
+    Linear,
+    /// Linear when the scene is thermally diverse, offset when it is nearly isothermal.
+    Auto,
+}
+
+impl AlignFile {
+    /// The pipeline's method.
+    pub fn method(self) -> pipeline::alignment::AlignMethod {
+        use pipeline::alignment::AlignMethod;
+        match self {
+            AlignFile::None => AlignMethod::None,
+            AlignFile::Offset => AlignMethod::Offset,
+            AlignFile::Linear => AlignMethod::Linear,
+            AlignFile::Auto => AlignMethod::Auto,
+        }
+    }
 }
 
 /// The fusion models of section 4.2.4.3.
@@ -651,7 +679,26 @@ impl Ch4 {
             text,
             source: &EmbeddedSource,
         };
-        let h = &config.hallway;
+        config.hallway.check(&ctx)?;
+        config.saffir.check(&ctx)?;
+        config.lwir.check(&ctx)?;
+        config.fusion.check(&ctx)?;
+        if let Some(r) = &config.robot {
+            r.check(&ctx)?;
+        }
+        let (hallway, saffir) = config.scenes(&ctx, file, text)?;
+        Ok(Self {
+            config,
+            hallway,
+            saffir,
+        })
+    }
+}
+
+impl Ch4HallwayFile {
+    /// The hallway test's frames, slices and ranges.
+    fn check(&self, ctx: &Ctx) -> Result<(), ScenarioError> {
+        let h = self;
         if h.frames == 0 {
             return Err(ctx.err("hallway.frames", "must be at least 1"));
         }
@@ -674,26 +721,39 @@ impl Ch4 {
                 "must be [first, last] with 1 <= first <= last",
             ));
         }
-        for (name, v) in [
-            ("hallway.upper_slice_z_m", h.upper_slice_z_m),
-            ("hallway.lower_slice_z_m", h.lower_slice_z_m),
-            ("saffir.upper_slice_z_m", config.saffir.upper_slice_z_m),
-            ("saffir.lower_slice_z_m", config.saffir.lower_slice_z_m),
-        ] {
-            ctx.finite(name, v)?;
-        }
-        for (name, v) in [
-            ("hallway.vertical_m", h.vertical_m),
-            ("saffir.vertical_m", config.saffir.vertical_m),
-        ] {
-            if !(v[0].is_finite() && v[1].is_finite() && v[1] > v[0]) {
-                return Err(ctx.err(name, "must be [low, high] with low < high"));
-            }
-        }
+        ctx.finite("hallway.upper_slice_z_m", h.upper_slice_z_m)?;
+        ctx.finite("hallway.lower_slice_z_m", h.lower_slice_z_m)?;
+        low_high(ctx, "hallway.vertical_m", h.vertical_m)?;
         ctx.positive("hallway.truth_max_range_m", h.truth_max_range_m)?;
-        ctx.positive("saffir.truth_max_range_m", config.saffir.truth_max_range_m)?;
-        ctx.non_negative("saffir.time_s", config.saffir.time_s)?;
-        let l = &config.lwir;
+        Ok(())
+    }
+}
+
+impl Ch4SaffirFile {
+    /// The SAFFiR demonstration's slices, ranges and time.
+    fn check(&self, ctx: &Ctx) -> Result<(), ScenarioError> {
+        ctx.finite("saffir.upper_slice_z_m", self.upper_slice_z_m)?;
+        ctx.finite("saffir.lower_slice_z_m", self.lower_slice_z_m)?;
+        low_high(ctx, "saffir.vertical_m", self.vertical_m)?;
+        ctx.positive("saffir.truth_max_range_m", self.truth_max_range_m)?;
+        ctx.non_negative("saffir.time_s", self.time_s)?;
+        ctx.non_negative("saffir.match_quality_cutoff", self.match_quality_cutoff)?;
+        Ok(())
+    }
+}
+
+/// A `[low, high]` pair, both finite, low below high.
+fn low_high(ctx: &Ctx, name: &str, v: [f64; 2]) -> Result<(), ScenarioError> {
+    if !(v[0].is_finite() && v[1].is_finite() && v[1] > v[0]) {
+        return Err(ctx.err(name, "must be [low, high] with low < high"));
+    }
+    Ok(())
+}
+
+impl Ch4LwirFile {
+    /// The stereo settings, and the filter with its parameters as the pipeline builds it.
+    fn check(&self, ctx: &Ctx) -> Result<(), ScenarioError> {
+        let l = self;
         if l.box_size == 0 || l.box_size.is_multiple_of(2) {
             return Err(ctx.err("lwir.box_size", format!("{} must be odd", l.box_size)));
         }
@@ -701,9 +761,30 @@ impl Ch4 {
             return Err(ctx.err("lwir.min_disparity", "must not exceed max_disparity"));
         }
         ctx.non_negative("lwir.match_quality_cutoff", l.match_quality_cutoff)?;
-        ctx.non_negative("saffir.match_quality_cutoff", config.saffir.match_quality_cutoff)?;
         ctx.unit("lwir.fill_in_threshold", l.fill_in_threshold)?;
-        let f = &config.fusion;
+        check_filter(ctx, "lwir.filter", &l.filter, &l.filter_params)
+    }
+}
+
+/// A filter name and parameters the pipeline can build (`pipeline::filter::build`), checked
+/// before any image is simulated.
+fn check_filter(
+    ctx: &Ctx,
+    field: &str,
+    name: &str,
+    params: &std::collections::BTreeMap<String, String>,
+) -> Result<(), ScenarioError> {
+    let params: Vec<(String, String)> = params.iter().map(|(k, v)| (k.clone(), v.clone())).collect();
+    pipeline::filter::build(name, &params)
+        .map(|_| ())
+        .map_err(|e| ctx.err(field, e.to_string()))
+}
+
+impl Ch4FusionFile {
+    /// The fusion models' masses and thresholds, and the separation's settings under the rules
+    /// of pipeline's `ThresholdCurve::fit`.
+    fn check(&self, ctx: &Ctx) -> Result<(), ScenarioError> {
+        let f = self;
         ctx.positive("fusion.lidar_sigma_m", f.lidar_sigma_m)?;
         ctx.unit("fusion.cap", f.cap)?;
         ctx.positive("fusion.lwir_cost_half", f.lwir_cost_half)?;
@@ -715,7 +796,6 @@ impl Ch4 {
         if sep.curve_bins == 0 || sep.curve_bins > 10_000 {
             return Err(ctx.err("fusion.separation.curve_bins", "must be in 1..=10000"));
         }
-        // The rules of pipeline's ThresholdCurve::fit, checked before any cloud is simulated.
         if !(0.0..1.0).contains(&sep.curve_quantile) {
             return Err(ctx.err(
                 "fusion.separation.curve_quantile",
@@ -726,87 +806,102 @@ impl Ch4 {
         if sep.curve_min_points == 0 {
             return Err(ctx.err("fusion.separation.curve_min_points", "must be at least 1"));
         }
-        if let Some(r) = &config.robot {
-            for (name, v) in [
-                ("robot.waypoint_tolerance_m", r.waypoint_tolerance_m),
-                ("robot.max_duration_s", r.max_duration_s),
-                ("robot.dt_s", r.dt_s),
-                ("robot.max_speed_m_s", r.max_speed_m_s),
-                ("robot.max_accel_m_s2", r.max_accel_m_s2),
-                ("robot.max_yaw_rate_deg_s", r.max_yaw_rate_deg_s),
-                ("robot.max_yaw_accel_deg_s2", r.max_yaw_accel_deg_s2),
-                ("robot.frame_s", r.frame_s),
-                ("robot.voxel_m", r.voxel_m),
-                ("robot.truth_max_range_m", r.truth_max_range_m),
-            ] {
-                ctx.positive(name, v)?;
-            }
-            ctx.non_negative("robot.enter_time_s", r.enter_time_s)?;
-            ctx.non_negative("robot.gait_sway_m", r.gait_sway_m)?;
-            if r.gait_sway_m > 0.0 {
-                ctx.positive("robot.gait_sway_hz", r.gait_sway_hz)?;
-            }
-            ctx.finite("robot.floor_z_m", r.floor_z_m)?;
-            for (name, v) in [
-                ("robot.odometry_scale_error", r.odometry_scale_error),
-                (
-                    "robot.odometry_heading_drift_deg_per_m",
-                    r.odometry_heading_drift_deg_per_m,
-                ),
-            ] {
-                ctx.finite(name, v)?;
-            }
-            ctx.non_negative(
-                "robot.odometry_distance_noise_m_per_sqrt_m",
-                r.odometry_distance_noise_m_per_sqrt_m,
-            )?;
-            ctx.non_negative(
-                "robot.odometry_heading_noise_deg_per_sqrt_m",
-                r.odometry_heading_noise_deg_per_sqrt_m,
-            )?;
-            if !(r.odometry_scale_error > -1.0) {
-                return Err(ctx.err("robot.odometry_scale_error", "must be > -1"));
-            }
-            if r.dt_s > 0.1 {
-                return Err(ctx.err(
-                    "robot.dt_s",
-                    "must be at most 0.1 s (the contact solver needs small steps)",
-                ));
-            }
-            if r.max_duration_s / r.dt_s > 1e6 {
-                return Err(ctx.err("robot.max_duration_s", "more than a million physics steps"));
-            }
-            for (name, w) in [
-                ("robot.waypoints_m", &r.waypoints_m),
-                ("robot.quick_waypoints_m", &r.quick_waypoints_m),
-            ] {
-                if w.is_empty() || w.len() > 1000 || w.iter().flatten().any(|v| !v.is_finite()) {
-                    return Err(ctx.err(name, "needs 1 to 1000 finite [x, y] points"));
-                }
-            }
-            if (0..3).any(|a| {
-                !(r.space_lo_m[a].is_finite()
-                    && r.space_hi_m[a].is_finite()
-                    && r.space_hi_m[a] > r.space_lo_m[a])
-            }) {
-                return Err(ctx.err(
-                    "robot.space_hi_m",
-                    "must exceed space_lo_m on every axis, both finite",
-                ));
-            }
-            let voxels: f64 = (0..3)
-                .map(|a| ((r.space_hi_m[a] - r.space_lo_m[a]) / r.voxel_m).ceil())
-                .product();
-            if voxels > 16e6 {
-                return Err(ctx.err(
-                    "robot.voxel_m",
-                    format!("{voxels:.0} voxels: more than 16 million"),
-                ));
+        Ok(())
+    }
+}
+
+impl Ch4RobotFile {
+    /// The robot's controller, odometry, drive and map settings, with the work they imply
+    /// bounded (physics steps, waypoints, voxels).
+    fn check(&self, ctx: &Ctx) -> Result<(), ScenarioError> {
+        let r = self;
+        for (name, v) in [
+            ("robot.waypoint_tolerance_m", r.waypoint_tolerance_m),
+            ("robot.max_duration_s", r.max_duration_s),
+            ("robot.dt_s", r.dt_s),
+            ("robot.max_speed_m_s", r.max_speed_m_s),
+            ("robot.max_accel_m_s2", r.max_accel_m_s2),
+            ("robot.max_yaw_rate_deg_s", r.max_yaw_rate_deg_s),
+            ("robot.max_yaw_accel_deg_s2", r.max_yaw_accel_deg_s2),
+            ("robot.frame_s", r.frame_s),
+            ("robot.voxel_m", r.voxel_m),
+            ("robot.truth_max_range_m", r.truth_max_range_m),
+        ] {
+            ctx.positive(name, v)?;
+        }
+        ctx.non_negative("robot.enter_time_s", r.enter_time_s)?;
+        ctx.non_negative("robot.gait_sway_m", r.gait_sway_m)?;
+        if r.gait_sway_m > 0.0 {
+            ctx.positive("robot.gait_sway_hz", r.gait_sway_hz)?;
+        }
+        ctx.finite("robot.floor_z_m", r.floor_z_m)?;
+        for (name, v) in [
+            ("robot.odometry_scale_error", r.odometry_scale_error),
+            (
+                "robot.odometry_heading_drift_deg_per_m",
+                r.odometry_heading_drift_deg_per_m,
+            ),
+        ] {
+            ctx.finite(name, v)?;
+        }
+        ctx.non_negative(
+            "robot.odometry_distance_noise_m_per_sqrt_m",
+            r.odometry_distance_noise_m_per_sqrt_m,
+        )?;
+        ctx.non_negative(
+            "robot.odometry_heading_noise_deg_per_sqrt_m",
+            r.odometry_heading_noise_deg_per_sqrt_m,
+        )?;
+        if !(r.odometry_scale_error > -1.0) {
+            return Err(ctx.err("robot.odometry_scale_error", "must be > -1"));
+        }
+        if r.dt_s > 0.1 {
+            return Err(ctx.err(
+                "robot.dt_s",
+                "must be at most 0.1 s (the contact solver needs small steps)",
+            ));
+        }
+        if r.max_duration_s / r.dt_s > 1e6 {
+            return Err(ctx.err("robot.max_duration_s", "more than a million physics steps"));
+        }
+        for (name, w) in [
+            ("robot.waypoints_m", &r.waypoints_m),
+            ("robot.quick_waypoints_m", &r.quick_waypoints_m),
+        ] {
+            if w.is_empty() || w.len() > 1000 || w.iter().flatten().any(|v| !v.is_finite()) {
+                return Err(ctx.err(name, "needs 1 to 1000 finite [x, y] points"));
             }
         }
-        let mut hallway = load_builtin(&ctx, &h.scenario, "hallway.scenario")?;
+        if (0..3).any(|a| {
+            !(r.space_lo_m[a].is_finite() && r.space_hi_m[a].is_finite() && r.space_hi_m[a] > r.space_lo_m[a])
+        }) {
+            return Err(ctx.err(
+                "robot.space_hi_m",
+                "must exceed space_lo_m on every axis, both finite",
+            ));
+        }
+        let voxels: f64 = (0..3)
+            .map(|a| ((r.space_hi_m[a] - r.space_lo_m[a]) / r.voxel_m).ceil())
+            .product();
+        if voxels > 16e6 {
+            return Err(ctx.err(
+                "robot.voxel_m",
+                format!("{voxels:.0} voxels: more than 16 million"),
+            ));
+        }
+        Ok(())
+    }
+}
+
+impl Ch4File {
+    /// The hallway scene with the configuration's smoke merged into it, and the SAFFiR scene:
+    /// each simulable over the times the experiments use and carrying the sensors they name.
+    fn scenes(&self, ctx: &Ctx, file: &str, text: &str) -> Result<(Scenario, Scenario), ScenarioError> {
+        let config = self;
+        let h = &config.hallway;
+        let mut hallway = load_builtin(ctx, &h.scenario, "hallway.scenario")?;
         if !h.smoke.is_empty() {
-            let base = single_smoke(&ctx, "hallway.smoke", &hallway)?;
+            let base = single_smoke(ctx, "hallway.smoke", &hallway)?;
             let merged = merge_smoke(&base, &h.smoke).map_err(|m| ctx.err("hallway.smoke", m))?;
             let smoke = build_smoke(
                 &merged,
@@ -819,7 +914,7 @@ impl Ch4 {
             hallway.set_smoke(smoke);
             hallway.raw.smoke = vec![merged];
         }
-        let saffir = load_builtin(&ctx, &config.saffir.scenario, "saffir.scenario")?;
+        let saffir = load_builtin(ctx, &config.saffir.scenario, "saffir.scenario")?;
         if let Some(r) = &config.robot {
             hallway
                 .check_time(r.enter_time_s + r.max_duration_s, "robot.max_duration_s")
@@ -853,7 +948,7 @@ impl Ch4 {
             if !lidar_ok || !stereo_ok {
                 let key = if lidar_ok { "stereo" } else { "lidar" };
                 return Err(missing_sensors(
-                    &ctx,
+                    ctx,
                     &format!("{field}.{key}"),
                     scenario,
                     experiments,
@@ -862,11 +957,7 @@ impl Ch4 {
                 ));
             }
         }
-        Ok(Self {
-            config,
-            hallway,
-            saffir,
-        })
+        Ok((hallway, saffir))
     }
 }
 
@@ -1068,6 +1159,7 @@ impl Ch2 {
         if l.max_disparity == 0 {
             return Err(ctx.err("large_scale.max_disparity", "must be at least 1"));
         }
+        check_filter(&ctx, "large_scale.ir_filter", &l.ir_filter, &Default::default())?;
         for (k, t) in l.stereo_targets.iter().enumerate() {
             ctx.positive(
                 &format!("large_scale.stereo_targets[{k}].distance_m"),
@@ -1489,6 +1581,21 @@ mod tests {
                 "hallway.vertical_m",
             ),
             ("box_size = 5", "box_size = 4", "lwir.box_size"),
+            (
+                "align = \"offset\"",
+                "align = \"median\"",
+                "t.toml:52: field lwir.align: unknown variant `median`",
+            ),
+            (
+                "filter = \"StereoWienFC\"",
+                "filter = \"StereoWiener\"",
+                "t.toml:53: field lwir.filter:",
+            ),
+            (
+                "noise_level = \"32\"",
+                "noise_level = \"loud\"",
+                "t.toml:53: field lwir.filter: ",
+            ),
             ("cap = 0.99", "cap = 1.5", "fusion.cap"),
             ("lidar = \"lidar_spin\"", "lidar = \"nope\"", "hallway.lidar"),
             (

@@ -51,7 +51,17 @@ pub(super) fn write_optics(
     smokes: &[(&str, &SmokeOptics)],
     out: &ExperimentOutput,
 ) -> Result<Vec<Row>, EvalError> {
-    let fuels: Vec<FuelOptics> = smokes
+    let fuels = fuel_optics(smokes)?;
+    let grid = wavelength_grid();
+    write_spectra(&fuels, &grid, out)?;
+    draw_spectra(&fuels, &grid, out)?;
+    Ok(fuels.iter().flat_map(summary_rows).collect())
+}
+
+/// Each fuel's optics with its variants over the refractive-index sets and the primary
+/// diameter band.
+fn fuel_optics<'a>(smokes: &[(&'a str, &'a SmokeOptics)]) -> Result<Vec<FuelOptics<'a>>, EvalError> {
+    smokes
         .iter()
         .map(|(name, optics)| {
             let mut variants = Vec::new();
@@ -75,16 +85,22 @@ pub(super) fn write_optics(
             })
         })
         .collect::<Result<_, sim::SimError>>()
-        .map_err(|e| EvalError::Usage(format!("smoke optics: {e}")))?;
+        .map_err(|e| EvalError::Usage(format!("smoke optics: {e}")))
+}
 
-    // ---- The spectra (CSV and figure) ----
+/// 120 wavelengths from 0.4 to 14 um, evenly spaced in their logarithm.
+fn wavelength_grid() -> Vec<f64> {
     let n = 120;
-    let grid: Vec<f64> = (0..n)
+    (0..n)
         .map(|i| (0.4f64.ln() + (14.0f64.ln() - 0.4f64.ln()) * i as f64 / (n - 1) as f64).exp())
-        .collect();
+        .collect()
+}
+
+/// `optics_spectra.csv`: each fuel's mass extinction, albedo and lidar ratio with their bands.
+fn write_spectra(fuels: &[FuelOptics], grid: &[f64], out: &ExperimentOutput) -> Result<(), EvalError> {
     let mut rows = Vec::new();
-    for f in &fuels {
-        for &l in &grid {
+    for f in fuels {
+        for &l in grid {
             let (e, e_lo, e_hi) = f.band(|o| o.mass_extinction(l));
             let (a, a_lo, a_hi) = f.band(|o| o.albedo(l));
             let (s, s_lo, s_hi) = f.band(|o| o.lidar_ratio_sr(l));
@@ -121,10 +137,14 @@ pub(super) fn write_optics(
             "model_mass_extinction_m2_g",
         ],
         &rows,
-    )?;
+    )
+}
+
+/// Figure `optics_spectra.png`: the three spectra with their bands.
+fn draw_spectra(fuels: &[FuelOptics], grid: &[f64], out: &ExperimentOutput) -> Result<(), EvalError> {
     // Fuels with identical particles share one curve (latex foam and wood do by default).
     let mut groups: Vec<(String, &FuelOptics)> = Vec::new();
-    for f in &fuels {
+    for f in fuels {
         match groups.iter_mut().find(|(_, g)| g.optics == f.optics) {
             Some((name, _)) => *name = format!("{name}, {}", f.name),
             None => groups.push((f.name.to_string(), f)),
@@ -194,87 +214,88 @@ pub(super) fn write_optics(
         3,
         1,
         (1000, 1350),
-    )?;
+    )
+}
 
-    // ---- Summary rows ----
+/// A fuel's summary rows: the visible/LWIR extinction ratio, albedo, lidar ratio, spectral
+/// exponents and RDG-FA's own magnitude.
+fn summary_rows(f: &FuelOptics) -> Vec<Row> {
     let mut summary: Vec<Row> = Vec::new();
     let range = |lo: f64, hi: f64| format!("band {}-{}", format_number(lo), format_number(hi));
-    for f in &fuels {
-        let name = f.name;
-        let (r, lo, hi) = f.band(visible_over_lwir);
-        summary.push((
-            format!("{name}.extinction_ratio.visible_over_lwir"),
-            Some(r),
-            (name == "latex").then_some(20.0),
-            "",
-            format!(
-                "mass extinction at 632.8 nm over the 8-14 um band's (Planck-weighted at 20 C): the LWIR visibility \
-                 when the visible one is 1 m; {}{}",
-                range(lo, hi),
-                if name == "latex" {
-                    "; seed: above 20 (section 2.4: 1 m visible visibility gives more than 20 m in the far infrared)"
-                } else {
-                    ""
-                }
-            ),
-        ));
-        let (a, lo, hi) = f.band(|o| o.albedo(wavelengths::HENE_UM));
-        summary.push((
-            format!("{name}.albedo.hene"),
-            Some(a),
-            None,
-            "",
-            format!(
-                "single-scattering albedo at 632.8 nm; {}; measured: scattering about 15% of soot extinction at \
-                 632 nm (Widmann et al. 2005), 0.18-0.29 at 514.5 nm for overfire soot (Koylu and Faeth 1994)",
-                range(lo, hi)
-            ),
-        ));
-        let (s, lo, hi) = f.band(|o| o.lidar_ratio_sr(wavelengths::LIDAR_UM));
-        summary.push((
-            format!("{name}.lidar_ratio_sr.905nm"),
-            Some(s),
-            None,
-            "sr",
-            format!(
-                "extinction over backscatter at 905 nm for fresh, uncoated soot aggregates; {}; aged, coated \
-                 wildfire smoke measures 65-95 sr at 532-1064 nm (Haarig et al. 2018); the previous constant was 80",
-                range(lo, hi)
-            ),
-        ));
-        let (x, lo, hi) = f.band(|o| o.spectral_exponent(wavelengths::HENE_UM, 5.0));
-        summary.push((
-            format!("{name}.spectral_exponent.hene_to_5um"),
-            Some(x),
-            None,
-            "",
-            format!(
-                "effective power-law exponent of mass extinction from 632.8 nm to 5 um; {}; measured for overfire \
-                 soot over 0.2-5.2 um: 0.83 (Koylu and Faeth 1996)",
-                range(lo, hi)
-            ),
-        ));
-        let (x, lo, hi) = f.band(|o| o.spectral_exponent(wavelengths::HENE_UM, 11.0));
-        summary.push((
-            format!("{name}.spectral_exponent.hene_to_11um"),
-            Some(x),
-            None,
-            "",
-            format!(
-                "effective exponent from 632.8 nm to 11 um; {}; the previous fixed power law used 1.2",
-                range(lo, hi)
-            ),
-        ));
-        summary.push((
-            format!("{name}.model_mass_extinction.hene_m2_g"),
-            Some(f.optics.model_mass_extinction(wavelengths::HENE_UM)),
-            Some(f.optics.sigma_s_m2_per_g),
-            "m^2/g",
-            "RDG-FA's own magnitude at 632.8 nm, reported, not used: the sensors take the seed's sigma_s (section \
-             A.5.2) as the magnitude and the model's spectral shape, albedo and backscatter; RDG-FA with published \
-             soot indices is known to fall short of measured soot extinction (Bond and Bergstrom 2006)"
-                .into(),
-        ));
-    }
-    Ok(summary)
+    let name = f.name;
+    let (r, lo, hi) = f.band(visible_over_lwir);
+    summary.push((
+        format!("{name}.extinction_ratio.visible_over_lwir"),
+        Some(r),
+        (name == "latex").then_some(20.0),
+        "",
+        format!(
+            "mass extinction at 632.8 nm over the 8-14 um band's (Planck-weighted at 20 C): the LWIR visibility \
+             when the visible one is 1 m; {}{}",
+            range(lo, hi),
+            if name == "latex" {
+                "; seed: above 20 (section 2.4: 1 m visible visibility gives more than 20 m in the far infrared)"
+            } else {
+                ""
+            }
+        ),
+    ));
+    let (a, lo, hi) = f.band(|o| o.albedo(wavelengths::HENE_UM));
+    summary.push((
+        format!("{name}.albedo.hene"),
+        Some(a),
+        None,
+        "",
+        format!(
+            "single-scattering albedo at 632.8 nm; {}; measured: scattering about 15% of soot extinction at \
+             632 nm (Widmann et al. 2005), 0.18-0.29 at 514.5 nm for overfire soot (Koylu and Faeth 1994)",
+            range(lo, hi)
+        ),
+    ));
+    let (s, lo, hi) = f.band(|o| o.lidar_ratio_sr(wavelengths::LIDAR_UM));
+    summary.push((
+        format!("{name}.lidar_ratio_sr.905nm"),
+        Some(s),
+        None,
+        "sr",
+        format!(
+            "extinction over backscatter at 905 nm for fresh, uncoated soot aggregates; {}; aged, coated \
+             wildfire smoke measures 65-95 sr at 532-1064 nm (Haarig et al. 2018); the previous constant was 80",
+            range(lo, hi)
+        ),
+    ));
+    let (x, lo, hi) = f.band(|o| o.spectral_exponent(wavelengths::HENE_UM, 5.0));
+    summary.push((
+        format!("{name}.spectral_exponent.hene_to_5um"),
+        Some(x),
+        None,
+        "",
+        format!(
+            "effective power-law exponent of mass extinction from 632.8 nm to 5 um; {}; measured for overfire \
+             soot over 0.2-5.2 um: 0.83 (Koylu and Faeth 1996)",
+            range(lo, hi)
+        ),
+    ));
+    let (x, lo, hi) = f.band(|o| o.spectral_exponent(wavelengths::HENE_UM, 11.0));
+    summary.push((
+        format!("{name}.spectral_exponent.hene_to_11um"),
+        Some(x),
+        None,
+        "",
+        format!(
+            "effective exponent from 632.8 nm to 11 um; {}; the previous fixed power law used 1.2",
+            range(lo, hi)
+        ),
+    ));
+    summary.push((
+        format!("{name}.model_mass_extinction.hene_m2_g"),
+        Some(f.optics.model_mass_extinction(wavelengths::HENE_UM)),
+        Some(f.optics.sigma_s_m2_per_g),
+        "m^2/g",
+        "RDG-FA's own magnitude at 632.8 nm, reported, not used: the sensors take the seed's sigma_s (section \
+         A.5.2) as the magnitude and the model's spectral shape, albedo and backscatter; RDG-FA with published \
+         soot indices is known to fall short of measured soot extinction (Bond and Bergstrom 2006)"
+            .into(),
+    ));
+    summary
 }

@@ -231,17 +231,7 @@ pub fn run_moving(
     let true_poses = truth_path.to_pose_stream()?;
     let believed_poses: PoseStream = believed.to_pose_stream()?;
     let mut recorder = match record {
-        Some(o) => {
-            let sensors = SensorsFile::of(scenario, spec.t_start_s)
-                .restricted_to(&[&lidar.name], &[&pair.left.name, &pair.right.name]);
-            let base_from_world = start.to_isometry().inverse();
-            Some(RigRecorder::new(
-                Recorder::create(o)?,
-                sensors,
-                Some(base_from_world),
-                spec.t_start_s,
-            )?)
-        }
+        Some(o) => Some(recorder_for(o, scenario, lidar, pair, &spec, &start)?),
         None => None,
     };
 
@@ -291,17 +281,14 @@ pub fn run_moving(
             head.lwir(truth_path, t_mid, number)
         })?;
         if let Some(rec) = recorder.as_mut() {
-            for (t, world_from_base) in truth_path
-                .samples
-                .iter()
-                .filter(|(t, _)| *t >= t0 && *t < t0 + r.frame_s)
-            {
-                rec.base_pose(*t, &world_from_base.to_isometry())?;
-            }
-            rec.lidar(&lidar.name, &cloud_in_base, t0, beams_per_layer(&lidar.model))?;
-            rec.camera_counts(&pair.left.name, &moving_lwir.raw_left, t_mid)?;
-            rec.camera_counts(&pair.right.name, &moving_lwir.raw_right, t_mid)?;
-            rec.stereo(&pair.name, &moving_lwir.cloud, t_mid)?;
+            let frame = RecordedFrame {
+                truth_path,
+                t0,
+                frame_s: r.frame_s,
+                cloud_in_base: &cloud_in_base,
+                lwir: &moving_lwir,
+            };
+            frame.record(rec, lidar, pair)?;
         }
         let fixed_lwir = stages.time("lwir simulation + preprocessing", || {
             stationary_head.frame(world, t_mid, number)
@@ -358,55 +345,17 @@ pub fn run_moving(
         });
         union(&mut truth_moving, &seen);
         if let Some(rec) = recorder.as_mut() {
-            let t_end_frame = t0 + r.frame_s;
-            for (sensor, e) in SENSORS.iter().zip(&acc[1]) {
-                if let Some(e) = e {
-                    rec.map(
-                        sensor,
-                        &space,
-                        &e.states(&fusion.thresholds),
-                        Some(e),
-                        t_end_frame,
-                    )?;
-                }
-            }
-            rec.truth(&space, &truth_moving, t_end_frame)?;
+            record_maps(rec, &space, &fusion, &acc[1], &truth_moving, t0 + r.frame_s)?;
         }
-        let moving_truth = &truth_moving;
+        let truths = [&truth_stationary, &truth_moving];
         stages.time("scoring", || {
-            for (v, view) in VIEWS.iter().enumerate() {
-                let truth = if *view == View::Stationary {
-                    &truth_stationary
-                } else {
-                    moving_truth
-                };
-                for (s, sensor) in SENSORS.iter().enumerate() {
-                    if let Some(e) = &acc[v][s] {
-                        scores.push(TrackScore {
-                            frame: k,
-                            t_s: t_mid,
-                            view: *view,
-                            sensor,
-                            scores: score_states(&space, &e.states(&fusion.thresholds), truth, &regions),
-                        });
-                    }
-                }
-            }
+            scores.extend(score_views(k, t_mid, &acc, truths, &space, &fusion, &regions));
         });
         bar.inc(1);
     }
     bar.finish_and_clear();
     crate::experiments::finish_recording(recorder, "moving-robot")?;
-    let maps = VIEWS
-        .iter()
-        .zip(&acc)
-        .flat_map(|(view, a)| {
-            SENSORS
-                .iter()
-                .zip(a)
-                .filter_map(|(sensor, e)| e.as_ref().map(|e| (*view, *sensor, e.states(&fusion.thresholds))))
-        })
-        .collect();
+    let maps = maps_of(&acc, &fusion);
     Ok(MovingRun {
         drive: drive_result,
         odometry: believed,
@@ -419,6 +368,130 @@ pub fn run_moving(
         points,
         timings: stages,
     })
+}
+
+/// The recording of the moving head: its two sensors, in the base's frame at the start.
+fn recorder_for(
+    options: &RecordingOptions,
+    scenario: &scenarios::Scenario,
+    lidar: &sim::lidar::Lidar,
+    pair: &sim::StereoRig,
+    spec: &DriveSpec,
+    start: &sim::RigidTransform,
+) -> Result<RigRecorder, EvalError> {
+    let sensors = SensorsFile::of(scenario, spec.t_start_s)
+        .restricted_to(&[&lidar.name], &[&pair.left.name, &pair.right.name]);
+    let base_from_world = start.to_isometry().inverse();
+    RigRecorder::new(
+        Recorder::create(options)?,
+        sensors,
+        Some(base_from_world),
+        spec.t_start_s,
+    )
+}
+
+/// What one frame of the moving head sensed, for the recording.
+struct RecordedFrame<'a> {
+    truth_path: &'a Trajectory,
+    t0: f64,
+    frame_s: f64,
+    cloud_in_base: &'a PointCloud,
+    lwir: &'a LwirFrame,
+}
+
+impl RecordedFrame<'_> {
+    /// Records the base's poses during the frame, the LIDAR's cloud, both cameras' counts and
+    /// the stereo cloud.
+    fn record(
+        &self,
+        rec: &mut RigRecorder,
+        lidar: &sim::lidar::Lidar,
+        pair: &sim::StereoRig,
+    ) -> Result<(), EvalError> {
+        let t_mid = self.t0 + 0.5 * self.frame_s;
+        for (t, world_from_base) in self
+            .truth_path
+            .samples
+            .iter()
+            .filter(|(t, _)| *t >= self.t0 && *t < self.t0 + self.frame_s)
+        {
+            rec.base_pose(*t, &world_from_base.to_isometry())?;
+        }
+        rec.lidar(
+            &lidar.name,
+            self.cloud_in_base,
+            self.t0,
+            beams_per_layer(&lidar.model),
+        )?;
+        rec.camera_counts(&pair.left.name, &self.lwir.raw_left, t_mid)?;
+        rec.camera_counts(&pair.right.name, &self.lwir.raw_right, t_mid)?;
+        rec.stereo(&pair.name, &self.lwir.cloud, t_mid)
+    }
+}
+
+/// Records the true-pose view's accumulated maps and the truth seen so far at `t`.
+fn record_maps(
+    rec: &mut RigRecorder,
+    space: &FusionSpace,
+    fusion: &Fusion,
+    acc: &[Option<EvidenceMap>; 2],
+    truth_moving: &StateMap,
+    t: f64,
+) -> Result<(), EvalError> {
+    for (sensor, e) in SENSORS.iter().zip(acc) {
+        if let Some(e) = e {
+            rec.map(sensor, space, &e.states(&fusion.thresholds), Some(e), t)?;
+        }
+    }
+    rec.truth(space, truth_moving, t)
+}
+
+/// Every view's and sensor's accumulated map of frame `k` scored: the stationary view against
+/// the fixed head's truth (`truths[0]`), the moving views against what the moving head has had
+/// in view so far (`truths[1]`).
+fn score_views(
+    k: usize,
+    t_mid: f64,
+    acc: &[[Option<EvidenceMap>; 2]],
+    truths: [&StateMap; 2],
+    space: &FusionSpace,
+    fusion: &Fusion,
+    regions: &Regions,
+) -> Vec<TrackScore> {
+    let mut scores = Vec::new();
+    for (v, view) in VIEWS.iter().enumerate() {
+        let truth = if *view == View::Stationary {
+            truths[0]
+        } else {
+            truths[1]
+        };
+        for (s, sensor) in SENSORS.iter().enumerate() {
+            if let Some(e) = &acc[v][s] {
+                scores.push(TrackScore {
+                    frame: k,
+                    t_s: t_mid,
+                    view: *view,
+                    sensor,
+                    scores: score_states(space, &e.states(&fusion.thresholds), truth, regions),
+                });
+            }
+        }
+    }
+    scores
+}
+
+/// The final map of every view and sensor.
+fn maps_of(acc: &[[Option<EvidenceMap>; 2]], fusion: &Fusion) -> Vec<(View, &'static str, StateMap)> {
+    VIEWS
+        .iter()
+        .zip(acc)
+        .flat_map(|(view, a)| {
+            SENSORS
+                .iter()
+                .zip(a)
+                .filter_map(|(sensor, e)| e.as_ref().map(|e| (*view, *sensor, e.states(&fusion.thresholds))))
+        })
+        .collect()
 }
 
 /// Mean distance between the same returns placed two ways, m.

@@ -13,7 +13,7 @@ use crate::figures::{BarPanel, bar_chart};
 use crate::output::ExperimentOutput;
 use crate::scorecard::{Evidence, Scorecard, Verdict};
 use scenarios::constants::{self, Kind};
-use std::collections::BTreeMap;
+use std::collections::{BTreeMap, BTreeSet};
 use std::path::Path;
 
 /// The `sensitivity` experiment.
@@ -336,14 +336,44 @@ fn write_outputs(
     options: &RunOptions,
     out: &mut ExperimentOutput,
 ) -> Result<(), EvalError> {
-    let f = |v: f64| {
-        if v.is_nan() {
-            String::new()
-        } else {
-            crate::summary::format_number(v)
-        }
-    };
-    let job_of = |k: usize| &all[k];
+    let present: BTreeSet<usize> = rows.iter().map(|r| r.job).collect();
+    let base: BTreeMap<&str, &Row> = rows
+        .iter()
+        .filter(|r| r.job == 0)
+        .map(|r| (r.claim.as_str(), r))
+        .collect();
+    write_runs(all, rows, out)?;
+    write_sensitivity(all, rows, out)?;
+    write_lhs(all, &present, out)?;
+    push_changed_verdicts(all, rows, &present, &base, out);
+    for (claim, fraction) in &robust_fractions(all, rows) {
+        out.summary.push(
+            &format!("robust_fraction.{claim}"),
+            Some(*fraction),
+            None,
+            "fraction",
+            "share of the runs varying a constant that can change the claim that keep the baseline run's verdict",
+        );
+    }
+    if present.contains(&0) {
+        write_tornado(all, rows, &base, out)?;
+    }
+    out.note(&notes(all, options));
+    Ok(())
+}
+
+/// A number as the sensitivity tables print it (NaN: empty).
+fn cell(v: f64) -> String {
+    if v.is_nan() {
+        String::new()
+    } else {
+        crate::summary::format_number(v)
+    }
+}
+
+/// `runs.csv`: every claim of every job, with its checks.
+fn write_runs(all: &[Job], rows: &[Row], out: &mut ExperimentOutput) -> Result<(), EvalError> {
+    let (f, job_of) = (cell, |k: usize| &all[k]);
     out.write_text_csv(
         "runs.csv",
         &RUNS_HEADER,
@@ -364,7 +394,12 @@ fn write_outputs(
                 ]
             })
             .collect::<Vec<_>>(),
-    )?;
+    )
+}
+
+/// `sensitivity.csv`: each constant's value with each claim's value and verdict.
+fn write_sensitivity(all: &[Job], rows: &[Row], out: &mut ExperimentOutput) -> Result<(), EvalError> {
+    let (f, job_of) = (cell, |k: usize| &all[k]);
     out.write_text_csv(
         "sensitivity.csv",
         &["constant", "value", "claim", "metric", "verdict"],
@@ -385,8 +420,12 @@ fn write_outputs(
                 ]
             })
             .collect::<Vec<_>>(),
-    )?;
-    let present: std::collections::BTreeSet<usize> = rows.iter().map(|r| r.job).collect();
+    )
+}
+
+/// `lhs.csv`: the Latin-hypercube samples run here (none below `--full`).
+fn write_lhs(all: &[Job], present: &BTreeSet<usize>, out: &mut ExperimentOutput) -> Result<(), EvalError> {
+    let f = cell;
     let samples: Vec<Vec<String>> = all
         .iter()
         .enumerate()
@@ -400,6 +439,18 @@ fn write_outputs(
     if !samples.is_empty() {
         out.write_text_csv("lhs.csv", &["job", "sample", "constant", "value"], &samples)?;
     }
+    Ok(())
+}
+
+/// The summary's job count and, per job, the claims whose verdict differs from the baseline's.
+fn push_changed_verdicts(
+    all: &[Job],
+    rows: &[Row],
+    present: &BTreeSet<usize>,
+    base: &BTreeMap<&str, &Row>,
+    out: &mut ExperimentOutput,
+) {
+    let f = cell;
     out.summary.push(
         "jobs",
         Some(present.len() as f64),
@@ -410,11 +461,6 @@ fn write_outputs(
             all.len()
         ),
     );
-    let base: BTreeMap<&str, &Row> = rows
-        .iter()
-        .filter(|r| r.job == 0)
-        .map(|r| (r.claim.as_str(), r))
-        .collect();
     for (k, job) in all.iter().enumerate().skip(1) {
         if !present.contains(&k) {
             continue;
@@ -445,18 +491,16 @@ fn write_outputs(
             ),
         );
     }
-    let robust = robust_fractions(all, rows);
-    for (claim, fraction) in &robust {
-        out.summary.push(
-            &format!("robust_fraction.{claim}"),
-            Some(*fraction),
-            None,
-            "fraction",
-            "share of the runs varying a constant that can change the claim that keep the baseline run's verdict",
-        );
-    }
-    // Tornado figures: per claim, the change in the share of its checks that hold, constant by
-    // constant, at the low and the high end.
+}
+
+/// Tornado figures: per claim, the change in the share of its checks that hold, constant by
+/// constant, at the low and the high end; one figure per chapter.
+fn write_tornado(
+    all: &[Job],
+    rows: &[Row],
+    base: &BTreeMap<&str, &Row>,
+    out: &mut ExperimentOutput,
+) -> Result<(), EvalError> {
     let constants: Vec<String> = all
         .iter()
         .skip(1)
@@ -476,7 +520,7 @@ fn write_outputs(
         }
     };
     let mut chapters: BTreeMap<String, Vec<BarPanel>> = BTreeMap::new();
-    for (claim, b) in &base {
+    for (claim, b) in base {
         let mut series = Vec::new();
         for end in ["low", "high"] {
             let values = constants
@@ -508,19 +552,23 @@ fn write_outputs(
             y_range: Some((-1.0, 1.0)),
         });
     }
-    if present.contains(&0) {
-        for (chapter, panels) in &chapters {
-            let cols = 2;
-            let rows_n = panels.len().div_ceil(cols);
-            bar_chart(
-                &out.path(&format!("tornado_{chapter}.png")),
-                panels,
-                rows_n,
-                cols,
-                (1400, 330 * rows_n as u32),
-            )?;
-        }
+    for (chapter, panels) in &chapters {
+        let cols = 2;
+        let rows_n = panels.len().div_ceil(cols);
+        bar_chart(
+            &out.path(&format!("tornado_{chapter}.png")),
+            panels,
+            rows_n,
+            cols,
+            (1400, 330 * rows_n as u32),
+        )?;
     }
+    Ok(())
+}
+
+/// The note: what the runs are, the constants table, and the shard.
+fn notes(all: &[Job], options: &RunOptions) -> String {
+    let f = cell;
     let mut notes = format!(
         "Each uncertain constant of `scenarios/data/constants.toml` (kinds literature, datasheet, assumed; \
          calibrations are the seed's own measurements and are not varied) at the low and the high end of its \
@@ -567,8 +615,7 @@ fn write_outputs(
             "\nShard {i}/{n}: join the shards with `smokebench merge`.\n"
         ));
     }
-    out.note(&notes);
-    Ok(())
+    notes
 }
 
 /// The jobs of a sensitivity folder (from its run.toml's seed and scale) and the rows of its

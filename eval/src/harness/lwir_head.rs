@@ -71,7 +71,7 @@ impl<'a> LwirHead<'a> {
                 undistort_map(&pair.left.camera_model()),
                 undistort_map(&pair.right.camera_model()),
             ),
-            align: AlignMethod::parse(&lwir.align)?,
+            align: lwir.align.method(),
             filter: pipeline::filter::build(&lwir.filter, &params)?,
             sad: BiSad {
                 box_size: lwir.box_size,

@@ -41,6 +41,29 @@ pub fn join_seeds(
         return Err(EvalError::Usage(format!("replicates of {id}: no seeds to join")));
     };
     let (first, last) = (first.0, last.0);
+    let across = read_across(id, scale, runs)?;
+    let mut out = ExperimentOutput::begin(out_dir, &replicates_name(id))?;
+    write_replicates(&across, runs, (first, last), &mut out)?;
+    out.note(&format!(
+        "Seed replicates of {id} at {} scale: {} seeds ({first}..={last}). `ours` is the mean over the seeds that give the metric a value; the note gives the sample standard deviation, the range and the 95% confidence interval of the mean (Student's t); `replicates.csv` has them as columns and `per_seed.csv` every seed's value. Wall-clock metrics are averaged like the rest and are still not results.\n",
+        scale.name(),
+        runs.len(),
+    ));
+    write_rankings(id, &across, &mut out)?;
+    let info = format!(
+        "experiment = \"replicates\"\nof = \"{id}\"\nseed = {first}\nseeds = {}\nscale = \"{}\"\nshard = \"\"\nmerged_tasks = {tasks}\nsmokebench = \"{}\"\n",
+        runs.len(),
+        scale.name(),
+        env!("CARGO_PKG_VERSION")
+    );
+    let p = out.path("run.toml");
+    std::fs::write(&p, info).map_err(|e| EvalError::io(&p, e))?;
+    out.commit()
+}
+
+/// Every metric's value per seed, from each seed's summary (each run checked to be `id` at
+/// `scale` with its seed).
+fn read_across(id: &str, scale: Scale, runs: &[(u64, PathBuf)]) -> Result<Vec<Across>, EvalError> {
     let mut across: Vec<Across> = Vec::new();
     for (k, (seed, run_dir)) in runs.iter().enumerate() {
         let (exp, s, run_scale) = crate::experiments::run_meta(run_dir)?;
@@ -72,11 +95,20 @@ pub fn join_seeds(
             across[i].values[k] = row.ours;
         }
     }
-    let mut out = ExperimentOutput::begin(out_dir, &replicates_name(id))?;
+    Ok(across)
+}
+
+/// The summary (means, with the spread in the note), `replicates.csv` and `per_seed.csv`.
+fn write_replicates(
+    across: &[Across],
+    runs: &[(u64, PathBuf)],
+    (first, last): (u64, u64),
+    out: &mut ExperimentOutput,
+) -> Result<(), EvalError> {
     let num = |x: Option<f64>| x.map(format_number).unwrap_or_default();
     let mut table = Vec::new();
     let mut per_seed = Vec::new();
-    for a in &across {
+    for a in across {
         let stats = replicate_stats(&a.values);
         let note = match stats {
             Some(s) if s.n > 1 => {
@@ -136,12 +168,11 @@ pub fn join_seeds(
     let mut header: Vec<&str> = vec!["metric"];
     header.extend(seed_names.iter().map(String::as_str));
     out.write_text_csv("per_seed.csv", &header, &per_seed)?;
+    Ok(())
+}
 
-    out.note(&format!(
-        "Seed replicates of {id} at {} scale: {} seeds ({first}..={last}). `ours` is the mean over the seeds that give the metric a value; the note gives the sample standard deviation, the range and the 95% confidence interval of the mean (Student's t); `replicates.csv` has them as columns and `per_seed.csv` every seed's value. Wall-clock metrics are averaged like the rest and are still not results.\n",
-        scale.name(),
-        runs.len(),
-    ));
+/// `rankings.csv` and the rankings' lines of the note, for an experiment with ranking groups.
+fn write_rankings(id: &str, across: &[Across], out: &mut ExperimentOutput) -> Result<(), EvalError> {
     let metrics: Vec<&str> = across.iter().map(|a| a.metric.as_str()).collect();
     let groups = ranking_groups(id, &metrics);
     if !groups.is_empty() {
@@ -170,15 +201,7 @@ pub fn join_seeds(
             ));
         }
     }
-    let info = format!(
-        "experiment = \"replicates\"\nof = \"{id}\"\nseed = {first}\nseeds = {}\nscale = \"{}\"\nshard = \"\"\nmerged_tasks = {tasks}\nsmokebench = \"{}\"\n",
-        runs.len(),
-        scale.name(),
-        env!("CARGO_PKG_VERSION")
-    );
-    let p = out.path("run.toml");
-    std::fs::write(&p, info).map_err(|e| EvalError::io(&p, e))?;
-    out.commit()
+    Ok(())
 }
 
 /// The per-seed values of a joined replicates folder (`per_seed.csv`): the seeds, and every

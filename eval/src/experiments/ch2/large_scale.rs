@@ -622,6 +622,14 @@ fn write_min_visibility(samples: &[Sample], out: &mut ExperimentOutput) {
 
 /// Figures 14-17: gas temperatures, visibility, LIDAR ranges and radar ranges over the test.
 fn write_figures(ch2: &Ch2, samples: &[Sample], out: &ExperimentOutput) -> Result<(), EvalError> {
+    figure16_lidar(ch2, samples, out)?;
+    figure14_gas_temperatures(samples, out)?;
+    figure15_visibility(ch2, samples, out)?;
+    figure17_radar(ch2, samples, out)
+}
+
+/// Figure 16: the LIDAR ranges to the targets and the visibility over the test (PNG and CSV).
+fn figure16_lidar(ch2: &Ch2, samples: &[Sample], out: &ExperimentOutput) -> Result<(), EvalError> {
     let l = &ch2.config.large_scale;
     let time = |f: &dyn Fn(&Sample) -> f64| samples.iter().map(|s| (s.t, f(s))).collect::<Vec<_>>();
     let panels16 = vec![
@@ -664,7 +672,12 @@ fn write_figures(ch2: &Ch2, samples: &[Sample], out: &ExperimentOutput) -> Resul
         },
     ];
     line_chart(&out.path("figure16_lidar.png"), &panels16, 2, 1, (900, 700))?;
-    write_panels_csv(out, "figure16_lidar.csv", &panels16)?;
+    write_panels_csv(out, "figure16_lidar.csv", &panels16)
+}
+
+/// Figure 14: the ceiling gas temperatures and the profile by height (PNG and CSV).
+fn figure14_gas_temperatures(samples: &[Sample], out: &ExperimentOutput) -> Result<(), EvalError> {
+    let time = |f: &dyn Fn(&Sample) -> f64| samples.iter().map(|s| (s.t, f(s))).collect::<Vec<_>>();
     let panels14 = vec![
         Panel {
             x_log: false,
@@ -714,7 +727,12 @@ fn write_figures(ch2: &Ch2, samples: &[Sample], out: &ExperimentOutput) -> Resul
         2,
         (1200, 450),
     )?;
-    write_panels_csv(out, "figure14_gas_temperatures.csv", &panels14)?;
+    write_panels_csv(out, "figure14_gas_temperatures.csv", &panels14)
+}
+
+/// Figure 15: each laser extinction system's visibility (PNG and CSV).
+fn figure15_visibility(ch2: &Ch2, samples: &[Sample], out: &ExperimentOutput) -> Result<(), EvalError> {
+    let time = |f: &dyn Fn(&Sample) -> f64| samples.iter().map(|s| (s.t, f(s))).collect::<Vec<_>>();
     let panels15 = vec![Panel {
         x_log: false,
         y_log: false,
@@ -738,7 +756,13 @@ fn write_figures(ch2: &Ch2, samples: &[Sample], out: &ExperimentOutput) -> Resul
         y_range: Some((0.0, 30.0)),
     }];
     line_chart(&out.path("figure15_visibility.png"), &panels15, 1, 1, (900, 450))?;
-    write_panels_csv(out, "figure15_visibility.csv", &panels15)?;
+    write_panels_csv(out, "figure15_visibility.csv", &panels15)
+}
+
+/// Figure 17: each radar's range over the test, on a 10 cm scale about its mean (PNG and CSV).
+fn figure17_radar(ch2: &Ch2, samples: &[Sample], out: &ExperimentOutput) -> Result<(), EvalError> {
+    let l = &ch2.config.large_scale;
+    let time = |f: &dyn Fn(&Sample) -> f64| samples.iter().map(|s| (s.t, f(s))).collect::<Vec<_>>();
     let panels17: Vec<Panel> = l
         .radars
         .iter()
@@ -772,8 +796,7 @@ fn write_figures(ch2: &Ch2, samples: &[Sample], out: &ExperimentOutput) -> Resul
         panels17.len().max(1),
         (1200, 420),
     )?;
-    write_panels_csv(out, "figure17_radar.csv", &panels17)?;
-    Ok(())
+    write_panels_csv(out, "figure17_radar.csv", &panels17)
 }
 
 /// The note on why ours differs from the seed: the clear hallway's thermal structure,

@@ -415,19 +415,10 @@ fn sample(cfg: &Ch2SmallFile, d: &Devices, t: f64, frame: u64, seed: u64) -> Res
             scan_no,
             sim::rng::stream_seed(seed, frame, id),
         );
-        let origin = lidar.origin_in_world();
-        let mut last: std::collections::BTreeMap<u32, (f64, f64)> = Default::default();
-        for p in &points {
-            let dir = (DVec3::from(p.position) - origin).normalize_or_zero();
-            if dir.z >= cone {
-                let e = last.entry(p.beam).or_insert((f64::INFINITY, 0.0));
-                e.0 = e.0.min(p.range_m);
-                e.1 = e.1.max(p.range_m);
-            }
-        }
-        signals[k] = median(last.values().map(|x| x.1).collect());
+        let (first_m, last_m) = upward_ranges(&points, lidar.origin_in_world(), cone);
+        signals[k] = last_m;
         if k == 1 {
-            ibeo_first_m = median(last.values().map(|x| x.0).collect());
+            ibeo_first_m = first_m;
         }
     }
     // Sonars.
@@ -470,69 +461,11 @@ fn sample(cfg: &Ch2SmallFile, d: &Devices, t: f64, frame: u64, seed: u64) -> Res
         .collect();
     let reference = (targets.len() == 2)
         .then(|| DVec3::new(0.5 * (targets[0].x + targets[1].x), targets[0].y, ceiling_z));
+    let contrast_points = (&targets[..], reference);
     let camera_results: Vec<(usize, f64, f64)> = d
         .renderers
         .par_iter()
-        .map(|(k, renderer)| {
-            let id = SENSORS[*k].id;
-            let Some(mount) = s.rig.camera(id) else {
-                return (*k, f64::NAN, f64::NAN);
-            };
-            let noise_seed = sim::rng::stream_seed(seed, 0, id);
-            match mount.params.kind {
-                CameraKind::Visual(p) => {
-                    let Some(radiance) = renderer.visual_radiance(&at) else {
-                        return (*k, f64::NAN, f64::NAN);
-                    };
-                    let img = VisualSensor::new(p, id, noise_seed).expose(&radiance, frame, true);
-                    let f = img.map(f32::from);
-                    (
-                        *k,
-                        edge_count(&f, (cfg.edge_threshold_fraction * 255.0) as f32) as f64,
-                        f64::NAN,
-                    )
-                }
-                CameraKind::Lwir(p) => {
-                    let Some(radiance) = renderer.lwir_radiance(&at) else {
-                        return (*k, f64::NAN, f64::NAN);
-                    };
-                    let bolo =
-                        Microbolometer::new(p, id, mount.camera.width, mount.camera.height, noise_seed);
-                    let img = bolo.expose(&radiance, t, frame, true).values();
-                    let edges = edge_count(&img, (cfg.edge_threshold_fraction * 16383.0) as f32) as f64;
-                    let contrast = reference
-                        .and_then(|rp| {
-                            targets
-                                .iter()
-                                .map(|&tp| window_mean(&img, mount, tp, 2) - window_mean(&img, mount, rp, 2))
-                                .find(|c| c.is_finite())
-                        })
-                        .unwrap_or(f64::NAN);
-                    (*k, edges, contrast)
-                }
-                CameraKind::Depth(_) => {
-                    let Some(depth) = renderer.structured_light_depth(&at, noise_seed, frame) else {
-                        return (*k, f64::NAN, f64::NAN);
-                    };
-                    let Some(truth) = &d.truth_depth else {
-                        return (*k, f64::NAN, f64::NAN);
-                    };
-                    let (mut good, mut n) = (0usize, 0usize);
-                    for (&mm, &z) in depth.as_slice().iter().zip(truth.as_slice()) {
-                        if z.is_finite() {
-                            n += 1;
-                            let m = f64::from(mm) / 1000.0;
-                            good += (mm > 0 && (m - f64::from(z)).abs() <= 0.05 * f64::from(z)) as usize;
-                        }
-                    }
-                    (
-                        *k,
-                        if n > 0 { good as f64 / n as f64 } else { f64::NAN },
-                        f64::NAN,
-                    )
-                }
-            }
-        })
+        .map(|(k, renderer)| camera_signal(cfg, d, *k, renderer, &at, t, frame, seed, contrast_points))
         .collect();
     let mut target_contrast = [f64::NAN; 2];
     for (k, v, c) in camera_results {
@@ -554,6 +487,94 @@ fn sample(cfg: &Ch2SmallFile, d: &Devices, t: f64, frame: u64, seed: u64) -> Res
         ibeo_first_m,
         target_contrast,
     })
+}
+
+/// The median over the beams near straight up (within the cone of cosine `cone`) of each
+/// beam's first and last echo range, m.
+fn upward_ranges(points: &[pipeline::LidarPoint], origin: DVec3, cone: f64) -> (f64, f64) {
+    let mut echoes: std::collections::BTreeMap<u32, (f64, f64)> = Default::default();
+    for p in points {
+        let dir = (DVec3::from(p.position) - origin).normalize_or_zero();
+        if dir.z >= cone {
+            let e = echoes.entry(p.beam).or_insert((f64::INFINITY, 0.0));
+            e.0 = e.0.min(p.range_m);
+            e.1 = e.1.max(p.range_m);
+        }
+    }
+    (
+        median(echoes.values().map(|x| x.0).collect()),
+        median(echoes.values().map(|x| x.1).collect()),
+    )
+}
+
+/// Camera `k`'s signal at `t` (edge count of a visual or LWIR image, the depth camera's share
+/// of pixels within 5% of truth) and an LWIR camera's heated-target contrast: the first
+/// target in view against the reference point (`contrast_points`), counts.
+fn camera_signal(
+    cfg: &Ch2SmallFile,
+    d: &Devices,
+    k: usize,
+    renderer: &CameraRenderer,
+    at: &sim::WorldAt,
+    t: f64,
+    frame: u64,
+    seed: u64,
+    (targets, reference): (&[DVec3], Option<DVec3>),
+) -> (usize, f64, f64) {
+    let s = d.scenario;
+    let id = SENSORS[k].id;
+    let Some(mount) = s.rig.camera(id) else {
+        return (k, f64::NAN, f64::NAN);
+    };
+    let noise_seed = sim::rng::stream_seed(seed, 0, id);
+    match mount.params.kind {
+        CameraKind::Visual(p) => {
+            let Some(radiance) = renderer.visual_radiance(at) else {
+                return (k, f64::NAN, f64::NAN);
+            };
+            let img = VisualSensor::new(p, id, noise_seed).expose(&radiance, frame, true);
+            let f = img.map(f32::from);
+            (
+                k,
+                edge_count(&f, (cfg.edge_threshold_fraction * 255.0) as f32) as f64,
+                f64::NAN,
+            )
+        }
+        CameraKind::Lwir(p) => {
+            let Some(radiance) = renderer.lwir_radiance(at) else {
+                return (k, f64::NAN, f64::NAN);
+            };
+            let bolo = Microbolometer::new(p, id, mount.camera.width, mount.camera.height, noise_seed);
+            let img = bolo.expose(&radiance, t, frame, true).values();
+            let edges = edge_count(&img, (cfg.edge_threshold_fraction * 16383.0) as f32) as f64;
+            let contrast = reference
+                .and_then(|rp| {
+                    targets
+                        .iter()
+                        .map(|&tp| window_mean(&img, mount, tp, 2) - window_mean(&img, mount, rp, 2))
+                        .find(|c| c.is_finite())
+                })
+                .unwrap_or(f64::NAN);
+            (k, edges, contrast)
+        }
+        CameraKind::Depth(_) => {
+            let Some(depth) = renderer.structured_light_depth(at, noise_seed, frame) else {
+                return (k, f64::NAN, f64::NAN);
+            };
+            let Some(truth) = &d.truth_depth else {
+                return (k, f64::NAN, f64::NAN);
+            };
+            let (mut good, mut n) = (0usize, 0usize);
+            for (&mm, &z) in depth.as_slice().iter().zip(truth.as_slice()) {
+                if z.is_finite() {
+                    n += 1;
+                    let m = f64::from(mm) / 1000.0;
+                    good += (mm > 0 && (m - f64::from(z)).abs() <= 0.05 * f64::from(z)) as usize;
+                }
+            }
+            (k, if n > 0 { good as f64 / n as f64 } else { f64::NAN }, f64::NAN)
+        }
+    }
 }
 
 /// The seed's table 3 entry for a sensor (dense, light), for the seed column.

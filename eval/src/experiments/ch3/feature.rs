@@ -192,70 +192,16 @@ impl Experiment for Ch3FeatureExperiment {
     }
 
     fn run(&self, options: &RunOptions, out: &mut ExperimentOutput) -> Result<(), EvalError> {
-        let mut scenario = scenarios::load("ch3-bulb")?;
-        scenario.set_seed(options.seed);
-        let Some(pair) = scenario.rig.stereo.first() else {
-            return Err(EvalError::Scene("ch3-bulb has no stereo pair".into()));
-        };
-        let renderer = StereoRenderer::new(&scenario.world.geometry, pair, options.seed);
-        // A static scene: frames differ by their noise only.
-        let frames: Vec<Image<f32>> = (0..FRAMES)
-            .map(
-                |k| match renderer.render(&scenario.world.at(k as f64 / 30.0), k, true).left {
-                    CameraImage::Lwir(f) => Ok(f.values()),
-                    _ => Err(EvalError::Scene("ch3-bulb's pair is not LWIR".into())),
-                },
-            )
-            .collect::<Result<_, _>>()?;
+        let frames = bulb_frames(options.seed)?;
         let latest = frames.len() - 1;
         let radii: Vec<usize> = RADII.collect();
-        let normalised = |p: Vec<(usize, f64)>| -> Vec<(usize, f64)> {
-            let m = p.iter().map(|x| x.1).fold(0.0, f64::max);
-            p.into_iter()
-                .map(|(r, v)| (r, if m > 0.0 { v / m } else { 0.0 }))
-                .collect()
-        };
         let unfiltered = normalised(hough_circle_profile(&frames[latest], &radii)?);
         let mut rows = Vec::new();
-        let mut record =
-            |group: &str, scene: &str, name: &str, profile: &[(usize, f64)], out: &mut ExperimentOutput| {
-                let peak = profile
-                    .iter()
-                    .fold((0usize, f64::NEG_INFINITY), |b, p| if p.1 > b.1 { *p } else { b });
-                let width = peak_width(profile);
-                out.summary.push(
-                    &format!("{group}.{scene}.{name}.peak_width_px"),
-                    Some(width),
-                    None,
-                    "px",
-                    "radii within the upper half of the normalised Hough profile (smaller is sharper)",
-                );
-                out.summary.push(
-                    &format!("{group}.{scene}.{name}.peak_radius_px"),
-                    Some(peak.0 as f64),
-                    None,
-                    "px",
-                    "radius of the profile's maximum (the bulb is about 11 px in radius)",
-                );
-                rows.push(vec![
-                    group.to_string(),
-                    scene.to_string(),
-                    name.to_string(),
-                    format!("{width}"),
-                    peak.0.to_string(),
-                ]);
-            };
         let mut figures: Vec<(&str, Vec<Panel>)> =
             vec![("figure42_object", Vec::new()), ("figure43_boundary", Vec::new())];
         for (group, scene, settings) in TABLE9 {
-            let mut series = vec![Series {
-                name: "unfiltered".into(),
-                points: unfiltered.iter().map(|&(r, v)| (r as f64, v)).collect(),
-                color: 6,
-                markers: false,
-                thin: false,
-            }];
-            record(group, scene, "none", &unfiltered, out);
+            let mut series = vec![profile_series("unfiltered", &unfiltered, 6)];
+            record_peak([group, scene, "none"], &unfiltered, out, &mut rows);
             for (c, (name, params)) in settings.iter().enumerate() {
                 let params: Vec<(String, String)> = params
                     .iter()
@@ -265,21 +211,11 @@ impl Experiment for Ch3FeatureExperiment {
                 let history: Vec<&Image<f32>> = frames.iter().collect();
                 let (filtered, _, _) = pipeline::filter::apply_to_pair(filter.as_ref(), &history, &history)?;
                 let profile = normalised(hough_circle_profile(&filtered, &radii)?);
-                record(group, scene, name, &profile, out);
-                series.push(Series {
-                    name: (*name).into(),
-                    points: profile.iter().map(|&(r, v)| (r as f64, v)).collect(),
-                    color: c,
-                    markers: false,
-                    thin: false,
-                });
+                record_peak([group, scene, name], &profile, out, &mut rows);
+                series.push(profile_series(name, &profile, c));
             }
-            let panels = &mut figures
-                .iter_mut()
-                .find(|(f, _)| f.ends_with(group))
-                .map(|f| &mut f.1);
-            if let Some(p) = panels {
-                p.push(Panel {
+            if let Some((_, panels)) = figures.iter_mut().find(|(f, _)| f.ends_with(group)) {
+                panels.push(Panel {
                     x_log: false,
                     y_log: false,
                     title: format!("{group}: {scene}"),
@@ -300,44 +236,121 @@ impl Experiment for Ch3FeatureExperiment {
             &["group", "scene", "filter", "peak_width_px", "peak_radius_px"],
             &rows,
         )?;
-        let width = |f: &str| {
-            rows.iter()
-                .find(|r| r[2] == f)
-                .and_then(|r| r[3].parse::<f64>().ok())
-                .unwrap_or(f64::NAN)
-        };
-        let base = width("none");
-        let mut notes = format!(
-            "A 60 mm bulb at 120 C, 1 m from an A35 (11 px radius), {FRAMES} noisy frames of the static scene (the \
-             temporal filters use them; the others filter the last). Peak width = radii in the upper half of the \
-             normalised profile; unfiltered: {base} px.\n\n"
-        );
-        for f in [
-            "StereoNLMeans",
-            "StereoWienFC",
-            "StereoWienF",
-            "StereoAniDif",
-            "StereoAvgST",
-            "StereoAvgS",
-            "StereoFrS",
-        ] {
-            let w = width(f);
-            notes.push_str(&format!(
-                "- {f}: {w} px ({}; seed: {}).\n",
-                if w > base {
-                    "widens the peak"
-                } else if w < base {
-                    "sharpens the peak"
-                } else {
-                    "keeps the peak"
-                },
-                match f {
-                    "StereoAvgST" | "StereoAvgS" | "StereoFrS" => "smooths the feature, widening the peak",
-                    _ => "preserves the feature",
-                }
-            ));
-        }
-        out.note(&notes);
+        out.note(&feature_notes(&rows));
         Ok(())
     }
+}
+
+/// The bulb scene's left LWIR frames: a static scene, so frames differ by their noise only.
+fn bulb_frames(seed: u64) -> Result<Vec<Image<f32>>, EvalError> {
+    let mut scenario = scenarios::load("ch3-bulb")?;
+    scenario.set_seed(seed);
+    let Some(pair) = scenario.rig.stereo.first() else {
+        return Err(EvalError::Scene("ch3-bulb has no stereo pair".into()));
+    };
+    let renderer = StereoRenderer::new(&scenario.world.geometry, pair, seed);
+    (0..FRAMES)
+        .map(
+            |k| match renderer.render(&scenario.world.at(k as f64 / 30.0), k, true).left {
+                CameraImage::Lwir(f) => Ok(f.values()),
+                _ => Err(EvalError::Scene("ch3-bulb's pair is not LWIR".into())),
+            },
+        )
+        .collect()
+}
+
+/// A Hough profile scaled to its maximum.
+fn normalised(p: Vec<(usize, f64)>) -> Vec<(usize, f64)> {
+    let m = p.iter().map(|x| x.1).fold(0.0, f64::max);
+    p.into_iter()
+        .map(|(r, v)| (r, if m > 0.0 { v / m } else { 0.0 }))
+        .collect()
+}
+
+/// A profile as a figure series.
+fn profile_series(name: &str, profile: &[(usize, f64)], color: usize) -> Series {
+    Series {
+        name: name.into(),
+        points: profile.iter().map(|&(r, v)| (r as f64, v)).collect(),
+        color,
+        markers: false,
+        thin: false,
+    }
+}
+
+/// A profile's peak width and radius: two summary rows and a row of `peaks.csv`, under
+/// `[group, scene, filter]`.
+fn record_peak(
+    [group, scene, name]: [&str; 3],
+    profile: &[(usize, f64)],
+    out: &mut ExperimentOutput,
+    rows: &mut Vec<Vec<String>>,
+) {
+    let peak = profile
+        .iter()
+        .fold((0usize, f64::NEG_INFINITY), |b, p| if p.1 > b.1 { *p } else { b });
+    let width = peak_width(profile);
+    out.summary.push(
+        &format!("{group}.{scene}.{name}.peak_width_px"),
+        Some(width),
+        None,
+        "px",
+        "radii within the upper half of the normalised Hough profile (smaller is sharper)",
+    );
+    out.summary.push(
+        &format!("{group}.{scene}.{name}.peak_radius_px"),
+        Some(peak.0 as f64),
+        None,
+        "px",
+        "radius of the profile's maximum (the bulb is about 11 px in radius)",
+    );
+    rows.push(vec![
+        group.to_string(),
+        scene.to_string(),
+        name.to_string(),
+        format!("{width}"),
+        peak.0.to_string(),
+    ]);
+}
+
+/// The note: each top filter's peak width against the unfiltered one, beside the seed's word.
+fn feature_notes(rows: &[Vec<String>]) -> String {
+    let width = |f: &str| {
+        rows.iter()
+            .find(|r| r[2] == f)
+            .and_then(|r| r[3].parse::<f64>().ok())
+            .unwrap_or(f64::NAN)
+    };
+    let base = width("none");
+    let mut notes = format!(
+        "A 60 mm bulb at 120 C, 1 m from an A35 (11 px radius), {FRAMES} noisy frames of the static scene (the \
+         temporal filters use them; the others filter the last). Peak width = radii in the upper half of the \
+         normalised profile; unfiltered: {base} px.\n\n"
+    );
+    for f in [
+        "StereoNLMeans",
+        "StereoWienFC",
+        "StereoWienF",
+        "StereoAniDif",
+        "StereoAvgST",
+        "StereoAvgS",
+        "StereoFrS",
+    ] {
+        let w = width(f);
+        notes.push_str(&format!(
+            "- {f}: {w} px ({}; seed: {}).\n",
+            if w > base {
+                "widens the peak"
+            } else if w < base {
+                "sharpens the peak"
+            } else {
+                "keeps the peak"
+            },
+            match f {
+                "StereoAvgST" | "StereoAvgS" | "StereoFrS" => "smooths the feature, widening the peak",
+                _ => "preserves the feature",
+            }
+        ));
+    }
+    notes
 }

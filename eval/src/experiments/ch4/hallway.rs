@@ -16,7 +16,9 @@ use crate::fusion_view::{
     VIEW_SHADE_M, compose_grid, occupied_view, slice_compare, slice_origin, with_distance_scale,
     with_metre_axes, write_rgb,
 };
-use crate::harness::{FramePipeline, LwirHead, MapRequest, MapScore, PipelineSpec, Stages, clear_curve_of};
+use crate::harness::{
+    FramePipeline, LidarResult, LwirHead, MapRequest, MapScore, PipelineSpec, Stages, clear_curve_of,
+};
 use crate::output::ExperimentOutput;
 use crate::recording::{RigRecorder, beams_per_layer};
 use pipeline::fusion::{Fusion, StateMap, ThresholdCurve, Variant, VoxelState};
@@ -215,16 +217,7 @@ pub fn run_hallway(ch4: &Ch4, options: &HallwayOptions) -> Result<HallwayRun, Ev
     if options.keep_figures {
         sample_intensity(&union_sep.cloud, None, 0, 3000, &mut intensity);
         for z in [h.upper_slice_z_m, h.lower_slice_z_m] {
-            let near: Vec<[f64; 3]> = union_sep
-                .cloud
-                .points
-                .iter()
-                .zip(&union_sep.separation.low)
-                .filter(|(p, low)| **low && (p.position[2] - z).abs() <= REMOVAL_BAND_M)
-                .map(|(p, _)| p.position)
-                .collect();
-            let stride = near.len().div_ceil(4000).max(1);
-            removal_baseline.extend(near.into_iter().step_by(stride));
+            removal_baseline.extend(low_points_near(&union_sep, z));
         }
     }
 
@@ -264,41 +257,14 @@ pub fn run_hallway(ch4: &Ch4, options: &HallwayOptions) -> Result<HallwayRun, Ev
                 beams_per_layer(&lidar_device.model),
             )?;
         }
-        out_frames.push(HallwayFrame {
-            frame: k,
-            t0_s: frame.lidar_t0_s,
-            points: cloud.points.len(),
-            smoke_returns: cloud
-                .points
-                .iter()
-                .filter(|p| p.label == ReturnLabel::Smoke)
-                .count(),
-            low: sep.low.iter().filter(|&&l| l).count(),
-            outliers: sep.outlier.iter().filter(|&&o| o).count(),
-            smoke_pct: smoke_percentage(cloud, sep),
-        });
+        out_frames.push(HallwayFrame::of(k, frame.lidar_t0_s, &lidar));
         if options.keep_figures {
             if Some(k) == intensity_frame {
                 sample_intensity(cloud, None, 1, 3000, &mut intensity);
                 sample_intensity(cloud, Some(&sep.low), 2, 3000, &mut intensity);
             }
             if h.removal_frames.contains(&k) {
-                removal.push(RemovalFrame {
-                    frame: k,
-                    points: cloud
-                        .points
-                        .iter()
-                        .zip(&sep.low)
-                        .map(|(p, &low)| {
-                            let class = match (low, p.label == ReturnLabel::Smoke) {
-                                (true, false) => 0,
-                                (true, true) => 1,
-                                (false, _) => 2,
-                            };
-                            (p.position, class)
-                        })
-                        .collect(),
-                });
+                removal.push(RemovalFrame::of(k, &lidar));
             }
         }
         if frame.lwir_t_s.is_some() {
@@ -344,6 +310,64 @@ pub fn run_hallway(ch4: &Ch4, options: &HallwayOptions) -> Result<HallwayRun, Ev
         removal_baseline,
         timings: stages,
     })
+}
+
+/// About 4000 evenly strided low-attenuation returns within the removal band of height `z`.
+fn low_points_near(lidar: &LidarResult, z: f64) -> impl Iterator<Item = [f64; 3]> {
+    let near: Vec<[f64; 3]> = lidar
+        .cloud
+        .points
+        .iter()
+        .zip(&lidar.separation.low)
+        .filter(|(p, low)| **low && (p.position[2] - z).abs() <= REMOVAL_BAND_M)
+        .map(|(p, _)| p.position)
+        .collect();
+    let stride = near.len().div_ceil(4000).max(1);
+    near.into_iter().step_by(stride)
+}
+
+impl HallwayFrame {
+    /// Frame `k`'s counts from its separated cloud.
+    fn of(k: usize, t0_s: f64, lidar: &LidarResult) -> Self {
+        let (cloud, sep) = (&lidar.cloud, &lidar.separation);
+        HallwayFrame {
+            frame: k,
+            t0_s,
+            points: cloud.points.len(),
+            smoke_returns: cloud
+                .points
+                .iter()
+                .filter(|p| p.label == ReturnLabel::Smoke)
+                .count(),
+            low: sep.low.iter().filter(|&&l| l).count(),
+            outliers: sep.outlier.iter().filter(|&&o| o).count(),
+            smoke_pct: smoke_percentage(cloud, sep),
+        }
+    }
+}
+
+impl RemovalFrame {
+    /// Frame `k`'s returns classed for the smoke-removal figure: 0 kept surface, 1 kept smoke,
+    /// 2 removed.
+    fn of(k: usize, lidar: &LidarResult) -> Self {
+        RemovalFrame {
+            frame: k,
+            points: lidar
+                .cloud
+                .points
+                .iter()
+                .zip(&lidar.separation.low)
+                .map(|(p, &low)| {
+                    let class = match (low, p.label == ReturnLabel::Smoke) {
+                        (true, false) => 0,
+                        (true, true) => 1,
+                        (false, _) => 2,
+                    };
+                    (p.position, class)
+                })
+                .collect(),
+        }
+    }
 }
 
 /// Appends about `max` evenly strided returns of `cloud` (only where `keep` is true when given).

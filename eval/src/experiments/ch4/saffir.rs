@@ -4,18 +4,18 @@
 use super::{STATES, clear_clouds, find_lidar, find_pair, regions};
 use crate::EvalError;
 use crate::experiments::{Experiment, RunOptions};
-use crate::fusion_metrics::smoke_percentage;
+use crate::fusion_metrics::{StateScore, smoke_percentage};
 use crate::fusion_view::{
     VIEW_SHADE_M, compose_grid, occupied_view, slice_compare, slice_origin, with_distance_scale,
     with_metre_axes, write_rgb,
 };
 use crate::harness::{
-    Frame, FramePipeline, LwirHead, MapKind, MapRequest, PipelineSpec, Stages, clear_curve_of,
+    Frame, FramePipeline, LwirHead, MapKind, MapRequest, MapScore, PipelineSpec, Stages, clear_curve_of,
 };
 use crate::output::ExperimentOutput;
-use pipeline::ReturnLabel;
-use pipeline::fusion::{ThresholdCurve, Variant};
-use scenarios::experiments::Ch4;
+use pipeline::fusion::{FusionSpace, StateMap, ThresholdCurve, Variant, VoxelState};
+use pipeline::{PointCloud, ReturnLabel};
+use scenarios::experiments::{Ch4, Ch4SaffirFile};
 use std::time::Instant;
 
 /// The `ch4-saffir` experiment.
@@ -138,113 +138,144 @@ impl Experiment for Ch4SaffirExperiment {
             [cloud.origin[0] + 0.45, cloud.origin[1], 1.3],
             out,
         )?;
-        let space = &fusion.space;
-        let mut cells = Vec::new();
-        let mut rows = Vec::new();
-        let all_scores: Vec<(String, Vec<_>)> = maps
-            .iter()
-            .map(|(n, _)| {
-                let of_map = result.scores.iter().filter(|s| &s.map == n);
-                (
-                    n.clone(),
-                    of_map.map(|s| (s.state, s.region.clone(), s.truth)).collect(),
-                )
-            })
-            .collect();
-        for (slice, z) in [("upper", c.upper_slice_z_m), ("lower", c.lower_slice_z_m)] {
-            for state in STATES {
-                for (name, map) in maps.iter().filter(|(n, _)| n != "lidar_no_separation") {
-                    cells.push((
-                        format!("{slice} {}: {name}", state.name()),
-                        with_metre_axes(
-                            &slice_compare(space, map, truth, state, z, 30.0),
-                            slice_origin(space),
-                            30.0,
-                        )?,
-                    ));
-                }
-            }
-        }
-        write_rgb(
-            &out.path("figure79_slices.png"),
-            &compose_grid(
-                "SAFFiR slices: strong = indicated and true, pale = missed, black = false",
-                &cells,
-                6,
-            )?,
-        )?;
-        for (name, s) in &all_scores {
-            for (state, region, sc) in s {
-                rows.push(vec![
-                    name.to_string(),
-                    state.name().to_string(),
-                    region.to_string(),
-                    format!("{:.5}", sc.accuracy),
-                    format!("{:.5}", sc.inaccuracy),
-                    sc.truth.to_string(),
-                    sc.matched.to_string(),
-                    sc.mismatched.to_string(),
-                ]);
-            }
-        }
-        out.write_text_csv(
-            "figure78_79_scores.csv",
-            &[
-                "map",
-                "state",
-                "region",
-                "accuracy",
-                "inaccuracy",
-                "truth_voxels",
-                "indicated_true",
-                "indicated_false",
-            ],
-            &rows,
-        )?;
-        out.summary.push(
-            "separation.smoke_pct_low_attenuation",
-            smoke_pct,
-            None,
-            "%",
-            "smoke returns among the low-attenuation returns of the cloud",
-        );
-        out.summary.push(
-            "lidar.smoke_returns",
-            Some(
-                cloud
-                    .points
-                    .iter()
-                    .filter(|p| p.label == ReturnLabel::Smoke)
-                    .count() as f64,
-            ),
-            None,
-            "returns",
-            "smoke returns in the cloud (furthest per beam)",
-        );
-        out.summary.push(
-            "lwir.points",
-            Some(lwir_points as f64),
-            None,
-            "points",
-            "LWIR cloud size after fill-in",
-        );
-        for (name, s) in &all_scores {
-            for (state, region, sc) in s {
-                for (metric, v) in [("accuracy", sc.accuracy), ("inaccuracy", sc.inaccuracy)] {
-                    out.summary.push(
-                        &format!("{}.{region}.{name}.{metric}.all", state.name()),
-                        Some(v),
-                        None,
-                        "fraction",
-                        "the single frame, against exact truth",
-                    );
-                }
-            }
-        }
+        let all_scores = scores_by_map(maps, &result.scores);
+        figure79_slices(&fusion.space, maps, truth, c, out)?;
+        write_scores(&all_scores, out)?;
+        push_summary(cloud, smoke_pct, lwir_points, &all_scores, out);
         out.note(&saffir_notes(&all_scores));
         stages.add("figures and files", t.elapsed().as_secs_f64());
         stages.log("ch4-saffir", started);
         Ok(())
+    }
+}
+
+/// Each map's scores: (state, region, score) in the frame's order.
+fn scores_by_map(maps: &[(String, StateMap)], scores: &[MapScore]) -> Vec<(String, Vec<MapStateScore>)> {
+    maps.iter()
+        .map(|(n, _)| {
+            let of_map = scores.iter().filter(|s| &s.map == n);
+            (
+                n.clone(),
+                of_map.map(|s| (s.state, s.region.clone(), s.truth)).collect(),
+            )
+        })
+        .collect()
+}
+
+/// Figure 79: the upper and lower slices of every map (the unseparated LIDAR's left out)
+/// against truth, per state.
+fn figure79_slices(
+    space: &FusionSpace,
+    maps: &[(String, StateMap)],
+    truth: &StateMap,
+    c: &Ch4SaffirFile,
+    out: &ExperimentOutput,
+) -> Result<(), EvalError> {
+    let mut cells = Vec::new();
+    for (slice, z) in [("upper", c.upper_slice_z_m), ("lower", c.lower_slice_z_m)] {
+        for state in STATES {
+            for (name, map) in maps.iter().filter(|(n, _)| n != "lidar_no_separation") {
+                cells.push((
+                    format!("{slice} {}: {name}", state.name()),
+                    with_metre_axes(
+                        &slice_compare(space, map, truth, state, z, 30.0),
+                        slice_origin(space),
+                        30.0,
+                    )?,
+                ));
+            }
+        }
+    }
+    write_rgb(
+        &out.path("figure79_slices.png"),
+        &compose_grid(
+            "SAFFiR slices: strong = indicated and true, pale = missed, black = false",
+            &cells,
+            6,
+        )?,
+    )
+}
+
+/// `figure78_79_scores.csv`: every map's accuracy and inaccuracy per state and region.
+fn write_scores(all_scores: &Scores, out: &ExperimentOutput) -> Result<(), EvalError> {
+    let mut rows = Vec::new();
+    for (name, s) in all_scores {
+        for (state, region, sc) in s {
+            rows.push(vec![
+                name.to_string(),
+                state.name().to_string(),
+                region.to_string(),
+                format!("{:.5}", sc.accuracy),
+                format!("{:.5}", sc.inaccuracy),
+                sc.truth.to_string(),
+                sc.matched.to_string(),
+                sc.mismatched.to_string(),
+            ]);
+        }
+    }
+    out.write_text_csv(
+        "figure78_79_scores.csv",
+        &[
+            "map",
+            "state",
+            "region",
+            "accuracy",
+            "inaccuracy",
+            "truth_voxels",
+            "indicated_true",
+            "indicated_false",
+        ],
+        &rows,
+    )
+}
+
+/// The summary: the cloud's smoke, the LWIR points, and every map's scores.
+fn push_summary(
+    cloud: &PointCloud,
+    smoke_pct: Option<f64>,
+    lwir_points: usize,
+    all_scores: &Scores,
+    out: &mut ExperimentOutput,
+) {
+    out.summary.push(
+        "separation.smoke_pct_low_attenuation",
+        smoke_pct,
+        None,
+        "%",
+        "smoke returns among the low-attenuation returns of the cloud",
+    );
+    out.summary.push(
+        "lidar.smoke_returns",
+        Some(
+            cloud
+                .points
+                .iter()
+                .filter(|p| p.label == ReturnLabel::Smoke)
+                .count() as f64,
+        ),
+        None,
+        "returns",
+        "smoke returns in the cloud (furthest per beam)",
+    );
+    out.summary.push(
+        "lwir.points",
+        Some(lwir_points as f64),
+        None,
+        "points",
+        "LWIR cloud size after fill-in",
+    );
+    for (name, s) in all_scores {
+        for (state, region, sc) in s {
+            for (metric, v) in [("accuracy", sc.accuracy), ("inaccuracy", sc.inaccuracy)] {
+                out.summary.push(
+                    &format!("{}.{region}.{name}.{metric}.all", state.name()),
+                    Some(v),
+                    None,
+                    "fraction",
+                    "the single frame, against exact truth",
+                );
+            }
+        }
     }
 }
 
@@ -308,14 +339,11 @@ fn figure78_occupied_views(
     Ok(())
 }
 
-type Scores = [(
-    String,
-    Vec<(
-        pipeline::fusion::VoxelState,
-        String,
-        crate::fusion_metrics::StateScore,
-    )>,
-)];
+/// One state's score in one region: (state, region, score against truth).
+type MapStateScore = (VoxelState, String, StateScore);
+
+/// Every map's scores, by map name.
+type Scores = [(String, Vec<MapStateScore>)];
 
 fn saffir_notes(all: &Scores) -> String {
     let get = |map: &str, state: &str, region: &str| {
