@@ -374,7 +374,6 @@ fn write_fused(args: &FuseArgs, frame: &FusedFrame, out: &Path) -> Result<Vec<Pa
 /// voxels per state) and, when fitted here, `curve.csv`. Every frame is staged and moved into
 /// place only when all are fused.
 pub fn run_fuse_recording(args: &FuseArgs, input: &RecordingInput) -> Result<Vec<PathBuf>, EvalError> {
-    use crate::recording::{BASE_LINK, RecordingReader, WORLD, convert, ros2};
     if args.lidar.is_some()
         || args.lwir.is_some()
         || args.poses.is_some()
@@ -388,57 +387,10 @@ pub fn run_fuse_recording(args: &FuseArgs, input: &RecordingInput) -> Result<Vec
         ));
     }
     let variant = Variant::from_name(&args.variant)?;
-    let rec = RecordingReader::open(&input.path)?;
-    let tf = rec.static_transforms()?;
-    let lidar_raw = rec.raw_messages::<ros2::PointCloud2>(&input.lidar_topic)?;
-    let lwir_msgs = match &input.lwir_topic {
-        Some(topic) => rec.messages::<ros2::PointCloud2>(topic)?,
-        None => Vec::new(),
-    };
-    let poses = rec.dynamic_poses(WORLD, BASE_LINK)?;
-    let poses = if poses.is_empty() {
-        None
-    } else {
-        Some(pipeline::motion::PoseStream::new(poses)?)
-    };
-    // Frame k's cloud in the world, with per-return emitters when it moved.
-    // (stamp, cloud in the world, each return's emitter when it moved)
-    type Placed = (f64, pipeline::PointCloud, Option<Vec<[f64; 3]>>);
-    let cloud_of = |k: usize| -> Result<Placed, EvalError> {
-        let what = rec.what(&input.lidar_topic, k);
-        let msg: ros2::PointCloud2 = ros2::decode(&lidar_raw[k].1, &what)?;
-        let cloud = convert::cloud_of(&msg, &what)?;
-        if cloud.points.is_empty() {
-            return Err(EvalError::Usage(format!("{what}: the cloud has no points")));
-        }
-        let frame = msg.header.frame_id.0.as_str();
-        let stamp = convert::stamp_s(&msg.header);
-        if let Ok(world_from_sensor) = tf.lookup(WORLD, frame) {
-            return Ok((stamp, transform_lidar(&cloud, &world_from_sensor), None));
-        }
-        match (&poses, tf.lookup(BASE_LINK, frame)) {
-            (Some(poses), Ok(base_from_sensor)) => {
-                let moving = deskew_checked(&transform_lidar(&cloud, &base_from_sensor), poses, &what)?;
-                Ok((stamp, moving.cloud, Some(moving.origins)))
-            }
-            (None, Ok(_)) => Err(EvalError::Usage(format!(
-                "{what}: frame '{frame}' rides {BASE_LINK} but /tf has no {WORLD} -> {BASE_LINK} poses"
-            ))),
-            (_, Err(e)) => Err(EvalError::Usage(format!("{what}: {e}"))),
-        }
-    };
+    let recorded = RecordedClouds::open(input)?;
     // The separation curve: given, or from the first clear frames.
     let clear = match (&args.curve, &args.baseline) {
-        (None, None) if input.baseline_frames > 0 => {
-            let n = input.baseline_frames.min(lidar_raw.len());
-            let mut union = pipeline::PointCloud::default();
-            for k in 0..n {
-                let (_, c, _) = cloud_of(k)?;
-                union.origin = c.origin;
-                union.points.extend(c.points);
-            }
-            Some(union)
-        }
+        (None, None) if input.baseline_frames > 0 => Some(recorded.union(input.baseline_frames)?),
         _ => None,
     };
     let clear_name = format!(
@@ -449,35 +401,14 @@ pub fn run_fuse_recording(args: &FuseArgs, input: &RecordingInput) -> Result<Vec
     drop(clear);
     let ((), written) = crate::output::staged_into(&args.out, "fuse", |staging| {
         let mut rows = String::from("frame,t_s,lidar_points,lwir_points,occupied_voxels,free_voxels\n");
-        let mut frames = Vec::new();
-        for k in 0..lidar_raw.len() {
-            let (t, cloud, origins) = cloud_of(k)?;
-            // The LWIR cloud logged within this frame (before the next LIDAR frame).
-            let (log_t, log_next) = (
-                lidar_raw[k].0,
-                lidar_raw.get(k + 1).map_or(f64::INFINITY, |m| m.0),
-            );
-            let lwir = match lwir_msgs
-                .iter()
-                .enumerate()
-                .find(|(_, (lt, _))| (log_t..log_next).contains(lt))
-            {
-                Some((j, (_, m))) => {
-                    let what = rec.what(input.lwir_topic.as_deref().unwrap_or_default(), j);
-                    let c = convert::stereo_cloud_of(m, &what)?;
-                    let world_from_frame = tf
-                        .lookup(WORLD, &m.header.frame_id.0)
-                        .map_err(|e| EvalError::Usage(format!("{what}: {e}")))?;
-                    Some((transform_stereo(&c, &world_from_frame), what))
-                }
-                None => None,
-            };
-            let lwir_points = lwir.as_ref().map_or(0, |(c, _)| c.points.len());
-            let lidar_points = cloud.points.len();
-            let (lwir, lwir_name) = match lwir {
+        for k in 0..recorded.frames() {
+            let (t, cloud, origins) = recorded.lidar(k)?;
+            let (lwir, lwir_name) = match recorded.lwir(k)? {
                 Some((c, name)) => (Some(c), name),
                 None => (None, String::new()),
             };
+            let lwir_points = lwir.as_ref().map_or(0, |c| c.points.len());
+            let lidar_points = cloud.points.len();
             let fused = fuse_frame(
                 args,
                 variant,
@@ -485,7 +416,7 @@ pub fn run_fuse_recording(args: &FuseArgs, input: &RecordingInput) -> Result<Vec
                     cloud,
                     origins,
                     lwir,
-                    lidar_name: rec.what(&input.lidar_topic, k),
+                    lidar_name: recorded.rec.what(&input.lidar_topic, k),
                     lwir_name,
                 },
                 curve.as_ref(),
@@ -500,7 +431,6 @@ pub fn run_fuse_recording(args: &FuseArgs, input: &RecordingInput) -> Result<Vec
                 count(VoxelState::Occupied),
                 count(VoxelState::Free)
             ));
-            frames.push(dir);
         }
         let table = staging.join("frames.csv");
         std::fs::write(&table, rows).map_err(|e| EvalError::io(&table, e))?;
@@ -510,6 +440,119 @@ pub fn run_fuse_recording(args: &FuseArgs, input: &RecordingInput) -> Result<Vec
         Ok(())
     })?;
     Ok(written)
+}
+
+/// A frame's LIDAR cloud placed in the world: (stamp, cloud, each return's emitter when the
+/// sensor moved).
+type Placed = (f64, pipeline::PointCloud, Option<Vec<[f64; 3]>>);
+
+/// A recording's LIDAR frames and LWIR clouds with the transforms and poses that place them
+/// in the world.
+struct RecordedClouds<'a> {
+    input: &'a RecordingInput,
+    rec: crate::recording::RecordingReader,
+    tf: crate::recording::TfTree,
+    lidar_raw: Vec<(f64, Vec<u8>)>,
+    lwir_msgs: Vec<(f64, crate::recording::ros2::PointCloud2)>,
+    poses: Option<pipeline::motion::PoseStream>,
+}
+
+impl<'a> RecordedClouds<'a> {
+    /// Reads the recording's static transforms, LIDAR and LWIR topics and base poses.
+    fn open(input: &'a RecordingInput) -> Result<Self, EvalError> {
+        use crate::recording::{BASE_LINK, RecordingReader, WORLD, ros2};
+        let rec = RecordingReader::open(&input.path)?;
+        let tf = rec.static_transforms()?;
+        let lidar_raw = rec.raw_messages::<ros2::PointCloud2>(&input.lidar_topic)?;
+        let lwir_msgs = match &input.lwir_topic {
+            Some(topic) => rec.messages::<ros2::PointCloud2>(topic)?,
+            None => Vec::new(),
+        };
+        let poses = rec.dynamic_poses(WORLD, BASE_LINK)?;
+        let poses = if poses.is_empty() {
+            None
+        } else {
+            Some(pipeline::motion::PoseStream::new(poses)?)
+        };
+        Ok(Self {
+            input,
+            rec,
+            tf,
+            lidar_raw,
+            lwir_msgs,
+            poses,
+        })
+    }
+
+    /// LIDAR frames in the recording.
+    fn frames(&self) -> usize {
+        self.lidar_raw.len()
+    }
+
+    /// Frame `k`'s cloud in the world: by a static transform, or deskewed by the base's poses
+    /// when the LIDAR rides the base.
+    fn lidar(&self, k: usize) -> Result<Placed, EvalError> {
+        use crate::recording::{BASE_LINK, WORLD, convert, ros2};
+        let what = self.rec.what(&self.input.lidar_topic, k);
+        let msg: ros2::PointCloud2 = ros2::decode(&self.lidar_raw[k].1, &what)?;
+        let cloud = convert::cloud_of(&msg, &what)?;
+        if cloud.points.is_empty() {
+            return Err(EvalError::Usage(format!("{what}: the cloud has no points")));
+        }
+        let frame = msg.header.frame_id.0.as_str();
+        let stamp = convert::stamp_s(&msg.header);
+        if let Ok(world_from_sensor) = self.tf.lookup(WORLD, frame) {
+            return Ok((stamp, transform_lidar(&cloud, &world_from_sensor), None));
+        }
+        match (&self.poses, self.tf.lookup(BASE_LINK, frame)) {
+            (Some(poses), Ok(base_from_sensor)) => {
+                let moving = deskew_checked(&transform_lidar(&cloud, &base_from_sensor), poses, &what)?;
+                Ok((stamp, moving.cloud, Some(moving.origins)))
+            }
+            (None, Ok(_)) => Err(EvalError::Usage(format!(
+                "{what}: frame '{frame}' rides {BASE_LINK} but /tf has no {WORLD} -> {BASE_LINK} poses"
+            ))),
+            (_, Err(e)) => Err(EvalError::Usage(format!("{what}: {e}"))),
+        }
+    }
+
+    /// The first `n` frames' clouds (at most all) as one, for the separation curve.
+    fn union(&self, n: usize) -> Result<pipeline::PointCloud, EvalError> {
+        let mut union = pipeline::PointCloud::default();
+        for k in 0..n.min(self.frames()) {
+            let (_, c, _) = self.lidar(k)?;
+            union.origin = c.origin;
+            union.points.extend(c.points);
+        }
+        Ok(union)
+    }
+
+    /// The LWIR cloud logged within frame `k` (before the next LIDAR frame), in the world, with
+    /// what names it in errors.
+    fn lwir(&self, k: usize) -> Result<Option<(pipeline::stereo::StereoCloud, String)>, EvalError> {
+        use crate::recording::{WORLD, convert};
+        let (log_t, log_next) = (
+            self.lidar_raw[k].0,
+            self.lidar_raw.get(k + 1).map_or(f64::INFINITY, |m| m.0),
+        );
+        let Some((j, (_, m))) = self
+            .lwir_msgs
+            .iter()
+            .enumerate()
+            .find(|(_, (lt, _))| (log_t..log_next).contains(lt))
+        else {
+            return Ok(None);
+        };
+        let what = self
+            .rec
+            .what(self.input.lwir_topic.as_deref().unwrap_or_default(), j);
+        let c = convert::stereo_cloud_of(m, &what)?;
+        let world_from_frame = self
+            .tf
+            .lookup(WORLD, &m.header.frame_id.0)
+            .map_err(|e| EvalError::Usage(format!("{what}: {e}")))?;
+        Ok(Some((transform_stereo(&c, &world_from_frame), what)))
+    }
 }
 
 /// Of the finite `points`, how many lie outside every level of `space`, and how many there are.

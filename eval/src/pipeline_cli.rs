@@ -276,7 +276,7 @@ pub fn camera_info_topic(image_topic: &str) -> String {
 /// frame (a pair on `base_link` placed by the `/tf` pose at the image's stamp). Writes `frame_NNNN/` (disparity, cost, cloud) per pair and `frames.csv`, staged and
 /// moved into place when every pair is matched.
 pub fn run_stereo_recording(args: &StereoArgs, input: &StereoRecording) -> Result<Vec<PathBuf>, EvalError> {
-    use crate::recording::{BASE_LINK, RecordingReader, WORLD, convert, ros2};
+    use crate::recording::{RecordingReader, convert, ros2};
     if args.left.is_some() || args.right.is_some() || args.sensors.is_some() || args.geometry.is_some() {
         return Err(EvalError::Usage(
             "--mcap takes the images, cameras and baseline from the recording: give none of --left, --right, \
@@ -310,40 +310,13 @@ pub fn run_stereo_recording(args: &StereoArgs, input: &StereoRecording) -> Resul
             format!("/tf_static puts {left_frame} under '{root}' but {right_frame} under '{right_root}'"),
         ));
     }
-    let poses = match root.as_str() {
-        WORLD => None,
-        BASE_LINK => Some(
-            pipeline::motion::PoseStream::new(rec.dynamic_poses(WORLD, BASE_LINK)?).map_err(|_| {
-                EvalError::data(
-                    &input.path,
-                    format!("{left_frame} rides {BASE_LINK} but /tf has no {WORLD} -> {BASE_LINK} poses"),
-                )
-            })?,
-        ),
-        other => {
-            return Err(EvalError::data(
-                &input.path,
-                format!("{left_frame} is under '{other}', not {WORLD} or {BASE_LINK}"),
-            ));
-        }
-    };
-    let left_from_right = root_from_left.inverse() * root_from_right;
-    let offset = left_from_right.translation.vector;
-    let baseline = offset.x;
-    if !(baseline > 0.0
-        && offset.y.abs().max(offset.z.abs()) <= 0.01 * baseline
-        && left_from_right.rotation.angle() < 1e-3)
-    {
-        return Err(EvalError::data(
-            &input.path,
-            format!(
-                "{right_frame} sits at {:?} m and {:.4} rad from {left_frame}: not a rectified pair (the right camera \
-                 along the left one's +x axis)",
-                [offset.x, offset.y, offset.z],
-                left_from_right.rotation.angle()
-            ),
-        ));
-    }
+    let poses = root_poses(&rec, &root, &left_frame, &input.path)?;
+    let baseline = rectified_baseline(
+        &root_from_left,
+        &root_from_right,
+        (&left_frame, &right_frame),
+        &input.path,
+    )?;
     let (undistort_l, undistort_r) = (
         pipeline::calibration::undistort_map(&ml),
         pipeline::calibration::undistort_map(&mr),
@@ -367,18 +340,7 @@ pub fn run_stereo_recording(args: &StereoArgs, input: &StereoRecording) -> Resul
                 convert::image_of(r, &rec.what(&input.right_topic, j))?,
             );
             for (image, model, name) in [(&li, &ml, &input.left_topic), (&ri, &mr, &input.right_topic)] {
-                if (image.width(), image.height()) != (model.camera.width, model.camera.height) {
-                    return Err(EvalError::data(
-                        &input.path,
-                        format!(
-                            "{name} at {t} s is {}x{} but its CameraInfo says {}x{}",
-                            image.width(),
-                            image.height(),
-                            model.camera.width,
-                            model.camera.height
-                        ),
-                    ));
-                }
+                check_image_size(image, model, name, t, &input.path)?;
             }
             let (ul, ur) = rayon::join(|| undistort_l.apply(&li, 0.0), || undistort_r.apply(&ri, 0.0));
             let dir = staging.join(format!("frame_{pairs:04}"));
@@ -410,6 +372,85 @@ pub fn run_stereo_recording(args: &StereoArgs, input: &StereoRecording) -> Resul
         Ok(())
     })?;
     Ok(written)
+}
+
+/// The poses of the cameras' root frame: none for the world, the base's from `/tf` for a
+/// moving base.
+fn root_poses(
+    rec: &crate::recording::RecordingReader,
+    root: &str,
+    left_frame: &str,
+    path: &Path,
+) -> Result<Option<pipeline::motion::PoseStream>, EvalError> {
+    use crate::recording::{BASE_LINK, WORLD};
+    Ok(match root {
+        WORLD => None,
+        BASE_LINK => Some(
+            pipeline::motion::PoseStream::new(rec.dynamic_poses(WORLD, BASE_LINK)?).map_err(|_| {
+                EvalError::data(
+                    path,
+                    format!("{left_frame} rides {BASE_LINK} but /tf has no {WORLD} -> {BASE_LINK} poses"),
+                )
+            })?,
+        ),
+        other => {
+            return Err(EvalError::data(
+                path,
+                format!("{left_frame} is under '{other}', not {WORLD} or {BASE_LINK}"),
+            ));
+        }
+    })
+}
+
+/// The baseline of a rectified pair (the right camera along the left one's +x axis, not
+/// turned), m; any other placement is refused.
+fn rectified_baseline(
+    root_from_left: &nalgebra::Isometry3<f64>,
+    root_from_right: &nalgebra::Isometry3<f64>,
+    (left_frame, right_frame): (&str, &str),
+    path: &Path,
+) -> Result<f64, EvalError> {
+    let left_from_right = root_from_left.inverse() * root_from_right;
+    let offset = left_from_right.translation.vector;
+    let baseline = offset.x;
+    if !(baseline > 0.0
+        && offset.y.abs().max(offset.z.abs()) <= 0.01 * baseline
+        && left_from_right.rotation.angle() < 1e-3)
+    {
+        return Err(EvalError::data(
+            path,
+            format!(
+                "{right_frame} sits at {:?} m and {:.4} rad from {left_frame}: not a rectified pair (the right camera \
+                 along the left one's +x axis)",
+                [offset.x, offset.y, offset.z],
+                left_from_right.rotation.angle()
+            ),
+        ));
+    }
+    Ok(baseline)
+}
+
+/// An image of the size its CameraInfo gives.
+fn check_image_size(
+    image: &pipeline::Image<f32>,
+    model: &CameraModel,
+    name: &str,
+    t: f64,
+    path: &Path,
+) -> Result<(), EvalError> {
+    if (image.width(), image.height()) != (model.camera.width, model.camera.height) {
+        return Err(EvalError::data(
+            path,
+            format!(
+                "{name} at {t} s is {}x{} but its CameraInfo says {}x{}",
+                image.width(),
+                image.height(),
+                model.camera.width,
+                model.camera.height
+            ),
+        ));
+    }
+    Ok(())
 }
 
 /// Runs one filter on one image, in the image's own units; writes PFM.

@@ -1775,8 +1775,13 @@ look_at_m = [1.0, 0.0, 0.0]
     /// and is refused, naming the field, with one of another kind.
     #[test]
     fn camera_models_are_the_presets_with_their_own_fields() {
-        assert_eq!(&CameraModelFile::NAMES[..], model_names());
-        for name in CameraModelFile::NAMES {
+        // The match in `CameraModelFile::name` has one arm per variant, in the presets' order.
+        assert_eq!(
+            model_names().len(),
+            9,
+            "a preset was added or removed: change CameraModelFile"
+        );
+        for &name in model_names() {
             let kind = preset(name).map(|p| p.kind);
             let (own, other) = match kind {
                 Some(CameraKind::Lwir(_)) => ("netd_mk = 40.0", "read_noise_e = 2.0"),

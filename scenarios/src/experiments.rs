@@ -1123,7 +1123,34 @@ impl Ch2 {
             text,
             source: &EmbeddedSource,
         };
+        config.small_scale.check(&ctx)?;
+        config.large_scale.check(&ctx)?;
         let s = &config.small_scale;
+        let l = &config.large_scale;
+        let test = |t: &Ch2TestFile, field: &str, gas_ambient: bool, no_flame: bool| {
+            small_scale_test(&ctx, s, t, field, gas_ambient, no_flame)
+        };
+        let dense = test(&s.dense, "small_scale.dense", false, false)?;
+        let light = test(&s.light, "small_scale.light", false, false)?;
+        let light_without_flame = test(&s.light, "small_scale.light", false, true)?;
+        let light_ambient_gas = test(&s.light, "small_scale.light", true, false)?;
+        let hallway = load_builtin(&ctx, &l.scenario, "large_scale.scenario")?;
+        l.check_scene(&ctx, &hallway)?;
+        Ok(Self {
+            config,
+            dense,
+            light,
+            light_without_flame,
+            light_ambient_gas,
+            hallway,
+        })
+    }
+}
+
+impl Ch2SmallFile {
+    /// The apparatus's sampling, durations and criteria.
+    fn check(&self, ctx: &Ctx) -> Result<(), ScenarioError> {
+        let s = self;
         for (name, v) in [
             ("small_scale.sample_s", s.sample_s),
             ("small_scale.quick_sample_s", s.quick_sample_s),
@@ -1142,7 +1169,14 @@ impl Ch2 {
         ] {
             ctx.unit(name, v)?;
         }
-        let l = &config.large_scale;
+        Ok(())
+    }
+}
+
+impl Ch2LargeFile {
+    /// The hallway test's sampling, stereo settings, filter and targets.
+    fn check(&self, ctx: &Ctx) -> Result<(), ScenarioError> {
+        let l = self;
         for (name, v) in [
             ("large_scale.duration_s", l.duration_s),
             ("large_scale.sample_s", l.sample_s),
@@ -1159,7 +1193,7 @@ impl Ch2 {
         if l.max_disparity == 0 {
             return Err(ctx.err("large_scale.max_disparity", "must be at least 1"));
         }
-        check_filter(&ctx, "large_scale.ir_filter", &l.ir_filter, &Default::default())?;
+        check_filter(ctx, "large_scale.ir_filter", &l.ir_filter, &Default::default())?;
         for (k, t) in l.stereo_targets.iter().enumerate() {
             ctx.positive(
                 &format!("large_scale.stereo_targets[{k}].distance_m"),
@@ -1169,72 +1203,12 @@ impl Ch2 {
         for (k, t) in l.lidar_targets.iter().enumerate() {
             ctx.vec3(&format!("large_scale.lidar_targets[{k}].point_m"), t.point_m)?;
         }
-        // One small-scale test: the scenario with the test's smoke and fire temperatures.
-        let test = |t: &Ch2TestFile,
-                    field: &str,
-                    gas_ambient: bool,
-                    no_flame: bool|
-         -> Result<Scenario, ScenarioError> {
-            let mut scenario = load_builtin(&ctx, &s.scenario, "small_scale.scenario")?;
-            let base = single_smoke(&ctx, "small_scale.scenario", &scenario)?;
-            let mut overrides = t.smoke.clone();
-            if gas_ambient {
-                overrides.insert(
-                    "temperature_c".into(),
-                    toml::Value::Float(scenario.raw.ambient_temperature_c),
-                );
-                overrides.remove("temperature_timeline");
-            }
-            let merged = merge_smoke(&base, &overrides).map_err(|m| ctx.err(&format!("{field}.smoke"), m))?;
-            let smoke = build_smoke(
-                &merged,
-                &format!("{field}.smoke"),
-                scenario.world.ambient_k,
-                file,
-                text,
-                &EmbeddedSource,
-            )?;
-            scenario.set_smoke(smoke);
-            scenario.raw.smoke = vec![merged];
-            for (name, value) in &t.fire_temperatures {
-                let f = format!("{field}.fire_temperatures.{name}");
-                let Some(m) = scenario.world.materials.iter_mut().find(|m| &m.name == name) else {
-                    return Err(ctx.err(&f, format!("scenario {} has no material '{name}'", s.scenario)));
-                };
-                m.temperature = match value {
-                    _ if no_flame => sim::Temperature::Constant(scenario.world.ambient_k),
-                    toml::Value::String(path) => sim::Temperature::Timeline(
-                        ctx.timeline(
-                            &f,
-                            path,
-                            "temperature_c",
-                            sim::ValueBound::Above(-sim::ZERO_CELSIUS_K),
-                        )?
-                        .map(|c| c + sim::ZERO_CELSIUS_K),
-                    ),
-                    toml::Value::Float(c) => sim::Temperature::Constant(ctx.celsius(&f, *c)?),
-                    toml::Value::Integer(c) => sim::Temperature::Constant(ctx.celsius(&f, *c as f64)?),
-                    other => {
-                        return Err(ctx.err(
-                            &f,
-                            format!("{other} is neither a timeline path nor a temperature in C"),
-                        ));
-                    }
-                };
-            }
-            if !scenario.laser_extinction.iter().any(|x| x.name == s.laser) {
-                return Err(ctx.err(
-                    "small_scale.laser",
-                    format!("scenario has no laser '{}'", s.laser),
-                ));
-            }
-            Ok(scenario)
-        };
-        let dense = test(&s.dense, "small_scale.dense", false, false)?;
-        let light = test(&s.light, "small_scale.light", false, false)?;
-        let light_without_flame = test(&s.light, "small_scale.light", false, true)?;
-        let light_ambient_gas = test(&s.light, "small_scale.light", true, false)?;
-        let hallway = load_builtin(&ctx, &l.scenario, "large_scale.scenario")?;
+        Ok(())
+    }
+
+    /// The hallway scene has the pairs, LIDAR, laser, radars and target objects the test names.
+    fn check_scene(&self, ctx: &Ctx, hallway: &Scenario) -> Result<(), ScenarioError> {
+        let l = self;
         for (field, name, ok) in [
             (
                 "large_scale.ir_stereo",
@@ -1277,15 +1251,74 @@ impl Ch2 {
                 ));
             }
         }
-        Ok(Self {
-            config,
-            dense,
-            light,
-            light_without_flame,
-            light_ambient_gas,
-            hallway,
-        })
+        Ok(())
     }
+}
+
+/// One small-scale test: the apparatus with the test's smoke and fire temperatures (the gas
+/// at the ambient temperature, or the fires at it, for the light test's two controls).
+fn small_scale_test(
+    ctx: &Ctx,
+    s: &Ch2SmallFile,
+    t: &Ch2TestFile,
+    field: &str,
+    gas_ambient: bool,
+    no_flame: bool,
+) -> Result<Scenario, ScenarioError> {
+    let mut scenario = load_builtin(ctx, &s.scenario, "small_scale.scenario")?;
+    let base = single_smoke(ctx, "small_scale.scenario", &scenario)?;
+    let mut overrides = t.smoke.clone();
+    if gas_ambient {
+        overrides.insert(
+            "temperature_c".into(),
+            toml::Value::Float(scenario.raw.ambient_temperature_c),
+        );
+        overrides.remove("temperature_timeline");
+    }
+    let merged = merge_smoke(&base, &overrides).map_err(|m| ctx.err(&format!("{field}.smoke"), m))?;
+    let smoke = build_smoke(
+        &merged,
+        &format!("{field}.smoke"),
+        scenario.world.ambient_k,
+        ctx.file,
+        ctx.text,
+        &EmbeddedSource,
+    )?;
+    scenario.set_smoke(smoke);
+    scenario.raw.smoke = vec![merged];
+    for (name, value) in &t.fire_temperatures {
+        let f = format!("{field}.fire_temperatures.{name}");
+        let Some(m) = scenario.world.materials.iter_mut().find(|m| &m.name == name) else {
+            return Err(ctx.err(&f, format!("scenario {} has no material '{name}'", s.scenario)));
+        };
+        m.temperature = match value {
+            _ if no_flame => sim::Temperature::Constant(scenario.world.ambient_k),
+            toml::Value::String(path) => sim::Temperature::Timeline(
+                ctx.timeline(
+                    &f,
+                    path,
+                    "temperature_c",
+                    sim::ValueBound::Above(-sim::ZERO_CELSIUS_K),
+                )?
+                .map(|c| c + sim::ZERO_CELSIUS_K),
+            ),
+            toml::Value::Float(c) => sim::Temperature::Constant(ctx.celsius(&f, *c)?),
+            toml::Value::Integer(c) => sim::Temperature::Constant(ctx.celsius(&f, *c as f64)?),
+            other => {
+                return Err(ctx.err(
+                    &f,
+                    format!("{other} is neither a timeline path nor a temperature in C"),
+                ));
+            }
+        };
+    }
+    if !scenario.laser_extinction.iter().any(|x| x.name == s.laser) {
+        return Err(ctx.err(
+            "small_scale.laser",
+            format!("scenario has no laser '{}'", s.laser),
+        ));
+    }
+    Ok(scenario)
 }
 
 /// The chapter 3 configuration file (`experiments/ch3.toml`).

@@ -379,7 +379,10 @@ pub enum SmokeFieldFile {
     Grid(GridFile),
 }
 
-/// The concentration fields of a layer, borrowed from its table.
+/// The concentration fields of a layer, borrowed from its table. Both layer kinds list these
+/// fields themselves (serde cannot flatten a shared struct into a kind that refuses unknown
+/// fields); [`UniformLayerFile::concentration`] and [`TwoZoneFile::concentration`] give them
+/// as one value.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ConcentrationFields<'a> {
     /// Constant mass concentration, mg/m^3.
@@ -609,20 +612,8 @@ pub enum CameraModelFile {
 }
 
 impl CameraModelFile {
-    /// Every model, in the order of `sim::camera::model_names`.
-    pub const NAMES: [&'static str; 9] = [
-        "tau324",
-        "tau320",
-        "a35",
-        "sc655",
-        "webcam",
-        "kinect_rgb",
-        "bumblebee2",
-        "atn_night_vision",
-        "kinect_depth",
-    ];
-
-    /// The `model` key's value (the name of the simulator's preset).
+    /// The `model` key's value: the name of the simulator's preset, whose list
+    /// (`sim::camera::model_names`) has the variants' order.
     pub fn name(&self) -> &'static str {
         let k = match self {
             CameraModelFile::Tau324(_) => 0,
@@ -635,7 +626,7 @@ impl CameraModelFile {
             CameraModelFile::AtnNightVision(_) => 7,
             CameraModelFile::KinectDepth(_) => 8,
         };
-        Self::NAMES[k]
+        sim::camera::model_names()[k]
     }
 }
 

@@ -808,138 +808,27 @@ fn write_signals(run: &SmallScaleRun, out: &mut ExperimentOutput) -> Result<(), 
 /// Figures 5-13: visibility and gas temperature, and every sensor's signal in both tests.
 fn write_signal_figures(tests: Tests, out: &ExperimentOutput) -> Result<(), EvalError> {
     let Tests { dense, light, .. } = tests;
-    let series = |test: &TestRun, name: &str, color: usize, f: &dyn Fn(&Sample) -> f64| Series {
-        name: name.into(),
-        points: test.samples.iter().map(|s| (s.t_s, f(s))).collect(),
-        color,
-        markers: false,
-        thin: false,
-    };
-    let panel = |title: &str, y: &str, series: Vec<Series>| Panel {
-        x_log: false,
-        y_log: false,
-        title: title.into(),
-        x_label: "time (s)".into(),
-        y_label: y.into(),
-        series,
-        x_range: None,
-        y_range: None,
-    };
-    let mut figures: Vec<(String, Vec<Panel>)> = Vec::new();
-    figures.push((
-        "figure5_visibility_temperature".into(),
-        [("light", light), ("dense", dense)]
-            .iter()
-            .flat_map(|(n, t)| {
-                [
-                    panel(
-                        &format!("{n}: visibility"),
-                        "visibility (m)",
-                        vec![series(t, "laser extinction", 0, &|s| s.visibility_m.min(50.0))],
-                    ),
-                    panel(
-                        &format!("{n}: gas temperature"),
-                        "temperature (C)",
-                        vec![series(t, "0.15 m below the ceiling", 1, &|s| s.gas_c)],
-                    ),
-                ]
-            })
-            .collect(),
-    ));
-    // One panel per test, one series per sensor signal.
-    let signal_fig = |name: &str, ids: &[&str], y: &str| -> (String, Vec<Panel>) {
-        (
-            name.into(),
-            [("dense", dense), ("light", light)]
-                .iter()
-                .map(|(n, t)| {
-                    panel(
-                        &format!("{n} smoke"),
-                        y,
-                        ids.iter()
-                            .enumerate()
-                            .map(|(c, id)| {
-                                let k = k_of(id);
-                                series(t, id, c, &move |s: &Sample| s.signals[k])
-                            })
-                            .collect(),
-                    )
-                })
-                .collect(),
-        )
-    };
-    figures.push(signal_fig(
-        "figure6_hokuyo_utm30lx",
-        &["hokuyo_utm30lx"],
-        "range (m)",
-    ));
-    figures.push((
-        "figure7_ibeo_lux".into(),
-        [("dense", dense), ("light", light)]
-            .iter()
-            .map(|(n, t)| {
-                let k = k_of("ibeo_lux");
-                panel(
-                    &format!("{n} smoke"),
-                    "range (m)",
-                    vec![
-                        series(t, "first echo", 0, &|s| s.ibeo_first_m),
-                        series(t, "last echo", 1, &move |s: &Sample| s.signals[k]),
-                    ],
-                )
-            })
-            .collect(),
-    ));
-    figures.push((
-        "figure8_sonar".into(),
-        [("light", light), ("dense", dense)]
-            .iter()
-            .map(|(n, t)| {
-                panel(
-                    &format!("{n} smoke"),
-                    "range (m)",
-                    vec![
-                        series(t, "maxbotix_7092", 0, &|s| s.signals[3]),
-                        series(t, "maxbotix_7092 corrected", 1, &|s| s.sonar_corrected[1]),
-                        series(t, "senscomp_6500", 2, &|s| s.signals[2]),
-                        series(t, "true range", 6, &|s| s.sonar_truth[1]),
-                    ],
-                )
-            })
-            .collect(),
-    ));
-    figures.push(signal_fig(
-        "figure9_visual_cameras",
-        &["hp_webcam", "kinect_rgb"],
-        "edge pixels",
-    ));
-    figures.push(signal_fig(
-        "figure10_kinect_depth",
-        &["kinect_depth"],
-        "fraction of pixels with true depth",
-    ));
-    let mut thermal = signal_fig(
-        "figure11_thermal_cameras",
-        &["flir_sc655", "flir_tau320"],
-        "edge pixels",
-    );
-    for (n, t) in [("dense", dense), ("light", light)] {
-        thermal.1.push(panel(
-            &format!("{n} smoke: 100 C target contrast"),
-            "counts",
-            vec![
-                series(t, "flir_sc655", 0, &|s| s.target_contrast[0]),
-                series(t, "flir_tau320", 1, &|s| s.target_contrast[1]),
-            ],
-        ));
-    }
-    figures.push(thermal);
-    figures.push(signal_fig(
-        "figure12_night_vision",
-        &["atn_night_vision"],
-        "edge pixels",
-    ));
-    figures.push(signal_fig("figure13_radar", &["micropilot_m"], "range (m)"));
+    let both = [("dense", dense), ("light", light)];
+    let signal = |name: &str, ids: &[&str], y: &str| signal_figure(name, ids, y, both);
+    let figures = [
+        figure5_visibility_temperature(dense, light),
+        signal("figure6_hokuyo_utm30lx", &["hokuyo_utm30lx"], "range (m)"),
+        figure7_ibeo_lux(both),
+        figure8_sonar(dense, light),
+        signal(
+            "figure9_visual_cameras",
+            &["hp_webcam", "kinect_rgb"],
+            "edge pixels",
+        ),
+        signal(
+            "figure10_kinect_depth",
+            &["kinect_depth"],
+            "fraction of pixels with true depth",
+        ),
+        figure11_thermal_cameras(both),
+        signal("figure12_night_vision", &["atn_night_vision"], "edge pixels"),
+        signal("figure13_radar", &["micropilot_m"], "range (m)"),
+    ];
     for (name, panels) in &figures {
         let cols = 2;
         let rows = panels.len().div_ceil(cols);
@@ -953,6 +842,147 @@ fn write_signal_figures(tests: Tests, out: &ExperimentOutput) -> Result<(), Eval
         write_panels_csv(out, &format!("{name}.csv"), panels)?;
     }
     Ok(())
+}
+
+/// The two tests, named, in a figure's panel order.
+type NamedTests<'a> = [(&'static str, &'a TestRun); 2];
+
+/// A signal of a test over time.
+fn time_series(test: &TestRun, name: &str, color: usize, f: &dyn Fn(&Sample) -> f64) -> Series {
+    Series {
+        name: name.into(),
+        points: test.samples.iter().map(|s| (s.t_s, f(s))).collect(),
+        color,
+        markers: false,
+        thin: false,
+    }
+}
+
+/// A panel of signals over time.
+fn time_panel(title: &str, y: &str, series: Vec<Series>) -> Panel {
+    Panel {
+        x_log: false,
+        y_log: false,
+        title: title.into(),
+        x_label: "time (s)".into(),
+        y_label: y.into(),
+        series,
+        x_range: None,
+        y_range: None,
+    }
+}
+
+/// One panel per test, one series per sensor signal.
+fn signal_figure(name: &str, ids: &[&str], y: &str, tests: NamedTests) -> (String, Vec<Panel>) {
+    (
+        name.into(),
+        tests
+            .iter()
+            .map(|(n, t)| {
+                time_panel(
+                    &format!("{n} smoke"),
+                    y,
+                    ids.iter()
+                        .enumerate()
+                        .map(|(c, id)| {
+                            let k = k_of(id);
+                            time_series(t, id, c, &move |s: &Sample| s.signals[k])
+                        })
+                        .collect(),
+                )
+            })
+            .collect(),
+    )
+}
+
+/// Figure 5: each test's visibility and gas temperature.
+fn figure5_visibility_temperature(dense: &TestRun, light: &TestRun) -> (String, Vec<Panel>) {
+    (
+        "figure5_visibility_temperature".into(),
+        [("light", light), ("dense", dense)]
+            .iter()
+            .flat_map(|(n, t)| {
+                [
+                    time_panel(
+                        &format!("{n}: visibility"),
+                        "visibility (m)",
+                        vec![time_series(t, "laser extinction", 0, &|s| {
+                            s.visibility_m.min(50.0)
+                        })],
+                    ),
+                    time_panel(
+                        &format!("{n}: gas temperature"),
+                        "temperature (C)",
+                        vec![time_series(t, "0.15 m below the ceiling", 1, &|s| s.gas_c)],
+                    ),
+                ]
+            })
+            .collect(),
+    )
+}
+
+/// Figure 7: the IBEO's first and last echo.
+fn figure7_ibeo_lux(tests: NamedTests) -> (String, Vec<Panel>) {
+    let k = k_of("ibeo_lux");
+    (
+        "figure7_ibeo_lux".into(),
+        tests
+            .iter()
+            .map(|(n, t)| {
+                time_panel(
+                    &format!("{n} smoke"),
+                    "range (m)",
+                    vec![
+                        time_series(t, "first echo", 0, &|s| s.ibeo_first_m),
+                        time_series(t, "last echo", 1, &move |s: &Sample| s.signals[k]),
+                    ],
+                )
+            })
+            .collect(),
+    )
+}
+
+/// Figure 8: the sonars' readings, the temperature-corrected one and the true range.
+fn figure8_sonar(dense: &TestRun, light: &TestRun) -> (String, Vec<Panel>) {
+    (
+        "figure8_sonar".into(),
+        [("light", light), ("dense", dense)]
+            .iter()
+            .map(|(n, t)| {
+                time_panel(
+                    &format!("{n} smoke"),
+                    "range (m)",
+                    vec![
+                        time_series(t, "maxbotix_7092", 0, &|s| s.signals[3]),
+                        time_series(t, "maxbotix_7092 corrected", 1, &|s| s.sonar_corrected[1]),
+                        time_series(t, "senscomp_6500", 2, &|s| s.signals[2]),
+                        time_series(t, "true range", 6, &|s| s.sonar_truth[1]),
+                    ],
+                )
+            })
+            .collect(),
+    )
+}
+
+/// Figure 11: the thermal cameras' edge counts, then each test's heated-target contrast.
+fn figure11_thermal_cameras(tests: NamedTests) -> (String, Vec<Panel>) {
+    let mut thermal = signal_figure(
+        "figure11_thermal_cameras",
+        &["flir_sc655", "flir_tau320"],
+        "edge pixels",
+        tests,
+    );
+    for (n, t) in tests {
+        thermal.1.push(time_panel(
+            &format!("{n} smoke: 100 C target contrast"),
+            "counts",
+            vec![
+                time_series(t, "flir_sc655", 0, &|s| s.target_contrast[0]),
+                time_series(t, "flir_tau320", 1, &|s| s.target_contrast[1]),
+            ],
+        ));
+    }
+    thermal
 }
 
 /// Figure 18: response relative to clear against visibility (dense test).

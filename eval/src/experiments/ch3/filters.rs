@@ -19,6 +19,7 @@ use rayon::prelude::*;
 use scenarios::Scenario;
 use sim::camera::{CameraImage, StereoRenderer};
 use sim::geometry::Viewpoint;
+use std::collections::BTreeMap;
 use std::time::Instant;
 
 /// Object location (section 3.5.1.1.1) or boundary location (3.5.1.1.2).
@@ -989,76 +990,15 @@ pub fn merge_sweeps(
     dirs: &[std::path::PathBuf],
     out_dir: &std::path::Path,
 ) -> Result<std::path::PathBuf, EvalError> {
-    use std::collections::BTreeMap;
     if dirs.is_empty() {
         return Err(EvalError::Usage("merge: give the shards' result folders".into()));
     }
-    let mut meta: Option<(String, String, String)> = None;
-    let mut found: BTreeMap<usize, (String, String, Vec<JobResult>)> = BTreeMap::new();
+    let mut meta: Option<ShardMeta> = None;
+    let mut found: ShardJobs = BTreeMap::new();
     for dir in dirs {
-        let record = crate::run_record::RunRecord::read(dir)?;
-        let run = record.path();
-        let m = (
-            record.text("experiment"),
-            record.text("seed"),
-            record.text("scale"),
-        );
-        if !m.0.starts_with("ch3-filters-") {
-            return Err(EvalError::Usage(format!(
-                "{}: experiment {} is not a ch3 filter sweep",
-                run.display(),
-                m.0
-            )));
-        }
-        match &meta {
-            Some(first) if *first != m => {
-                return Err(EvalError::Usage(format!(
-                    "{}: {} seed {} scale {} differs from the first shard's {} seed {} scale {}",
-                    run.display(),
-                    m.0,
-                    m.1,
-                    m.2,
-                    first.0,
-                    first.1,
-                    first.2
-                )));
-            }
-            _ => meta = Some(m),
-        }
-        let path = dir.join("jobs.csv");
-        let mut reader = csv::Reader::from_path(&path).map_err(|e| EvalError::format(&path, e))?;
-        for (line, row) in reader.records().enumerate() {
-            let row = row.map_err(|e| EvalError::format(&path, e))?;
-            let bad = |what: &str| EvalError::Usage(format!("{}:{}: bad {what}", path.display(), line + 2));
-            let get = |k: usize| row.get(k).ok_or_else(|| bad("row"));
-            let job: usize = get(0)?.parse().map_err(|_| bad("job"))?;
-            let scene: &'static str = match get(3)? {
-                "isothermal" => "isothermal",
-                "diverse" => "diverse",
-                _ => return Err(bad("scene")),
-            };
-            let num = |k: usize, what: &str| -> Result<f64, EvalError> {
-                get(k)?.parse::<f64>().map_err(|_| bad(what))
-            };
-            let r = JobResult {
-                scene,
-                accurate_pct: num(4, "accurate_pct")?,
-                inaccurate_pct: num(5, "inaccurate_pct")?,
-                box_size: num(6, "box")? as usize,
-                cutoff: num(7, "cutoff")?,
-                time_ms: num(8, "filter_time_ms")?,
-            };
-            let e = found.entry(job).or_insert_with(|| {
-                (
-                    get(1).unwrap_or("").to_string(),
-                    get(2).unwrap_or("").to_string(),
-                    Vec::new(),
-                )
-            });
-            if !e.2.iter().any(|x| x.scene == scene) {
-                e.2.push(r);
-            }
-        }
+        let m = shard_meta(dir, meta.as_ref())?;
+        meta = Some(m);
+        read_shard_jobs(dir, &mut found)?;
     }
     let Some((id, seed, scale_name)) = meta else {
         return Err(EvalError::Usage("merge: no shard".into()));
@@ -1074,6 +1014,98 @@ pub fn merge_sweeps(
         _ => Scale::Default,
     };
     let all_jobs = jobs(sweep, scale)?;
+    check_every_job(&all_jobs, &found, &id, &scale_name)?;
+    let results: Vec<(usize, Vec<JobResult>)> = found.into_iter().map(|(i, (_, _, r))| (i, r)).collect();
+    let mut out = ExperimentOutput::begin(out_dir, &id)?;
+    if sweep == Sweep::Boundary {
+        boundary_figure37(sweep, &seed, &out)?;
+    }
+    write_sweep(sweep, &all_jobs, &results, scale, None, &mut out)?;
+    out.note(&format!("\nMerged from {} shard folders.\n", dirs.len()));
+    let info = format!(
+        "experiment = \"{id}\"\nseed = {seed}\nscale = \"{scale_name}\"\nshard = \"\"\nmerged_shards = {}\nsmokebench = \"{}\"\n",
+        dirs.len(),
+        env!("CARGO_PKG_VERSION"),
+    );
+    let p = out.path("run.toml");
+    std::fs::write(&p, info).map_err(|e| EvalError::io(&p, e))?;
+    out.commit()
+}
+
+/// A shard's experiment, seed and scale, as its run.toml records them.
+type ShardMeta = (String, String, String);
+
+/// The merged jobs: filter, setting label and the results of each scene.
+type ShardJobs = BTreeMap<usize, (String, String, Vec<JobResult>)>;
+
+/// A shard's experiment, seed and scale: a ch3 sweep, and the same as the first shard's.
+fn shard_meta(dir: &std::path::Path, first: Option<&ShardMeta>) -> Result<ShardMeta, EvalError> {
+    let record = crate::run_record::RunRecord::read(dir)?;
+    let run = record.path();
+    let m = (
+        record.text("experiment"),
+        record.text("seed"),
+        record.text("scale"),
+    );
+    if !m.0.starts_with("ch3-filters-") {
+        return Err(EvalError::data(
+            run,
+            format!("experiment {} is not a ch3 filter sweep", m.0),
+        ));
+    }
+    match first {
+        Some(first) if *first != m => Err(EvalError::data(
+            run,
+            format!(
+                "{} seed {} scale {} differs from the first shard's {} seed {} scale {}",
+                m.0, m.1, m.2, first.0, first.1, first.2
+            ),
+        )),
+        _ => Ok(m),
+    }
+}
+
+/// A shard's `jobs.csv` rows added to `found` (a job's scene kept once).
+fn read_shard_jobs(dir: &std::path::Path, found: &mut ShardJobs) -> Result<(), EvalError> {
+    let path = dir.join("jobs.csv");
+    let mut reader = csv::Reader::from_path(&path).map_err(|e| EvalError::format(&path, e))?;
+    for (line, row) in reader.records().enumerate() {
+        let row = row.map_err(|e| EvalError::format(&path, e))?;
+        let bad = |what: &str| EvalError::Usage(format!("{}:{}: bad {what}", path.display(), line + 2));
+        let get = |k: usize| row.get(k).ok_or_else(|| bad("row"));
+        let job: usize = get(0)?.parse().map_err(|_| bad("job"))?;
+        let scene: &'static str = match get(3)? {
+            "isothermal" => "isothermal",
+            "diverse" => "diverse",
+            _ => return Err(bad("scene")),
+        };
+        let num = |k: usize, what: &str| -> Result<f64, EvalError> {
+            get(k)?.parse::<f64>().map_err(|_| bad(what))
+        };
+        let r = JobResult {
+            scene,
+            accurate_pct: num(4, "accurate_pct")?,
+            inaccurate_pct: num(5, "inaccurate_pct")?,
+            box_size: num(6, "box")? as usize,
+            cutoff: num(7, "cutoff")?,
+            time_ms: num(8, "filter_time_ms")?,
+        };
+        let e = found.entry(job).or_insert_with(|| {
+            (
+                get(1).unwrap_or("").to_string(),
+                get(2).unwrap_or("").to_string(),
+                Vec::new(),
+            )
+        });
+        if !e.2.iter().any(|x| x.scene == scene) {
+            e.2.push(r);
+        }
+    }
+    Ok(())
+}
+
+/// Every job of the sweep merged, each the job this smokebench would run.
+fn check_every_job(all_jobs: &[Job], found: &ShardJobs, id: &str, scale_name: &str) -> Result<(), EvalError> {
     let missing: Vec<usize> = (0..all_jobs.len())
         .filter(|i| found.get(i).is_none_or(|f| f.2.len() < 2))
         .collect();
@@ -1085,7 +1117,7 @@ pub fn merge_sweeps(
             missing[0]
         )));
     }
-    for (i, (filter, label, _)) in &found {
+    for (i, (filter, label, _)) in found {
         let Some(job) = all_jobs.get(*i) else {
             return Err(EvalError::Usage(format!(
                 "merge: job {i} is not a job of {id} ({scale_name})"
@@ -1099,30 +1131,21 @@ pub fn merge_sweeps(
             )));
         }
     }
-    let results: Vec<(usize, Vec<JobResult>)> = found.into_iter().map(|(i, (_, _, r))| (i, r)).collect();
-    let mut out = ExperimentOutput::begin(out_dir, &id)?;
-    if sweep == Sweep::Boundary {
-        let seed_value: u64 = seed
-            .parse()
-            .map_err(|_| EvalError::Usage(format!("merge: seed '{seed}' is not a number")))?;
-        let mut scenes = scenes(sweep)?;
-        for (_, s) in &mut scenes {
-            s.set_seed(seed_value);
-        }
-        let data: Vec<SceneData> = scenes
-            .iter()
-            .map(|(n, s)| scene_data(sweep, n, s, seed_value))
-            .collect::<Result<_, _>>()?;
-        write_figure37(&data, &out)?;
+    Ok(())
+}
+
+/// Figure 37 of the boundary sweep, from its scenes at the shards' seed.
+fn boundary_figure37(sweep: Sweep, seed: &str, out: &ExperimentOutput) -> Result<(), EvalError> {
+    let seed_value: u64 = seed
+        .parse()
+        .map_err(|_| EvalError::Usage(format!("merge: seed '{seed}' is not a number")))?;
+    let mut scenes = scenes(sweep)?;
+    for (_, s) in &mut scenes {
+        s.set_seed(seed_value);
     }
-    write_sweep(sweep, &all_jobs, &results, scale, None, &mut out)?;
-    out.note(&format!("\nMerged from {} shard folders.\n", dirs.len()));
-    let info = format!(
-        "experiment = \"{id}\"\nseed = {seed}\nscale = \"{scale_name}\"\nshard = \"\"\nmerged_shards = {}\nsmokebench = \"{}\"\n",
-        dirs.len(),
-        env!("CARGO_PKG_VERSION"),
-    );
-    let p = out.path("run.toml");
-    std::fs::write(&p, info).map_err(|e| EvalError::io(&p, e))?;
-    out.commit()
+    let data: Vec<SceneData> = scenes
+        .iter()
+        .map(|(n, s)| scene_data(sweep, n, s, seed_value))
+        .collect::<Result<_, _>>()?;
+    write_figure37(&data, out)
 }

@@ -1101,7 +1101,6 @@ fn figures71_76_scores(run: &HallwayRun, out: &mut ExperimentOutput) -> Result<(
 
 /// The summary: separation, mixed edge returns, phase means against truth and the seed's baseline, the dense frames, the notes.
 fn summary(ch4: &Ch4, run: &HallwayRun, seed: u64, out: &mut ExperimentOutput) -> Result<(), EvalError> {
-    let h = &ch4.config.hallway;
     let max_pct = run
         .frames
         .iter()
@@ -1114,40 +1113,7 @@ fn summary(ch4: &Ch4, run: &HallwayRun, seed: u64, out: &mut ExperimentOutput) -
         "%",
         "largest share of smoke returns in a frame's low-attenuation cloud; seed: under 0.4% over the test (figure 60)",
     );
-    // Mixed edge returns (the beam's footprint across an edge): beams of a clear frame with
-    // two or more hard-target echoes, before the furthest-return selection.
-    {
-        let lidar = find_lidar(&ch4.hallway, &h.lidar, "hallway.lidar")?;
-        let frame = 1u64;
-        let first_scan = 0;
-        let raw = lidar.cloud(
-            &ch4.hallway.world,
-            0.0,
-            h.frame_s,
-            first_scan,
-            sim::rng::stream_seed(seed, frame, &lidar.name),
-        );
-        let mut per_beam: std::collections::BTreeMap<(u32, u32), usize> = Default::default();
-        for p in &raw.points {
-            let n = per_beam.entry((p.scan, p.beam)).or_default();
-            if matches!(p.label, ReturnLabel::Surface(_)) {
-                *n += 1;
-            }
-        }
-        let beams = per_beam.len().max(1);
-        let mixed = per_beam.values().filter(|&&n| n >= 2).count();
-        out.summary.push(
-            "separation.mixed_edge_returns_pct",
-            Some(100.0 * mixed as f64 / beams as f64),
-            None,
-            "%",
-            &format!(
-                "share of the beams with a return in the first (clear) frame that return two or more hard-target echoes \
-                 (a footprint across an edge; {} sub-rays per beam), before the furthest return is kept",
-                lidar.model.sub_rays
-            ),
-        );
-    }
+    push_mixed_edge_returns(ch4, seed, out)?;
     out.summary.push(
         "separation.smoke_pct_low_attenuation.mean",
         mean(run.frames.iter().filter_map(|f| f.smoke_pct)),
@@ -1155,8 +1121,61 @@ fn summary(ch4: &Ch4, run: &HallwayRun, seed: u64, out: &mut ExperimentOutput) -
         "%",
         "mean over the frames",
     );
-    // How far the surfaces warmed over the test (1-D conduction, sim::thermal): the LWIR
-    // cameras see this as the walls' contrast. The largest rise over the frames' ends.
+    push_wall_heating(ch4, run, out);
+    push_map_scores(run, out);
+    push_dense_frame_metrics(run, &mut out.summary);
+    out.summary.push(
+        "lwir.points.mean",
+        mean(run.fused.iter().map(|f| f.lwir_points as f64)),
+        None,
+        "points",
+        "LWIR cloud size per fused frame after fill-in",
+    );
+    out.note(&hallway_notes(ch4, run));
+    Ok(())
+}
+
+/// Mixed edge returns (the beam's footprint across an edge): beams of a clear frame with
+/// two or more hard-target echoes, before the furthest-return selection.
+fn push_mixed_edge_returns(ch4: &Ch4, seed: u64, out: &mut ExperimentOutput) -> Result<(), EvalError> {
+    let h = &ch4.config.hallway;
+    let lidar = find_lidar(&ch4.hallway, &h.lidar, "hallway.lidar")?;
+    let frame = 1u64;
+    let first_scan = 0;
+    let raw = lidar.cloud(
+        &ch4.hallway.world,
+        0.0,
+        h.frame_s,
+        first_scan,
+        sim::rng::stream_seed(seed, frame, &lidar.name),
+    );
+    let mut per_beam: std::collections::BTreeMap<(u32, u32), usize> = Default::default();
+    for p in &raw.points {
+        let n = per_beam.entry((p.scan, p.beam)).or_default();
+        if matches!(p.label, ReturnLabel::Surface(_)) {
+            *n += 1;
+        }
+    }
+    let beams = per_beam.len().max(1);
+    let mixed = per_beam.values().filter(|&&n| n >= 2).count();
+    out.summary.push(
+        "separation.mixed_edge_returns_pct",
+        Some(100.0 * mixed as f64 / beams as f64),
+        None,
+        "%",
+        &format!(
+            "share of the beams with a return in the first (clear) frame that return two or more hard-target echoes \
+             (a footprint across an edge; {} sub-rays per beam), before the furthest return is kept",
+            lidar.model.sub_rays
+        ),
+    );
+    Ok(())
+}
+
+/// How far the surfaces warmed over the test (1-D conduction, sim::thermal): the LWIR
+/// cameras see this as the walls' contrast. The largest rise over the frames' ends.
+fn push_wall_heating(ch4: &Ch4, run: &HallwayRun, out: &mut ExperimentOutput) {
+    let h = &ch4.config.hallway;
     let axis = glam::DVec3::new(2.0, 0.0, 1.3);
     for (metric, to, what) in [
         (
@@ -1192,6 +1211,11 @@ fn summary(ch4: &Ch4, run: &HallwayRun, seed: u64, out: &mut ExperimentOutput) -
             ),
         );
     }
+}
+
+/// Every map's mean score per state, region, measure and phase against exact truth, and the
+/// overall ones against the seed's baseline.
+fn push_map_scores(run: &HallwayRun, out: &mut ExperimentOutput) {
     for state in STATES {
         for region in REGIONS {
             for (sensor, _) in HALLWAY_SENSORS {
@@ -1225,16 +1249,6 @@ fn summary(ch4: &Ch4, run: &HallwayRun, seed: u64, out: &mut ExperimentOutput) -
             }
         }
     }
-    push_dense_frame_metrics(run, &mut out.summary);
-    out.summary.push(
-        "lwir.points.mean",
-        mean(run.fused.iter().map(|f| f.lwir_points as f64)),
-        None,
-        "points",
-        "LWIR cloud size per fused frame after fill-in",
-    );
-    out.note(&hallway_notes(ch4, run));
-    Ok(())
 }
 
 /// A fused frame's accuracy of one map, state and region against exact truth.

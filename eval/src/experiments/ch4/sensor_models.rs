@@ -159,139 +159,180 @@ fn write_lidar_model_figures(lidar: &LidarSensorModel, out: &ExperimentOutput) -
 /// Figures 54-55: the LWIR model's peak occupied evidence of one point against distance, cost
 /// and points, and its free evidence along the ray.
 fn write_lwir_model_figures(lwir: &LwirSensorModel, out: &ExperimentOutput) -> Result<(), EvalError> {
-    // Figure 54: the LWIR model's peak occupied evidence of one point.
-    let voxel = 0.05;
-    let lwir_space = row(12.0, voxel)?;
-    let cam = [0.0, 0.5 * voxel, 0.5 * voxel];
-    let point = |x: f64, d: f32, cost: f32| StereoPoint {
-        position: [x, cam[1], cam[2]],
-        disparity: d,
-        cost,
-        row: 0,
-        col: 0,
-    };
-    let peak = |points: Vec<StereoPoint>| -> f64 {
-        let (map, _) = lwir.apply(&lwir_space, &StereoCloud { points, origin: cam });
-        f64::from(map.occupied[0].iter().cloned().fold(0.0_f32, f32::max))
-    };
-    // The A35 pair of chapter 4 (hallway-large-scale.toml): f = 9 mm / 25 um = 360 px, baseline 0.168 m.
-    let fb = 360.0 * 0.168;
-    let by_distance: Vec<(f64, f64)> = (4..=60)
-        .map(|d| {
-            let d = d as f32;
-            let r = fb / f64::from(d);
-            (r, peak(vec![point(r, d, 200.0)]))
-        })
-        .collect();
-    let by_cost: Vec<(f64, f64)> = (0..=40)
-        .map(|k| {
-            let c = 25.0 * k as f32;
-            (f64::from(c), peak(vec![point(3.0, (fb / 3.0) as f32, c)]))
-        })
-        .collect();
-    let by_points: Vec<(f64, f64)> = (1..=12)
-        .map(|n| {
+    let sweeps = LwirSweeps::of(lwir)?;
+    sweeps.write_csv(out)?;
+    sweeps.draw(out)
+}
+
+/// The LWIR sensor model's evidence over the sweeps of figures 54 and 55.
+struct LwirSweeps {
+    /// Largest occupied evidence of one point against its distance, m.
+    by_distance: Vec<(f64, f64)>,
+    /// ... against its matching cost.
+    by_cost: Vec<(f64, f64)>,
+    /// ... against the number of points in the voxel.
+    by_points: Vec<(f64, f64)>,
+    /// Free evidence along the ray before 1, 2 and 4 points at 3 m.
+    free: Vec<(usize, Vec<(f64, f64)>)>,
+}
+
+impl LwirSweeps {
+    /// The sweeps on a 5-cm row of voxels, for the chapter 4 A35 pair's disparities.
+    fn of(lwir: &LwirSensorModel) -> Result<Self, EvalError> {
+        // Figure 54: the LWIR model's peak occupied evidence of one point.
+        let voxel = 0.05;
+        let lwir_space = row(12.0, voxel)?;
+        let cam = [0.0, 0.5 * voxel, 0.5 * voxel];
+        let point = |x: f64, d: f32, cost: f32| StereoPoint {
+            position: [x, cam[1], cam[2]],
+            disparity: d,
+            cost,
+            row: 0,
+            col: 0,
+        };
+        let peak = |points: Vec<StereoPoint>| -> f64 {
+            let (map, _) = lwir.apply(&lwir_space, &StereoCloud { points, origin: cam });
+            f64::from(map.occupied[0].iter().cloned().fold(0.0_f32, f32::max))
+        };
+        // The A35 pair of chapter 4 (hallway-large-scale.toml): f = 9 mm / 25 um = 360 px, baseline 0.168 m.
+        let fb = 360.0 * 0.168;
+        let by_distance: Vec<(f64, f64)> = (4..=60)
+            .map(|d| {
+                let d = d as f32;
+                let r = fb / f64::from(d);
+                (r, peak(vec![point(r, d, 200.0)]))
+            })
+            .collect();
+        let by_cost: Vec<(f64, f64)> = (0..=40)
+            .map(|k| {
+                let c = 25.0 * k as f32;
+                (f64::from(c), peak(vec![point(3.0, (fb / 3.0) as f32, c)]))
+            })
+            .collect();
+        let by_points: Vec<(f64, f64)> = (1..=12)
+            .map(|n| {
+                let d = (fb / 3.0) as f32;
+                (n as f64, peak((0..n).map(|_| point(3.0, d, 200.0)).collect()))
+            })
+            .collect();
+        // Figure 55: free evidence along the ray before 1, 2 and 4 points at 3 m.
+        let free_for = |n: usize| -> Vec<(f64, f64)> {
             let d = (fb / 3.0) as f32;
-            (n as f64, peak((0..n).map(|_| point(3.0, d, 200.0)).collect()))
+            let (map, _) = lwir.apply(
+                &lwir_space,
+                &StereoCloud {
+                    points: (0..n).map(|_| point(3.0, d, 200.0)).collect(),
+                    origin: cam,
+                },
+            );
+            along(&lwir_space, &map)
+                .into_iter()
+                .filter(|p| p.0 <= 4.0)
+                .map(|p| (p.0, p.2))
+                .collect()
+        };
+        let free = [1usize, 2, 4].iter().map(|&n| (n, free_for(n))).collect();
+        Ok(Self {
+            by_distance,
+            by_cost,
+            by_points,
+            free,
         })
-        .collect();
-    // Figure 55: free evidence along the ray before 1, 2 and 4 points at 3 m.
-    let free_for = |n: usize| -> Vec<(f64, f64)> {
-        let d = (fb / 3.0) as f32;
-        let (map, _) = lwir.apply(
-            &lwir_space,
-            &StereoCloud {
-                points: (0..n).map(|_| point(3.0, d, 200.0)).collect(),
-                origin: cam,
-            },
-        );
-        along(&lwir_space, &map)
-            .into_iter()
-            .filter(|p| p.0 <= 4.0)
-            .map(|p| (p.0, p.2))
-            .collect()
-    };
-    let mut csv_rows = Vec::new();
-    for (x, y) in &by_distance {
-        csv_rows.push(vec![
-            "distance_m".to_string(),
-            format!("{x:.4}"),
-            format!("{y:.5}"),
-        ]);
     }
-    for (x, y) in &by_cost {
-        csv_rows.push(vec!["cost".to_string(), format!("{x:.1}"), format!("{y:.5}")]);
-    }
-    for (x, y) in &by_points {
-        csv_rows.push(vec!["points".to_string(), format!("{x:.0}"), format!("{y:.5}")]);
-    }
-    let free: Vec<(usize, Vec<(f64, f64)>)> = [1usize, 2, 4].iter().map(|&n| (n, free_for(n))).collect();
-    for (n, pts) in &free {
-        for (x, y) in pts {
+
+    /// `figures54_55_lwir_sensor_model.csv`: every sweep's points.
+    fn write_csv(&self, out: &ExperimentOutput) -> Result<(), EvalError> {
+        let mut csv_rows = Vec::new();
+        for (x, y) in &self.by_distance {
             csv_rows.push(vec![
-                format!("free_{n}_points_distance_m"),
+                "distance_m".to_string(),
                 format!("{x:.4}"),
                 format!("{y:.5}"),
             ]);
         }
+        for (x, y) in &self.by_cost {
+            csv_rows.push(vec!["cost".to_string(), format!("{x:.1}"), format!("{y:.5}")]);
+        }
+        for (x, y) in &self.by_points {
+            csv_rows.push(vec!["points".to_string(), format!("{x:.0}"), format!("{y:.5}")]);
+        }
+        for (n, pts) in &self.free {
+            for (x, y) in pts {
+                csv_rows.push(vec![
+                    format!("free_{n}_points_distance_m"),
+                    format!("{x:.4}"),
+                    format!("{y:.5}"),
+                ]);
+            }
+        }
+        out.write_text_csv(
+            "figures54_55_lwir_sensor_model.csv",
+            &["sweep", "x", "evidence"],
+            &csv_rows,
+        )
     }
-    out.write_text_csv(
-        "figures54_55_lwir_sensor_model.csv",
-        &["sweep", "x", "evidence"],
-        &csv_rows,
-    )?;
-    let one = |title: &str, x_label: &str, pts: Vec<(f64, f64)>| Panel {
-        title: title.into(),
-        x_label: x_label.into(),
-        y_label: "largest occupied evidence".into(),
-        series: vec![Series {
-            name: String::new(),
-            points: pts,
-            color: 0,
-            markers: true,
-            thin: false,
-        }],
-        y_range: Some((0.0, 1.0)),
-        ..Default::default()
-    };
-    line_chart(
-        &out.path("figures54_55_lwir_sensor_model.png"),
-        &[
-            one(
-                "(54a) one point, cost 200: evidence spreads with distance",
-                "distance (m), whole disparities of f B = 60.5 px m",
-                by_distance,
-            ),
-            one(
-                "(54b) one point at 3 m: higher cost, more evidence",
-                "matching cost",
-                by_cost,
-            ),
-            one(
-                "(54c) points at 3 m, cost 200: more points, more evidence",
-                "points in the voxel",
-                by_points,
-            ),
-            Panel {
-                title: "(55) free evidence before points at 3 m".into(),
-                x_label: "distance along the ray (m)".into(),
-                y_label: "free evidence".into(),
-                series: free
-                    .into_iter()
-                    .enumerate()
-                    .map(|(k, (n, pts))| Series {
-                        name: format!("{n} point{}", if n == 1 { "" } else { "s" }),
-                        points: pts,
-                        color: k,
-                        ..Default::default()
-                    })
-                    .collect(),
-                y_range: Some((0.0, 1.05)),
-                ..Default::default()
-            },
-        ],
-        2,
-        2,
-        (1200, 800),
-    )
+
+    /// Figure 54 (three sweeps of the occupied evidence) and 55 (the free evidence).
+    fn draw(self, out: &ExperimentOutput) -> Result<(), EvalError> {
+        let Self {
+            by_distance,
+            by_cost,
+            by_points,
+            free,
+        } = self;
+        let one = |title: &str, x_label: &str, pts: Vec<(f64, f64)>| Panel {
+            title: title.into(),
+            x_label: x_label.into(),
+            y_label: "largest occupied evidence".into(),
+            series: vec![Series {
+                name: String::new(),
+                points: pts,
+                color: 0,
+                markers: true,
+                thin: false,
+            }],
+            y_range: Some((0.0, 1.0)),
+            ..Default::default()
+        };
+        line_chart(
+            &out.path("figures54_55_lwir_sensor_model.png"),
+            &[
+                one(
+                    "(54a) one point, cost 200: evidence spreads with distance",
+                    "distance (m), whole disparities of f B = 60.5 px m",
+                    by_distance,
+                ),
+                one(
+                    "(54b) one point at 3 m: higher cost, more evidence",
+                    "matching cost",
+                    by_cost,
+                ),
+                one(
+                    "(54c) points at 3 m, cost 200: more points, more evidence",
+                    "points in the voxel",
+                    by_points,
+                ),
+                Panel {
+                    title: "(55) free evidence before points at 3 m".into(),
+                    x_label: "distance along the ray (m)".into(),
+                    y_label: "free evidence".into(),
+                    series: free
+                        .into_iter()
+                        .enumerate()
+                        .map(|(k, (n, pts))| Series {
+                            name: format!("{n} point{}", if n == 1 { "" } else { "s" }),
+                            points: pts,
+                            color: k,
+                            ..Default::default()
+                        })
+                        .collect(),
+                    y_range: Some((0.0, 1.05)),
+                    ..Default::default()
+                },
+            ],
+            2,
+            2,
+            (1200, 800),
+        )
+    }
 }
