@@ -3,8 +3,9 @@
 
 use crate::file::{
     BackFaceFile, CameraFile, CameraModelFile, ConcentrationFields, DistributionFile, GridFile, LaserFile,
-    LwirCameraFile, MaterialFile, ObjectFile, RangefinderFile, RawConventionFile, ScenarioFile, ShapeFile,
-    SmokeFieldFile, SmokeFile, StereoFile, ThermalFile, TurbulenceFile, TwoZoneFile, VisualCameraFile,
+    LidarFile, LwirCameraFile, MaterialFile, ObjectFile, RangefinderFile, RawConventionFile, ScenarioFile,
+    ShapeFile, SmokeFieldFile, SmokeFile, StereoFile, ThermalFile, TurbulenceFile, TwoZoneFile,
+    VisualCameraFile,
 };
 use crate::{DataSource, EmbeddedSource, ScenarioError, line_of};
 use glam::{DQuat, DVec3};
@@ -497,7 +498,7 @@ fn stereo_pair(s: &StereoFile, field: &str, ctx: &Ctx) -> Result<StereoRig, Scen
 }
 
 /// The rig's LIDARs, radars and sonars: one name each across the three lists, none inside a
-/// solid, the LIDAR-only fields on LIDARs only.
+/// solid.
 fn rangefinders_of(
     raw: &ScenarioFile,
     geometry: &Geometry,
@@ -527,13 +528,12 @@ fn rangefinders_of(
     };
     for (k, r) in raw.lidars.iter().enumerate() {
         let f = format!("lidars[{k}]");
-        let pose = placed(r, &f)?;
+        let pose = placed(&r.mount(), &f)?;
         rig.lidars.push(lidar(r, &f, pose, ctx)?);
     }
     for (k, r) in raw.radars.iter().enumerate() {
         let f = format!("radars[{k}]");
         let pose = placed(r, &f)?;
-        refuse_lidar_fields(r, &f, ctx)?;
         let Some(mut radar) = sim::rangefinder::Radar::preset(&r.model, &r.name, pose) else {
             return Err(ctx.err(
                 &format!("{f}.model"),
@@ -546,7 +546,6 @@ fn rangefinders_of(
     for (k, r) in raw.sonars.iter().enumerate() {
         let f = format!("sonars[{k}]");
         let pose = placed(r, &f)?;
-        refuse_lidar_fields(r, &f, ctx)?;
         let Some(sonar) = sim::rangefinder::Sonar::preset(&r.model, &r.name, pose) else {
             return Err(ctx.err(
                 &format!("{f}.model"),
@@ -558,21 +557,10 @@ fn rangefinders_of(
     Ok(())
 }
 
-/// A radar or sonar given a LIDAR's fields.
-fn refuse_lidar_fields(r: &RangefinderFile, f: &str, ctx: &Ctx) -> Result<(), ScenarioError> {
-    if r.sub_rays.is_some() {
-        return Err(ctx.err(&format!("{f}.sub_rays"), "only LIDARs have sub-rays"));
-    }
-    if r.spin_rev_per_s.is_some() {
-        return Err(ctx.err(&format!("{f}.spin_rev_per_s"), "only LIDARs spin"));
-    }
-    Ok(())
-}
-
 /// A LIDAR at `f`: its preset with the constants table's values, its footprint's sub-rays and
 /// its spin.
 fn lidar(
-    r: &RangefinderFile,
+    r: &LidarFile,
     f: &str,
     pose: RigidTransform,
     ctx: &Ctx,
@@ -2055,6 +2043,12 @@ look_at_m = [1.0, 0.0, 0.0]
                 "t.toml:24: field smoke.interface_height_m: unknown field `interface_height_m`",
             ),
             ("name = \"t\"", "name = \"t", "t.toml:1:"),
+            (
+                "look_at_m = [1.0, 0.0, 0.0]\n",
+                "look_at_m = [1.0, 0.0, 0.0]\n[[radars]]\nname = \"r\"\nmodel = \"micropilot_m\"\n\
+                 position_m = [0.0, 1.0, 1.0]\nyaw_pitch_roll_deg = [0.0, 0.0, 0.0]\nspin_rev_per_s = 0.5\n",
+                "t.toml:38: field radars[0].spin_rev_per_s: unknown field `spin_rev_per_s`",
+            ),
             (
                 "albedo = 0.5\n",
                 "albedo = 0.5\nthermal = { preset = \"cardboard\" }\n",

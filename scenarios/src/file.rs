@@ -36,7 +36,7 @@ pub struct ScenarioFile {
     pub laser_extinction: Vec<LaserFile>,
     /// LIDARs.
     #[serde(default)]
-    pub lidars: Vec<RangefinderFile>,
+    pub lidars: Vec<LidarFile>,
     /// Radars.
     #[serde(default)]
     pub radars: Vec<RangefinderFile>,
@@ -197,15 +197,13 @@ pub enum BackFaceFile {
     Ambient,
 }
 
-/// A LIDAR, radar or sonar. Its frame has x forward (the beam axis, or the centre of a LIDAR's
-/// scan), y left, z up.
+/// A radar or sonar. Its frame has x forward (the beam axis), y left, z up.
 #[derive(Clone, Debug, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct RangefinderFile {
     /// Unique name.
     pub name: String,
-    /// Device: `utm30lx`, `utm30lx_ew`, `ibeo_lux`; `micropilot_m`, `fmcw_24ghz`;
-    /// `maxbotix_7092`, `senscomp_6500`.
+    /// Device: `micropilot_m`, `fmcw_24ghz`; `maxbotix_7092`, `senscomp_6500`.
     pub model: String,
     /// Emitter position, m.
     pub position_m: [f64; 3],
@@ -213,11 +211,40 @@ pub struct RangefinderFile {
     pub look_at_m: Option<[f64; 3]>,
     /// Yaw (from +x toward +y), pitch (up positive), roll about the forward axis, degrees.
     pub yaw_pitch_roll_deg: Option<[f64; 3]>,
-    /// LIDAR only: spin about the forward axis, revolutions per second (chapter 4: 0.5).
+}
+
+/// A LIDAR. Its frame has x forward (the centre of its scan), y left, z up.
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct LidarFile {
+    /// Unique name (among all rangefinders).
+    pub name: String,
+    /// Device: `utm30lx`, `utm30lx_ew`, `ibeo_lux`.
+    pub model: String,
+    /// Emitter position, m.
+    pub position_m: [f64; 3],
+    /// A point on the forward axis, m.
+    pub look_at_m: Option<[f64; 3]>,
+    /// Yaw (from +x toward +y), pitch (up positive), roll about the forward axis, degrees.
+    pub yaw_pitch_roll_deg: Option<[f64; 3]>,
+    /// Spin about the forward axis, revolutions per second (chapter 4: 0.5).
     pub spin_rev_per_s: Option<f64>,
-    /// LIDAR only: sub-rays sampling each beam's footprint (a centred hexagonal number; the
-    /// preset's by default, 1 for the axis alone).
+    /// Sub-rays sampling each beam's footprint (a centred hexagonal number; the preset's by
+    /// default, 1 for the axis alone).
     pub sub_rays: Option<usize>,
+}
+
+impl LidarFile {
+    /// The placement fields it shares with the other rangefinders.
+    pub fn mount(&self) -> RangefinderFile {
+        RangefinderFile {
+            name: self.name.clone(),
+            model: self.model.clone(),
+            position_m: self.position_m,
+            look_at_m: self.look_at_m,
+            yaw_pitch_roll_deg: self.yaw_pitch_roll_deg,
+        }
+    }
 }
 
 /// A material.

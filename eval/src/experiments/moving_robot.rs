@@ -293,40 +293,16 @@ pub fn run_moving(
         let fixed_lwir = stages.time("lwir simulation + preprocessing", || {
             stationary_head.frame(world, t_mid, number)
         })?;
-        let (deskewed, believed_cloud, skewed) = stages.time("deskew", || {
-            (
-                deskew(&cloud_in_base, &true_poses, Deskew::PerBeam),
-                deskew(&cloud_in_base, &believed_poses, Deskew::PerBeam),
-                deskew(&cloud_in_base, &true_poses, Deskew::Single(t_mid)),
-            )
-        });
-        skew_m.push(mean_distance(&deskewed.cloud, &skewed.cloud));
-        // The odometry view sees its LWIR cloud where the believed pose puts the camera.
-        let believed_from_true =
-            believed.world_from_base(t_mid) * truth_path.world_from_base(t_mid).inverse();
-        let lwir_believed = transform_stereo(&moving_lwir.cloud, &believed_from_true.to_isometry());
-        let inputs = [
-            ViewFrame {
-                cloud: stationary_cloud,
-                origins: None,
-                lwir: Some(fixed_lwir.cloud),
-            },
-            ViewFrame {
-                cloud: deskewed.cloud,
-                origins: Some(deskewed.origins),
-                lwir: Some(moving_lwir.cloud.clone()),
-            },
-            ViewFrame {
-                cloud: believed_cloud.cloud,
-                origins: Some(believed_cloud.origins),
-                lwir: Some(lwir_believed),
-            },
-            ViewFrame {
-                cloud: skewed.cloud,
-                origins: Some(skewed.origins),
-                lwir: Some(moving_lwir.cloud),
-            },
-        ];
+        let (inputs, skew) = view_frames(
+            (stationary_cloud, fixed_lwir.cloud),
+            &cloud_in_base,
+            moving_lwir.cloud,
+            [&true_poses, &believed_poses],
+            [truth_path, &believed],
+            t_mid,
+            &mut stages,
+        );
+        skew_m.push(skew);
         stages.time("fusion", || -> Result<(), EvalError> {
             for (view, a) in inputs.into_iter().zip(acc.iter_mut()) {
                 accumulate(&fusion, &filter, &curve, view, a)?;
@@ -368,6 +344,56 @@ pub fn run_moving(
         points,
         timings: stages,
     })
+}
+
+/// A frame's input to each view (`VIEWS`): the stationary head's cloud and LWIR cloud; the
+/// moving head's cloud deskewed beam by beam by the true poses (`poses[0]`), by the
+/// odometry's (`poses[1]`, with the LWIR cloud moved to where the believed pose puts the
+/// camera), and placed at the frame's middle only; with the mean distance between the true
+/// deskew and the mid-frame placement, m.
+fn view_frames(
+    stationary: (PointCloud, pipeline::stereo::StereoCloud),
+    cloud_in_base: &PointCloud,
+    moving_lwir: pipeline::stereo::StereoCloud,
+    poses: [&PoseStream; 2],
+    paths: [&Trajectory; 2],
+    t_mid: f64,
+    stages: &mut Stages,
+) -> ([ViewFrame; 4], f64) {
+    let (deskewed, believed_cloud, skewed) = stages.time("deskew", || {
+        (
+            deskew(cloud_in_base, poses[0], Deskew::PerBeam),
+            deskew(cloud_in_base, poses[1], Deskew::PerBeam),
+            deskew(cloud_in_base, poses[0], Deskew::Single(t_mid)),
+        )
+    });
+    let skew = mean_distance(&deskewed.cloud, &skewed.cloud);
+    // The odometry view sees its LWIR cloud where the believed pose puts the camera.
+    let believed_from_true = paths[1].world_from_base(t_mid) * paths[0].world_from_base(t_mid).inverse();
+    let lwir_believed = transform_stereo(&moving_lwir, &believed_from_true.to_isometry());
+    let inputs = [
+        ViewFrame {
+            cloud: stationary.0,
+            origins: None,
+            lwir: Some(stationary.1),
+        },
+        ViewFrame {
+            cloud: deskewed.cloud,
+            origins: Some(deskewed.origins),
+            lwir: Some(moving_lwir.clone()),
+        },
+        ViewFrame {
+            cloud: believed_cloud.cloud,
+            origins: Some(believed_cloud.origins),
+            lwir: Some(lwir_believed),
+        },
+        ViewFrame {
+            cloud: skewed.cloud,
+            origins: Some(skewed.origins),
+            lwir: Some(moving_lwir),
+        },
+    ];
+    (inputs, skew)
 }
 
 /// The recording of the moving head: its two sensors, in the base's frame at the start.

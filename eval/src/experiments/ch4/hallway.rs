@@ -173,7 +173,6 @@ pub const PHASES: [&str; 4] = ["clear", "dense", "thinning", "all"];
 pub fn run_hallway(ch4: &Ch4, options: &HallwayOptions) -> Result<HallwayRun, EvalError> {
     let h = &ch4.config.hallway;
     let scenario = &ch4.hallway;
-    let world = &scenario.world;
     let mut stages = Stages::new();
     let lidar_device = find_lidar(scenario, &h.lidar, "hallway.lidar")?;
     let pair = find_pair(scenario, &h.stereo, "hallway.stereo")?;
@@ -186,28 +185,7 @@ pub fn run_hallway(ch4: &Ch4, options: &HallwayOptions) -> Result<HallwayRun, Ev
         clear_curve_of(&clear_clouds, &ch4.config.fusion.separation.curve_fit())
     })?;
     let origin = union.origin;
-    let head = LwirHead::new(
-        world,
-        pair,
-        &ch4.config.lwir,
-        ch4.config.lwir.match_quality_cutoff,
-        options.seed,
-    )?;
-    let frame_pipeline = FramePipeline::new(
-        PipelineSpec {
-            world,
-            lidar: lidar_device,
-            head: Some(head),
-            curve,
-            fusion: &ch4.config.fusion,
-            vertical_m: Some(h.vertical_m),
-            truth_max_range_m: h.truth_max_range_m,
-            regions: regions(h.upper_slice_z_m, h.lower_slice_z_m),
-            seed: options.seed,
-        },
-        origin,
-        &mut stages,
-    )?;
+    let frame_pipeline = hallway_pipeline(ch4, curve, origin, options.seed, &mut stages)?;
     let union_sep = frame_pipeline.separate(union, &mut stages);
     let frame_pipeline = frame_pipeline
         .with_baseline(&union_sep, &mut stages)?
@@ -310,6 +288,43 @@ pub fn run_hallway(ch4: &Ch4, options: &HallwayOptions) -> Result<HallwayRun, Ev
         removal_baseline,
         timings: stages,
     })
+}
+
+/// The hallway test's frame pipeline: the chapter 4 head (spinning LIDAR, LWIR pair) with the
+/// separation curve of the clear frames, over the fusion space about the LIDAR's origin.
+fn hallway_pipeline<'a>(
+    ch4: &'a Ch4,
+    curve: ThresholdCurve,
+    lidar_origin: [f64; 3],
+    seed: u64,
+    stages: &mut Stages,
+) -> Result<FramePipeline<'a>, EvalError> {
+    let h = &ch4.config.hallway;
+    let world = &ch4.hallway.world;
+    let lidar_device = find_lidar(&ch4.hallway, &h.lidar, "hallway.lidar")?;
+    let pair = find_pair(&ch4.hallway, &h.stereo, "hallway.stereo")?;
+    let head = LwirHead::new(
+        world,
+        pair,
+        &ch4.config.lwir,
+        ch4.config.lwir.match_quality_cutoff,
+        seed,
+    )?;
+    FramePipeline::new(
+        PipelineSpec {
+            world,
+            lidar: lidar_device,
+            head: Some(head),
+            curve,
+            fusion: &ch4.config.fusion,
+            vertical_m: Some(h.vertical_m),
+            truth_max_range_m: h.truth_max_range_m,
+            regions: regions(h.upper_slice_z_m, h.lower_slice_z_m),
+            seed,
+        },
+        lidar_origin,
+        stages,
+    )
 }
 
 /// About 4000 evenly strided low-attenuation returns within the removal band of height `z`.
