@@ -1322,7 +1322,13 @@ pub fn build_smoke(
     build_smoke_ctx(smoke, field, ambient_k, &Ctx { file, text, source })
 }
 
-fn build_smoke_ctx(s: &SmokeFile, field: &str, ambient_k: f64, ctx: &Ctx) -> Result<Smoke, ScenarioError> {
+/// [`build_smoke`] in a loader's context.
+pub(crate) fn build_smoke_ctx(
+    s: &SmokeFile,
+    field: &str,
+    ambient_k: f64,
+    ctx: &Ctx,
+) -> Result<Smoke, ScenarioError> {
     let optics = smoke_optics(s, s.kind.to_sim(), field, ctx)?;
     let sigma = optics.sigma_s_m2_per_g;
     let field_box: Box<dyn sim::SmokeField> = match &s.field {

@@ -1,7 +1,7 @@
 //! Configuration of experiments that are data rather than code: which scenario, which
 //! instruments, which smokes.
 
-use crate::build::Ctx;
+use crate::build::{Ctx, build_smoke_ctx};
 use crate::{EmbeddedSource, Scenario, ScenarioError, SmokeFile, build_smoke, builtin_data};
 use glam::DVec3;
 use serde::Deserialize;
@@ -686,7 +686,7 @@ impl Ch4 {
         if let Some(r) = &config.robot {
             r.check(&ctx)?;
         }
-        let (hallway, saffir) = config.scenes(&ctx, file, text)?;
+        let (hallway, saffir) = config.scenes(&ctx)?;
         Ok(Self {
             config,
             hallway,
@@ -896,21 +896,14 @@ impl Ch4RobotFile {
 impl Ch4File {
     /// The hallway scene with the configuration's smoke merged into it, and the SAFFiR scene:
     /// each simulable over the times the experiments use and carrying the sensors they name.
-    fn scenes(&self, ctx: &Ctx, file: &str, text: &str) -> Result<(Scenario, Scenario), ScenarioError> {
+    fn scenes(&self, ctx: &Ctx) -> Result<(Scenario, Scenario), ScenarioError> {
         let config = self;
         let h = &config.hallway;
         let mut hallway = load_builtin(ctx, &h.scenario, "hallway.scenario")?;
         if !h.smoke.is_empty() {
             let base = single_smoke(ctx, "hallway.smoke", &hallway)?;
             let merged = merge_smoke(&base, &h.smoke).map_err(|m| ctx.err("hallway.smoke", m))?;
-            let smoke = build_smoke(
-                &merged,
-                "hallway.smoke",
-                hallway.world.ambient_k,
-                file,
-                text,
-                &EmbeddedSource,
-            )?;
+            let smoke = build_smoke_ctx(&merged, "hallway.smoke", hallway.world.ambient_k, ctx)?;
             hallway.set_smoke(smoke);
             hallway.raw.smoke = vec![merged];
         }
@@ -1276,14 +1269,7 @@ fn small_scale_test(
         overrides.remove("temperature_timeline");
     }
     let merged = merge_smoke(&base, &overrides).map_err(|m| ctx.err(&format!("{field}.smoke"), m))?;
-    let smoke = build_smoke(
-        &merged,
-        &format!("{field}.smoke"),
-        scenario.world.ambient_k,
-        ctx.file,
-        ctx.text,
-        &EmbeddedSource,
-    )?;
+    let smoke = build_smoke_ctx(&merged, &format!("{field}.smoke"), scenario.world.ambient_k, ctx)?;
     scenario.set_smoke(smoke);
     scenario.raw.smoke = vec![merged];
     for (name, value) in &t.fire_temperatures {

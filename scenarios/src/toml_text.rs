@@ -97,16 +97,17 @@ pub fn syntax_error(file: &str, text: &str, e: &toml::de::Error) -> ScenarioErro
         );
         offset = Some(open);
     }
-    if let Some(span) = e.span()
+    let doc = DeTable::parse(text).ok();
+    if let (Some(doc), Some(span)) = (&doc, e.span())
         && offset == Some(span.start)
-        && let Some((at, path)) = place_in_table(text, span, &message)
+        && let Some((at, path)) = place_in_table(doc.get_ref(), span, &message)
     {
         return ScenarioError::new(file, Some(line_at(text, at)), Some(&path), message);
     }
     let line = offset.map(|o| line_at(text, o));
-    if let Some(at) = offset
+    if let (Some(doc), Some(at)) = (&doc, offset)
         && e.span().is_some_and(|s| !s.is_empty())
-        && let Some(path) = path_of_value_at(text, at)
+        && let Some(path) = path_of_value_at(doc.get_ref(), at)
     {
         return ScenarioError::new(file, line, Some(&path), message);
     }
@@ -120,16 +121,16 @@ pub fn syntax_error(file: &str, text: &str, e: &toml::de::Error) -> ScenarioErro
 
 /// Where in the table spanning bytes `span` an error the parser could place only on that
 /// whole table belongs: the byte offset and dotted path of the key or value the `message`
-/// names, else of the table itself. None when no table spans exactly `span`.
+/// names, else of the table itself. None when no table of the document `doc` spans exactly
+/// `span`.
 ///
 /// The fields of a tagged kind (an object's `shape`, a smoke's `field`, a camera's `model`)
 /// reach serde as one buffered table, so the parser's span for an error among them is the
 /// table's; serde's message names the key (`unknown field`), the tag's value (`unknown
 /// variant`) or the value (`invalid type: string "x"`), which is found here.
-fn place_in_table(text: &str, span: std::ops::Range<usize>, message: &str) -> Option<(usize, String)> {
-    let doc = DeTable::parse(text).ok()?;
+fn place_in_table(doc: &DeTable, span: std::ops::Range<usize>, message: &str) -> Option<(usize, String)> {
     let mut tables = Vec::new();
-    tables_of(doc.get_ref(), "", &mut tables);
+    tables_of(doc, "", &mut tables);
     let (path, table, table_span) = tables.into_iter().find(|(_, _, s)| *s == span)?;
     let table_at = table_span.start;
     let mut leaves = Vec::new();
@@ -169,12 +170,11 @@ fn place_in_table(text: &str, span: std::ops::Range<usize>, message: &str) -> Op
     Some(found.unwrap_or((table_at, path)))
 }
 
-/// The dotted path of the innermost value whose text holds byte `at` (a key's value or an
-/// array element), when the text parses.
-fn path_of_value_at(text: &str, at: usize) -> Option<String> {
-    let doc = DeTable::parse(text).ok()?;
+/// The dotted path of the innermost value or key of the document whose text holds byte `at`
+/// (a key's value or an array element).
+fn path_of_value_at(doc: &DeTable, at: usize) -> Option<String> {
     let mut leaves = Vec::new();
-    leaves_of(doc.get_ref(), "", &mut leaves);
+    leaves_of(doc, "", &mut leaves);
     leaves
         .into_iter()
         .filter_map(|l| {

@@ -185,7 +185,14 @@ pub fn run_hallway(ch4: &Ch4, options: &HallwayOptions) -> Result<HallwayRun, Ev
         clear_curve_of(&clear_clouds, &ch4.config.fusion.separation.curve_fit())
     })?;
     let origin = union.origin;
-    let frame_pipeline = hallway_pipeline(ch4, curve, origin, options.seed, &mut stages)?;
+    let frame_pipeline = hallway_pipeline(
+        ch4,
+        (lidar_device, pair),
+        curve,
+        origin,
+        options.seed,
+        &mut stages,
+    )?;
     let union_sep = frame_pipeline.separate(union, &mut stages);
     let frame_pipeline = frame_pipeline
         .with_baseline(&union_sep, &mut stages)?
@@ -294,6 +301,7 @@ pub fn run_hallway(ch4: &Ch4, options: &HallwayOptions) -> Result<HallwayRun, Ev
 /// separation curve of the clear frames, over the fusion space about the LIDAR's origin.
 fn hallway_pipeline<'a>(
     ch4: &'a Ch4,
+    (lidar_device, pair): (&'a sim::lidar::Lidar, &'a sim::StereoRig),
     curve: ThresholdCurve,
     lidar_origin: [f64; 3],
     seed: u64,
@@ -301,8 +309,6 @@ fn hallway_pipeline<'a>(
 ) -> Result<FramePipeline<'a>, EvalError> {
     let h = &ch4.config.hallway;
     let world = &ch4.hallway.world;
-    let lidar_device = find_lidar(&ch4.hallway, &h.lidar, "hallway.lidar")?;
-    let pair = find_pair(&ch4.hallway, &h.stereo, "hallway.stereo")?;
     let head = LwirHead::new(
         world,
         pair,
