@@ -290,6 +290,39 @@ fn draw_grid<P>(
     Ok(())
 }
 
+/// A tick's label: the value itself, or on a log axis (drawn in decades) the number it stands for.
+fn tick_label(v: f64, log: bool) -> String {
+    if log {
+        let x = 10f64.powf(v);
+        if x >= 100.0 {
+            format!("{x:.0}")
+        } else if x >= 1.0 {
+            format!("{x:.1}")
+        } else {
+            format!("{x:.2}")
+        }
+    } else {
+        format!("{v}")
+    }
+}
+
+/// A series' points split at its non-finite points, so that gaps are drawn as gaps; no empty run.
+fn finite_runs(points: &[(f64, f64)]) -> Vec<Vec<(f64, f64)>> {
+    let mut runs: Vec<Vec<(f64, f64)>> = vec![Vec::new()];
+    for &(x, y) in points {
+        if x.is_finite() && y.is_finite() {
+            if let Some(r) = runs.last_mut() {
+                r.push((x, y));
+            }
+        } else if runs.last().is_some_and(|r| !r.is_empty()) {
+            runs.push(Vec::new());
+        }
+    }
+    runs.retain(|r| !r.is_empty());
+    runs
+}
+
+/// One line or scatter panel, drawn on `area`.
 fn draw_panel(
     panel: &Panel,
     area: &DrawingArea<BitMapBackend, plotters::coord::Shift>,
@@ -298,22 +331,8 @@ fn draw_panel(
     let drawn = in_drawing_units(panel);
     let panel: &Panel = &drawn;
     let ((x0, x1), (y0, y1)) = axes_of(panel);
-    let tick = |v: f64, log: bool| {
-        if log {
-            let x = 10f64.powf(v);
-            if x >= 100.0 {
-                format!("{x:.0}")
-            } else if x >= 1.0 {
-                format!("{x:.1}")
-            } else {
-                format!("{x:.2}")
-            }
-        } else {
-            format!("{v}")
-        }
-    };
-    let x_fmt = |v: &f64| tick(*v, x_log);
-    let y_fmt = |v: &f64| tick(*v, y_log);
+    let x_fmt = |v: &f64| tick_label(*v, x_log);
+    let y_fmt = |v: &f64| tick_label(*v, y_log);
     let mut chart = ChartBuilder::on(area)
         .caption(&panel.title, ("sans-serif", 18))
         .margin(12)
@@ -345,19 +364,8 @@ fn draw_panel(
         } else {
             line_index += 1;
         }
-        // Split at non-finite points so gaps are gaps.
-        let mut runs: Vec<Vec<(f64, f64)>> = vec![Vec::new()];
-        for &(x, y) in &s.points {
-            if x.is_finite() && y.is_finite() {
-                if let Some(r) = runs.last_mut() {
-                    r.push((x, y));
-                }
-            } else if runs.last().is_some_and(|r| !r.is_empty()) {
-                runs.push(Vec::new());
-            }
-        }
         let mut first = true;
-        for run in runs.into_iter().filter(|r| !r.is_empty()) {
+        for run in finite_runs(&s.points) {
             let style = color.stroke_width(width);
             let drawn = match (s.markers, dash, shape) {
                 (true, _, 0) => chart

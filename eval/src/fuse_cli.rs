@@ -3,6 +3,7 @@
 use crate::EvalError;
 use crate::fusion_view::{slice_image, slice_origin, with_metre_axes, write_rgb};
 use crate::output::atomic_write;
+use pipeline::Point3;
 use pipeline::fusion::{
     CurveFit, Frame, FrameFusion, Fusion, FusionSpace, OutlierFilter, ThresholdCurve, Variant, VoxelState,
     isometry_from_matrix, separate, transform_lidar, transform_stereo,
@@ -75,7 +76,7 @@ pub struct RecordingInput {
 struct FrameInput {
     cloud: pipeline::PointCloud,
     /// Each return's emitter (a moving platform's deskewed cloud).
-    origins: Option<Vec<[f64; 3]>>,
+    origins: Option<Vec<Point3<f64>>>,
     lwir: Option<pipeline::stereo::StereoCloud>,
     lidar_name: String,
     lwir_name: String,
@@ -85,7 +86,7 @@ struct FrameInput {
 struct FusedFrame {
     fusion: Fusion,
     fused: pipeline::fusion::Fused,
-    origin: [f64; 3],
+    origin: Point3<f64>,
 }
 
 /// Runs the fusion process of figure 49 on recorded clouds; writes `voxels.csv`, one PNG per
@@ -444,7 +445,7 @@ pub fn run_fuse_recording(args: &FuseArgs, input: &RecordingInput) -> Result<Vec
 
 /// A frame's LIDAR cloud placed in the world: (stamp, cloud, each return's emitter when the
 /// sensor moved).
-type Placed = (f64, pipeline::PointCloud, Option<Vec<[f64; 3]>>);
+type Placed = (f64, pipeline::PointCloud, Option<Vec<Point3<f64>>>);
 
 /// A recording's LIDAR frames and LWIR clouds with the transforms and poses that place them
 /// in the world.
@@ -556,7 +557,7 @@ impl<'a> RecordedClouds<'a> {
 }
 
 /// Of the finite `points`, how many lie outside every level of `space`, and how many there are.
-fn outside_of(space: &FusionSpace, points: impl Iterator<Item = [f64; 3]>) -> (usize, usize) {
+fn outside_of(space: &FusionSpace, points: impl Iterator<Item = Point3<f64>>) -> (usize, usize) {
     let (mut outside, mut finite) = (0, 0);
     for p in points.filter(|p| p.iter().all(|x| x.is_finite())) {
         finite += 1;

@@ -2,7 +2,7 @@
 //! low-attenuation cloud (figure 60).
 
 use pipeline::fusion::{FusionSpace, Separation, StateMap, VoxelState};
-use pipeline::{PointCloud, ReturnLabel};
+use pipeline::{Point3, PointCloud, ReturnLabel};
 
 /// Which voxels a score counts.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -133,7 +133,7 @@ pub fn score(
 pub fn truth_states(
     geometry: &sim::Geometry,
     space: &FusionSpace,
-    sensor: [f64; 3],
+    sensor: Point3<f64>,
     max_range_m: f64,
     requires_view: bool,
 ) -> StateMap {
@@ -185,13 +185,13 @@ mod tests {
         let space = FusionSpace::new(&[
             LevelSpec {
                 voxel_size: 0.5,
-                lo: [0.0; 3],
-                hi: [1.0; 3],
+                lo: Point3::origin(),
+                hi: Point3::from([1.0; 3]),
             },
             LevelSpec {
                 voxel_size: 1.0,
-                lo: [0.0; 3],
-                hi: [2.0, 1.0, 1.0],
+                lo: Point3::origin(),
+                hi: Point3::new(2.0, 1.0, 1.0),
             },
         ])
         .unwrap();

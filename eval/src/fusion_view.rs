@@ -3,6 +3,7 @@
 
 use crate::EvalError;
 use crate::output::atomic_write;
+use pipeline::Point3;
 use pipeline::fusion::{FusionSpace, StateMap, VoxelState};
 use std::path::Path;
 
@@ -253,7 +254,7 @@ pub fn slice_compare(
 pub fn occupied_view(
     space: &FusionSpace,
     states: &StateMap,
-    eye: [f64; 3],
+    eye: Point3<f64>,
     width: u32,
     height: u32,
     hfov_deg: f64,
@@ -279,11 +280,11 @@ pub fn occupied_view(
                 let dy = -((px as f64 + 0.5) - width as f64 / 2.0) / f;
                 let dz = -((py as f64 + 0.5) - height as f64 / 2.0) / f;
                 let n = (dx * dx + dy * dy + dz * dz).sqrt();
-                let to = [
+                let to = Point3::new(
                     eye[0] + dx / n * reach,
                     eye[1] + dy / n * reach,
                     eye[2] + dz / n * reach,
-                ];
+                );
                 let mut nearest = f64::INFINITY;
                 for (k, grid) in space.levels().iter().enumerate() {
                     pipeline::traverse_segment(grid, eye, to, |index, s0, _| {

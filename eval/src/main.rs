@@ -480,7 +480,7 @@ struct ScoreArgs {
     voxels: PathBuf,
     /// The fusion space's sensor origin X,Y,Z in m (default: the scenario's LIDAR).
     #[arg(long, value_parser = parse_point, allow_hyphen_values = true)]
-    origin: Option<[f64; 3]>,
+    origin: Option<pipeline::Point3<f64>>,
     /// The LIDAR whose position is the origin (default: the first spinning one).
     #[arg(long)]
     lidar: Option<String>,
@@ -525,16 +525,16 @@ fn parse_set(s: &str) -> Result<(String, String), String> {
     Ok((k.trim().to_string(), v.trim().to_string()))
 }
 
-fn parse_point(s: &str) -> Result<[f64; 3], String> {
+fn parse_point(s: &str) -> Result<pipeline::Point3<f64>, String> {
     let v: Vec<&str> = s.split(',').collect();
     if v.len() != 3 {
         return Err(format!("'{s}' is not X,Y,Z"));
     }
-    let mut p = [0.0; 3];
-    for (a, x) in v.iter().enumerate() {
-        p[a] = parse_finite(x)?;
-    }
-    Ok(p)
+    Ok(pipeline::Point3::new(
+        parse_finite(v[0])?,
+        parse_finite(v[1])?,
+        parse_finite(v[2])?,
+    ))
 }
 
 fn parse_tolerance(s: &str) -> Result<f64, String> {

@@ -422,7 +422,7 @@ fn rectified_baseline(
             format!(
                 "{right_frame} sits at {:?} m and {:.4} rad from {left_frame}: not a rectified pair (the right camera \
                  along the left one's +x axis)",
-                [offset.x, offset.y, offset.z],
+                offset.as_slice(),
                 left_from_right.rotation.angle()
             ),
         ));

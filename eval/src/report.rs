@@ -62,6 +62,39 @@ pub fn agreement_counts<'a>(rows: impl IntoIterator<Item = &'a SummaryRow>) -> (
 /// `out_dir` (registry order first, then any others alphabetically): the scorecard first, then
 /// each experiment's metrics, notes and figures, the scorecard's rules, and the wall-clock timings.
 pub fn write_report(out_dir: &Path, header_note: &str) -> Result<(), EvalError> {
+    let ids = experiment_ids(out_dir)?;
+    let card = scorecard_of(out_dir)?;
+    card.write_csv(&out_dir.join("scorecard.csv"))?;
+    let replicated: Vec<String> = replicates_in(out_dir)?;
+    let summaries: Vec<(String, Summary)> = ids
+        .iter()
+        .map(|id| Summary::read(&out_dir.join(id).join("summary.csv")).map(|s| (id.clone(), s)))
+        .collect::<Result<_, _>>()?;
+
+    let mut md = String::new();
+    md.push_str("# smokebench results\n\n");
+    md.push_str(header_note);
+    md.push_str("\n\n## What this reproduction shows\n\n");
+    md.push_str(&card.findings());
+    md.push_str(&scorecard_section(&card, &replicated));
+    md.push_str(&metrics_intro(&summaries));
+    for (id, summary) in &summaries {
+        md.push_str(&experiment_section(out_dir, id, summary)?);
+    }
+    md.push_str(&replicates_section(out_dir, &replicated)?);
+    md.push_str(&suites_section(out_dir)?);
+    md.push_str("## Scorecard rules\n\n");
+    md.push_str(&card.markdown_details());
+    md.push_str(&timings_section(&summaries));
+    let path = out_dir.join("REPORT.md");
+    atomic_write(&path, |tmp| {
+        std::fs::write(tmp, &md).map_err(|e| EvalError::io(&path, e))
+    })
+}
+
+/// The experiment folders of `out_dir` (those with a summary.csv): the registry's in its order,
+/// then any others alphabetically (suites and replicates have sections of their own).
+fn experiment_ids(out_dir: &Path) -> Result<Vec<String>, EvalError> {
     let mut ids: Vec<String> = crate::experiments::all()
         .iter()
         .map(|e| e.id().to_string())
@@ -78,7 +111,12 @@ pub fn write_report(out_dir: &Path, header_note: &str) -> Result<(), EvalError> 
         .collect();
     others.sort();
     ids.extend(others);
+    Ok(ids)
+}
 
+/// The scorecard of the results in `out_dir`, with each claim's robustness when a
+/// `sensitivity` run is there.
+fn scorecard_of(out_dir: &Path) -> Result<Scorecard, EvalError> {
     let evidence = Evidence::load(out_dir)?;
     let mut card = Scorecard::score(&evidence);
     let sensitivity = out_dir.join("sensitivity");
@@ -86,14 +124,12 @@ pub fn write_report(out_dir: &Path, header_note: &str) -> Result<(), EvalError> 
         let (jobs, rows) = crate::experiments::sensitivity::read_runs(&sensitivity)?;
         card.attach_robustness(&crate::experiments::sensitivity::robust_fractions(&jobs, &rows));
     }
-    card.write_csv(&out_dir.join("scorecard.csv"))?;
+    Ok(card)
+}
 
-    let mut md = String::new();
-    md.push_str("# smokebench results\n\n");
-    md.push_str(header_note);
-    md.push_str("\n\n## What this reproduction shows\n\n");
-    md.push_str(&card.findings());
-    md.push_str("\n\n## Scorecard\n\n");
+/// The scorecard's section: how verdicts are reached, how replicated claims are read, the table.
+fn scorecard_section(card: &Scorecard, replicated: &[String]) -> String {
+    let mut md = String::from("\n\n## Scorecard\n\n");
     let _ = writeln!(
         md,
         "Each claim of the seed is tested by checks on our metrics; the verdict is computed from them ({}). \
@@ -109,7 +145,6 @@ pub fn write_report(out_dir: &Path, header_note: &str) -> Result<(), EvalError> 
         SIMILAR,
         VISIBILITY_FACTOR
     );
-    let replicated: Vec<String> = replicates_in(out_dir)?;
     if !replicated.is_empty() {
         let _ = writeln!(
             md,
@@ -125,11 +160,12 @@ pub fn write_report(out_dir: &Path, header_note: &str) -> Result<(), EvalError> 
         );
     }
     md.push_str(&card.markdown_table());
+    md
+}
 
-    let summaries: Vec<(String, Summary)> = ids
-        .iter()
-        .map(|id| Summary::read(&out_dir.join(id).join("summary.csv")).map(|s| (id.clone(), s)))
-        .collect::<Result<_, _>>()?;
+/// The heading of the experiments' sections: how many metrics with a seed value agree.
+fn metrics_intro(summaries: &[(String, Summary)]) -> String {
+    let mut md = String::new();
     let (agree, differ, built) = agreement_counts(summaries.iter().flat_map(|(_, s)| s.rows.iter()));
     let _ = writeln!(
         md,
@@ -145,13 +181,12 @@ pub fn write_report(out_dir: &Path, header_note: &str) -> Result<(), EvalError> 
          and its figures. Every number and figure here is computed by the run; wall-clock timings are in \
          their own table at the end.\n\n",
     );
-    for (id, summary) in &summaries {
-        md.push_str(&experiment_section(out_dir, id, summary)?);
-    }
-    md.push_str(&replicates_section(out_dir, &replicated)?);
-    md.push_str(&suites_section(out_dir)?);
-    md.push_str("## Scorecard rules\n\n");
-    md.push_str(&card.markdown_details());
+    md
+}
+
+/// The wall-clock timings of every experiment, in a table of their own (empty when none).
+fn timings_section(summaries: &[(String, Summary)]) -> String {
+    let mut md = String::new();
     let timings: Vec<(&str, &SummaryRow)> = summaries
         .iter()
         .flat_map(|(id, s)| {
@@ -176,10 +211,7 @@ pub fn write_report(out_dir: &Path, header_note: &str) -> Result<(), EvalError> 
             );
         }
     }
-    let path = out_dir.join("REPORT.md");
-    atomic_write(&path, |tmp| {
-        std::fs::write(tmp, &md).map_err(|e| EvalError::io(&path, e))
-    })
+    md
 }
 
 /// The PNG figures of a result folder, by name.

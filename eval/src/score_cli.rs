@@ -6,6 +6,7 @@
 use crate::EvalError;
 use crate::fusion_metrics::{StateScore, truth_states};
 use crate::harness::{Regions, score_states};
+use pipeline::Point3;
 use pipeline::fusion::{FusionSpace, StateMap, VoxelState};
 use std::path::{Path, PathBuf};
 
@@ -26,7 +27,7 @@ pub struct ScoreArgs {
     /// The map.
     pub voxels: PathBuf,
     /// The fusion space's sensor origin (default: the scenario's LIDAR).
-    pub origin: Option<[f64; 3]>,
+    pub origin: Option<Point3<f64>>,
     /// The LIDAR whose position is the origin (default: the first spinning one).
     pub lidar: Option<String>,
     /// Height range of the fusion space, m.
@@ -187,7 +188,7 @@ pub fn run_score(args: &ScoreArgs) -> Result<Vec<MapScoreRow>, EvalError> {
                 .iter()
                 .find(|l| name.as_ref().map_or(l.spin.is_some(), |n| &l.name == n));
             match lidar {
-                Some(l) => l.origin_in_world().to_array(),
+                Some(l) => Point3::from(l.origin_in_world()),
                 None => {
                     let names: Vec<&str> = scenario.rig.lidars.iter().map(|l| l.name.as_str()).collect();
                     return Err(EvalError::Usage(format!(

@@ -917,7 +917,7 @@ fn fuse_deskews_with_poses() {
             -0.6 + 1.2 * ((k * 37) % 100) as f64 / 100.0,
             0.1 + 0.7 * ((k * 53) % 100) as f64 / 100.0,
         );
-        let position = [3.0 - t, y, z];
+        let position = pipeline::Point3::new(3.0 - t, y, z);
         let range_m = ((3.0 - t) * (3.0 - t) + y * y + (z - 0.48) * (z - 0.48)).sqrt();
         points.push(LidarPoint {
             position,
@@ -932,7 +932,7 @@ fn fuse_deskews_with_poses() {
     }
     let cloud = PointCloud {
         points,
-        origin: [0.0, 0.0, 0.48],
+        origin: pipeline::Point3::new(0.0, 0.0, 0.48),
     };
     let ply = dir.join("moving.ply");
     pipeline::io::write_lidar_ply(&ply, &cloud).unwrap();

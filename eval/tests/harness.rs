@@ -407,7 +407,7 @@ fn score_counts_known_errors_exactly() {
     let scene = dir.join("l-corridor.toml");
     std::fs::write(&scene, l_corridor(true)).unwrap();
     let scenario = scenarios::load(scene.to_str().unwrap()).unwrap();
-    let origin = [-0.3, 0.0, 0.48];
+    let origin = pipeline::Point3::new(-0.3, 0.0, 0.48);
     let space = FusionSpace::seed_levels(origin, Some((0.0, 2.4))).unwrap();
     let truth = eval::fusion_metrics::truth_states(&scenario.world.geometry, &space, origin, 12.0, true);
     let (n, m) = (7usize, 11usize);

@@ -9,7 +9,7 @@ use eval::sensors_file::SensorsFile;
 use nalgebra::{Isometry3, Translation3, UnitQuaternion};
 use pipeline::fusion::{EvidenceMap, FusionSpace, LevelSpec, StateMap, VoxelState};
 use pipeline::stereo::{StereoCloud, StereoPoint};
-use pipeline::{Image, LidarPoint, PointCloud, ReturnLabel};
+use pipeline::{Image, LidarPoint, Point3, PointCloud, ReturnLabel};
 
 fn dir(name: &str) -> std::path::PathBuf {
     temp_dir("recording", name)
@@ -46,11 +46,11 @@ fn a_rig_recording_reads_back_field_by_field() {
     // A cloud in the base frame with every field set.
     let points: Vec<LidarPoint> = (0..500)
         .map(|k| LidarPoint {
-            position: [
+            position: Point3::new(
                 1.0 + 0.01 * k as f64,
                 -0.5 + 0.002 * k as f64,
                 0.2 + 0.003 * k as f64,
-            ],
+            ),
             range_m: 0.0,
             intensity: 1000.0 + k as f32,
             echo: (k % 3) as u8,
@@ -62,26 +62,26 @@ fn a_rig_recording_reads_back_field_by_field() {
         .collect();
     let cloud = PointCloud {
         points,
-        origin: [0.0; 3],
+        origin: Point3::origin(),
     };
     rig.lidar("lidar_spin", &cloud, 10.0, None).expect("cloud");
     let counts = Image::from_vec(5, 4, (0..20).map(|v| (v * 800) as f32).collect()).expect("image");
     rig.camera_counts("a35_left", &counts, 10.5).expect("image");
     let stereo = StereoCloud {
         points: vec![StereoPoint {
-            position: [2.0, 0.1, 1.2],
+            position: Point3::new(2.0, 0.1, 1.2),
             disparity: 7.5,
             cost: 42.0,
             row: 3,
             col: 9,
         }],
-        origin: [0.0; 3],
+        origin: Point3::origin(),
     };
     rig.stereo("a35", &stereo, 10.5).expect("stereo");
     let space = FusionSpace::new(&[LevelSpec {
         voxel_size: 0.5,
-        lo: [0.0, 0.0, 0.0],
-        hi: [1.0, 1.0, 1.0],
+        lo: Point3::origin(),
+        hi: Point3::new(1.0, 1.0, 1.0),
     }])
     .expect("space");
     let mut states = StateMap::filled(&space, VoxelState::Unknown);
@@ -127,8 +127,8 @@ fn a_rig_recording_reads_back_field_by_field() {
     assert_eq!(back.points.len(), cloud.points.len());
     let lidar_from_base = base_from_lidar.inverse();
     for (a, b) in cloud.points.iter().zip(&back.points) {
-        let q = lidar_from_base * nalgebra::Point3::from(a.position);
-        for (x, y) in [q.x, q.y, q.z].iter().zip(&b.position) {
+        let q = lidar_from_base * a.position;
+        for (x, y) in q.iter().zip(b.position.iter()) {
             assert_eq!(*x as f32 as f64, *y);
         }
         assert_eq!(a.intensity, b.intensity);
@@ -173,7 +173,10 @@ fn a_rig_recording_reads_back_field_by_field() {
     };
     let grid = &space.levels()[0];
     let c1 = grid.center(grid.unlinear(1));
-    assert_eq!([f32_at(0, 0), f32_at(0, 4), f32_at(0, 8)], c1.map(|v| v as f32));
+    assert_eq!(
+        Point3::new(f32_at(0, 0), f32_at(0, 4), f32_at(0, 8)),
+        c1.map(|v| v as f32)
+    );
     assert_eq!(m[0].1.data.0[17], 1, "the first voxel is occupied");
     assert_eq!(f32_at(0, 18), 0.75);
     assert_eq!(f32_at(1, 22), 0.5);
@@ -347,17 +350,17 @@ fn recorded_runs_go_back_through_fuse_and_stereo() {
     // cloud of that frame lies (the same images, aligned after undistortion here).
     let recorded = reader.messages::<ros2::PointCloud2>("/a35/points").expect("lwir");
     let own = convert::stereo_cloud_of(&recorded[frames - 1].1, "lwir").expect("decode");
-    let centroid = |pts: &mut dyn Iterator<Item = [f64; 3]>| {
-        let (mut c, mut n) = ([0.0; 3], 0.0);
+    let centroid = |pts: &mut dyn Iterator<Item = Point3<f64>>| {
+        let (mut c, mut n) = (nalgebra::Vector3::zeros(), 0.0);
         for p in pts {
-            (0..3).for_each(|a| c[a] += p[a]);
+            c += p.coords;
             n += 1.0;
         }
-        c.map(|v| v / n)
+        Point3::from(c / n)
     };
     let a = centroid(&mut cloud.points.iter().map(|p| p.position));
     let b = centroid(&mut own.points.iter().map(|p| p.position));
-    let gap = ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2)).sqrt();
+    let gap = (a - b).norm();
     assert!(gap < 0.2, "centroids {a:?} and {b:?} are {gap} m apart");
 }
 

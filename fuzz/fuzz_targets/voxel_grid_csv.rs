@@ -6,7 +6,7 @@ fuzz_target!(|data: &[u8]| {
     let Ok(text) = std::str::from_utf8(data) else {
         return;
     };
-    let Ok(grid) = pipeline::GridSpec::new([0.0; 3], [0.1; 3], [8, 6, 4]) else {
+    let Ok(grid) = pipeline::GridSpec::new(pipeline::Point3::origin(), pipeline::Vector3::repeat(0.1), [8, 6, 4]) else {
         return;
     };
     let _ =

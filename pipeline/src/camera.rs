@@ -1,6 +1,7 @@
 //! Pinhole camera intrinsics in the optical frame of OpenCV/ROS (z forward, x right, y down).
 
 use crate::PipelineError;
+use nalgebra::{Point3, Vector3};
 
 /// Intrinsics of an ideal pinhole camera. Pixel (u, v) = (row, column) has its centre at
 /// column coordinate `v` and row coordinate `u`; the ray through it in the camera frame is
@@ -12,7 +13,7 @@ use crate::PipelineError;
 /// let camera = PinholeCamera::from_lens(320, 256, 9.0e-3, 25.0e-6).unwrap();
 /// assert!((camera.fx - 360.0).abs() < 1e-9);
 /// let ray = camera.ray_in_camera(127.5, 159.5);
-/// assert_eq!(ray, [0.0, 0.0, 1.0]);
+/// assert_eq!(ray, nalgebra::Vector3::new(0.0, 0.0, 1.0));
 /// ```
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct PinholeCamera {
@@ -84,14 +85,14 @@ impl PinholeCamera {
     /// The (unnormalised) direction through image point (row `u`, column `v`) in the camera
     /// frame, with unit z.
     #[inline]
-    pub fn ray_in_camera(&self, u: f64, v: f64) -> [f64; 3] {
-        [(v - self.cx) / self.fx, (u - self.cy) / self.fy, 1.0]
+    pub fn ray_in_camera(&self, u: f64, v: f64) -> Vector3<f64> {
+        Vector3::new((v - self.cx) / self.fx, (u - self.cy) / self.fy, 1.0)
     }
 
     /// Projects a point in the camera frame to (row, column); `None` behind the camera.
     #[inline]
-    pub fn project(&self, point_in_camera: [f64; 3]) -> Option<(f64, f64)> {
-        let [x, y, z] = point_in_camera;
+    pub fn project(&self, point_in_camera: Point3<f64>) -> Option<(f64, f64)> {
+        let (x, y, z) = (point_in_camera.x, point_in_camera.y, point_in_camera.z);
         if z <= 0.0 {
             return None;
         }

@@ -1,5 +1,7 @@
 //! LIDAR data: returns with range, intensity and echo index, and point clouds.
 
+use nalgebra::Point3;
+
 /// What a return hit, for evaluation only (the perception pipeline never reads it). Recorded
 /// data may carry hand labels; simulated data carries exact truth.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -36,7 +38,7 @@ impl ReturnLabel {
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct LidarPoint {
     /// Position in the cloud's frame, m.
-    pub position: [f64; 3],
+    pub position: Point3<f64>,
     /// Measured range from the emitter, m.
     pub range_m: f64,
     /// Return intensity in sensor units.
@@ -60,7 +62,7 @@ pub struct PointCloud {
     /// The returns.
     pub points: Vec<LidarPoint>,
     /// The emitter's origin in the cloud's frame (the rays start here), m.
-    pub origin: [f64; 3],
+    pub origin: Point3<f64>,
 }
 
 impl PointCloud {
@@ -70,8 +72,8 @@ impl PointCloud {
     ///
     /// ```
     /// use pipeline::{LidarPoint, PointCloud, ReturnLabel};
-    /// let p = |beam, range_m| LidarPoint { position: [range_m, 0.0, 0.0], range_m, intensity: 1.0, echo: 0, scan: 0, beam, time_s: 0.0, label: ReturnLabel::Unknown };
-    /// let cloud = PointCloud { points: vec![p(0, 1.0), p(0, 3.0), p(1, 2.0)], origin: [0.0; 3] };
+    /// let p = |beam, range_m| LidarPoint { position: [range_m, 0.0, 0.0].into(), range_m, intensity: 1.0, echo: 0, scan: 0, beam, time_s: 0.0, label: ReturnLabel::Unknown };
+    /// let cloud = PointCloud { points: vec![p(0, 1.0), p(0, 3.0), p(1, 2.0)], origin: [0.0; 3].into() };
     /// let f = cloud.furthest_per_beam();
     /// assert_eq!(f.points.iter().map(|p| p.range_m).collect::<Vec<_>>(), vec![3.0, 2.0]);
     /// ```

@@ -9,7 +9,7 @@ use crate::file::{
 };
 use crate::{DataSource, EmbeddedSource, ScenarioError, line_of};
 use glam::{DQuat, DVec3};
-use pipeline::{GridSpec, PinholeCamera};
+use pipeline::{GridSpec, PinholeCamera, Point3, Vector3};
 use sim::camera::{CameraKind, CameraParams, RawConvention, model_names, preset};
 use sim::flames::{
     DEFAULT_FLAME_TURBULENCE_INTENSITY, DEFAULT_PUFFING_AMPLITUDE, FlameSpec, FlameVolume,
@@ -1556,7 +1556,7 @@ fn grid_smoke(g: &GridFile, ambient_k: f64, field: &str, ctx: &Ctx) -> Result<Vo
     if n.iter().product::<usize>() > 50_000_000 {
         return Err(ctx.err(&f("dims"), format!("{n:?} is more than 50 million voxels")));
     }
-    let grid = GridSpec::new(origin.to_array(), size.to_array(), n)
+    let grid = GridSpec::new(Point3::from(origin), Vector3::from(size), n)
         .map_err(|e| ctx.err(&f("dims"), e.to_string()))?;
     let scale = match &g.scale_timeline {
         Some(p) => ctx.timeline(&f("scale_timeline"), p, "scale", sim::ValueBound::AtLeast(0.0))?,

@@ -9,10 +9,7 @@ use sim::camera::{CameraKind, CameraRenderer, Microbolometer};
 /// The pixel (row, column) where a camera images a world point.
 fn pixel_of(mount: &CameraMount, point: DVec3) -> (usize, usize) {
     let p = mount.world_from_camera.inverse().transform_point(point);
-    let (u, v) = mount
-        .camera
-        .project(p.to_array())
-        .expect("in front of the camera");
+    let (u, v) = mount.camera.project(p.into()).expect("in front of the camera");
     (u.round() as usize, v.round() as usize)
 }
 

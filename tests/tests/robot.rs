@@ -59,7 +59,7 @@ fn deskewed_moving_cloud_lies_on_the_surfaces() {
     let cloud = head.cloud(path, t0, duration, 1);
     let poses = path.to_pose_stream().expect("poses");
     let sigma = lidar.model.range_noise_m;
-    let on_surface = |p: [f64; 3]| {
+    let on_surface = |p: pipeline::Point3<f64>| {
         let h = glam::DVec3::splat(4.0 * sigma + 0.005);
         let c = glam::DVec3::from(p);
         world.geometry.box_touches_surface(c - h, c + h)

@@ -123,7 +123,8 @@ fn hallway_voxel_truth() {
     let s = scenarios::load("hallway-large-scale").unwrap();
     let cam = s.rig.main().unwrap();
     let origin = cam.origin_in_world();
-    let grid = pipeline::GridSpec::cubic([0.05, -1.05, -0.05], 0.1, [60, 22, 26]).unwrap();
+    let grid =
+        pipeline::GridSpec::cubic(pipeline::Point3::new(0.05, -1.05, -0.05), 0.1, [60, 22, 26]).unwrap();
     let labels = voxel_labels(
         &s.world.geometry,
         &grid,
@@ -133,7 +134,7 @@ fn hallway_voxel_truth() {
             occupied_requires_view: false,
         },
     );
-    let at = |p: [f64; 3]| labels[grid.linear(grid.index_of(p).unwrap())];
+    let at = |p: [f64; 3]| labels[grid.linear(grid.index_of(p.into()).unwrap())];
     // Target 1: front face at x = 3.2, centred at (y, z) = (0.3, 1.85).
     assert_eq!(at([3.2, 0.3, 1.85]), VoxelLabel::Occupied);
     assert_eq!(at([2.0, 0.2, 1.6]), VoxelLabel::Free);

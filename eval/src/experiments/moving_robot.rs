@@ -21,12 +21,12 @@ use crate::harness::{
 use crate::output::ExperimentOutput;
 use crate::recording::{Recorder, RecordingOptions, RigRecorder, beams_per_layer};
 use crate::sensors_file::SensorsFile;
-use pipeline::PointCloud;
 use pipeline::fusion::{
     EvidenceMap, Fusion, FusionSpace, LevelSpec, OutlierFilter, StateMap, ThresholdCurve, Variant,
     VoxelState, dempster, separate, transform_stereo,
 };
 use pipeline::motion::{Deskew, PoseStream, deskew};
+use pipeline::{Point3, PointCloud};
 use scenarios::experiments::{Ch4, Ch4RobotFile};
 use sim::robot::{
     BaseSpec, Controller, DriveResult, DriveSpec, MotionLimits, OdometryModel, Trajectory,
@@ -161,7 +161,7 @@ fn union(a: &mut StateMap, b: &StateMap) {
 /// One view's cloud in the world with its separation and emitters, and its LWIR cloud.
 struct ViewFrame {
     cloud: PointCloud,
-    origins: Option<Vec<[f64; 3]>>,
+    origins: Option<Vec<Point3<f64>>>,
     lwir: Option<pipeline::stereo::StereoCloud>,
 }
 
@@ -245,13 +245,13 @@ pub fn run_moving(
     })?;
     let space = FusionSpace::new(&[LevelSpec {
         voxel_size: r.voxel_m,
-        lo: r.space_lo_m,
-        hi: r.space_hi_m,
+        lo: Point3::from(r.space_lo_m),
+        hi: Point3::from(r.space_hi_m),
     }])?;
     let fusion = fusion_for(space.clone(), &ch4.config.fusion);
     let filter = ch4.config.fusion.separation.outlier_filter();
     let regions: Regions = regions(h.upper_slice_z_m, h.lower_slice_z_m);
-    let fixed_origin = lidar.origin_in_world().to_array();
+    let fixed_origin = Point3::from(lidar.origin_in_world());
     let truth_stationary = stages.time("truth", || {
         truth_states(&world.geometry, &space, fixed_origin, r.truth_max_range_m, true)
     });

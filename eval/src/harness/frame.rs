@@ -5,11 +5,11 @@
 use super::{LwirFrame, LwirHead, Stages, lidar_frame};
 use crate::EvalError;
 use crate::fusion_metrics::{Region, StateScore, score, truth_states};
-use pipeline::PointCloud;
 use pipeline::fusion::{
     FrameFusion, Fusion, FusionSpace, LidarSensorModel, LogOdds, LwirSensorModel, OutlierFilter, Separation,
     StateMap, ThresholdCurve, Thresholds, Variant, VoxelState, separate,
 };
+use pipeline::{Point3, PointCloud};
 use scenarios::experiments::Ch4FusionFile;
 use sim::World;
 use sim::lidar::Lidar;
@@ -180,7 +180,7 @@ pub struct PipelineSpec<'a> {
 impl<'a> FramePipeline<'a> {
     /// Builds the fusion space at `origin` (the LIDAR's emitter) and exact truth; no baseline
     /// yet ([`FramePipeline::with_baseline`]).
-    pub fn new(spec: PipelineSpec<'a>, origin: [f64; 3], stages: &mut Stages) -> Result<Self, EvalError> {
+    pub fn new(spec: PipelineSpec<'a>, origin: Point3<f64>, stages: &mut Stages) -> Result<Self, EvalError> {
         let space = FusionSpace::seed_levels(origin, spec.vertical_m.map(|v| (v[0], v[1])))?;
         let fusion = fusion_for(space, spec.fusion);
         let truth = stages.time("truth", || {

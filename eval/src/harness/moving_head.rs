@@ -3,7 +3,7 @@
 
 use super::{LwirFrame, LwirHead};
 use crate::EvalError;
-use pipeline::PointCloud;
+use pipeline::{Point3, PointCloud};
 use scenarios::experiments::Ch4LwirFile;
 use sim::lidar::Lidar;
 use sim::robot::Trajectory;
@@ -93,9 +93,7 @@ impl<'a> MovingHead<'a> {
     }
 
     /// The LIDAR emitter in the world at time `t` on `path`.
-    pub fn emitter_at(&self, path: &Trajectory, t: f64) -> [f64; 3] {
-        (path.world_from_base(t) * self.base_from_lidar)
-            .translation
-            .to_array()
+    pub fn emitter_at(&self, path: &Trajectory, t: f64) -> Point3<f64> {
+        Point3::from((path.world_from_base(t) * self.base_from_lidar).translation)
     }
 }

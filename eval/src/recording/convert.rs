@@ -396,7 +396,7 @@ pub fn cloud_of(msg: &PointCloud2, what: &str) -> Result<PointCloud, EvalError> 
     let stamp = msg.header.stamp.seconds();
     let mut points = Vec::with_capacity(x.len());
     for k in 0..x.len() {
-        let position = [x[k], y[k], z[k]];
+        let position = Point3::new(x[k], y[k], z[k]);
         if !(position.iter().all(|v| v.is_finite()) && i[k].is_finite()) {
             return Err(EvalError::Usage(format!(
                 "{what}: point {k} has a non-finite position or intensity"
@@ -415,7 +415,7 @@ pub fn cloud_of(msg: &PointCloud2, what: &str) -> Result<PointCloud, EvalError> 
     }
     Ok(PointCloud {
         points,
-        origin: [0.0; 3],
+        origin: Point3::origin(),
     })
 }
 
@@ -438,7 +438,7 @@ pub fn stereo_cloud_of(msg: &PointCloud2, what: &str) -> Result<StereoCloud, Eva
     let col = column(msg, "col", what)?;
     let mut points = Vec::with_capacity(x.len());
     for k in 0..x.len() {
-        let position = [x[k], y[k], z[k]];
+        let position = Point3::new(x[k], y[k], z[k]);
         if !(position.iter().all(|v| v.is_finite()) && d[k].is_finite() && c[k].is_finite()) {
             return Err(EvalError::Usage(format!(
                 "{what}: point {k} has a non-finite position, disparity or cost"
@@ -454,7 +454,7 @@ pub fn stereo_cloud_of(msg: &PointCloud2, what: &str) -> Result<StereoCloud, Eva
     }
     Ok(StereoCloud {
         points,
-        origin: [0.0; 3],
+        origin: Point3::origin(),
     })
 }
 

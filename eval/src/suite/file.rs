@@ -121,116 +121,13 @@ impl Suite {
             ScenarioError::new(source, line_of(text, field), Some(field), message).into()
         };
         let file: SuiteFile = scenarios::toml_text::parse(text, source)?;
-        let valid_name = !file.name.is_empty()
-            && file.name.len() <= 64
-            && file
-                .name
-                .chars()
-                .all(|c| c.is_ascii_alphanumeric() || c == '-' || c == '_');
-        if !valid_name {
-            return Err(err(
-                "name",
-                format!("'{}' must be 1-64 letters, digits, '-' or '_'", file.name),
-            ));
-        }
+        check_name(&file, &err)?;
         if !file.time_s.is_finite() {
             return Err(err("time_s", format!("{} is not a finite number", file.time_s)));
         }
-        let (level_kind, levels) = match (&file.visibility_m, &file.concentration_mg_m3) {
-            (Some(v), None) => (LevelKind::Visibility, v.clone()),
-            (None, Some(c)) => (LevelKind::Concentration, c.clone()),
-            _ => {
-                return Err(err(
-                    "visibility_m",
-                    "give exactly one of visibility_m and concentration_mg_m3".into(),
-                ));
-            }
-        };
-        let key = level_kind.key();
-        if levels.is_empty() || levels.len() > MAX_LEVELS {
-            return Err(err(
-                key,
-                format!("needs 1 to {MAX_LEVELS} levels, has {}", levels.len()),
-            ));
-        }
-        for (i, &v) in levels.iter().enumerate() {
-            let ok = match level_kind {
-                LevelKind::Visibility => v.is_finite() && v > 0.0,
-                LevelKind::Concentration => v.is_finite() && v >= 0.0,
-            };
-            if !ok {
-                return Err(err(
-                    &format!("{key}[{i}]"),
-                    format!(
-                        "{v} is not a {} number",
-                        if level_kind == LevelKind::Visibility {
-                            "positive"
-                        } else {
-                            "non-negative"
-                        }
-                    ),
-                ));
-            }
-            if levels[..i].contains(&v) {
-                return Err(err(&format!("{key}[{i}]"), format!("{v} is given twice")));
-            }
-        }
-        if file.variants.is_empty() {
-            return Err(err("variants", "needs at least one variant".into()));
-        }
-        let mut variants = Vec::new();
-        for (i, name) in file.variants.iter().enumerate() {
-            let field = format!("variants[{i}]");
-            let v = Variant::from_name(name).map_err(|e| err(&field, e.to_string()))?;
-            if v == Variant::DsAccumulated {
-                return Err(err(
-                    &field,
-                    "ds-accumulated accumulates over frames; a suite's levels are independent frames".into(),
-                ));
-            }
-            if variants.contains(&v) {
-                return Err(err(&field, format!("{name} is given twice")));
-            }
-            variants.push(v);
-        }
-        if file.stereo.is_none() && variants.iter().any(|&v| v != Variant::LidarOnly) {
-            return Err(err(
-                "stereo",
-                "every variant but lidar-only needs an LWIR stereo pair: name one".into(),
-            ));
-        }
-        for (i, z) in file.slices_z_m.iter().enumerate() {
-            if !z.is_finite() {
-                return Err(err(
-                    &format!("slices_z_m[{i}]"),
-                    format!("{z} is not a finite number"),
-                ));
-            }
-        }
-        for (field, v) in [
-            ("frame_s", file.frame_s),
-            ("quick_frame_s", file.quick_frame_s),
-            ("truth_max_range_m", file.truth_max_range_m),
-        ] {
-            if let Some(v) = v
-                && !(v.is_finite() && v > 0.0 && v <= 3600.0)
-            {
-                return Err(err(field, format!("{v} must be in (0, 3600]")));
-            }
-        }
-        if let Some(c) = file.match_quality_cutoff
-            && !(c.is_finite() && c >= 0.0)
-        {
-            return Err(err(
-                "match_quality_cutoff",
-                format!("{c} must be a non-negative number"),
-            ));
-        }
-        if let Some(v) = file.vertical_m
-            && !(v[0].is_finite() && v[1].is_finite() && v[1] > v[0])
-        {
-            return Err(err("vertical_m", "must be [low, high] with low < high".into()));
-        }
+        let (level_kind, levels) = levels_of(&file, &err)?;
+        let variants = variants_of(&file, &err)?;
+        check_settings(&file, &err)?;
         Ok(Self {
             source: source.to_string(),
             dir,
@@ -265,6 +162,139 @@ impl Suite {
     pub fn level_label(v: f64) -> String {
         format!("{v}")
     }
+}
+
+/// Makes the error of a suite file's field: file, line and field, with the message.
+type FieldError<'a> = dyn Fn(&str, String) -> EvalError + 'a;
+
+/// A suite's name: 1-64 letters, digits, '-' or '_' (it names the result folder).
+fn check_name(file: &SuiteFile, err: &FieldError) -> Result<(), EvalError> {
+    let valid_name = !file.name.is_empty()
+        && file.name.len() <= 64
+        && file
+            .name
+            .chars()
+            .all(|c| c.is_ascii_alphanumeric() || c == '-' || c == '_');
+    if !valid_name {
+        return Err(err(
+            "name",
+            format!("'{}' must be 1-64 letters, digits, '-' or '_'", file.name),
+        ));
+    }
+    Ok(())
+}
+
+/// The suite's smoke levels and their kind: exactly one of `visibility_m` (positive) and
+/// `concentration_mg_m3` (non-negative), 1 to `MAX_LEVELS` of them, none twice.
+fn levels_of(file: &SuiteFile, err: &FieldError) -> Result<(LevelKind, Vec<f64>), EvalError> {
+    let (level_kind, levels) = match (&file.visibility_m, &file.concentration_mg_m3) {
+        (Some(v), None) => (LevelKind::Visibility, v.clone()),
+        (None, Some(c)) => (LevelKind::Concentration, c.clone()),
+        _ => {
+            return Err(err(
+                "visibility_m",
+                "give exactly one of visibility_m and concentration_mg_m3".into(),
+            ));
+        }
+    };
+    let key = level_kind.key();
+    if levels.is_empty() || levels.len() > MAX_LEVELS {
+        return Err(err(
+            key,
+            format!("needs 1 to {MAX_LEVELS} levels, has {}", levels.len()),
+        ));
+    }
+    for (i, &v) in levels.iter().enumerate() {
+        let ok = match level_kind {
+            LevelKind::Visibility => v.is_finite() && v > 0.0,
+            LevelKind::Concentration => v.is_finite() && v >= 0.0,
+        };
+        if !ok {
+            return Err(err(
+                &format!("{key}[{i}]"),
+                format!(
+                    "{v} is not a {} number",
+                    if level_kind == LevelKind::Visibility {
+                        "positive"
+                    } else {
+                        "non-negative"
+                    }
+                ),
+            ));
+        }
+        if levels[..i].contains(&v) {
+            return Err(err(&format!("{key}[{i}]"), format!("{v} is given twice")));
+        }
+    }
+    Ok((level_kind, levels))
+}
+
+/// The suite's fusion variants: known names, none twice, not `ds-accumulated` (its levels are
+/// independent frames), and a stereo pair named when any variant needs the LWIR.
+fn variants_of(file: &SuiteFile, err: &FieldError) -> Result<Vec<Variant>, EvalError> {
+    if file.variants.is_empty() {
+        return Err(err("variants", "needs at least one variant".into()));
+    }
+    let mut variants = Vec::new();
+    for (i, name) in file.variants.iter().enumerate() {
+        let field = format!("variants[{i}]");
+        let v = Variant::from_name(name).map_err(|e| err(&field, e.to_string()))?;
+        if v == Variant::DsAccumulated {
+            return Err(err(
+                &field,
+                "ds-accumulated accumulates over frames; a suite's levels are independent frames".into(),
+            ));
+        }
+        if variants.contains(&v) {
+            return Err(err(&field, format!("{name} is given twice")));
+        }
+        variants.push(v);
+    }
+    if file.stereo.is_none() && variants.iter().any(|&v| v != Variant::LidarOnly) {
+        return Err(err(
+            "stereo",
+            "every variant but lidar-only needs an LWIR stereo pair: name one".into(),
+        ));
+    }
+    Ok(variants)
+}
+
+/// The suite's other numbers: finite slice heights, frame lengths and truth range in (0, 3600],
+/// a non-negative match-quality cutoff and a vertical range with low < high.
+fn check_settings(file: &SuiteFile, err: &FieldError) -> Result<(), EvalError> {
+    for (i, z) in file.slices_z_m.iter().enumerate() {
+        if !z.is_finite() {
+            return Err(err(
+                &format!("slices_z_m[{i}]"),
+                format!("{z} is not a finite number"),
+            ));
+        }
+    }
+    for (field, v) in [
+        ("frame_s", file.frame_s),
+        ("quick_frame_s", file.quick_frame_s),
+        ("truth_max_range_m", file.truth_max_range_m),
+    ] {
+        if let Some(v) = v
+            && !(v.is_finite() && v > 0.0 && v <= 3600.0)
+        {
+            return Err(err(field, format!("{v} must be in (0, 3600]")));
+        }
+    }
+    if let Some(c) = file.match_quality_cutoff
+        && !(c.is_finite() && c >= 0.0)
+    {
+        return Err(err(
+            "match_quality_cutoff",
+            format!("{c} must be a non-negative number"),
+        ));
+    }
+    if let Some(v) = file.vertical_m
+        && !(v[0].is_finite() && v[1].is_finite() && v[1] > v[0])
+    {
+        return Err(err("vertical_m", "must be [low, high] with low < high".into()));
+    }
+    Ok(())
 }
 
 #[cfg(test)]

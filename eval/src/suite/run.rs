@@ -7,12 +7,12 @@ use crate::EvalError;
 use crate::figures::{Panel, Series, line_chart};
 use crate::fusion_metrics::smoke_percentage;
 use crate::harness::{
-    Frame, FramePipeline, LwirHead, MapRequest, PipelineSpec, Regions, STATES, Stages, clear_curve_of,
-    lidar_frame,
+    Frame, FramePipeline, LwirHead, MapRequest, MapScore, PipelineSpec, Regions, STATES, Stages,
+    clear_curve_of, lidar_frame,
 };
 use crate::output::ExperimentOutput;
-use pipeline::PointCloud;
 use pipeline::fusion::{StateMap, ThresholdCurve};
+use pipeline::{Point3, PointCloud};
 use scenarios::Scenario;
 use scenarios::experiments::Ch4;
 use sim::StereoRig;
@@ -60,6 +60,19 @@ pub struct LevelScore {
 }
 
 impl LevelScore {
+    /// Level `level`'s score of one map, state and region, against exact truth.
+    fn of(level: &str, s: MapScore) -> Self {
+        LevelScore {
+            level: level.to_string(),
+            variant: s.map,
+            state: s.state.name().to_string(),
+            region: s.region,
+            accuracy: s.truth.accuracy,
+            inaccuracy: s.truth.inaccuracy,
+            truth_voxels: s.truth.truth,
+        }
+    }
+
     /// The row as written.
     pub fn to_row(&self) -> Vec<String> {
         vec![
@@ -252,7 +265,7 @@ pub fn run_suite(
                 regions: Regions::overall_and(&slice_refs),
                 seed: options.seed,
             },
-            lidar.origin_in_world().to_array(),
+            Point3::from(lidar.origin_in_world()),
             &mut stages,
         )?;
         let frame_pipeline = match (&baseline, clear_cloud.take()) {
@@ -279,17 +292,7 @@ pub fn run_suite(
             smoke_pct: smoke_percentage(&result.lidar.cloud, &result.lidar.separation),
             lwir_points: result.lwir.as_ref().map(|l| l.valid),
         });
-        for s in result.scores {
-            scores.push(LevelScore {
-                level: label.clone(),
-                variant: s.map,
-                state: s.state.name().to_string(),
-                region: s.region,
-                accuracy: s.truth.accuracy,
-                inaccuracy: s.truth.inaccuracy,
-                truth_voxels: s.truth.truth,
-            });
-        }
+        scores.extend(result.scores.into_iter().map(|s| LevelScore::of(&label, s)));
         bar.inc(1);
     }
     bar.finish_and_clear();

@@ -77,10 +77,7 @@ pub fn parse_matrix(s: &str) -> Result<[[f64; 4]; 4], String> {
 
 /// A LIDAR cloud mapped into another frame: `frame_from_lidar * point_in_lidar`, origin too.
 pub fn transform_lidar(cloud: &PointCloud, frame_from_lidar: &Isometry3<f64>) -> PointCloud {
-    let map = |p: [f64; 3]| {
-        let q = frame_from_lidar.transform_point(&Point3::from(p));
-        [q.x, q.y, q.z]
-    };
+    let map = |p: Point3<f64>| frame_from_lidar.transform_point(&p);
     PointCloud {
         points: cloud
             .points
@@ -96,10 +93,7 @@ pub fn transform_lidar(cloud: &PointCloud, frame_from_lidar: &Isometry3<f64>) ->
 
 /// A stereo cloud mapped into another frame: `frame_from_camera * point_in_camera`, origin too.
 pub fn transform_stereo(cloud: &StereoCloud, frame_from_camera: &Isometry3<f64>) -> StereoCloud {
-    let map = |p: [f64; 3]| {
-        let q = frame_from_camera.transform_point(&Point3::from(p));
-        [q.x, q.y, q.z]
-    };
+    let map = |p: Point3<f64>| frame_from_camera.transform_point(&p);
     StereoCloud {
         points: cloud
             .points

@@ -1,6 +1,7 @@
 //! Ray traversal of one fusion level by 3D DDA, reporting linear voxel indices.
 
 use crate::GridSpec;
+use nalgebra::{Point3, Vector3};
 
 /// `floor(x)` as an integer without a library call (x86-64's baseline has no rounding
 /// instruction); `x` is a finite voxel coordinate.
@@ -12,7 +13,7 @@ pub(crate) fn floor_i64(x: f64) -> i64 {
 
 /// Whether a point lies in a grid's box (no division, no rounding).
 #[inline(always)]
-pub(crate) fn inside(grid: &GridSpec, p: [f64; 3]) -> bool {
+pub(crate) fn inside(grid: &GridSpec, p: Point3<f64>) -> bool {
     (0..3).all(|a| p[a] >= grid.origin[a] && p[a] < grid.origin[a] + grid.voxel_size[a] * grid.dims[a] as f64)
 }
 
@@ -21,7 +22,12 @@ pub(crate) fn inside(grid: &GridSpec, p: [f64; 3]) -> bool {
 /// box is convex, so a ray from inside leaves it once and for all). 0 when no finer box holds
 /// the origin.
 #[inline]
-pub(crate) fn covered_until(levels: &[GridSpec], level: usize, origin: [f64; 3], inv_dir: [f64; 3]) -> f64 {
+pub(crate) fn covered_until(
+    levels: &[GridSpec],
+    level: usize,
+    origin: Point3<f64>,
+    inv_dir: Vector3<f64>,
+) -> f64 {
     let mut until = 0.0_f64;
     for finer in &levels[..level] {
         if !inside(finer, origin) {
@@ -49,8 +55,8 @@ pub(crate) fn covered_until(levels: &[GridSpec], level: usize, origin: [f64; 3],
 #[inline]
 pub(crate) fn cast<F: FnMut(usize, f64, f64)>(
     grid: &GridSpec,
-    origin: [f64; 3],
-    dir: [f64; 3],
+    origin: Point3<f64>,
+    dir: Vector3<f64>,
     s_max: f64,
     visit: F,
 ) {
@@ -61,8 +67,8 @@ pub(crate) fn cast<F: FnMut(usize, f64, f64)>(
 #[inline]
 pub(crate) fn cast_from<F: FnMut(usize, f64, f64)>(
     grid: &GridSpec,
-    origin: [f64; 3],
-    dir: [f64; 3],
+    origin: Point3<f64>,
+    dir: Vector3<f64>,
     s_start: f64,
     s_max: f64,
     mut visit: F,
@@ -184,15 +190,19 @@ mod tests {
     /// segment traversal (itself tested against a fine sampler), on random rays.
     #[test]
     fn equals_segment_traversal() {
-        let grid = GridSpec::new([-1.0, 0.5, -0.3], [0.1, 0.1, 0.1], [23, 11, 17]).unwrap();
+        let grid = GridSpec::new(
+            Point3::new(-1.0, 0.5, -0.3),
+            Vector3::new(0.1, 0.1, 0.1),
+            [23, 11, 17],
+        )
+        .unwrap();
         let mut lcg = crate::test_input::Lcg::new(7);
         let mut next = || lcg.uniform();
         for _ in 0..500 {
-            let from = [next() * 4.0 - 2.0, next() * 3.0, next() * 3.0 - 1.0];
-            let to = [next() * 4.0 - 2.0, next() * 3.0, next() * 3.0 - 1.0];
-            let d: [f64; 3] = std::array::from_fn(|a| to[a] - from[a]);
-            let len = (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt();
-            let dir = d.map(|x| x / len);
+            let from = Point3::new(next() * 4.0 - 2.0, next() * 3.0, next() * 3.0 - 1.0);
+            let to = Point3::new(next() * 4.0 - 2.0, next() * 3.0, next() * 3.0 - 1.0);
+            let len = (to - from).norm();
+            let dir = (to - from) / len;
             let mut a = Vec::new();
             traverse_segment(&grid, from, to, |i, s0, s1| a.push((grid.linear(i), s0, s1)));
             let mut b = Vec::new();

@@ -2,6 +2,7 @@
 
 use super::level_traversal::{cast_from, covered_until, inside};
 use super::{EvidenceMap, FusionSpace, ModelReport};
+use nalgebra::Point3;
 use rayon::prelude::*;
 
 /// The LIDAR sensor model (section 4.2.4.3.1, figure 53; Algorithm 1 of appendix H).
@@ -18,12 +19,13 @@ use rayon::prelude::*;
 /// halving before fusion is left to the caller ([`EvidenceMap::scale`]).
 ///
 /// ```
+/// use pipeline::Point3;
 /// use pipeline::fusion::{FusionSpace, LevelSpec, LidarSensorModel};
 /// // A 1D row of 0.1 m voxels along x and a return at 2.002 m (figure 53).
-/// let space = FusionSpace::new(&[LevelSpec { voxel_size: 0.1, lo: [0.0, 0.0, 0.0], hi: [2.4, 0.1, 0.1] }]).unwrap();
-/// let (map, _) = LidarSensorModel::default().apply(&space, [0.0, 0.05, 0.05], &[[2.002, 0.05, 0.05]], &[]);
+/// let space = FusionSpace::new(&[LevelSpec { voxel_size: 0.1, lo: Point3::origin(), hi: Point3::new(2.4, 0.1, 0.1) }]).unwrap();
+/// let (map, _) = LidarSensorModel::default().apply(&space, Point3::new(0.0, 0.05, 0.05), &[Point3::new(2.002, 0.05, 0.05)], &[]);
 /// let grid = &space.levels()[0];
-/// let voxel = |x: f64| grid.linear(grid.index_of([x, 0.05, 0.05]).unwrap());
+/// let voxel = |x: f64| grid.linear(grid.index_of(Point3::new(x, 0.05, 0.05)).unwrap());
 /// // The return straddles the face at 2.0 m: the mass splits over two voxels.
 /// assert!((map.occupied[0][voxel(2.05)] - 0.590).abs() < 0.005);
 /// assert!((map.occupied[0][voxel(1.95)] - 0.410).abs() < 0.005);
@@ -69,9 +71,9 @@ impl LidarSensorModel {
     pub fn apply(
         &self,
         space: &FusionSpace,
-        origin: [f64; 3],
-        low: &[[f64; 3]],
-        high: &[[f64; 3]],
+        origin: Point3<f64>,
+        low: &[Point3<f64>],
+        high: &[Point3<f64>],
     ) -> (EvidenceMap, ModelReport) {
         self.apply_from(space, Origins::One(origin), low, high)
     }
@@ -82,8 +84,8 @@ impl LidarSensorModel {
         &self,
         space: &FusionSpace,
         origins: Origins<'_>,
-        low: &[[f64; 3]],
-        high: &[[f64; 3]],
+        low: &[Point3<f64>],
+        high: &[Point3<f64>],
     ) -> (EvidenceMap, ModelReport) {
         let levels = space.levels();
         let new_acc = || Acc {
@@ -91,17 +93,17 @@ impl LidarSensorModel {
             free: levels.iter().map(|g| vec![false; g.len()]).collect(),
             report: ModelReport::default(),
         };
-        let (low_o, high_o): (&[[f64; 3]], &[[f64; 3]]) = match origins {
+        let (low_o, high_o): (&[Point3<f64>], &[Point3<f64>]) = match origins {
             Origins::One(_) => (&[], &[]),
             Origins::PerReturn { low, high } => (low, high),
         };
         // A return without its emitter (a short origins list) is skipped as invalid.
         let fixed = match origins {
             Origins::One(o) => o,
-            Origins::PerReturn { .. } => [f64::NAN; 3],
+            Origins::PerReturn { .. } => Point3::new(f64::NAN, f64::NAN, f64::NAN),
         };
         // (first index, points, their emitters, low-attenuation)
-        type Job<'p> = (usize, &'p [[f64; 3]], &'p [[f64; 3]], bool);
+        type Job<'p> = (usize, &'p [Point3<f64>], &'p [Point3<f64>], bool);
         let jobs: Vec<Job> = split(low, true)
             .map(|(start, c, f)| (start, c, low_o, f))
             .chain(split(high, false).map(|(start, c, f)| (start, c, high_o, f)))
@@ -149,9 +151,9 @@ impl LidarSensorModel {
         (map, report)
     }
 
-    fn trace(&self, space: &FusionSpace, origin: [f64; 3], p: [f64; 3], is_low: bool, acc: &mut Acc) {
-        let d: [f64; 3] = std::array::from_fn(|a| p[a] - origin[a]);
-        let r = (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt();
+    fn trace(&self, space: &FusionSpace, origin: Point3<f64>, p: Point3<f64>, is_low: bool, acc: &mut Acc) {
+        let d = p - origin;
+        let r = d.norm();
         if !(r.is_finite() && r > 1e-9) {
             acc.report.skipped_invalid += 1;
             return;
@@ -229,13 +231,13 @@ pub(crate) fn split<T>(points: &[T], flag: bool) -> impl Iterator<Item = (usize,
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Origins<'a> {
     /// Every ray at one emitter (a stationary sensor).
-    One([f64; 3]),
+    One(Point3<f64>),
     /// One emitter per return, in the order of the low and high clouds (a moving sensor).
     PerReturn {
         /// Emitters of the low-attenuation returns.
-        low: &'a [[f64; 3]],
+        low: &'a [Point3<f64>],
         /// Emitters of the high-attenuation returns.
-        high: &'a [[f64; 3]],
+        high: &'a [Point3<f64>],
     },
 }
 
@@ -266,16 +268,16 @@ mod tests {
     fn per_return_origins() {
         let space = FusionSpace::new(&[super::super::LevelSpec {
             voxel_size: 0.1,
-            lo: [0.0, 0.0, 0.0],
-            hi: [2.4, 0.1, 0.1],
+            lo: Point3::new(0.0, 0.0, 0.0),
+            hi: Point3::new(2.4, 0.1, 0.1),
         }])
         .unwrap();
         let grid = &space.levels()[0];
-        let voxel = |x: f64| grid.linear(grid.index_of([x, 0.05, 0.05]).unwrap());
+        let voxel = |x: f64| grid.linear(grid.index_of(Point3::new(x, 0.05, 0.05)).unwrap());
         let model = LidarSensorModel::default();
-        let p = [[2.002, 0.05, 0.05]];
-        let (one, _) = model.apply(&space, [0.0, 0.05, 0.05], &p, &[]);
-        let same = [[0.0, 0.05, 0.05]];
+        let p = [Point3::new(2.002, 0.05, 0.05)];
+        let (one, _) = model.apply(&space, Point3::new(0.0, 0.05, 0.05), &p, &[]);
+        let same = [Point3::new(0.0, 0.05, 0.05)];
         let (per, _) = model.apply_from(
             &space,
             Origins::PerReturn {
@@ -287,7 +289,7 @@ mod tests {
         );
         assert_eq!(one.occupied, per.occupied);
         assert_eq!(one.free, per.free);
-        let moved = [[1.0, 0.05, 0.05]];
+        let moved = [Point3::new(1.0, 0.05, 0.05)];
         let (m, rep) = model.apply_from(
             &space,
             Origins::PerReturn {
@@ -310,8 +312,8 @@ mod tests {
     fn row() -> FusionSpace {
         FusionSpace::new(&[LevelSpec {
             voxel_size: 0.1,
-            lo: [0.0, 0.0, 0.0],
-            hi: [3.2, 0.1, 0.1],
+            lo: Point3::new(0.0, 0.0, 0.0),
+            hi: Point3::new(3.2, 0.1, 0.1),
         }])
         .unwrap()
     }
@@ -338,9 +340,19 @@ mod tests {
         let space = row();
         let grid = &space.levels()[0];
         let model = LidarSensorModel::default();
-        let (low, rep) = model.apply(&space, [0.0, 0.05, 0.05], &[[2.002, 0.05, 0.05]], &[]);
+        let (low, rep) = model.apply(
+            &space,
+            Point3::new(0.0, 0.05, 0.05),
+            &[Point3::new(2.002, 0.05, 0.05)],
+            &[],
+        );
         assert_eq!(rep.used, 1);
-        let (high, _) = model.apply(&space, [0.0, 0.05, 0.05], &[], &[[2.002, 0.05, 0.05]]);
+        let (high, _) = model.apply(
+            &space,
+            Point3::new(0.0, 0.05, 0.05),
+            &[],
+            &[Point3::new(2.002, 0.05, 0.05)],
+        );
         for ix in 0..grid.dims[0] {
             let li = grid.linear([ix, 0, 0]);
             // The distribution is truncated at 4 sigma: the face at 2.0 m splits it.
@@ -373,11 +385,11 @@ mod tests {
         let model = LidarSensorModel::default();
         let (map, _) = model.apply(
             &space,
-            [0.0, 0.05, 0.05],
-            &[[1.05, 0.05, 0.05], [2.55, 0.05, 0.05]],
+            Point3::new(0.0, 0.05, 0.05),
+            &[Point3::new(1.05, 0.05, 0.05), Point3::new(2.55, 0.05, 0.05)],
             &[],
         );
-        let at = |x: f64| grid.linear(grid.index_of([x, 0.05, 0.05]).unwrap());
+        let at = |x: f64| grid.linear(grid.index_of(Point3::new(x, 0.05, 0.05)).unwrap());
         assert_eq!(map.occupied[0][at(1.05)], 0.99);
         assert_eq!(map.free[0][at(1.05)], 0.0, "free removed where occupied");
         assert_eq!(map.free[0][at(1.55)], 0.99);
@@ -395,19 +407,20 @@ mod tests {
             [0.0, 0.05, 0.05],
             [5.0, 0.05, 0.05],
             [1.0, 0.05, 0.05],
-        ];
-        let (map, rep) = model.apply(&space, [0.0, 0.05, 0.05], &pts, &[]);
+        ]
+        .map(Point3::from);
+        let (map, rep) = model.apply(&space, Point3::new(0.0, 0.05, 0.05), &pts, &[]);
         assert_eq!((rep.used, rep.skipped_invalid, rep.outside), (2, 2, 1));
         // The outside point still clears the row up to the end of the space.
         let grid = &space.levels()[0];
         assert_eq!(map.free[0][grid.linear([30, 0, 0])], 0.99);
-        let many: Vec<[f64; 3]> = (0..5000)
-            .map(|k| [0.5 + (k % 250) as f64 * 0.01, 0.05, 0.05])
+        let many: Vec<Point3<f64>> = (0..5000)
+            .map(|k| Point3::new(0.5 + (k % 250) as f64 * 0.01, 0.05, 0.05))
             .collect();
-        let (a, _) = model.apply(&space, [0.0, 0.05, 0.05], &many, &[]);
+        let (a, _) = model.apply(&space, Point3::new(0.0, 0.05, 0.05), &many, &[]);
         let mut rev = many.clone();
         rev.reverse();
-        let (b, _) = model.apply(&space, [0.0, 0.05, 0.05], &rev, &[]);
+        let (b, _) = model.apply(&space, Point3::new(0.0, 0.05, 0.05), &rev, &[]);
         assert_eq!(a, b);
     }
 
@@ -417,22 +430,22 @@ mod tests {
     fn covered_skip_changes_nothing_visible() {
         let fine = LevelSpec {
             voxel_size: 0.1,
-            lo: [0.0, -0.8, -0.8],
-            hi: [1.6, 0.8, 0.8],
+            lo: Point3::new(0.0, -0.8, -0.8),
+            hi: Point3::new(1.6, 0.8, 0.8),
         };
         let coarse = LevelSpec {
             voxel_size: 0.4,
-            lo: [0.0, -3.2, -3.2],
-            hi: [6.4, 3.2, 3.2],
+            lo: Point3::new(0.0, -3.2, -3.2),
+            hi: Point3::new(6.4, 3.2, 3.2),
         };
         let both = FusionSpace::new(&[fine, coarse]).unwrap();
         let alone = FusionSpace::new(&[coarse]).unwrap();
         let mut lcg = crate::test_input::Lcg::new(3);
         let mut next = move || lcg.uniform();
-        let pts: Vec<[f64; 3]> = (0..3000)
-            .map(|_| [0.5 + 5.5 * next(), 6.0 * next() - 3.0, 6.0 * next() - 3.0])
+        let pts: Vec<Point3<f64>> = (0..3000)
+            .map(|_| Point3::new(0.5 + 5.5 * next(), 6.0 * next() - 3.0, 6.0 * next() - 3.0))
             .collect();
-        let origin = [0.05, 0.01, 0.02];
+        let origin = Point3::new(0.05, 0.01, 0.02);
         let model = LidarSensorModel::default();
         let (a, _) = model.apply(&both, origin, &pts[..2000], &pts[2000..]);
         let (b, _) = model.apply(&alone, origin, &pts[..2000], &pts[2000..]);

@@ -5,6 +5,7 @@ use super::level_traversal::{cast_from, covered_until, inside};
 use super::lidar_model::split;
 use super::{EvidenceMap, FusionSpace, ModelReport};
 use crate::stereo::StereoCloud;
+use nalgebra::Point3;
 use rayon::prelude::*;
 
 /// The LWIR stereo sensor model.
@@ -29,13 +30,14 @@ use rayon::prelude::*;
 /// left to the caller.
 ///
 /// ```
+/// use pipeline::Point3;
 /// use pipeline::fusion::{FusionSpace, LevelSpec, LwirSensorModel};
 /// use pipeline::stereo::{StereoCloud, StereoPoint};
-/// let space = FusionSpace::new(&[LevelSpec { voxel_size: 0.1, lo: [0.0, 0.0, 0.0], hi: [8.0, 0.1, 0.1] }]).unwrap();
-/// let point = |x: f64, d: f32, cost: f32| StereoPoint { position: [x, 0.05, 0.05], disparity: d, cost, row: 0, col: 0 };
+/// let space = FusionSpace::new(&[LevelSpec { voxel_size: 0.1, lo: Point3::origin(), hi: Point3::new(8.0, 0.1, 0.1) }]).unwrap();
+/// let point = |x: f64, d: f32, cost: f32| StereoPoint { position: Point3::new(x, 0.05, 0.05), disparity: d, cost, row: 0, col: 0 };
 /// let model = LwirSensorModel::default();
-/// let near = model.apply(&space, &StereoCloud { points: vec![point(1.5, 40.0, 200.0)], origin: [0.0, 0.05, 0.05] }).0;
-/// let far = model.apply(&space, &StereoCloud { points: vec![point(6.0, 10.0, 200.0)], origin: [0.0, 0.05, 0.05] }).0;
+/// let near = model.apply(&space, &StereoCloud { points: vec![point(1.5, 40.0, 200.0)], origin: Point3::new(0.0, 0.05, 0.05) }).0;
+/// let far = model.apply(&space, &StereoCloud { points: vec![point(6.0, 10.0, 200.0)], origin: Point3::new(0.0, 0.05, 0.05) }).0;
 /// let peak = |m: &pipeline::fusion::EvidenceMap| m.occupied[0].iter().cloned().fold(0.0_f32, f32::max);
 /// assert!(peak(&near) > peak(&far), "farther points spread their evidence thinner");
 /// ```
@@ -116,10 +118,7 @@ impl LwirSensorModel {
             for li in 0..grid.len() {
                 if c_o[k][li] > 0 {
                     let c = grid.center(grid.unlinear(li));
-                    let r_v = (0..3)
-                        .map(|a| (c[a] - cloud.origin[a]).powi(2))
-                        .sum::<f64>()
-                        .sqrt();
+                    let r_v = (c - cloud.origin).norm();
                     let d = f64::from(disparity[k][li]);
                     let span = if d > 0.5 {
                         r_v * d / (d * d - 0.25)
@@ -144,14 +143,14 @@ impl LwirSensorModel {
     fn trace(
         &self,
         space: &FusionSpace,
-        origin: [f64; 3],
-        p: [f64; 3],
+        origin: Point3<f64>,
+        p: Point3<f64>,
         disparity: f32,
         cost: f32,
         acc: &mut Acc,
     ) {
-        let delta: [f64; 3] = std::array::from_fn(|a| p[a] - origin[a]);
-        let r = (delta[0] * delta[0] + delta[1] * delta[1] + delta[2] * delta[2]).sqrt();
+        let delta = p - origin;
+        let r = delta.norm();
         let d = f64::from(disparity);
         if !(r.is_finite() && r > 1e-9 && d.is_finite() && d > 0.0 && cost.is_finite()) {
             acc.report.skipped_invalid += 1;
@@ -204,8 +203,8 @@ mod tests {
     fn row() -> FusionSpace {
         FusionSpace::new(&[LevelSpec {
             voxel_size: 0.1,
-            lo: [0.0, 0.0, 0.0],
-            hi: [8.0, 0.1, 0.1],
+            lo: Point3::new(0.0, 0.0, 0.0),
+            hi: Point3::new(8.0, 0.1, 0.1),
         }])
         .unwrap()
     }
@@ -215,14 +214,14 @@ mod tests {
             points: points
                 .iter()
                 .map(|&(x, d, cost)| StereoPoint {
-                    position: [x, 0.05, 0.05],
+                    position: Point3::new(x, 0.05, 0.05),
                     disparity: d,
                     cost,
                     row: 0,
                     col: 0,
                 })
                 .collect(),
-            origin: [0.0, 0.05, 0.05],
+            origin: Point3::new(0.0, 0.05, 0.05),
         }
     }
 

@@ -3,6 +3,7 @@
 
 use super::level_traversal::floor_i64;
 use crate::{PipelineError, PointCloud};
+use nalgebra::Point3;
 use rayon::prelude::*;
 use std::collections::HashMap;
 use std::path::Path;
@@ -29,19 +30,19 @@ impl Default for OutlierFilter {
 
 impl OutlierFilter {
     /// For each point, whether it is kept (not an outlier). Non-finite points are outliers.
-    pub fn keep(&self, points: &[[f64; 3]]) -> Vec<bool> {
+    pub fn keep(&self, points: &[Point3<f64>]) -> Vec<bool> {
         self.keep_at(points.len(), |i| points[i])
     }
 
     /// [`OutlierFilter::keep`] for the `n` points `at(0..n)` (a cloud's positions without
     /// copying them out).
-    pub fn keep_at<F: Fn(usize) -> [f64; 3] + Sync>(&self, n: usize, at: F) -> Vec<bool> {
+    pub fn keep_at<F: Fn(usize) -> Point3<f64> + Sync>(&self, n: usize, at: F) -> Vec<bool> {
         let r = self.radius_m;
         if !(r > 0.0 && r.is_finite()) || self.min_neighbors == 0 {
             return (0..n).map(|i| at(i).iter().all(|x| x.is_finite())).collect();
         }
         let r2 = r * r;
-        let finite = |p: &[f64; 3]| p.iter().all(|x| x.is_finite());
+        let finite = |p: &Point3<f64>| p.iter().all(|x| x.is_finite());
         // A quick exact proof first: a scanner's cloud keeps neighbouring beams next to each
         // other, so most surface points already have enough neighbours among the points just
         // before and after them in the input. Only the others need the cell search.
@@ -56,7 +57,7 @@ impl OutlierFilter {
                 let mut count = 0;
                 for j in i.saturating_sub(WINDOW)..(i + WINDOW + 1).min(n) {
                     let q = &at(j);
-                    if j != i && (p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2) + (p[2] - q[2]).powi(2) <= r2 {
+                    if j != i && (p - q).norm_squared() <= r2 {
                         count += 1;
                     }
                 }
@@ -69,7 +70,7 @@ impl OutlierFilter {
         // Cells of edge r, packed into sortable keys. Only the points in the 27 cells around an
         // unproven point can be its neighbours: those are indexed, sorted by cell so each cell
         // is a run of the sorted array, found through a hash map of runs.
-        let pack = |p: &[f64; 3]| -> u64 {
+        let pack = |p: &Point3<f64>| -> u64 {
             let c = |x: f64| (floor_i64(x / r).clamp(-(1 << 20), (1 << 20) - 1) + (1 << 20)) as u64;
             (c(p[0]) << 42) | (c(p[1]) << 21) | c(p[2])
         };
@@ -99,7 +100,7 @@ impl OutlierFilter {
                 start = k;
             }
         }
-        let sorted: Vec<[f64; 3]> = order.iter().map(|&(_, i)| at(i as usize)).collect();
+        let sorted: Vec<Point3<f64>> = order.iter().map(|&(_, i)| at(i as usize)).collect();
         let keep_sorted: Vec<bool> = (0..order.len())
             .into_par_iter()
             .map(|k| {
@@ -118,7 +119,7 @@ impl OutlierFilter {
                         if a as usize + j == k {
                             continue;
                         }
-                        let d2 = (p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2) + (p[2] - q[2]).powi(2);
+                        let d2 = (p - q).norm_squared();
                         if d2 <= r2 {
                             count += 1;
                             if count >= self.min_neighbors {
@@ -382,10 +383,7 @@ impl ThresholdCurve {
             .points
             .iter()
             .filter_map(|p| {
-                let r = (0..3)
-                    .map(|a| (p.position[a] - cloud.origin[a]).powi(2))
-                    .sum::<f64>()
-                    .sqrt();
+                let r = (p.position - cloud.origin).norm();
                 let i = f64::from(p.intensity);
                 (r.is_finite() && r > 0.0 && i.is_finite() && i > 0.0).then_some((r, i))
             })
@@ -569,7 +567,7 @@ pub struct Separation {
 
 impl Separation {
     /// Positions of the low-attenuation points.
-    pub fn low_points(&self, cloud: &PointCloud) -> Vec<[f64; 3]> {
+    pub fn low_points(&self, cloud: &PointCloud) -> Vec<Point3<f64>> {
         cloud
             .points
             .iter()
@@ -602,7 +600,7 @@ impl Separation {
     }
 
     /// Positions of the high-attenuation points (below the curve, not outliers).
-    pub fn high_points(&self, cloud: &PointCloud) -> Vec<[f64; 3]> {
+    pub fn high_points(&self, cloud: &PointCloud) -> Vec<Point3<f64>> {
         cloud
             .points
             .iter()
@@ -622,10 +620,7 @@ pub fn separate(cloud: &PointCloud, filter: &OutlierFilter, curve: &ThresholdCur
         .par_iter()
         .zip(&keep)
         .map(|(p, &k)| {
-            let r = (0..3)
-                .map(|a| (p.position[a] - cloud.origin[a]).powi(2))
-                .sum::<f64>()
-                .sqrt();
+            let r = (p.position - cloud.origin).norm();
             k && curve.is_low_attenuation(r, f64::from(p.intensity))
         })
         .collect();
@@ -642,7 +637,7 @@ mod tests {
 
     fn point(position: [f64; 3], intensity: f32, label: ReturnLabel) -> LidarPoint {
         LidarPoint {
-            position,
+            position: Point3::from(position),
             range_m: (position[0].powi(2) + position[1].powi(2) + position[2].powi(2)).sqrt(),
             intensity,
             echo: 0,
@@ -673,7 +668,7 @@ mod tests {
         }
         PointCloud {
             points,
-            origin: [0.0; 3],
+            origin: Point3::origin(),
         }
     }
 
@@ -747,9 +742,9 @@ mod tests {
     /// outliers.
     #[test]
     fn outlier_filter() {
-        let mut pts: Vec<[f64; 3]> = (0..50).map(|k| [k as f64 * 0.02, 0.0, 0.0]).collect();
-        pts.push([5.0, 5.0, 5.0]);
-        pts.push([f64::NAN, 0.0, 0.0]);
+        let mut pts: Vec<Point3<f64>> = (0..50).map(|k| Point3::new(k as f64 * 0.02, 0.0, 0.0)).collect();
+        pts.push(Point3::new(5.0, 5.0, 5.0));
+        pts.push(Point3::new(f64::NAN, 0.0, 0.0));
         let keep = OutlierFilter::default().keep(&pts);
         assert!(keep[..50].iter().all(|&k| k));
         assert!(!keep[50] && !keep[51]);
@@ -763,32 +758,32 @@ mod tests {
     fn outlier_filter_equals_brute_force() {
         let mut lcg = crate::test_input::Lcg::new(7);
         let mut next = move || lcg.uniform();
-        let mut pts: Vec<[f64; 3]> = Vec::new();
+        let mut pts: Vec<Point3<f64>> = Vec::new();
         for line in 0..40 {
             for k in 0..60 {
-                pts.push([k as f64 * 0.03 - 0.9, line as f64 * 0.07 - 1.4, 0.5]);
+                pts.push(Point3::new(k as f64 * 0.03 - 0.9, line as f64 * 0.07 - 1.4, 0.5));
             }
         }
         for _ in 0..1500 {
-            let c = [next() * 3.0 - 1.5, next() * 3.0 - 1.5, next() * 0.6];
+            let c = Point3::new(next() * 3.0 - 1.5, next() * 3.0 - 1.5, next() * 0.6);
             pts.push(c);
             if next() < 0.5 {
                 // A companion at about the radius.
-                pts.push([c[0] + 0.09 + 0.02 * next(), c[1], c[2]]);
+                pts.push(Point3::new(c[0] + 0.09 + 0.02 * next(), c[1], c[2]));
             }
         }
-        pts.push([0.1, 0.2, 0.3]);
-        pts.push([0.2, 0.2, 0.3]);
-        pts.push([-0.1, 0.2, 0.3]);
+        pts.push(Point3::new(0.1, 0.2, 0.3));
+        pts.push(Point3::new(0.2, 0.2, 0.3));
+        pts.push(Point3::new(-0.1, 0.2, 0.3));
         // Shuffle blocks of 7 so order-neighbours are often not space-neighbours.
-        let mut blocks: Vec<Vec<[f64; 3]>> = pts.chunks(7).map(|c| c.to_vec()).collect();
+        let mut blocks: Vec<Vec<Point3<f64>>> = pts.chunks(7).map(|c| c.to_vec()).collect();
         for i in (1..blocks.len()).rev() {
             let j = (next() * (i + 1) as f64) as usize;
             blocks.swap(i, j);
         }
-        let pts: Vec<[f64; 3]> = blocks.into_iter().flatten().collect();
+        let pts: Vec<Point3<f64>> = blocks.into_iter().flatten().collect();
         let f = OutlierFilter::default();
-        let brute = |pts: &[[f64; 3]]| -> Vec<bool> {
+        let brute = |pts: &[Point3<f64>]| -> Vec<bool> {
             let r2 = f.radius_m * f.radius_m;
             pts.iter()
                 .enumerate()
@@ -796,7 +791,7 @@ mod tests {
                     let n = pts
                         .iter()
                         .enumerate()
-                        .filter(|(j, q)| *j != i && (0..3).map(|a| (p[a] - q[a]).powi(2)).sum::<f64>() <= r2)
+                        .filter(|(j, q)| *j != i && (p - *q).norm_squared() <= r2)
                         .count();
                     n >= f.min_neighbors
                 })
@@ -806,7 +801,7 @@ mod tests {
         assert_eq!(keep, brute(&pts), "dense cell set");
         let kept = keep.iter().filter(|k| **k).count();
         // The same cloud twice, 50 km apart: the cells to search span too much for a bitmap.
-        let far: Vec<[f64; 3]> = pts
+        let far: Vec<Point3<f64>> = pts
             .iter()
             .chain(pts.iter())
             .enumerate()
@@ -814,7 +809,7 @@ mod tests {
                 if i < pts.len() {
                     *p
                 } else {
-                    [p[0] + 50_000.0, p[1], p[2]]
+                    Point3::new(p[0] + 50_000.0, p[1], p[2])
                 }
             })
             .collect();

@@ -1,6 +1,7 @@
 //! The multi-resolution fusion space of section 4.2.1.
 
 use crate::{GridSpec, PipelineError};
+use nalgebra::Point3;
 
 /// One resolution level: a voxel size and the box it covers.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -8,9 +9,9 @@ pub struct LevelSpec {
     /// Voxel edge length, m.
     pub voxel_size: f64,
     /// Minimum corner of the covered box, m.
-    pub lo: [f64; 3],
+    pub lo: Point3<f64>,
     /// Maximum corner of the covered box, m.
-    pub hi: [f64; 3],
+    pub hi: Point3<f64>,
 }
 
 /// A set of nested voxel arrays, finest first (section 4.2.1: 0.1 m voxels to 2 m, 0.2 m to
@@ -24,13 +25,14 @@ pub struct LevelSpec {
 /// is one of the finer level's: coverage is then exact.
 ///
 /// ```
+/// use pipeline::Point3;
 /// use pipeline::fusion::FusionSpace;
-/// let space = FusionSpace::seed_levels([0.0, 0.0, 0.48], Some((0.0, 2.4))).unwrap();
+/// let space = FusionSpace::seed_levels(Point3::new(0.0, 0.0, 0.48), Some((0.0, 2.4))).unwrap();
 /// assert_eq!(space.levels().len(), 3);
 /// assert!((space.levels()[0].voxel_size[0] - 0.1).abs() < 1e-12);
 /// // A coarse voxel right in front of the sensor is covered by the 0.1 m level.
 /// let coarse = &space.levels()[2];
-/// let i = coarse.index_of([0.5, 0.0, 0.5]).unwrap();
+/// let i = coarse.index_of(Point3::new(0.5, 0.0, 0.5)).unwrap();
 /// assert!(space.is_covered(2, coarse.linear(i)));
 /// ```
 #[derive(Clone, Debug, PartialEq)]
@@ -93,7 +95,7 @@ impl FusionSpace {
                     "more than 64 million voxels in one level",
                 ));
             }
-            levels.push(GridSpec::cubic(lo, s.voxel_size, dims)?);
+            levels.push(GridSpec::cubic(Point3::from(lo), s.voxel_size, dims)?);
         }
         let covered = levels
             .iter()
@@ -114,7 +116,7 @@ impl FusionSpace {
     /// box 2 m deep and 2 m wide and high, 0.2 m in 4 m, 0.4 m in 8 m, each starting at the
     /// sensor and centred on it across and vertically; `vertical` clips every box to a height
     /// range (floor to ceiling, say).
-    pub fn seed_levels(sensor: [f64; 3], vertical: Option<(f64, f64)>) -> Result<Self, PipelineError> {
+    pub fn seed_levels(sensor: Point3<f64>, vertical: Option<(f64, f64)>) -> Result<Self, PipelineError> {
         let specs: Vec<LevelSpec> = [(0.1, 2.0), (0.2, 4.0), (0.4, 8.0)]
             .iter()
             .map(|&(voxel_size, extent)| {
@@ -125,12 +127,12 @@ impl FusionSpace {
                 }
                 LevelSpec {
                     voxel_size,
-                    lo: [sensor[0], sensor[1] - extent / 2.0, zlo],
-                    hi: [
+                    lo: Point3::new(sensor[0], sensor[1] - extent / 2.0, zlo),
+                    hi: Point3::new(
                         sensor[0] + extent,
                         sensor[1] + extent / 2.0,
                         zhi.max(zlo + voxel_size),
-                    ],
+                    ),
                 }
             })
             .collect();
@@ -163,7 +165,7 @@ mod tests {
     /// tile the union of the boxes with no overlap.
     #[test]
     fn coverage_is_exact_for_nested_levels() {
-        let space = FusionSpace::seed_levels([0.03, 0.11, 0.48], Some((0.0, 2.44))).unwrap();
+        let space = FusionSpace::seed_levels(Point3::new(0.03, 0.11, 0.48), Some((0.0, 2.44))).unwrap();
         let levels = space.levels();
         let mut counted_volume = 0.0;
         for (k, grid) in levels.iter().enumerate() {
@@ -181,7 +183,7 @@ mod tests {
         }
         let outer = &levels[2];
         let hi = outer.max_corner();
-        let union: f64 = (0..3).map(|a| hi[a] - outer.origin[a]).product();
+        let union: f64 = (hi - outer.origin).product();
         assert!(
             (counted_volume - union).abs() < 1e-6 * union,
             "{counted_volume} vs {union}"
@@ -193,8 +195,8 @@ mod tests {
     fn bad_levels() {
         let ok = LevelSpec {
             voxel_size: 0.1,
-            lo: [0.0; 3],
-            hi: [1.0; 3],
+            lo: Point3::origin(),
+            hi: Point3::from([1.0; 3]),
         };
         let e = FusionSpace::new(&[
             ok,
@@ -206,7 +208,7 @@ mod tests {
         .unwrap_err();
         assert!(e.to_string().contains("levels[1].voxel_size"), "{e}");
         let e = FusionSpace::new(&[LevelSpec {
-            hi: [1.0, f64::NAN, 1.0],
+            hi: Point3::new(1.0, f64::NAN, 1.0),
             ..ok
         }])
         .unwrap_err();

@@ -8,6 +8,7 @@ use super::{
 };
 use crate::PipelineError;
 use crate::stereo::StereoCloud;
+use nalgebra::Point3;
 use std::cell::OnceCell;
 
 /// How one frame's LIDAR and LWIR data become a map.
@@ -111,15 +112,15 @@ impl Fusion {
 #[derive(Clone, Debug, Default)]
 pub struct Frame {
     /// The LIDAR emitter.
-    pub lidar_origin: [f64; 3],
+    pub lidar_origin: Point3<f64>,
     /// Low-attenuation returns.
-    pub low: Vec<[f64; 3]>,
+    pub low: Vec<Point3<f64>>,
     /// High-attenuation returns (not outliers).
-    pub high: Vec<[f64; 3]>,
+    pub high: Vec<Point3<f64>>,
     /// A moving LIDAR's emitter per low-attenuation return (empty: all at `lidar_origin`).
-    pub low_origins: Vec<[f64; 3]>,
+    pub low_origins: Vec<Point3<f64>>,
     /// A moving LIDAR's emitter per high-attenuation return (empty: all at `lidar_origin`).
-    pub high_origins: Vec<[f64; 3]>,
+    pub high_origins: Vec<Point3<f64>>,
     /// The stereo cloud, if any.
     pub lwir: Option<StereoCloud>,
 }
@@ -191,9 +192,10 @@ impl<'a> FrameFusion<'a> {
         self.lidar_all.get_or_init(|| {
             let f = self.fusion;
             let fr = self.frame;
-            let all: Vec<[f64; 3]> = fr.low.iter().chain(&fr.high).copied().collect();
+            let all: Vec<Point3<f64>> = fr.low.iter().chain(&fr.high).copied().collect();
             let (mut map, rep) = if fr.is_moving() {
-                let origins: Vec<[f64; 3]> = fr.low_origins.iter().chain(&fr.high_origins).copied().collect();
+                let origins: Vec<Point3<f64>> =
+                    fr.low_origins.iter().chain(&fr.high_origins).copied().collect();
                 let o = Origins::PerReturn {
                     low: &origins,
                     high: &[],
@@ -270,11 +272,11 @@ impl<'a> FrameFusion<'a> {
         let mut l: Vec<Vec<f32>> = levels.iter().map(|g| vec![0.0; g.len()]).collect();
         let mut touched: Vec<Vec<bool>> = levels.iter().map(|g| vec![false; g.len()]).collect();
         // One sensor's scan: per voxel, hit (2) beats miss (1) beats nothing (0).
-        let mut scan = |hits: &mut dyn Iterator<Item = ([f64; 3], [f64; 3], bool)>| {
+        let mut scan = |hits: &mut dyn Iterator<Item = (Point3<f64>, Point3<f64>, bool)>| {
             let mut mark: Vec<Vec<u8>> = levels.iter().map(|g| vec![0; g.len()]).collect();
             for (origin, p, is_hit) in hits {
-                let d: [f64; 3] = std::array::from_fn(|a| p[a] - origin[a]);
-                let r = (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt();
+                let d = p - origin;
+                let r = d.norm();
                 if !(r.is_finite() && r > 1e-9) {
                     continue;
                 }
@@ -303,7 +305,7 @@ impl<'a> FrameFusion<'a> {
         };
         let fr = self.frame;
         let o = fr.lidar_origin;
-        let origin_of = |origins: &[[f64; 3]], k: usize| origins.get(k).copied().unwrap_or(o);
+        let origin_of = |origins: &[Point3<f64>], k: usize| origins.get(k).copied().unwrap_or(o);
         scan(
             &mut fr
                 .low
@@ -374,17 +376,19 @@ mod tests {
     fn variants_on_a_wall_with_smoke() {
         let space = FusionSpace::new(&[LevelSpec {
             voxel_size: 0.1,
-            lo: [0.0, -0.5, -0.5],
-            hi: [4.0, 0.5, 0.5],
+            lo: Point3::new(0.0, -0.5, -0.5),
+            hi: Point3::new(4.0, 0.5, 0.5),
         }])
         .unwrap();
         let fusion = Fusion::new(space);
-        let wall: Vec<[f64; 3]> = (0..41)
-            .flat_map(|i| (0..41).map(move |j| [3.05, -0.2 + 0.01 * i as f64, -0.2 + 0.01 * j as f64]))
+        let wall: Vec<Point3<f64>> = (0..41)
+            .flat_map(|i| {
+                (0..41).map(move |j| Point3::new(3.05, -0.2 + 0.01 * i as f64, -0.2 + 0.01 * j as f64))
+            })
             .collect();
-        let smoke = vec![[1.25, 0.05, 0.05], [1.55, -0.05, 0.05]];
+        let smoke = vec![Point3::new(1.25, 0.05, 0.05), Point3::new(1.55, -0.05, 0.05)];
         let frame = Frame {
-            lidar_origin: [0.0; 3],
+            lidar_origin: Point3::origin(),
             low: wall.clone(),
             high: smoke.clone(),
             lwir: None,
@@ -392,7 +396,7 @@ mod tests {
         };
         let ff = FrameFusion::new(&fusion, &frame);
         let grid = &fusion.space.levels()[0];
-        let at = |x: f64, y: f64| grid.linear(grid.index_of([x, y, 0.05]).unwrap());
+        let at = |x: f64, y: f64| grid.linear(grid.index_of(Point3::new(x, y, 0.05)).unwrap());
         let mut acc = None;
         for v in Variant::ALL {
             if v == Variant::LwirOnly {

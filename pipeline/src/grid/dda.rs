@@ -1,6 +1,7 @@
 //! Exact traversal of a segment through a voxel grid (3D DDA, Amanatides and Woo 1987).
 
 use super::{GridSpec, VoxelIndex};
+use nalgebra::Point3;
 
 /// Visits, in order, every voxel the segment `from -> to` passes through, with the distances
 /// `s_enter < s_exit` (metres from `from`) over which the segment lies in that voxel. The
@@ -9,18 +10,18 @@ use super::{GridSpec, VoxelIndex};
 /// error does not accumulate along long segments.
 ///
 /// ```
-/// use pipeline::{GridSpec, traverse_segment};
-/// let grid = GridSpec::cubic([0.0; 3], 1.0, [4, 1, 1]).unwrap();
+/// use pipeline::{GridSpec, Point3, traverse_segment};
+/// let grid = GridSpec::cubic(Point3::origin(), 1.0, [4, 1, 1]).unwrap();
 /// let mut pieces = Vec::new();
-/// traverse_segment(&grid, [0.5, 0.5, 0.5], [2.5, 0.5, 0.5], |index, s0, s1| {
+/// traverse_segment(&grid, Point3::new(0.5, 0.5, 0.5), Point3::new(2.5, 0.5, 0.5), |index, s0, s1| {
 ///     pieces.push((index[0], s0, s1))
 /// });
 /// assert_eq!(pieces, vec![(0, 0.0, 0.5), (1, 0.5, 1.5), (2, 1.5, 2.0)]);
 /// ```
 pub fn traverse_segment<F: FnMut(VoxelIndex, f64, f64)>(
     grid: &GridSpec,
-    from: [f64; 3],
-    to: [f64; 3],
+    from: Point3<f64>,
+    to: Point3<f64>,
     mut visit: F,
 ) {
     let delta: [f64; 3] = std::array::from_fn(|a| to[a] - from[a]);
@@ -127,7 +128,12 @@ mod tests {
     /// every other voxel must agree both ways, and the pieces must tile the clipped segment.
     #[test]
     fn dda_matches_fine_sampler_on_random_segments() {
-        let grid = GridSpec::new([-1.0, 0.5, -0.3], [0.1, 0.2, 0.15], [23, 11, 17]).unwrap();
+        let grid = GridSpec::new(
+            Point3::new(-1.0, 0.5, -0.3),
+            nalgebra::Vector3::new(0.1, 0.2, 0.15),
+            [23, 11, 17],
+        )
+        .unwrap();
         let hi = grid.max_corner();
         let mut rng = Lcg::new(42);
         for _ in 0..300 {
@@ -135,8 +141,8 @@ mod tests {
                 let span = hi[a] - grid.origin[a];
                 grid.origin[a] - 0.3 * span + 1.6 * span * rng.uniform()
             };
-            let from = [pick(&mut rng, 0), pick(&mut rng, 1), pick(&mut rng, 2)];
-            let to = [pick(&mut rng, 0), pick(&mut rng, 1), pick(&mut rng, 2)];
+            let from = Point3::new(pick(&mut rng, 0), pick(&mut rng, 1), pick(&mut rng, 2));
+            let to = Point3::new(pick(&mut rng, 0), pick(&mut rng, 1), pick(&mut rng, 2));
             let mut dda: BTreeMap<VoxelIndex, f64> = BTreeMap::new();
             let mut last_end: Option<f64> = None;
             traverse_segment(&grid, from, to, |index, s0, s1| {
@@ -147,14 +153,14 @@ mod tests {
                 last_end = Some(s1);
                 *dda.entry(index).or_default() += s1 - s0;
             });
-            let length = (0..3).map(|a| (to[a] - from[a]).powi(2)).sum::<f64>().sqrt();
+            let length = (to - from).norm();
             let step = 1e-4;
             let n = (length / step) as usize;
             let mut sampled: BTreeMap<VoxelIndex, usize> = BTreeMap::new();
             for k in 0..n {
                 let s = (k as f64 + 0.5) * length / n as f64;
                 let p = std::array::from_fn(|a| from[a] + (to[a] - from[a]) * s / length);
-                if let Some(index) = grid.index_of(p) {
+                if let Some(index) = grid.index_of(Point3::from(p)) {
                     *sampled.entry(index).or_default() += 1;
                 }
             }
@@ -180,11 +186,14 @@ mod tests {
     /// Property: axis-parallel segments along faces and segments starting on faces are handled.
     #[test]
     fn dda_on_faces_and_axes() {
-        let grid = GridSpec::cubic([0.0; 3], 1.0, [3, 3, 3]).unwrap();
+        let grid = GridSpec::cubic(Point3::origin(), 1.0, [3, 3, 3]).unwrap();
         let mut seen = Vec::new();
-        traverse_segment(&grid, [3.0, 1.5, 1.5], [0.0, 1.5, 1.5], |i, s0, s1| {
-            seen.push((i, s0, s1))
-        });
+        traverse_segment(
+            &grid,
+            Point3::new(3.0, 1.5, 1.5),
+            Point3::new(0.0, 1.5, 1.5),
+            |i, s0, s1| seen.push((i, s0, s1)),
+        );
         assert_eq!(
             seen,
             vec![
@@ -194,12 +203,20 @@ mod tests {
             ]
         );
         let mut total = 0.0;
-        traverse_segment(&grid, [-1.0, -1.0, -1.0], [4.0, 4.0, 4.0], |_, s0, s1| {
-            total += s1 - s0
-        });
+        traverse_segment(
+            &grid,
+            Point3::new(-1.0, -1.0, -1.0),
+            Point3::new(4.0, 4.0, 4.0),
+            |_, s0, s1| total += s1 - s0,
+        );
         assert!((total - 27.0_f64.sqrt()).abs() < 1e-12);
         let mut count = 0;
-        traverse_segment(&grid, [5.0, 5.0, 5.0], [6.0, 5.0, 5.0], |_, _, _| count += 1);
+        traverse_segment(
+            &grid,
+            Point3::new(5.0, 5.0, 5.0),
+            Point3::new(6.0, 5.0, 5.0),
+            |_, _, _| count += 1,
+        );
         assert_eq!(count, 0);
     }
 }

@@ -1,6 +1,7 @@
 //! The geometry of a regular axis-aligned voxel grid.
 
 use crate::PipelineError;
+use nalgebra::{Point3, Vector3};
 
 /// Integer voxel coordinates (ix, iy, iz).
 pub type VoxelIndex = [usize; 3];
@@ -9,19 +10,19 @@ pub type VoxelIndex = [usize; 3];
 /// `origin + index * voxel_size .. origin + (index + 1) * voxel_size` on each axis.
 ///
 /// ```
-/// use pipeline::GridSpec;
-/// let grid = GridSpec::cubic([0.0, -1.0, 0.0], 0.1, [20, 20, 10]).unwrap();
-/// assert_eq!(grid.index_of([0.05, -0.95, 0.99]), Some([0, 0, 9]));
-/// assert_eq!(grid.index_of([2.01, 0.0, 0.5]), None);
+/// use pipeline::{GridSpec, Point3};
+/// let grid = GridSpec::cubic(Point3::new(0.0, -1.0, 0.0), 0.1, [20, 20, 10]).unwrap();
+/// assert_eq!(grid.index_of(Point3::new(0.05, -0.95, 0.99)), Some([0, 0, 9]));
+/// assert_eq!(grid.index_of(Point3::new(2.01, 0.0, 0.5)), None);
 /// let c = grid.center([0, 0, 9]);
 /// assert!((c[2] - 0.95).abs() < 1e-12);
 /// ```
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct GridSpec {
     /// Corner of voxel (0, 0, 0) with the smallest coordinates, metres.
-    pub origin: [f64; 3],
+    pub origin: Point3<f64>,
     /// Edge lengths of one voxel along x, y, z, metres.
-    pub voxel_size: [f64; 3],
+    pub voxel_size: Vector3<f64>,
     /// Number of voxels along x, y, z.
     pub dims: [usize; 3],
 }
@@ -29,7 +30,11 @@ pub struct GridSpec {
 impl GridSpec {
     /// A grid with per-axis voxel sizes; fails on non-finite origins, non-positive sizes or
     /// zero dimensions.
-    pub fn new(origin: [f64; 3], voxel_size: [f64; 3], dims: [usize; 3]) -> Result<Self, PipelineError> {
+    pub fn new(
+        origin: Point3<f64>,
+        voxel_size: Vector3<f64>,
+        dims: [usize; 3],
+    ) -> Result<Self, PipelineError> {
         if origin.iter().any(|x| !x.is_finite()) {
             return Err(PipelineError::invalid(
                 "origin",
@@ -59,8 +64,8 @@ impl GridSpec {
     }
 
     /// A grid of cubic voxels.
-    pub fn cubic(origin: [f64; 3], voxel_size: f64, dims: [usize; 3]) -> Result<Self, PipelineError> {
-        Self::new(origin, [voxel_size; 3], dims)
+    pub fn cubic(origin: Point3<f64>, voxel_size: f64, dims: [usize; 3]) -> Result<Self, PipelineError> {
+        Self::new(origin, Vector3::repeat(voxel_size), dims)
     }
 
     /// Total number of voxels.
@@ -74,13 +79,15 @@ impl GridSpec {
     }
 
     /// Corner of the grid with the largest coordinates.
-    pub fn max_corner(&self) -> [f64; 3] {
-        std::array::from_fn(|a| self.origin[a] + self.dims[a] as f64 * self.voxel_size[a])
+    pub fn max_corner(&self) -> Point3<f64> {
+        Point3::from(std::array::from_fn(|a| {
+            self.origin[a] + self.dims[a] as f64 * self.voxel_size[a]
+        }))
     }
 
     /// The voxel containing `point`, or `None` outside the grid. Points on an inner face belong
     /// to the voxel with the larger index; points on the outer maximum face are outside.
-    pub fn index_of(&self, point: [f64; 3]) -> Option<VoxelIndex> {
+    pub fn index_of(&self, point: Point3<f64>) -> Option<VoxelIndex> {
         let mut index = [0usize; 3];
         for a in 0..3 {
             let f = ((point[a] - self.origin[a]) / self.voxel_size[a]).floor();
@@ -93,15 +100,17 @@ impl GridSpec {
     }
 
     /// Centre of a voxel.
-    pub fn center(&self, index: VoxelIndex) -> [f64; 3] {
-        std::array::from_fn(|a| self.origin[a] + (index[a] as f64 + 0.5) * self.voxel_size[a])
+    pub fn center(&self, index: VoxelIndex) -> Point3<f64> {
+        Point3::from(std::array::from_fn(|a| {
+            self.origin[a] + (index[a] as f64 + 0.5) * self.voxel_size[a]
+        }))
     }
 
     /// Minimum and maximum corners of a voxel.
-    pub fn voxel_bounds(&self, index: VoxelIndex) -> ([f64; 3], [f64; 3]) {
-        let lo = std::array::from_fn(|a| self.origin[a] + index[a] as f64 * self.voxel_size[a]);
-        let hi = std::array::from_fn(|a| lo[a] + self.voxel_size[a]);
-        (lo, hi)
+    pub fn voxel_bounds(&self, index: VoxelIndex) -> (Point3<f64>, Point3<f64>) {
+        let lo: [f64; 3] = std::array::from_fn(|a| self.origin[a] + index[a] as f64 * self.voxel_size[a]);
+        let hi: [f64; 3] = std::array::from_fn(|a| lo[a] + self.voxel_size[a]);
+        (lo.into(), hi.into())
     }
 
     /// Row-major linear index, x fastest: `ix + nx * (iy + ny * iz)`.

@@ -3,6 +3,7 @@
 
 use crate::PipelineError;
 use crate::lidar::{LidarPoint, PointCloud, ReturnLabel};
+use nalgebra::Point3;
 use std::io::Write;
 use std::path::Path;
 
@@ -25,8 +26,8 @@ pub fn write_lidar_ply(path: &Path, cloud: &PointCloud) -> Result<(), PipelineEr
     )
     .map_err(|e| PipelineError::file(path, e))?;
     for p in &cloud.points {
-        for c in p.position {
-            bytes.extend_from_slice(&(c as f32).to_le_bytes());
+        for c in p.position.iter() {
+            bytes.extend_from_slice(&(*c as f32).to_le_bytes());
         }
         bytes.extend_from_slice(&p.intensity.to_le_bytes());
         bytes.push(p.echo);
@@ -53,8 +54,8 @@ pub fn write_stereo_ply(path: &Path, cloud: &crate::stereo::StereoCloud) -> Resu
     )
     .map_err(|e| PipelineError::file(path, e))?;
     for p in &cloud.points {
-        for c in p.position {
-            bytes.extend_from_slice(&(c as f32).to_le_bytes());
+        for c in p.position.iter() {
+            bytes.extend_from_slice(&(*c as f32).to_le_bytes());
         }
         bytes.extend_from_slice(&p.disparity.to_le_bytes());
         bytes.extend_from_slice(&p.cost.to_le_bytes());
@@ -281,16 +282,13 @@ pub fn read_lidar_ply(path: &Path) -> Result<PointCloud, PipelineError> {
     let echo = t.names.iter().position(|n| n == "echo");
     let truth = t.names.iter().position(|n| n == "truth");
     let time = t.names.iter().position(|n| n == "time");
-    let origin = origin_comment(&t).unwrap_or([0.0; 3]);
+    let origin = origin_comment(&t).unwrap_or_else(Point3::origin);
     let points = t
         .rows
         .iter()
         .map(|r| {
-            let position = [r[x], r[y], r[z]];
-            let d: f64 = (0..3)
-                .map(|a| (position[a] - origin[a]).powi(2))
-                .sum::<f64>()
-                .sqrt();
+            let position = Point3::new(r[x], r[y], r[z]);
+            let d = (position - origin).norm();
             LidarPoint {
                 position,
                 range_m: d,
@@ -307,14 +305,14 @@ pub fn read_lidar_ply(path: &Path) -> Result<PointCloud, PipelineError> {
 }
 
 /// The `comment origin x y z` line of a PLY file, if any.
-fn origin_comment(t: &PlyTable) -> Option<[f64; 3]> {
+fn origin_comment(t: &PlyTable) -> Option<Point3<f64>> {
     t.comments.iter().find_map(|c| {
         let f: Vec<f64> = c
             .strip_prefix("origin ")?
             .split_whitespace()
             .filter_map(|v| v.parse().ok())
             .collect();
-        (f.len() == 3).then(|| [f[0], f[1], f[2]])
+        (f.len() == 3).then(|| Point3::new(f[0], f[1], f[2]))
     })
 }
 
@@ -334,7 +332,7 @@ pub fn read_stereo_ply(path: &Path) -> Result<crate::stereo::StereoCloud, Pipeli
         .rows
         .iter()
         .map(|r| crate::stereo::StereoPoint {
-            position: [r[x], r[y], r[z]],
+            position: Point3::new(r[x], r[y], r[z]),
             disparity: r[d] as f32,
             cost: r[c] as f32,
             row: 0,
@@ -343,7 +341,7 @@ pub fn read_stereo_ply(path: &Path) -> Result<crate::stereo::StereoCloud, Pipeli
         .collect();
     Ok(crate::stereo::StereoCloud {
         points,
-        origin: origin_comment(&t).unwrap_or([0.0; 3]),
+        origin: origin_comment(&t).unwrap_or_else(Point3::origin),
     })
 }
 
@@ -359,7 +357,7 @@ mod tests {
         std::fs::create_dir_all(&dir).unwrap();
         let cloud = PointCloud {
             points: vec![LidarPoint {
-                position: [1.0, 2.5, -0.25],
+                position: Point3::new(1.0, 2.5, -0.25),
                 range_m: 2.7,
                 intensity: 812.0,
                 echo: 2,
@@ -368,7 +366,7 @@ mod tests {
                 time_s: 92.125,
                 label: ReturnLabel::Smoke,
             }],
-            origin: [0.5, 0.0, 0.48],
+            origin: Point3::new(0.5, 0.0, 0.48),
         };
         let p = dir.join("c.ply");
         write_lidar_ply(&p, &cloud).unwrap();
@@ -390,13 +388,13 @@ mod tests {
         let s = dir.join("s.ply");
         let stereo = crate::stereo::StereoCloud {
             points: vec![crate::stereo::StereoPoint {
-                position: [0.5, -0.25, 3.0],
+                position: Point3::new(0.5, -0.25, 3.0),
                 disparity: 12.0,
                 cost: 48.5,
                 row: 3,
                 col: 4,
             }],
-            origin: [0.0, 0.1, 0.57],
+            origin: Point3::new(0.0, 0.1, 0.57),
         };
         write_stereo_ply(&s, &stereo).unwrap();
         let back = read_stereo_ply(&s).unwrap();
@@ -407,7 +405,7 @@ mod tests {
                 back.points[0].disparity,
                 back.points[0].cost
             ),
-            ([0.5, -0.25, 3.0], 12.0, 48.5)
+            (Point3::new(0.5, -0.25, 3.0), 12.0, 48.5)
         );
         assert!(
             read_stereo_ply(&a)

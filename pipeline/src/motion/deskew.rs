@@ -21,7 +21,7 @@ pub struct MovingCloud {
     /// The returns in the world frame; `origin` is the emitter at the cloud's middle time.
     pub cloud: PointCloud,
     /// Per return: the emitter in the world frame.
-    pub origins: Vec<[f64; 3]>,
+    pub origins: Vec<Point3<f64>>,
 }
 
 /// Places a cloud recorded in the platform's base frame (`cloud_in_base`: positions and
@@ -29,7 +29,7 @@ pub struct MovingCloud {
 /// (`world_from_base`), per beam or with one pose (section 5.2's motion effects).
 ///
 /// ```
-/// use nalgebra::{Isometry3, Vector3};
+/// use nalgebra::{Isometry3, Point3, Vector3};
 /// use pipeline::motion::{Deskew, PoseStream, deskew};
 /// use pipeline::{LidarPoint, PointCloud, ReturnLabel};
 /// // A platform driving along +x at 1 m/s sees a wall point 2 m ahead at t = 0 and, 1 m
@@ -38,29 +38,27 @@ pub struct MovingCloud {
 ///     (0.0, Isometry3::identity()),
 ///     (1.0, Isometry3::translation(1.0, 0.0, 0.0)),
 /// ]).unwrap();
-/// let p = |x: f64, t: f64| LidarPoint { position: [x, 0.0, 0.0], range_m: x, intensity: 1.0,
+/// let p = |x: f64, t: f64| LidarPoint { position: [x, 0.0, 0.0].into(), range_m: x, intensity: 1.0,
 ///     echo: 0, scan: 0, beam: 0, time_s: t, label: ReturnLabel::Unknown };
-/// let cloud = PointCloud { points: vec![p(2.0, 0.0), p(1.0, 1.0)], origin: [0.0; 3] };
+/// let cloud = PointCloud { points: vec![p(2.0, 0.0), p(1.0, 1.0)], origin: Point3::origin() };
 /// let fixed = deskew(&cloud, &poses, Deskew::PerBeam);
 /// assert_eq!(fixed.cloud.points[0].position, fixed.cloud.points[1].position);
-/// assert_eq!(fixed.origins[1], [1.0, 0.0, 0.0]);
+/// assert_eq!(fixed.origins[1], Point3::new(1.0, 0.0, 0.0));
 /// let smeared = deskew(&cloud, &poses, Deskew::Single(0.0));
-/// assert_eq!(smeared.cloud.points[1].position, [1.0, 0.0, 0.0]);
+/// assert_eq!(smeared.cloud.points[1].position, Point3::new(1.0, 0.0, 0.0));
 /// ```
 pub fn deskew(cloud_in_base: &PointCloud, poses: &PoseStream, mode: Deskew) -> MovingCloud {
-    let o = Point3::from(cloud_in_base.origin);
-    let place = |world_from_base: &Isometry3<f64>, p: &LidarPoint| -> (LidarPoint, [f64; 3]) {
-        let q = world_from_base * Point3::from(p.position);
-        let e = world_from_base * o;
+    let o = cloud_in_base.origin;
+    let place = |world_from_base: &Isometry3<f64>, p: &LidarPoint| -> (LidarPoint, Point3<f64>) {
         (
             LidarPoint {
-                position: [q.x, q.y, q.z],
+                position: world_from_base * p.position,
                 ..*p
             },
-            [e.x, e.y, e.z],
+            world_from_base * o,
         )
     };
-    let (points, origins): (Vec<LidarPoint>, Vec<[f64; 3]>) = match mode {
+    let (points, origins): (Vec<LidarPoint>, Vec<Point3<f64>>) = match mode {
         Deskew::PerBeam => cloud_in_base
             .points
             .iter()
@@ -87,11 +85,10 @@ pub fn deskew(cloud_in_base: &PointCloud, poses: &PoseStream, mode: Deskew) -> M
             }
         }
     };
-    let e = poses.at(t_mid) * o;
     MovingCloud {
         cloud: PointCloud {
             points,
-            origin: [e.x, e.y, e.z],
+            origin: poses.at(t_mid) * o,
         },
         origins,
     }

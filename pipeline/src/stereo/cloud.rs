@@ -18,7 +18,7 @@ pub fn disparity_to_depth(disparity: &Image<f32>, baseline_m: f64, focal_px: f64
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct StereoPoint {
     /// Position in the cloud's frame, m.
-    pub position: [f64; 3],
+    pub position: Point3<f64>,
     /// Its disparity, px.
     pub disparity: f32,
     /// Its matching cost (how far the best match stood out).
@@ -35,7 +35,7 @@ pub struct StereoCloud {
     /// The points.
     pub points: Vec<StereoPoint>,
     /// The left camera's optical centre in the cloud's frame.
-    pub origin: [f64; 3],
+    pub origin: Point3<f64>,
 }
 
 /// The points of every valid disparity of the (rectified) left image: in the camera frame
@@ -64,7 +64,7 @@ pub fn disparity_to_cloud(
             );
             let q = frame_from_camera.transform_point(&p);
             points.push(StereoPoint {
-                position: [q.x, q.y, q.z],
+                position: q,
                 disparity: d,
                 cost: cost.get(u, v),
                 row: u as u32,
@@ -72,10 +72,9 @@ pub fn disparity_to_cloud(
             });
         }
     }
-    let o = frame_from_camera.translation.vector;
     StereoCloud {
         points,
-        origin: [o.x, o.y, o.z],
+        origin: frame_from_camera.translation.vector.into(),
     }
 }
 
@@ -99,7 +98,7 @@ mod tests {
         assert!((u - 1.0).abs() < 1e-9 && (v - 2.0).abs() < 1e-9);
         let moved = disparity_to_cloud(&d, &cost, &camera, 0.15, &Isometry3::translation(1.0, 2.0, 3.0));
         assert!((moved.points[0].position[0] - p.position[0] - 1.0).abs() < 1e-12);
-        assert_eq!(moved.origin, [1.0, 2.0, 3.0]);
+        assert_eq!(moved.origin, Point3::new(1.0, 2.0, 3.0));
         assert!(disparity_to_depth(&d, 0.15, 360.0).get(0, 0).is_infinite());
     }
 }

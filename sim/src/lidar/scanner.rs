@@ -8,7 +8,7 @@ use crate::rng::stream;
 use crate::smoke::wavelengths;
 use crate::{RigidTransform, World};
 use glam::{DQuat, DVec3};
-use pipeline::{LidarPoint, PointCloud, ReturnLabel};
+use pipeline::{LidarPoint, Point3, PointCloud, ReturnLabel};
 use rand_distr::{Distribution, StandardNormal};
 use rayon::prelude::*;
 
@@ -195,8 +195,8 @@ impl Lidar {
                         .clamp(0.0, m.intensity_max);
                     points.push(LidarPoint {
                         position: match &output_from_world {
-                            Some(f) => f.transform_point(origin + dir * range).to_array(),
-                            None => (origin + dir * range).to_array(),
+                            Some(f) => Point3::from(f.transform_point(origin + dir * range)),
+                            None => Point3::from(origin + dir * range),
                         },
                         range_m: range,
                         intensity: intensity as f32,
@@ -224,7 +224,7 @@ impl Lidar {
             points: self.scans(t0, duration, first_scan, |t, scan| {
                 self.scan(world, &view, t, scan, seed)
             }),
-            origin: self.origin_in_world().to_array(),
+            origin: Point3::from(self.origin_in_world()),
         }
     }
 
@@ -264,7 +264,7 @@ impl Lidar {
             points: self.scans(t0, duration, first_scan, |t, scan| {
                 self.scan_moving(world, path, base_from_lidar, t, scan, seed)
             }),
-            origin: base_from_lidar.translation.to_array(),
+            origin: Point3::from(base_from_lidar.translation),
         }
     }
 }

@@ -3,7 +3,7 @@
 use super::{MediumSegment, SmokeField, SmokeState};
 use crate::{SimError, Timeline, ZERO_CELSIUS_K};
 use glam::DVec3;
-use pipeline::{GridSpec, traverse_segment};
+use pipeline::{GridSpec, Point3, traverse_segment};
 
 /// Smoke given voxel by voxel: constant mass concentration and temperature in each voxel,
 /// scaled over time by a dimensionless `scale` timeline. Optical depth is the exact sum over
@@ -128,36 +128,46 @@ impl SmokeState for VoxelGridState<'_> {
     fn mass_concentration(&self, p: DVec3) -> f64 {
         self.field
             .grid
-            .index_of(p.to_array())
+            .index_of(Point3::from(p))
             .map_or(0.0, |i| self.scale * self.field.mass[self.field.grid.linear(i)])
     }
     fn gas_temperature(&self, p: DVec3) -> f64 {
         self.field
             .grid
-            .index_of(p.to_array())
+            .index_of(Point3::from(p))
             .map_or(self.field.ambient_k, |i| {
                 self.field.temperature[self.field.grid.linear(i)]
             })
     }
     fn mass_path(&self, from: DVec3, to: DVec3) -> f64 {
         let mut sum = 0.0;
-        traverse_segment(&self.field.grid, from.to_array(), to.to_array(), |i, s0, s1| {
-            sum += self.field.mass[self.field.grid.linear(i)] * (s1 - s0);
-        });
+        traverse_segment(
+            &self.field.grid,
+            Point3::from(from),
+            Point3::from(to),
+            |i, s0, s1| {
+                sum += self.field.mass[self.field.grid.linear(i)] * (s1 - s0);
+            },
+        );
         self.scale * sum
     }
     fn for_each_segment(&self, from: DVec3, to: DVec3, visit: &mut dyn FnMut(MediumSegment)) {
-        traverse_segment(&self.field.grid, from.to_array(), to.to_array(), |i, s0, s1| {
-            let m = self.scale * self.field.mass[self.field.grid.linear(i)];
-            if m > 0.0 {
-                visit(MediumSegment {
-                    s_start: s0,
-                    s_end: s1,
-                    mass_concentration: m,
-                    temperature_k: Some(self.field.temperature[self.field.grid.linear(i)]),
-                });
-            }
-        });
+        traverse_segment(
+            &self.field.grid,
+            Point3::from(from),
+            Point3::from(to),
+            |i, s0, s1| {
+                let m = self.scale * self.field.mass[self.field.grid.linear(i)];
+                if m > 0.0 {
+                    visit(MediumSegment {
+                        s_start: s0,
+                        s_end: s1,
+                        mass_concentration: m,
+                        temperature_k: Some(self.field.temperature[self.field.grid.linear(i)]),
+                    });
+                }
+            },
+        );
     }
 }
 
@@ -178,7 +188,7 @@ mod tests {
     /// Property: a grid file loads, and the mass path sums voxel pieces exactly.
     #[test]
     fn grid_file_and_exact_mass_path() {
-        let grid = GridSpec::cubic([0.0, 0.0, 0.0], 0.5, [4, 1, 1]).unwrap();
+        let grid = GridSpec::cubic(Point3::new(0.0, 0.0, 0.0), 0.5, [4, 1, 1]).unwrap();
         let text = "ix,iy,iz,mass_concentration_mg_m3,temperature_c\n1,0,0,100,50\n2,0,0,300,60\n";
         let g = VoxelGridSmoke::parse_csv(text, "g.csv", grid, 293.15, Timeline::constant(2.0)).unwrap();
         let s = g.at(0.0);
@@ -192,7 +202,7 @@ mod tests {
     /// Property: bad rows are rejected with file, line and field.
     #[test]
     fn bad_grid_rows_are_rejected() {
-        let grid = GridSpec::cubic([0.0; 3], 0.5, [2, 2, 2]).unwrap();
+        let grid = GridSpec::cubic(Point3::origin(), 0.5, [2, 2, 2]).unwrap();
         let h = "ix,iy,iz,mass_concentration_mg_m3,temperature_c\n";
         let e = |body: &str| {
             VoxelGridSmoke::parse_csv(

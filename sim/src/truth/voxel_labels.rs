@@ -102,6 +102,7 @@ fn surface_seen_in_box(view: &Viewpoint, lo: DVec3, hi: DVec3) -> bool {
 mod tests {
     use super::*;
     use crate::{ObjectSpec, RigidTransform, ShapeKind};
+    use pipeline::Point3;
 
     /// Property: in front of a wall, voxels straddling its face are occupied, voxels between
     /// sensor and wall are free, voxels inside or behind it are unknown; with the view
@@ -128,7 +129,7 @@ mod tests {
         ])
         .unwrap();
         // Voxels of 0.1 m from x = 0.05 so no face coincides with the wall at x = 2.0.
-        let grid = GridSpec::cubic([0.05, -0.05, -0.05], 0.1, [40, 1, 1]).unwrap();
+        let grid = GridSpec::cubic(Point3::new(0.05, -0.05, -0.05), 0.1, [40, 1, 1]).unwrap();
         let mut options = LabelOptions {
             sensor_origin: DVec3::new(0.0, 0.0, 0.0),
             max_range_m: 100.0,

@@ -9,10 +9,10 @@ use crate::experiments::{Experiment, RunOptions, Scale};
 use crate::figures::{Panel, Series, line_chart};
 use crate::output::ExperimentOutput;
 use glam::DVec3;
-use pipeline::Image;
 use pipeline::alignment::{AlignMethod, AlignOptions, align};
 use pipeline::calibration::undistort_map;
 use pipeline::stereo::BiSad;
+use pipeline::{Image, Point3};
 use scenarios::experiments::{Ch2, Ch2LargeFile};
 use sim::StereoRig;
 use sim::camera::{CameraImage, StereoRenderer};
@@ -91,7 +91,7 @@ fn stereo_distances(
             (f64::INFINITY, f64::NEG_INFINITY, f64::INFINITY, f64::NEG_INFINITY);
         for (dy, dz) in [(-1.0, -1.0), (-1.0, 1.0), (1.0, -1.0), (1.0, 1.0)] {
             let p = DVec3::new(face_x, c.y + dy * s.y / 2.0, c.z + dz * s.z / 2.0);
-            if let Some((u, v)) = cam.project(camera_from_world.transform_point(p).to_array()) {
+            if let Some((u, v)) = cam.project(Point3::from(camera_from_world.transform_point(p))) {
                 u0 = u0.min(u);
                 u1 = u1.max(u);
                 v0 = v0.min(v);

@@ -13,6 +13,7 @@ use crate::experiments::{Experiment, RunOptions, Scale};
 use crate::figures::{Panel, Series, line_chart};
 use crate::output::ExperimentOutput;
 use glam::DVec3;
+use pipeline::Point3;
 use rayon::prelude::*;
 use scenarios::Scenario;
 use scenarios::experiments::{Ch2, Ch2SmallFile};
@@ -352,7 +353,7 @@ fn median(mut v: Vec<f64>) -> f64 {
 /// Mean of `image` over a (2r+1)^2 window around the projection of `point`.
 fn window_mean(image: &pipeline::Image<f32>, mount: &sim::CameraMount, point: DVec3, r: usize) -> f64 {
     let p = mount.world_from_camera.inverse().transform_point(point);
-    let Some((u, v)) = mount.camera.project(p.to_array()) else {
+    let Some((u, v)) = mount.camera.project(Point3::from(p)) else {
         return f64::NAN;
     };
     let (u, v) = (u.round() as i64, v.round() as i64);

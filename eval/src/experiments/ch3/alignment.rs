@@ -8,9 +8,9 @@ use crate::experiments::{Experiment, RunOptions};
 use crate::figures::{Panel, Series, line_chart};
 use crate::output::ExperimentOutput;
 use glam::DVec3;
-use pipeline::Image;
 use pipeline::alignment::{AlignMethod, AlignOptions, align};
 use pipeline::calibration::undistort_map;
+use pipeline::{Image, Point3};
 use scenarios::Scenario;
 use scenarios::experiments::{AlignmentSceneFile, Ch3};
 use sim::camera::{CameraImage, StereoRenderer};
@@ -84,13 +84,10 @@ impl Experiment for Ch3AlignmentExperiment {
 }
 
 /// A world point's projection into camera `m`, pixels.
-fn project(m: &sim::CameraMount, point_in_world: [f64; 3]) -> Option<(f64, f64)> {
-    m.camera.project(
-        m.world_from_camera
-            .inverse()
-            .transform_point(DVec3::from(point_in_world))
-            .to_array(),
-    )
+fn project(m: &sim::CameraMount, point_in_world: DVec3) -> Option<(f64, f64)> {
+    m.camera.project(Point3::from(
+        m.world_from_camera.inverse().transform_point(point_in_world),
+    ))
 }
 
 /// The mean absolute difference of two feature windows, counts.
@@ -236,20 +233,20 @@ fn feature_points(
     scenario: &Scenario,
     pair: &sim::StereoRig,
     left: &Image<f32>,
-) -> Result<Vec<[f64; 3]>, EvalError> {
+) -> Result<Vec<DVec3>, EvalError> {
     let opts = AlignOptions::default();
     let saturated = opts.saturation - opts.saturation_margin * opts.full_scale;
     let mut points = Vec::with_capacity(scene.features.len());
     for f in &scene.features {
         let point = match (&f.point_m, &f.on_flame) {
-            (Some(p), _) => *p,
+            (Some(p), _) => DVec3::from(*p),
             (None, Some(name)) => {
                 let Some(flame) = scenario.world.flames.iter().find(|fl| &fl.spec().name == name) else {
                     return Err(EvalError::Scene(format!("{}: no flame {name}", scene.scene)));
                 };
                 let (base, _, height) = flame.bounds();
                 let steps = (height / 0.01).ceil() as usize;
-                let at = |k: usize| (base + DVec3::Z * (k as f64 * 0.01)).to_array();
+                let at = |k: usize| base + DVec3::Z * (k as f64 * 0.01);
                 (0..=steps)
                     .map(at)
                     .find(|p| {
@@ -373,7 +370,7 @@ fn write_delayed_exposures(
     scenario: &Scenario,
     pair: &sim::StereoRig,
     renderer: &StereoRenderer,
-    points: &[[f64; 3]],
+    points: &[DVec3],
     out: &mut ExperimentOutput,
 ) -> Result<(), EvalError> {
     for delay_ms in [8.3, 16.7] {

@@ -17,13 +17,14 @@ use crate::fusion_view::{
     with_metre_axes, write_rgb,
 };
 use crate::harness::{
-    FramePipeline, LidarResult, LwirHead, MapRequest, MapScore, PipelineSpec, Stages, clear_curve_of,
+    FramePipeline, FrameResult, LidarResult, LwirHead, MapRequest, MapScore, PipelineSpec, Stages,
+    clear_curve_of,
 };
 use crate::output::ExperimentOutput;
 use crate::recording::{RigRecorder, beams_per_layer};
 use pipeline::fusion::{Fusion, StateMap, ThresholdCurve, Variant, VoxelState};
-use pipeline::{PointCloud, ReturnLabel};
-use scenarios::experiments::Ch4;
+use pipeline::{Point3, PointCloud, ReturnLabel};
+use scenarios::experiments::{Ch4, Ch4HallwayFile};
 use std::cell::RefCell;
 use std::time::Instant;
 
@@ -108,7 +109,7 @@ pub struct RemovalFrame {
     /// Frame number.
     pub frame: usize,
     /// (position, class): 0 kept surface, 1 kept smoke (not removed), 2 removed.
-    pub points: Vec<([f64; 3], u8)>,
+    pub points: Vec<(Point3<f64>, u8)>,
 }
 
 /// Sampled returns for the intensity-distance figure (figure 50).
@@ -139,7 +140,7 @@ pub struct HallwayRun {
     /// The seed's baseline: LIDAR-only states of the clear frames together.
     pub baseline: StateMap,
     /// The LIDAR origin (world frame).
-    pub lidar_origin: [f64; 3],
+    pub lidar_origin: Point3<f64>,
     /// Figure 50 samples (when kept).
     pub intensity: Vec<IntensitySample>,
     /// The frame of figure 50's smoke panels.
@@ -147,7 +148,7 @@ pub struct HallwayRun {
     /// Figure 59 frames (when kept).
     pub removal: Vec<RemovalFrame>,
     /// Clear-frame returns near the two slice heights, for figure 59's boundary (when kept).
-    pub removal_baseline: Vec<[f64; 3]>,
+    pub removal_baseline: Vec<Point3<f64>>,
     /// Wall-clock seconds per stage (for the log, never for results).
     pub timings: Stages,
 }
@@ -208,12 +209,7 @@ pub fn run_hallway(ch4: &Ch4, options: &HallwayOptions) -> Result<HallwayRun, Ev
 
     // 2. Every frame: cloud, separation, smoke percentage; every fuse_every-th: the whole
     // frame pipeline.
-    let intensity_frame = h
-        .removal_frames
-        .get(1)
-        .copied()
-        .filter(|&k| k <= frames)
-        .or_else(|| (frames > h.dense_frames[0]).then_some(h.dense_frames[1].min(frames)));
+    let intensity_frame = intensity_frame_of(h, frames);
     let keep_maps: Vec<usize> = h.view_frames.iter().chain(&h.slice_frames).copied().collect();
     let maps: Vec<MapRequest> = options
         .variants
@@ -266,15 +262,7 @@ pub fn run_hallway(ch4: &Ch4, options: &HallwayOptions) -> Result<HallwayRun, Ev
                 rec.pipeline_frame(lidar_device, pair, &frame, &result, &frame_pipeline.fusion.space)?;
             }
             let keep = options.keep_figures && keep_maps.contains(&k);
-            let lwir = result.lwir;
-            fused_frames.push(FusedFrame {
-                frame: k,
-                phase: phase_of(k, h.dense_frames),
-                lwir_points: lwir.as_ref().map_or(0, |l| l.valid),
-                scores: result.scores,
-                maps: if keep { result.maps } else { Vec::new() },
-                lwir_left: if keep { lwir.map(|l| l.raw_left) } else { None },
-            });
+            fused_frames.push(FusedFrame::of(k, h.dense_frames, result, keep));
         }
         bar.inc(1);
     }
@@ -297,13 +285,39 @@ pub fn run_hallway(ch4: &Ch4, options: &HallwayOptions) -> Result<HallwayRun, Ev
     })
 }
 
+/// The frame whose intensities figure 57 shows beside the clear ones: the second removal frame,
+/// else the last dense frame the run reaches (`None` when the run ends before the smoke).
+fn intensity_frame_of(h: &Ch4HallwayFile, frames: usize) -> Option<usize> {
+    h.removal_frames
+        .get(1)
+        .copied()
+        .filter(|&k| k <= frames)
+        .or_else(|| (frames > h.dense_frames[0]).then_some(h.dense_frames[1].min(frames)))
+}
+
+impl FusedFrame {
+    /// Fused frame `k`'s record from its pipeline result; its maps and left LWIR image only when
+    /// `keep` (the figures' frames).
+    fn of(k: usize, dense_frames: [usize; 2], result: FrameResult, keep: bool) -> Self {
+        let lwir = result.lwir;
+        FusedFrame {
+            frame: k,
+            phase: phase_of(k, dense_frames),
+            lwir_points: lwir.as_ref().map_or(0, |l| l.valid),
+            scores: result.scores,
+            maps: if keep { result.maps } else { Vec::new() },
+            lwir_left: if keep { lwir.map(|l| l.raw_left) } else { None },
+        }
+    }
+}
+
 /// The hallway test's frame pipeline: the chapter 4 head (spinning LIDAR, LWIR pair) with the
 /// separation curve of the clear frames, over the fusion space about the LIDAR's origin.
 fn hallway_pipeline<'a>(
     ch4: &'a Ch4,
     (lidar_device, pair): (&'a sim::lidar::Lidar, &'a sim::StereoRig),
     curve: ThresholdCurve,
-    lidar_origin: [f64; 3],
+    lidar_origin: Point3<f64>,
     seed: u64,
     stages: &mut Stages,
 ) -> Result<FramePipeline<'a>, EvalError> {
@@ -334,8 +348,8 @@ fn hallway_pipeline<'a>(
 }
 
 /// About 4000 evenly strided low-attenuation returns within the removal band of height `z`.
-fn low_points_near(lidar: &LidarResult, z: f64) -> impl Iterator<Item = [f64; 3]> {
-    let near: Vec<[f64; 3]> = lidar
+fn low_points_near(lidar: &LidarResult, z: f64) -> impl Iterator<Item = Point3<f64>> {
+    let near: Vec<Point3<f64>> = lidar
         .cloud
         .points
         .iter()
@@ -717,29 +731,7 @@ fn figure59_smoke_removal(ch4: &Ch4, run: &HallwayRun, out: &mut ExperimentOutpu
     let band = REMOVAL_BAND_M;
     let mut rows = Vec::new();
     let mut panels = Vec::new();
-    let in_any_slice = |p: &[f64; 3]| {
-        [h.upper_slice_z_m, h.lower_slice_z_m]
-            .iter()
-            .any(|z| (p[2] - z).abs() <= band)
-    };
-    let extent = run
-        .removal
-        .iter()
-        .flat_map(|r| r.points.iter().map(|(p, _)| p))
-        .chain(&run.removal_baseline)
-        .filter(|p| in_any_slice(p))
-        .fold(
-            [f64::INFINITY, f64::NEG_INFINITY, f64::INFINITY, f64::NEG_INFINITY],
-            |e, p| [e[0].min(p[0]), e[1].max(p[0]), e[2].min(p[1]), e[3].max(p[1])],
-        );
-    let (x_range, y_range) = if extent[0].is_finite() {
-        (
-            Some((extent[0] - 0.1, extent[1] + 0.1)),
-            Some((extent[2] - 0.1, extent[3] + 0.1)),
-        )
-    } else {
-        (None, None)
-    };
+    let (x_range, y_range) = removal_extent(run, [h.upper_slice_z_m, h.lower_slice_z_m]);
     for (slice, z) in [("top", h.upper_slice_z_m), ("bottom", h.lower_slice_z_m)] {
         for r in &run.removal {
             let mut series: Vec<Series> = [
@@ -815,6 +807,33 @@ fn figure59_smoke_removal(ch4: &Ch4, run: &HallwayRun, out: &mut ExperimentOutpu
     Ok(())
 }
 
+/// A figure axis's fixed range, `None` for the default.
+type AxisRange = Option<(f64, f64)>;
+
+/// The x and y ranges of figure 59's panels: every return of the removal frames and the clear
+/// boundary within the band of either slice height, padded by 0.1 m (`None` when there is none).
+fn removal_extent(run: &HallwayRun, slices_z_m: [f64; 2]) -> (AxisRange, AxisRange) {
+    let in_any_slice = |p: &Point3<f64>| slices_z_m.iter().any(|z| (p[2] - z).abs() <= REMOVAL_BAND_M);
+    let extent = run
+        .removal
+        .iter()
+        .flat_map(|r| r.points.iter().map(|(p, _)| p))
+        .chain(&run.removal_baseline)
+        .filter(|p| in_any_slice(p))
+        .fold(
+            [f64::INFINITY, f64::NEG_INFINITY, f64::INFINITY, f64::NEG_INFINITY],
+            |e, p| [e[0].min(p[0]), e[1].max(p[0]), e[2].min(p[1]), e[3].max(p[1])],
+        );
+    if extent[0].is_finite() {
+        (
+            Some((extent[0] - 0.1, extent[1] + 0.1)),
+            Some((extent[2] - 0.1, extent[3] + 0.1)),
+        )
+    } else {
+        (None, None)
+    }
+}
+
 /// Figure 60: the smoke percentage per frame.
 fn figure60_smoke_percentage(run: &HallwayRun, out: &mut ExperimentOutput) -> Result<(), EvalError> {
     let rows: Vec<Vec<Option<f64>>> = run
@@ -882,7 +901,7 @@ fn figures63_65_occupied_views(
 ) -> Result<(), EvalError> {
     let h = &ch4.config.hallway;
     let space = &run.fusion.space;
-    let eye = [run.lidar_origin[0] - 1.0, run.lidar_origin[1], 1.3];
+    let eye = Point3::new(run.lidar_origin.x - 1.0, run.lidar_origin.y, 1.3);
     let view = |m: &StateMap| -> Result<image::RgbImage, EvalError> {
         with_distance_scale(&occupied_view(space, m, eye, 260, 200, 75.0), VIEW_SHADE_M)
     };
@@ -1340,27 +1359,7 @@ fn seed_claim(metric: &str) -> (Option<f64>, &'static str) {
 
 /// The generated comparison of the run with the seed's claims (section 4.4.1).
 fn hallway_notes(ch4: &Ch4, run: &HallwayRun) -> String {
-    let h = &ch4.config.hallway;
-    let g = |sensor: &str, state: VoxelState, region: &str, phase: &str| {
-        phase_mean(run, sensor, state, region, phase, |s| s.truth.accuracy)
-    };
-    let f = |v: Option<f64>| v.map(|v| format!("{v:.3}")).unwrap_or_else(|| "n/a".into());
-    let mut s = String::new();
-    s.push_str(&format!(
-        "Simulated {} frames of {} s ({} s of sensor time); fusion on every {}th frame ({} fused frames). \
-         Phases: clear = fused frames before {}, dense = {}-{}, thinning = after. Accuracy and inaccuracy \
-         are fractions of the truth voxels of the state (exact truth from the scene geometry, seen from \
-         the LIDAR); `seed_protocol.*` scores the same maps against the thresholded clear-frame LIDAR \
-         as the seed did. The LWIR pair is rendered and pre-processed at the fused frames only.\n\n",
-        run.frames.len(),
-        h.frame_s,
-        run.frames.len() as f64 * h.frame_s,
-        h.fuse_every,
-        run.fused.len(),
-        h.dense_frames[0],
-        h.dense_frames[0],
-        h.dense_frames[1],
-    ));
+    let mut s = notes_protocol(ch4, run);
     let max_pct = run.frames.iter().filter_map(|f| f.smoke_pct).fold(0.0, f64::max);
     s.push_str(&format!(
         "The verdicts on these numbers are the scorecard's (REPORT.md, `scorecard.csv`), which weighs accuracy \
@@ -1371,8 +1370,7 @@ fn hallway_notes(ch4: &Ch4, run: &HallwayRun) -> String {
     let occ = VoxelState::Occupied;
     let free = VoxelState::Free;
     let both = |sensor: &str, state: VoxelState, region: &str, phase: &str| {
-        let inaccuracy = phase_mean(run, sensor, state, region, phase, |s| s.truth.inaccuracy);
-        format!("{} / {}", f(g(sensor, state, region, phase)), f(inaccuracy))
+        accuracy_and_inaccuracy(run, sensor, state, region, phase)
     };
     s.push_str(&format!(
         "- Clear air, occupied (overall): LIDAR {}, LWIR {}, fused {}. Seed: LIDAR best, fused within 5% below it, \
@@ -1399,35 +1397,7 @@ fn hallway_notes(ch4: &Ch4, run: &HallwayRun) -> String {
         both("lidar", free, "upper", "dense"),
         both("fused", free, "upper", "dense"),
     ));
-    let per_frame = |sensor: &str| -> String {
-        run.fused
-            .iter()
-            .filter(|f| f.phase == "dense")
-            .filter_map(|f| {
-                f.scores
-                    .iter()
-                    .find(|s| s.map == sensor && s.state == free && s.region == "upper")
-                    .map(|s| format!("{}: {:.3}", f.frame, s.truth.accuracy))
-            })
-            .collect::<Vec<_>>()
-            .join(", ")
-    };
-    let seed_protocol = phase_mean(run, "fused", free, "upper", "dense", |s| {
-        s.baseline.map_or(f64::NAN, |b| b.accuracy)
-    });
-    s.push_str(&format!(
-        "  Per dense frame (frame: accuracy), LIDAR {}; LWIR {}; fused {}. The LIDAR's phase mean comes from the \
-         frames before the layer has come down past it (its returns still clear the upper voxels); it has no \
-         upper free space once the layer is down, as in the seed. The fused gain over the LIDAR is the LWIR's, whose free evidence lies \
-         along the rays from the cameras (0.57 m high) to its points, so it reaches the upper slice only \
-         near points on the ceiling and the tops of the walls. Against the seed's own baseline (the clear-frame \
-         LIDAR map, which itself holds only the upper free space the LIDAR saw) the fused upper free accuracy \
-         in dense smoke is {}.\n",
-        per_frame("lidar"),
-        per_frame("lwir"),
-        per_frame("fused"),
-        f(seed_protocol),
-    ));
+    s.push_str(&notes_upper_free_per_frame(run));
     s.push_str(&format!(
         "- Thinning smoke, occupied (overall): LIDAR {}, fused {}; upper slice: LIDAR {}, fused {}; lower slice: \
          LIDAR {}, fused {} (seed: fused above the LIDAR overall and upstairs, below it downstairs; \
@@ -1446,4 +1416,76 @@ fn hallway_notes(ch4: &Ch4, run: &HallwayRun) -> String {
          model's constants are ours (algorithm 3 leaves them open).\n",
     );
     s
+}
+
+/// A value of the notes with three decimals, `n/a` when the phase has none.
+fn three_decimals(v: Option<f64>) -> String {
+    v.map(|v| format!("{v:.3}")).unwrap_or_else(|| "n/a".into())
+}
+
+/// `accuracy / inaccuracy` of one map, state and region, averaged over a phase's fused frames.
+fn accuracy_and_inaccuracy(
+    run: &HallwayRun,
+    sensor: &str,
+    state: VoxelState,
+    region: &str,
+    phase: &str,
+) -> String {
+    let accuracy = phase_mean(run, sensor, state, region, phase, |s| s.truth.accuracy);
+    let inaccuracy = phase_mean(run, sensor, state, region, phase, |s| s.truth.inaccuracy);
+    format!("{} / {}", three_decimals(accuracy), three_decimals(inaccuracy))
+}
+
+/// The notes' first paragraph: frames, phases and how the maps are scored.
+fn notes_protocol(ch4: &Ch4, run: &HallwayRun) -> String {
+    let h = &ch4.config.hallway;
+    format!(
+        "Simulated {} frames of {} s ({} s of sensor time); fusion on every {}th frame ({} fused frames). \
+         Phases: clear = fused frames before {}, dense = {}-{}, thinning = after. Accuracy and inaccuracy \
+         are fractions of the truth voxels of the state (exact truth from the scene geometry, seen from \
+         the LIDAR); `seed_protocol.*` scores the same maps against the thresholded clear-frame LIDAR \
+         as the seed did. The LWIR pair is rendered and pre-processed at the fused frames only.\n\n",
+        run.frames.len(),
+        h.frame_s,
+        run.frames.len() as f64 * h.frame_s,
+        h.fuse_every,
+        run.fused.len(),
+        h.dense_frames[0],
+        h.dense_frames[0],
+        h.dense_frames[1],
+    )
+}
+
+/// The upper slice's free accuracy frame by frame in dense smoke, and why the fused map gains.
+fn notes_upper_free_per_frame(run: &HallwayRun) -> String {
+    let free = VoxelState::Free;
+    let per_frame = |sensor: &str| -> String {
+        run.fused
+            .iter()
+            .filter(|f| f.phase == "dense")
+            .filter_map(|f| {
+                f.scores
+                    .iter()
+                    .find(|s| s.map == sensor && s.state == free && s.region == "upper")
+                    .map(|s| format!("{}: {:.3}", f.frame, s.truth.accuracy))
+            })
+            .collect::<Vec<_>>()
+            .join(", ")
+    };
+    let seed_protocol = phase_mean(run, "fused", free, "upper", "dense", |s| {
+        s.baseline.map_or(f64::NAN, |b| b.accuracy)
+    });
+    format!(
+        "  Per dense frame (frame: accuracy), LIDAR {}; LWIR {}; fused {}. The LIDAR's phase mean comes from the \
+         frames before the layer has come down past it (its returns still clear the upper voxels); it has no \
+         upper free space once the layer is down, as in the seed. The fused gain over the LIDAR is the LWIR's, whose free evidence lies \
+         along the rays from the cameras (0.57 m high) to its points, so it reaches the upper slice only \
+         near points on the ceiling and the tops of the walls. Against the seed's own baseline (the clear-frame \
+         LIDAR map, which itself holds only the upper free space the LIDAR saw) the fused upper free accuracy \
+         in dense smoke is {}.\n",
+        per_frame("lidar"),
+        per_frame("lwir"),
+        per_frame("fused"),
+        three_decimals(seed_protocol),
+    )
 }

@@ -14,7 +14,7 @@ use crate::harness::{
 };
 use crate::output::ExperimentOutput;
 use pipeline::fusion::{FusionSpace, StateMap, ThresholdCurve, Variant, VoxelState};
-use pipeline::{PointCloud, ReturnLabel};
+use pipeline::{Point3, PointCloud, ReturnLabel};
 use scenarios::experiments::{Ch4, Ch4SaffirFile};
 use std::time::Instant;
 
@@ -90,7 +90,7 @@ impl Experiment for Ch4SaffirExperiment {
                 regions: regions(c.upper_slice_z_m, c.lower_slice_z_m),
                 seed: options.seed,
             },
-            lidar.origin_in_world().to_array(),
+            Point3::from(lidar.origin_in_world()),
             &mut stages,
         )?
         .with_masses(options.record.is_some());
@@ -135,7 +135,7 @@ impl Experiment for Ch4SaffirExperiment {
             &fusion.space,
             maps,
             truth,
-            [cloud.origin[0] + 0.45, cloud.origin[1], 1.3],
+            Point3::new(cloud.origin.x + 0.45, cloud.origin.y, 1.3),
             out,
         )?;
         let all_scores = scores_by_map(maps, &result.scores);
@@ -307,7 +307,7 @@ fn figure78_occupied_views(
     space: &pipeline::fusion::FusionSpace,
     maps: &[(String, pipeline::fusion::StateMap)],
     truth: &pipeline::fusion::StateMap,
-    eye: [f64; 3],
+    eye: Point3<f64>,
     out: &mut ExperimentOutput,
 ) -> Result<(), EvalError> {
     let titles = [

@@ -4,6 +4,7 @@
 use crate::EvalError;
 use crate::figures::{Panel, Series, line_chart};
 use crate::output::ExperimentOutput;
+use pipeline::Point3;
 use pipeline::fusion::{FusionSpace, LevelSpec, LidarSensorModel, LwirSensorModel};
 use pipeline::stereo::{StereoCloud, StereoPoint};
 
@@ -14,8 +15,8 @@ const ROW_VOXEL_M: f64 = 0.005;
 fn row(length_m: f64, voxel_m: f64) -> Result<FusionSpace, EvalError> {
     FusionSpace::new(&[LevelSpec {
         voxel_size: voxel_m,
-        lo: [0.0, 0.0, 0.0],
-        hi: [length_m, voxel_m, voxel_m],
+        lo: Point3::new(0.0, 0.0, 0.0),
+        hi: Point3::new(length_m, voxel_m, voxel_m),
     }])
     .map_err(|e| EvalError::Usage(format!("sensor model figure: {e}")))
 }
@@ -98,8 +99,8 @@ pub fn write_sensor_model_figures(
 /// Figures 47 and 53: one low-attenuation and one high-attenuation LIDAR return at 2.002 m.
 fn write_lidar_model_figures(lidar: &LidarSensorModel, out: &ExperimentOutput) -> Result<(), EvalError> {
     let space = row(2.4, ROW_VOXEL_M)?;
-    let origin = [0.0, 0.5 * ROW_VOXEL_M, 0.5 * ROW_VOXEL_M];
-    let target = [2.002, origin[1], origin[2]];
+    let origin = Point3::new(0.0, 0.5 * ROW_VOXEL_M, 0.5 * ROW_VOXEL_M);
+    let target = Point3::new(2.002, origin.y, origin.z);
     let low = along(&space, &lidar.apply(&space, origin, &[target], &[]).0);
     let high = along(&space, &lidar.apply(&space, origin, &[], &[target]).0);
     write_figure47(&low, target[0], out)?;
@@ -182,9 +183,9 @@ impl LwirSweeps {
         // Figure 54: the LWIR model's peak occupied evidence of one point.
         let voxel = 0.05;
         let lwir_space = row(12.0, voxel)?;
-        let cam = [0.0, 0.5 * voxel, 0.5 * voxel];
+        let cam = Point3::new(0.0, 0.5 * voxel, 0.5 * voxel);
         let point = |x: f64, d: f32, cost: f32| StereoPoint {
-            position: [x, cam[1], cam[2]],
+            position: Point3::new(x, cam.y, cam.z),
             disparity: d,
             cost,
             row: 0,

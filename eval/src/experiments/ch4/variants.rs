@@ -2,7 +2,7 @@
 //! issue's comparison: the seed's Dempster-Shafer fusion against single sensors, no
 //! separation, Bayesian log-odds, Yager's rule, and accumulation over frames).
 
-use super::hallway::{HallwayOptions, PHASES, phase_mean, run_hallway};
+use super::hallway::{HallwayOptions, HallwayRun, PHASES, phase_mean, run_hallway};
 use super::{REGIONS, STATES};
 use crate::EvalError;
 use crate::experiments::{Experiment, RunOptions, Scale};
@@ -55,88 +55,9 @@ impl Experiment for FusionVariantsExperiment {
             },
         )?;
         let t = Instant::now();
-        let mut rows = Vec::new();
-        for (name, _) in &variants {
-            for state in STATES {
-                for region in REGIONS {
-                    for phase in PHASES {
-                        let get = |pick: fn(&crate::harness::MapScore) -> f64| {
-                            phase_mean(&run, name, state, region, phase, pick)
-                                .map(|v| format!("{v:.5}"))
-                                .unwrap_or_default()
-                        };
-                        rows.push(vec![
-                            name.to_string(),
-                            state.name().to_string(),
-                            region.to_string(),
-                            phase.to_string(),
-                            get(|s| s.truth.accuracy),
-                            get(|s| s.truth.inaccuracy),
-                            get(|s| s.baseline.map_or(f64::NAN, |b| b.accuracy)),
-                            get(|s| s.baseline.map_or(f64::NAN, |b| b.inaccuracy)),
-                        ]);
-                    }
-                }
-            }
-        }
-        out.write_text_csv(
-            "variants.csv",
-            &[
-                "variant",
-                "state",
-                "region",
-                "phase",
-                "accuracy",
-                "inaccuracy",
-                "seed_protocol_accuracy",
-                "seed_protocol_inaccuracy",
-            ],
-            &rows,
-        )?;
-        let categories: Vec<String> = variants.iter().map(|(n, _)| n.to_string()).collect();
-        let mut panels = Vec::new();
-        for state in STATES {
-            for metric in Measure::ALL {
-                let series = PHASES
-                    .iter()
-                    .map(|phase| {
-                        (
-                            phase.to_string(),
-                            variants
-                                .iter()
-                                .map(|(n, _)| {
-                                    phase_mean(&run, n, state, "overall", phase, |s| metric.of(&s.truth))
-                                })
-                                .collect(),
-                        )
-                    })
-                    .collect();
-                panels.push(BarPanel {
-                    title: format!("{} {metric}, overall, by phase", state.name()),
-                    y_label: metric.name().into(),
-                    categories: categories.clone(),
-                    series,
-                    y_range: None,
-                });
-            }
-        }
-        bar_chart(&out.path("variants.png"), &panels, 2, 2, (1500, 900))?;
-        for (name, _) in &variants {
-            for state in STATES {
-                for metric in Measure::ALL {
-                    for phase in PHASES {
-                        let ours = phase_mean(&run, name, state, "overall", phase, |s| metric.of(&s.truth));
-                        out.summary.push(
-                            &format!("{name}.{}.overall.{metric}.{phase}", state.name()),
-                            ours,
-                            None,
-                            "fraction",
-                            "mean over the phase's fused frames, against exact truth",
-                        );
-                    }
-                }
-            }
-        }
+        write_variants_csv(&run, &variants, out)?;
+        write_variants_figure(&run, &variants, out)?;
+        push_summary(&run, &variants, out);
         out.note(&variant_notes(&run, &variants));
         let mut timings = run.timings.clone();
         timings.add("figures and files", t.elapsed().as_secs_f64());
@@ -145,7 +66,112 @@ impl Experiment for FusionVariantsExperiment {
     }
 }
 
-fn variant_notes(run: &super::hallway::HallwayRun, variants: &[(&str, Variant)]) -> String {
+/// variants.csv: every variant's accuracy and inaccuracy per state, region and phase, against
+/// exact truth and by the seed's protocol.
+fn write_variants_csv(
+    run: &HallwayRun,
+    variants: &[(&str, Variant)],
+    out: &mut ExperimentOutput,
+) -> Result<(), EvalError> {
+    let mut rows = Vec::new();
+    for (name, _) in variants {
+        for state in STATES {
+            for region in REGIONS {
+                for phase in PHASES {
+                    let get = |pick: fn(&crate::harness::MapScore) -> f64| {
+                        phase_mean(run, name, state, region, phase, pick)
+                            .map(|v| format!("{v:.5}"))
+                            .unwrap_or_default()
+                    };
+                    rows.push(vec![
+                        name.to_string(),
+                        state.name().to_string(),
+                        region.to_string(),
+                        phase.to_string(),
+                        get(|s| s.truth.accuracy),
+                        get(|s| s.truth.inaccuracy),
+                        get(|s| s.baseline.map_or(f64::NAN, |b| b.accuracy)),
+                        get(|s| s.baseline.map_or(f64::NAN, |b| b.inaccuracy)),
+                    ]);
+                }
+            }
+        }
+    }
+    out.write_text_csv(
+        "variants.csv",
+        &[
+            "variant",
+            "state",
+            "region",
+            "phase",
+            "accuracy",
+            "inaccuracy",
+            "seed_protocol_accuracy",
+            "seed_protocol_inaccuracy",
+        ],
+        &rows,
+    )?;
+    Ok(())
+}
+
+/// variants.png: each state's accuracy and inaccuracy, overall, per variant and phase.
+fn write_variants_figure(
+    run: &HallwayRun,
+    variants: &[(&str, Variant)],
+    out: &ExperimentOutput,
+) -> Result<(), EvalError> {
+    let categories: Vec<String> = variants.iter().map(|(n, _)| n.to_string()).collect();
+    let mut panels = Vec::new();
+    for state in STATES {
+        for metric in Measure::ALL {
+            let series = PHASES
+                .iter()
+                .map(|phase| {
+                    (
+                        phase.to_string(),
+                        variants
+                            .iter()
+                            .map(|(n, _)| {
+                                phase_mean(run, n, state, "overall", phase, |s| metric.of(&s.truth))
+                            })
+                            .collect(),
+                    )
+                })
+                .collect();
+            panels.push(BarPanel {
+                title: format!("{} {metric}, overall, by phase", state.name()),
+                y_label: metric.name().into(),
+                categories: categories.clone(),
+                series,
+                y_range: None,
+            });
+        }
+    }
+    bar_chart(&out.path("variants.png"), &panels, 2, 2, (1500, 900))?;
+    Ok(())
+}
+
+/// The summary: every variant's overall accuracy and inaccuracy per state and phase.
+fn push_summary(run: &HallwayRun, variants: &[(&str, Variant)], out: &mut ExperimentOutput) {
+    for (name, _) in variants {
+        for state in STATES {
+            for metric in Measure::ALL {
+                for phase in PHASES {
+                    let ours = phase_mean(run, name, state, "overall", phase, |s| metric.of(&s.truth));
+                    out.summary.push(
+                        &format!("{name}.{}.overall.{metric}.{phase}", state.name()),
+                        ours,
+                        None,
+                        "fraction",
+                        "mean over the phase's fused frames, against exact truth",
+                    );
+                }
+            }
+        }
+    }
+}
+
+fn variant_notes(run: &HallwayRun, variants: &[(&str, Variant)]) -> String {
     use pipeline::fusion::VoxelState;
     let g = |v: &str, state: VoxelState, metric: Measure, phase: &str| {
         phase_mean(run, v, state, "overall", phase, |s| metric.of(&s.truth))
