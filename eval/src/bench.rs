@@ -368,32 +368,7 @@ fn ray_casting(s: &Setup) -> Result<Vec<BenchFigure>, EvalError> {
         })
     });
     let build = s.median(|| Viewpoint::new(geometry, origin).origin().x);
-    // The scenario's smoke is turbulent; its laminar mean is timed beside it.
-    let world = s.scenario.world.at(DENSE_S);
-    let laminar = s.scenario.world.smoke.field.at(DENSE_S);
-    let k_lwir = world
-        .smoke
-        .optics
-        .band_mass_extinction(sim::radiometry::Band::TAU_A35, world.ambient_k);
-    let depth_through = |state: &dyn sim::SmokeState, light_buffer: bool| {
-        s.median(|| {
-            let view = Viewpoint::new(geometry, origin);
-            s.over_rays(|d| {
-                let hit = if light_buffer {
-                    view.closest_hit(d, 100.0)
-                } else {
-                    geometry.closest_hit(origin, d, 100.0)
-                };
-                match hit {
-                    Some(h) => k_lwir * state.mass_path(origin, h.point_in_world),
-                    None => 0.0,
-                }
-            })
-        })
-    };
-    let with_smoke = depth_through(laminar.as_ref(), true);
-    let bvh_smoke = depth_through(laminar.as_ref(), false);
-    let turbulent = depth_through(world.smoke.state.as_ref(), true);
+    let (with_smoke, bvh_smoke, turbulent) = optical_depth_times(s);
     let turbulence_voxel_mm = s
         .scenario
         .world
@@ -451,6 +426,41 @@ fn ray_casting(s: &Setup) -> Result<Vec<BenchFigure>, EvalError> {
             "one Viewpoint of hallway-large-scale from the camera, single thread",
         ),
     ])
+}
+
+/// Median seconds for the closest hit plus the exact LWIR optical depth camera-to-hit of every
+/// ray, at t = 300 s: through the laminar mean of the scenario's smoke with the light buffer
+/// and with the BVH, and through the turbulent smoke itself with the light buffer.
+fn optical_depth_times(s: &Setup) -> (f64, f64, f64) {
+    let geometry = &s.scenario.world.geometry;
+    let origin = s.origin;
+    let world = s.scenario.world.at(DENSE_S);
+    let laminar = s.scenario.world.smoke.field.at(DENSE_S);
+    let k_lwir = world
+        .smoke
+        .optics
+        .band_mass_extinction(sim::radiometry::Band::TAU_A35, world.ambient_k);
+    let depth_through = |state: &dyn sim::SmokeState, light_buffer: bool| {
+        s.median(|| {
+            let view = Viewpoint::new(geometry, origin);
+            s.over_rays(|d| {
+                let hit = if light_buffer {
+                    view.closest_hit(d, 100.0)
+                } else {
+                    geometry.closest_hit(origin, d, 100.0)
+                };
+                match hit {
+                    Some(h) => k_lwir * state.mass_path(origin, h.point_in_world),
+                    None => 0.0,
+                }
+            })
+        })
+    };
+    (
+        depth_through(laminar.as_ref(), true),
+        depth_through(laminar.as_ref(), false),
+        depth_through(world.smoke.state.as_ref(), true),
+    )
 }
 
 /// The A35 pair of the hallway in dense smoke and the SAFFiR pair with the crib's flame in

@@ -134,11 +134,8 @@ pub fn read_voxels(path: &Path, space: &FusionSpace) -> Result<StateMap, EvalErr
         }
         num(8, "occupied")?;
         num(9, "free")?;
-        let state = match f[10] {
-            "occupied" => VoxelState::Occupied,
-            "free" => VoxelState::Free,
-            "unknown" => VoxelState::Unknown,
-            other => return Err(bad(format!("state '{other}' is not occupied, free or unknown"))),
+        let Some(state) = state_named(f[10]) else {
+            return Err(bad(format!("state '{}' is not occupied, free or unknown", f[10])));
         };
         let li = grid.linear(index);
         if space.is_covered(level, li) {
@@ -153,6 +150,16 @@ pub fn read_voxels(path: &Path, space: &FusionSpace) -> Result<StateMap, EvalErr
         states.levels[level][li] = state;
     }
     Ok(states)
+}
+
+/// The voxel state a voxels.csv names in its `state` column.
+fn state_named(name: &str) -> Option<VoxelState> {
+    match name {
+        "occupied" => Some(VoxelState::Occupied),
+        "free" => Some(VoxelState::Free),
+        "unknown" => Some(VoxelState::Unknown),
+        _ => None,
+    }
 }
 
 /// Scores `map` against `truth` per state over the whole space and each slice.

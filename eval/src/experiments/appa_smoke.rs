@@ -6,7 +6,8 @@ use super::{Experiment, RunOptions};
 use crate::EvalError;
 use crate::figures::{Panel, Series, line_chart};
 use crate::output::ExperimentOutput;
-use scenarios::experiments::AppASmoke;
+use scenarios::Scenario;
+use scenarios::experiments::{AppASmoke, AppASmokeRunFile};
 use sim::instruments::{DustMonitor, GravimetricSampler};
 use sim::smoke::visibility::{
     extinction_from_intensity_ratio, mass_intensity_ratio, visibility_from_extinction,
@@ -89,30 +90,7 @@ fn write_ceiling_temperatures(
     out: &ExperimentOutput,
 ) -> Result<(), EvalError> {
     let room_tcs = &exp.config.room.thermocouples_xy_m;
-    let mut header = vec!["t_s".to_string()];
-    for r in runs {
-        header.push(format!("{}_heat_release_kw", r.name));
-        for k in 0..room_tcs.len() {
-            header.push(format!("{}_room_tc{}_c", r.name, k + 1));
-        }
-        for x in CEILING_X_M {
-            header.push(format!("{}_x{x:.0}m_c", r.name));
-        }
-    }
-    let rows: Vec<Vec<Option<f64>>> = (0..runs[0].times.len())
-        .step_by(5)
-        .map(|k| {
-            let mut row = vec![Some(runs[0].times[k])];
-            for r in runs {
-                row.push(Some(r.heat_release_kw[k]));
-                row.extend(r.room_c[k].iter().map(|v| Some(*v)));
-                row.extend(r.ceiling_c[k].iter().map(|v| Some(*v)));
-            }
-            row
-        })
-        .collect();
-    let header_refs: Vec<&str> = header.iter().map(String::as_str).collect();
-    out.write_csv("figures85_87_ceiling_temperatures.csv", &header_refs, &rows)?;
+    write_ceiling_csv(runs, room_tcs.len(), out)?;
     let series = |name: String, color: usize, values: Vec<(f64, f64)>| Series {
         name,
         points: values,
@@ -184,6 +162,39 @@ fn write_ceiling_temperatures(
         2,
         (1500, 1000),
     )
+}
+
+/// figures85_87_ceiling_temperatures.csv: every fifth sample of each run's heat release, room
+/// thermocouples (`room_thermocouples` of them) and hallway ceiling gas.
+fn write_ceiling_csv(
+    runs: &[SmokeRun],
+    room_thermocouples: usize,
+    out: &ExperimentOutput,
+) -> Result<(), EvalError> {
+    let mut header = vec!["t_s".to_string()];
+    for r in runs {
+        header.push(format!("{}_heat_release_kw", r.name));
+        for k in 0..room_thermocouples {
+            header.push(format!("{}_room_tc{}_c", r.name, k + 1));
+        }
+        for x in CEILING_X_M {
+            header.push(format!("{}_x{x:.0}m_c", r.name));
+        }
+    }
+    let rows: Vec<Vec<Option<f64>>> = (0..runs[0].times.len())
+        .step_by(5)
+        .map(|k| {
+            let mut row = vec![Some(runs[0].times[k])];
+            for r in runs {
+                row.push(Some(r.heat_release_kw[k]));
+                row.extend(r.room_c[k].iter().map(|v| Some(*v)));
+                row.extend(r.ceiling_c[k].iter().map(|v| Some(*v)));
+            }
+            row
+        })
+        .collect();
+    let header_refs: Vec<&str> = header.iter().map(String::as_str).collect();
+    out.write_csv("figures85_87_ceiling_temperatures.csv", &header_refs, &rows)
 }
 
 /// The known reason for a difference from the seed, by metric.
@@ -296,110 +307,136 @@ impl Experiment for AppASmokeExperiment {
         let progress = crate::progress::bar(exp.runs.len() as u64, "appA-smoke");
 
         let mut runs = Vec::new();
-        for ((run, scenario), fire) in exp.runs.iter().zip(&exp.heat_release) {
-            let Some(base_laser) = scenario.laser_extinction.iter().find(|l| l.name == c.laser) else {
-                return Err(EvalError::Scene(format!(
-                    "no laser {} in {}",
-                    c.laser, scenario.name
-                )));
-            };
-            let mut laser = base_laser.clone();
-            laser.noise_std = run.laser_noise_std;
-            let drx = DustMonitor {
-                point: exp.sampler_point,
-                response: c.drx_response,
-                max_g_m3: c.drx_max_mg_m3 / 1000.0,
-            };
-            let mut rng = sim::rng::stream(options.seed, 0, &format!("appA-smoke/{}/photodiode", run.name));
-            let (mut true_ratio, mut laminar_ratio, mut raw, mut drx_mg, mut drx_saturated) = (
-                Vec::with_capacity(n),
-                Vec::with_capacity(n),
-                Vec::with_capacity(n),
-                Vec::with_capacity(n),
-                Vec::with_capacity(n),
-            );
-            let mut ceiling_c = Vec::with_capacity(n);
-            let (mut heat_release_kw, mut room_c) = (Vec::with_capacity(n), Vec::with_capacity(n));
-            let ambient_c = scenario.world.ambient_k - sim::ZERO_CELSIUS_K;
-            let [fx, fy] = c.room.fire_xy_m;
-            for &t in &times {
-                // The room: MQH's layer and Alpert's jet, quasi-steady in the fire's heat release.
-                let q = fire.value_at(t);
-                heat_release_kw.push(q);
-                room_c.push(
-                    c.room
-                        .thermocouples_xy_m
-                        .iter()
-                        .map(|[x, y]| {
-                            let r = (x - fx).hypot(y - fy);
-                            ambient_c
-                                + exp
-                                    .room
-                                    .ceiling_excess_k(q, t - run.ignition_s, run.fire_base_m, r)
-                        })
-                        .collect::<Vec<f64>>(),
-                );
-                let smoke = scenario.world.smoke.at(t);
-                ceiling_c.push(CEILING_X_M.map(|x| {
-                    smoke.gas_temperature(glam::DVec3::new(x, 0.0, CEILING_PROBE_Z_M)) - sim::ZERO_CELSIUS_K
-                }));
-                true_ratio.push(laser.true_ratio(&smoke));
-                laminar_ratio.push(laser.true_ratio(&sim::smoke::SmokeSnapshot {
-                    state: scenario.world.smoke.field.at(t),
-                    optics: &scenario.world.smoke.optics,
-                }));
-                raw.push(laser.measure(&smoke, &mut rng));
-                let reading = drx.measure(&smoke);
-                drx_mg.push(reading.mass_g_m3 * 1000.0);
-                drx_saturated.push(reading.saturated);
-            }
-            let filtered = moving_average(&raw, window);
-            // Arrival: the first of two consecutive raw readings well below the clear baseline
-            // (the centred filter would anticipate it).
-            let drop = 1.0 - c.arrival_noise_sigmas * laser.noise_std.max(1e-4);
-            let arrival_s = raw
-                .windows(2)
-                .position(|w| w[0] < drop && w[1] < drop)
-                .map(|k| times[k]);
-            let gravimetric_mg = arrival_s.map(|t0| {
-                GravimetricSampler {
-                    point: exp.sampler_point,
-                    capture_efficiency: c.gravimetric_capture_efficiency,
-                }
-                .measure(&scenario.world.smoke, t0, run.gravimetric_flow_min * 60.0)
-                    * 1000.0
-            });
-            let baseline: Vec<f64> = raw
-                .iter()
-                .zip(&true_ratio)
-                .filter(|(_, t)| **t > 1.0 - 1e-12)
-                .map(|(r, _)| *r)
-                .collect();
-            let baseline_std = two_sigma(&baseline).map(|s| s / 2.0);
-            runs.push(SmokeRun {
-                name: run.name.clone(),
-                times: times.clone(),
-                true_ratio,
-                laminar_ratio,
-                raw,
-                filtered,
-                drx_mg,
-                drx_saturated,
-                ceiling_c,
-                heat_release_kw,
-                room_c,
-                arrival_s,
-                gravimetric_mg,
-                baseline_std,
-                noise_std: laser.noise_std,
-                path_m: laser.path_length(),
-                window,
-            });
+        for (run, fire) in exp.runs.iter().zip(&exp.heat_release) {
+            runs.push(simulate_run(&exp, run, fire, &times, window, options.seed)?);
             progress.inc(1);
         }
         progress.finish_and_clear();
         write_outputs(&runs, &exp, out)
     }
+}
+
+/// One fuel's test: the laser, the DRX-100 and the room's thermocouples sampled at `times`
+/// (every `sample_interval_s`), the filtered photodiode, the smoke's arrival and the
+/// gravimetric filter from it.
+fn simulate_run(
+    exp: &AppASmoke,
+    (run, scenario): &(AppASmokeRunFile, Scenario),
+    fire: &sim::Timeline,
+    times: &[f64],
+    window: usize,
+    seed: u64,
+) -> Result<SmokeRun, EvalError> {
+    let c = &exp.config;
+    let n = times.len();
+    let Some(base_laser) = scenario.laser_extinction.iter().find(|l| l.name == c.laser) else {
+        return Err(EvalError::Scene(format!(
+            "no laser {} in {}",
+            c.laser, scenario.name
+        )));
+    };
+    let mut laser = base_laser.clone();
+    laser.noise_std = run.laser_noise_std;
+    let drx = DustMonitor {
+        point: exp.sampler_point,
+        response: c.drx_response,
+        max_g_m3: c.drx_max_mg_m3 / 1000.0,
+    };
+    let mut rng = sim::rng::stream(seed, 0, &format!("appA-smoke/{}/photodiode", run.name));
+    let (mut true_ratio, mut laminar_ratio, mut raw, mut drx_mg, mut drx_saturated) = (
+        Vec::with_capacity(n),
+        Vec::with_capacity(n),
+        Vec::with_capacity(n),
+        Vec::with_capacity(n),
+        Vec::with_capacity(n),
+    );
+    let mut ceiling_c = Vec::with_capacity(n);
+    let (mut heat_release_kw, mut room_c) = (Vec::with_capacity(n), Vec::with_capacity(n));
+    let ambient_c = scenario.world.ambient_k - sim::ZERO_CELSIUS_K;
+    for &t in times {
+        let q = fire.value_at(t);
+        heat_release_kw.push(q);
+        room_c.push(room_thermocouples_c(exp, run, ambient_c, q, t));
+        let smoke = scenario.world.smoke.at(t);
+        ceiling_c.push(CEILING_X_M.map(|x| {
+            smoke.gas_temperature(glam::DVec3::new(x, 0.0, CEILING_PROBE_Z_M)) - sim::ZERO_CELSIUS_K
+        }));
+        true_ratio.push(laser.true_ratio(&smoke));
+        laminar_ratio.push(laser.true_ratio(&sim::smoke::SmokeSnapshot {
+            state: scenario.world.smoke.field.at(t),
+            optics: &scenario.world.smoke.optics,
+        }));
+        raw.push(laser.measure(&smoke, &mut rng));
+        let reading = drx.measure(&smoke);
+        drx_mg.push(reading.mass_g_m3 * 1000.0);
+        drx_saturated.push(reading.saturated);
+    }
+    let filtered = moving_average(&raw, window);
+    // Arrival: the first of two consecutive raw readings well below the clear baseline
+    // (the centred filter would anticipate it).
+    let drop = 1.0 - c.arrival_noise_sigmas * laser.noise_std.max(1e-4);
+    let arrival_s = raw
+        .windows(2)
+        .position(|w| w[0] < drop && w[1] < drop)
+        .map(|k| times[k]);
+    let gravimetric_mg = arrival_s.map(|t0| {
+        GravimetricSampler {
+            point: exp.sampler_point,
+            capture_efficiency: c.gravimetric_capture_efficiency,
+        }
+        .measure(&scenario.world.smoke, t0, run.gravimetric_flow_min * 60.0)
+            * 1000.0
+    });
+    let baseline: Vec<f64> = raw
+        .iter()
+        .zip(&true_ratio)
+        .filter(|(_, t)| **t > 1.0 - 1e-12)
+        .map(|(r, _)| *r)
+        .collect();
+    let baseline_std = two_sigma(&baseline).map(|s| s / 2.0);
+    Ok(SmokeRun {
+        name: run.name.clone(),
+        times: times.to_vec(),
+        true_ratio,
+        laminar_ratio,
+        raw,
+        filtered,
+        drx_mg,
+        drx_saturated,
+        ceiling_c,
+        heat_release_kw,
+        room_c,
+        arrival_s,
+        gravimetric_mg,
+        baseline_std,
+        noise_std: laser.noise_std,
+        path_m: laser.path_length(),
+        window,
+    })
+}
+
+/// The room's ceiling thermocouples at time `t` with the fire at `q_kw`, C: MQH's layer and
+/// Alpert's jet, quasi-steady in the fire's heat release.
+fn room_thermocouples_c(
+    exp: &AppASmoke,
+    run: &AppASmokeRunFile,
+    ambient_c: f64,
+    q_kw: f64,
+    t: f64,
+) -> Vec<f64> {
+    let [fx, fy] = exp.config.room.fire_xy_m;
+    exp.config
+        .room
+        .thermocouples_xy_m
+        .iter()
+        .map(|[x, y]| {
+            let r = (x - fx).hypot(y - fy);
+            ambient_c
+                + exp
+                    .room
+                    .ceiling_excess_k(q_kw, t - run.ignition_s, run.fire_base_m, r)
+        })
+        .collect()
 }
 
 /// (metric, ours, seed, unit, note) of one summary row.
@@ -842,22 +879,7 @@ fn consistency_rows(table: &SeedTable, r: &SmokeRun, readings: &FuelReadings, ex
          the mean concentration, a flat interface)"
             .into(),
     ));
-    summary_rows.push((
-        format!("{name}.gravimetric.mass_concentration_mg_m3"),
-        r.gravimetric_mg,
-        Some(seed_grav_mg),
-        "mg/m^3",
-        format!(
-            "time average over the {} min flow from arrival; ideal filter (capture efficiency {})",
-            fmt(Some(
-                exp.runs
-                    .iter()
-                    .find(|(f, _)| &f.name == name)
-                    .map_or(0.0, |(f, _)| f.gravimetric_flow_min)
-            )),
-            c.gravimetric_capture_efficiency
-        ),
-    ));
+    summary_rows.push(gravimetric_mass_row(r, seed_grav_mg, exp));
     summary_rows.push((
         format!("{name}.gravimetric.intensity_ratio"),
         grav_ratio,
@@ -887,28 +909,7 @@ fn consistency_rows(table: &SeedTable, r: &SmokeRun, readings: &FuelReadings, ex
         by_construction.into(),
     ));
     if name == "propane" {
-        let g = r
-            .gravimetric_mg
-            .map(|m| mass_intensity_ratio(sigma_alt, m / 1000.0, l));
-        let d: Vec<f64> = drx
-            .iter()
-            .flatten()
-            .map(|m| mass_intensity_ratio(sigma_alt, m / 1000.0, l))
-            .collect();
-        summary_rows.push((
-            "propane.sigma6_5.gravimetric.intensity_ratio".into(),
-            g,
-            Some(0.79),
-            "",
-            format!("eq. 28 with sigma_s = {sigma_alt} m^2/g"),
-        ));
-        summary_rows.push((
-            "propane.sigma6_5.drx.intensity_ratio".into(),
-            mean(&d),
-            Some(0.59),
-            "",
-            format!("eq. 28 with sigma_s = {sigma_alt} m^2/g; {by_construction}"),
-        ));
+        summary_rows.extend(alternative_sigma_rows(r, drx, sigma_alt, by_construction));
     }
     for (k, t) in tt.iter().enumerate() {
         summary_rows.push((
@@ -920,6 +921,62 @@ fn consistency_rows(table: &SeedTable, r: &SmokeRun, readings: &FuelReadings, ex
         ));
     }
     summary_rows
+}
+
+/// A fuel's gravimetric mass concentration: the filter's time average over its flow.
+fn gravimetric_mass_row(r: &SmokeRun, seed_grav_mg: f64, exp: &AppASmoke) -> Row {
+    let name = &r.name;
+    let flow_min = exp
+        .runs
+        .iter()
+        .find(|(f, _)| &f.name == name)
+        .map_or(0.0, |(f, _)| f.gravimetric_flow_min);
+    (
+        format!("{name}.gravimetric.mass_concentration_mg_m3"),
+        r.gravimetric_mg,
+        Some(seed_grav_mg),
+        "mg/m^3",
+        format!(
+            "time average over the {} min flow from arrival; ideal filter (capture efficiency {})",
+            fmt(Some(flow_min)),
+            exp.config.gravimetric_capture_efficiency
+        ),
+    )
+}
+
+/// The propane test's gravimetric and DRX intensity ratios by eq. 28 with the seed's alternative
+/// scattering coefficient (`sigma_alt`, 6.5 m^2/g), beside the seed's 0.79 and 0.59.
+fn alternative_sigma_rows(
+    r: &SmokeRun,
+    drx: &[Option<f64>],
+    sigma_alt: f64,
+    by_construction: &str,
+) -> Vec<Row> {
+    let l = r.path_m;
+    let g = r
+        .gravimetric_mg
+        .map(|m| mass_intensity_ratio(sigma_alt, m / 1000.0, l));
+    let d: Vec<f64> = drx
+        .iter()
+        .flatten()
+        .map(|m| mass_intensity_ratio(sigma_alt, m / 1000.0, l))
+        .collect();
+    vec![
+        (
+            "propane.sigma6_5.gravimetric.intensity_ratio".into(),
+            g,
+            Some(0.79),
+            "",
+            format!("eq. 28 with sigma_s = {sigma_alt} m^2/g"),
+        ),
+        (
+            "propane.sigma6_5.drx.intensity_ratio".into(),
+            mean(&d),
+            Some(0.59),
+            "",
+            format!("eq. 28 with sigma_s = {sigma_alt} m^2/g; {by_construction}"),
+        ),
+    ]
 }
 
 /// The latex foam analysis of section A.5.2: gravimetric, laser and DRX-100 rows.
@@ -938,17 +995,7 @@ fn latex_rows(runs: &[SmokeRun], exp: &AppASmoke) -> Vec<Row> {
             .iter()
             .find(|(f, _)| f.name == "latex")
             .map_or(5.0, |(f, _)| f.gravimetric_flow_min);
-        let window: Vec<f64> = r
-            .arrival_s
-            .map(|a| {
-                r.times
-                    .iter()
-                    .zip(&r.filtered)
-                    .filter(|(t, _)| **t >= a && **t <= a + flow * 60.0)
-                    .map(|(_, v)| *v)
-                    .collect()
-            })
-            .unwrap_or_default();
+        let window = filtered_over_flow(r, flow);
         let at_drx = r.arrival_s.map(|a| a + c.latex_drx_delay_s);
         let drx_mg = at_drx.and_then(|t| r.drx_at(t));
         summary_rows.push((
@@ -1001,12 +1048,7 @@ fn latex_rows(runs: &[SmokeRun], exp: &AppASmoke) -> Vec<Row> {
         ));
         // Section A.5.2: "the precision of the laser intensity ratio in time is low, with change
         // by one second causing a variation on the order of 0.1" (at I/I0 about 0.24).
-        let one_second = at_drx.and_then(|t| {
-            let k = r.index_at(t)?;
-            let (lo, hi) = (k.saturating_sub(10), (k + 10).min(r.raw.len() - 1));
-            let steps: Vec<f64> = (lo..hi).map(|i| (r.raw[i + 1] - r.raw[i]).abs()).collect();
-            mean(&steps)
-        });
+        let one_second = at_drx.and_then(|t| one_second_change(r, t));
         summary_rows.push((
             "latex.laser_at_drx100.one_second_change".into(),
             one_second,
@@ -1026,6 +1068,30 @@ fn latex_rows(runs: &[SmokeRun], exp: &AppASmoke) -> Vec<Row> {
         ));
     }
     summary_rows
+}
+
+/// The filtered photodiode readings over the gravimetric filter's flow of `flow_min` minutes
+/// from the smoke's arrival (none when it never arrives).
+fn filtered_over_flow(r: &SmokeRun, flow_min: f64) -> Vec<f64> {
+    r.arrival_s
+        .map(|a| {
+            r.times
+                .iter()
+                .zip(&r.filtered)
+                .filter(|(t, _)| **t >= a && **t <= a + flow_min * 60.0)
+                .map(|(_, v)| *v)
+                .collect()
+        })
+        .unwrap_or_default()
+}
+
+/// The mean absolute change of the raw photodiode I/I0 from one 1-s reading to the next over
+/// the 20 readings around time `t_s`.
+fn one_second_change(r: &SmokeRun, t_s: f64) -> Option<f64> {
+    let k = r.index_at(t_s)?;
+    let (lo, hi) = (k.saturating_sub(10), (k + 10).min(r.raw.len() - 1));
+    let steps: Vec<f64> = (lo..hi).map(|i| (r.raw[i + 1] - r.raw[i]).abs()).collect();
+    mean(&steps)
 }
 
 /// Visibility, optical thickness, photodiode noise and arrival of each smoke (sections A.4.2,

@@ -230,15 +230,172 @@ pub fn run_moving(
     let believed = odometry(truth_path, &odometry_model(r), seed);
     let true_poses = truth_path.to_pose_stream()?;
     let believed_poses: PoseStream = believed.to_pose_stream()?;
-    let mut recorder = match record {
-        Some(o) => Some(recorder_for(o, scenario, lidar, pair, &spec, &start)?),
-        None => None,
-    };
+    let mut recorder = record
+        .map(|o| recorder_for(o, scenario, lidar, pair, &spec, &start))
+        .transpose()?;
 
     // 2. The separation curve from the hallway's clear frames (the stationary rig), the fixed
     // fusion space, and the stationary head's truth.
+    let fixed = fixed_space(ch4, r, lidar, seed, &mut stages)?;
+    let stationary_head = LwirHead::new(world, pair, &ch4.config.lwir, cutoff, seed)?;
+
+    // 3. Every frame of the traversal.
+    let (t_enter, t_end) = truth_path.span();
+    let frames = ((t_end - t_enter) / r.frame_s).ceil().max(1.0) as usize;
+    let mut traversal = Traversal::new(&fixed);
+    let mut skew_m = Vec::with_capacity(frames);
+    let mut points = 0;
+    let bar = crate::progress::bar(frames as u64, "moving robot frames");
+    for k in 0..frames {
+        let t0 = t_enter + k as f64 * r.frame_s;
+        let t_mid = t0 + 0.5 * r.frame_s;
+        let frame = (t0, r.frame_s, 1000 + k as u64);
+        let rec = recorder.as_mut().map(|rec| (rec, lidar, pair));
+        let (cloud_in_base, moving_lwir) = moving_frame(&head, truth_path, frame, rec, &mut stages)?;
+        let stationary = stationary_frame(world, (lidar, &stationary_head), frame, seed, &mut stages)?;
+        points += cloud_in_base.points.len();
+        let (inputs, skew) = view_frames(
+            stationary,
+            &cloud_in_base,
+            moving_lwir.cloud,
+            [&true_poses, &believed_poses],
+            [truth_path, &believed],
+            t_mid,
+            &mut stages,
+        );
+        skew_m.push(skew);
+        traversal.fuse(inputs, &mut stages)?;
+        let emitter = head.emitter_at(truth_path, t_mid);
+        traversal.see(world, emitter, r.truth_max_range_m, &mut stages);
+        if let Some(rec) = recorder.as_mut() {
+            traversal.record(rec, t0 + r.frame_s)?;
+        }
+        traversal.score(k, t_mid, &mut stages);
+        bar.inc(1);
+    }
+    bar.finish_and_clear();
+    crate::experiments::finish_recording(recorder, "moving-robot")?;
+    let maps = maps_of(&traversal.acc, &fixed.fusion);
+    let (scores, truth_moving) = (traversal.scores, traversal.truth_moving);
+    Ok(MovingRun {
+        drive: drive_result,
+        odometry: believed,
+        scores,
+        space: fixed.space,
+        maps,
+        truth_moving,
+        truth_stationary: fixed.truth_stationary,
+        skew_m,
+        points,
+        timings: stages,
+    })
+}
+
+/// What the traversal builds up frame by frame: each view's accumulated masses (LIDAR and
+/// LWIR), the truth the moving head has had in view so far, and the scores.
+struct Traversal<'a> {
+    fixed: &'a FixedSpace,
+    acc: Vec<[Option<EvidenceMap>; 2]>,
+    truth_moving: StateMap,
+    scores: Vec<TrackScore>,
+}
+
+impl<'a> Traversal<'a> {
+    /// Nothing fused or seen yet over `fixed`'s space.
+    fn new(fixed: &'a FixedSpace) -> Self {
+        Traversal {
+            fixed,
+            acc: VIEWS.iter().map(|_| [None, None]).collect(),
+            truth_moving: StateMap::filled(&fixed.space, VoxelState::Unknown),
+            scores: Vec::new(),
+        }
+    }
+
+    /// Separates and fuses each view's input of a frame into that view's masses.
+    fn fuse(&mut self, inputs: [ViewFrame; 4], stages: &mut Stages) -> Result<(), EvalError> {
+        let f = self.fixed;
+        stages.time("fusion", || -> Result<(), EvalError> {
+            for (view, a) in inputs.into_iter().zip(self.acc.iter_mut()) {
+                accumulate(&f.fusion, &f.filter, &f.curve, view, a)?;
+            }
+            Ok(())
+        })
+    }
+
+    /// Adds to the truth seen so far what the moving head sees from `emitter` (within
+    /// `max_range_m`).
+    fn see(&mut self, world: &sim::World, emitter: Point3<f64>, max_range_m: f64, stages: &mut Stages) {
+        let seen = stages.time("truth", || {
+            truth_states(&world.geometry, &self.fixed.space, emitter, max_range_m, true)
+        });
+        union(&mut self.truth_moving, &seen);
+    }
+
+    /// Records the true-pose view's maps and the truth seen so far at time `t`.
+    fn record(&self, rec: &mut RigRecorder, t: f64) -> Result<(), EvalError> {
+        let f = self.fixed;
+        record_maps(rec, &f.space, &f.fusion, &self.acc[1], &self.truth_moving, t)
+    }
+
+    /// Scores every view of frame `k` (middle `t_mid`) against its truth.
+    fn score(&mut self, k: usize, t_mid: f64, stages: &mut Stages) {
+        let f = self.fixed;
+        let truths = [&f.truth_stationary, &self.truth_moving];
+        let scores = stages.time("scoring", || {
+            score_views(k, t_mid, &self.acc, truths, &f.space, &f.fusion, &f.regions)
+        });
+        self.scores.extend(scores);
+    }
+}
+
+/// The moving head's frame `number` of `frame_s` from `t0` on `truth_path`: its cloud in the
+/// base frame and its LWIR frame at the frame's middle, recorded when a recorder is given.
+fn moving_frame(
+    head: &MovingHead,
+    truth_path: &Trajectory,
+    (t0, frame_s, number): (f64, f64, u64),
+    recorder: Option<(&mut RigRecorder, &sim::lidar::Lidar, &sim::StereoRig)>,
+    stages: &mut Stages,
+) -> Result<(PointCloud, LwirFrame), EvalError> {
+    let cloud_in_base = stages.time("lidar simulation", || head.cloud(truth_path, t0, frame_s, number));
+    let lwir = stages.time("lwir simulation + preprocessing", || {
+        head.lwir(truth_path, t0 + 0.5 * frame_s, number)
+    })?;
+    if let Some((rec, lidar, pair)) = recorder {
+        let frame = RecordedFrame {
+            truth_path,
+            t0,
+            frame_s,
+            cloud_in_base: &cloud_in_base,
+            lwir: &lwir,
+        };
+        frame.record(rec, lidar, pair)?;
+    }
+    Ok((cloud_in_base, lwir))
+}
+
+/// The traversal's fixed fusion space with its separation (outlier filter and curve), its
+/// scored regions, and the stationary head's truth.
+struct FixedSpace {
+    curve: ThresholdCurve,
+    filter: OutlierFilter,
+    space: FusionSpace,
+    fusion: Fusion,
+    regions: Regions,
+    truth_stationary: StateMap,
+}
+
+/// The separation curve from the hallway's clear frames (the stationary rig), the fixed fusion
+/// space of `[robot]`, and the exact truth seen from the stationary LIDAR.
+fn fixed_space(
+    ch4: &Ch4,
+    r: &Ch4RobotFile,
+    lidar: &sim::lidar::Lidar,
+    seed: u64,
+    stages: &mut Stages,
+) -> Result<FixedSpace, EvalError> {
     let clear = stages.time("lidar simulation", || {
-        super::ch4::clear_clouds(ch4, h.frames, seed)
+        super::ch4::clear_clouds(ch4, ch4.config.hallway.frames, seed)
     })?;
     let (_, curve) = stages.time("separation", || {
         clear_curve_of(&clear, &ch4.config.fusion.separation.curve_fit())
@@ -249,101 +406,38 @@ pub fn run_moving(
         hi: Point3::from(r.space_hi_m),
     }])?;
     let fusion = fusion_for(space.clone(), &ch4.config.fusion);
-    let filter = ch4.config.fusion.separation.outlier_filter();
-    let regions: Regions = regions(h.upper_slice_z_m, h.lower_slice_z_m);
     let fixed_origin = Point3::from(lidar.origin_in_world());
+    let world = &ch4.hallway.world;
     let truth_stationary = stages.time("truth", || {
         truth_states(&world.geometry, &space, fixed_origin, r.truth_max_range_m, true)
     });
-    let stationary_head = LwirHead::new(world, pair, &ch4.config.lwir, cutoff, seed)?;
-
-    // 3. Every frame of the traversal.
-    let (t_enter, t_end) = truth_path.span();
-    let frames = ((t_end - t_enter) / r.frame_s).ceil().max(1.0) as usize;
-    let mut acc: Vec<[Option<EvidenceMap>; 2]> = VIEWS.iter().map(|_| [None, None]).collect();
-    let mut truth_moving = StateMap::filled(&space, VoxelState::Unknown);
-    let mut scores = Vec::new();
-    let mut skew_m = Vec::with_capacity(frames);
-    let mut points = 0;
-    let bar = crate::progress::bar(frames as u64, "moving robot frames");
-    for k in 0..frames {
-        let t0 = t_enter + k as f64 * r.frame_s;
-        let t_mid = t0 + 0.5 * r.frame_s;
-        let number = 1000 + k as u64;
-        let cloud_in_base = stages.time("lidar simulation", || {
-            head.cloud(truth_path, t0, r.frame_s, number)
-        });
-        let stationary_cloud = stages.time("lidar simulation", || {
-            lidar_frame(world, lidar, t0, r.frame_s, number, seed)
-        });
-        points += cloud_in_base.points.len();
-        let moving_lwir: LwirFrame = stages.time("lwir simulation + preprocessing", || {
-            head.lwir(truth_path, t_mid, number)
-        })?;
-        if let Some(rec) = recorder.as_mut() {
-            let frame = RecordedFrame {
-                truth_path,
-                t0,
-                frame_s: r.frame_s,
-                cloud_in_base: &cloud_in_base,
-                lwir: &moving_lwir,
-            };
-            frame.record(rec, lidar, pair)?;
-        }
-        let fixed_lwir = stages.time("lwir simulation + preprocessing", || {
-            stationary_head.frame(world, t_mid, number)
-        })?;
-        let (inputs, skew) = view_frames(
-            (stationary_cloud, fixed_lwir.cloud),
-            &cloud_in_base,
-            moving_lwir.cloud,
-            [&true_poses, &believed_poses],
-            [truth_path, &believed],
-            t_mid,
-            &mut stages,
-        );
-        skew_m.push(skew);
-        stages.time("fusion", || -> Result<(), EvalError> {
-            for (view, a) in inputs.into_iter().zip(acc.iter_mut()) {
-                accumulate(&fusion, &filter, &curve, view, a)?;
-            }
-            Ok(())
-        })?;
-        // The truth of what the moving head has had in view so far.
-        let seen = stages.time("truth", || {
-            truth_states(
-                &world.geometry,
-                &space,
-                head.emitter_at(truth_path, t_mid),
-                r.truth_max_range_m,
-                true,
-            )
-        });
-        union(&mut truth_moving, &seen);
-        if let Some(rec) = recorder.as_mut() {
-            record_maps(rec, &space, &fusion, &acc[1], &truth_moving, t0 + r.frame_s)?;
-        }
-        let truths = [&truth_stationary, &truth_moving];
-        stages.time("scoring", || {
-            scores.extend(score_views(k, t_mid, &acc, truths, &space, &fusion, &regions));
-        });
-        bar.inc(1);
-    }
-    bar.finish_and_clear();
-    crate::experiments::finish_recording(recorder, "moving-robot")?;
-    let maps = maps_of(&acc, &fusion);
-    Ok(MovingRun {
-        drive: drive_result,
-        odometry: believed,
-        scores,
+    let h = &ch4.config.hallway;
+    Ok(FixedSpace {
+        curve,
+        filter: ch4.config.fusion.separation.outlier_filter(),
         space,
-        maps,
-        truth_moving,
+        fusion,
+        regions: regions(h.upper_slice_z_m, h.lower_slice_z_m),
         truth_stationary,
-        skew_m,
-        points,
-        timings: stages,
     })
+}
+
+/// The stationary head's frame `number` of `frame_s` from `t0`: the LIDAR's cloud and the LWIR
+/// stereo cloud at the frame's middle.
+fn stationary_frame(
+    world: &sim::World,
+    (lidar, head): (&sim::lidar::Lidar, &LwirHead),
+    (t0, frame_s, number): (f64, f64, u64),
+    seed: u64,
+    stages: &mut Stages,
+) -> Result<(PointCloud, pipeline::stereo::StereoCloud), EvalError> {
+    let cloud = stages.time("lidar simulation", || {
+        lidar_frame(world, lidar, t0, frame_s, number, seed)
+    });
+    let lwir = stages.time("lwir simulation + preprocessing", || {
+        head.frame(world, t0 + 0.5 * frame_s, number)
+    })?;
+    Ok((cloud, lwir.cloud))
 }
 
 /// A frame's input to each view (`VIEWS`): the stationary head's cloud and LWIR cloud; the

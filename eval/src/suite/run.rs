@@ -278,13 +278,7 @@ pub fn run_suite(
             }
             (None, None) => frame_pipeline,
         };
-        // The same noise streams at every level (frame 1): levels differ by their smoke only.
-        let frame = Frame {
-            number: 1,
-            lidar_t0_s: f.time_s,
-            lidar_duration_s: frame_s,
-            lwir_t_s: pair.map(|_| f.time_s + 0.5 * frame_s),
-        };
+        let frame = level_frame(f.time_s, frame_s, pair.is_some());
         let result = frame_pipeline.run(&frame, &maps, &mut None, &mut stages)?;
         facts.push(LevelFacts {
             level: label.clone(),
@@ -304,6 +298,17 @@ pub fn run_suite(
     stages.add("figures and files", t.elapsed().as_secs_f64());
     stages.log(&format!("suite {}", f.name), started);
     Ok(scores)
+}
+
+/// Every level's frame: number 1, so the same noise streams at every level (levels differ by
+/// their smoke only), with the LWIR pair at the LIDAR frame's middle when there is one.
+fn level_frame(time_s: f64, frame_s: f64, with_pair: bool) -> Frame {
+    Frame {
+        number: 1,
+        lidar_t0_s: time_s,
+        lidar_duration_s: frame_s,
+        lwir_t_s: with_pair.then_some(time_s + 0.5 * frame_s),
+    }
 }
 
 /// Writes `levels.csv` (the per-level facts).

@@ -121,46 +121,7 @@ pub fn calibrate_from_grid(
     target: &GridTarget,
 ) -> Result<GridCalibration, PipelineError> {
     let (w, h) = (image.width(), image.height());
-    let mut sorted: Vec<f32> = image.as_slice().to_vec();
-    sorted.sort_by(f32::total_cmp);
-    let at = |q: f64| sorted[((sorted.len() - 1) as f64 * q) as usize];
-    let threshold = 0.5 * (at(0.02) + at(0.98));
-    let max_run = (w.min(h) / 8).max(3);
-    // Vertical bars: run centres along each row; horizontal bars: along each column.
-    let mut scratch = Vec::new();
-    let rows: Vec<(usize, Vec<f64>)> = (0..h)
-        .map(|u| {
-            run_centres(image.row(u).iter().copied(), threshold, max_run, &mut scratch);
-            (u, scratch.clone())
-        })
-        .collect();
-    let cols: Vec<(usize, Vec<f64>)> = (0..w)
-        .map(|v| {
-            run_centres((0..h).map(|u| image.get(u, v)), threshold, max_run, &mut scratch);
-            (v, scratch.clone())
-        })
-        .collect();
-    let min_points = h.min(w) / 4;
-    let mut lines: Vec<Line> = track(&rows, 2.0, max_run, min_points)
-        .into_iter()
-        .map(|l| l.into_iter().map(|(u, v)| (u as f64, v)).collect())
-        .collect();
-    let n_vertical = lines.len();
-    lines.extend(
-        track(&cols, 2.0, max_run, min_points)
-            .into_iter()
-            .map(|l| l.into_iter().map(|(v, u)| (u, v as f64)).collect::<Line>()),
-    );
-    if n_vertical < 2 || lines.len() - n_vertical < 2 {
-        return Err(PipelineError::invalid(
-            "grid",
-            format!(
-                "{n_vertical} vertical and {} horizontal bars",
-                lines.len() - n_vertical
-            ),
-            "the image must show at least two bars each way",
-        ));
-    }
+    let (lines, n_vertical) = bar_lines(image)?;
     let (cx, cy) = ((w as f64 - 1.0) / 2.0, (h as f64 - 1.0) / 2.0);
     let undistorted = |lines: &[Line], f: f64, d: &RadialDistortion| -> Vec<Line> {
         lines
@@ -218,6 +179,54 @@ pub fn calibrate_from_grid(
         rms_px: (cost(f, &d) / points.max(1) as f64).sqrt(),
         lines: lines.len(),
     })
+}
+
+/// The grid's bars as tracked lines of pixel points (row, column): the vertical bars first
+/// (run centres along each row), then the horizontal ones (along each column), with the number
+/// of vertical ones; at least two bars each way.
+fn bar_lines(image: &Image<f32>) -> Result<(Vec<Line>, usize), PipelineError> {
+    let (w, h) = (image.width(), image.height());
+    let mut sorted: Vec<f32> = image.as_slice().to_vec();
+    sorted.sort_by(f32::total_cmp);
+    let at = |q: f64| sorted[((sorted.len() - 1) as f64 * q) as usize];
+    let threshold = 0.5 * (at(0.02) + at(0.98));
+    let max_run = (w.min(h) / 8).max(3);
+    // Vertical bars: run centres along each row; horizontal bars: along each column.
+    let mut scratch = Vec::new();
+    let rows: Vec<(usize, Vec<f64>)> = (0..h)
+        .map(|u| {
+            run_centres(image.row(u).iter().copied(), threshold, max_run, &mut scratch);
+            (u, scratch.clone())
+        })
+        .collect();
+    let cols: Vec<(usize, Vec<f64>)> = (0..w)
+        .map(|v| {
+            run_centres((0..h).map(|u| image.get(u, v)), threshold, max_run, &mut scratch);
+            (v, scratch.clone())
+        })
+        .collect();
+    let min_points = h.min(w) / 4;
+    let mut lines: Vec<Line> = track(&rows, 2.0, max_run, min_points)
+        .into_iter()
+        .map(|l| l.into_iter().map(|(u, v)| (u as f64, v)).collect())
+        .collect();
+    let n_vertical = lines.len();
+    lines.extend(
+        track(&cols, 2.0, max_run, min_points)
+            .into_iter()
+            .map(|l| l.into_iter().map(|(v, u)| (u, v as f64)).collect::<Line>()),
+    );
+    if n_vertical < 2 || lines.len() - n_vertical < 2 {
+        return Err(PipelineError::invalid(
+            "grid",
+            format!(
+                "{n_vertical} vertical and {} horizontal bars",
+                lines.len() - n_vertical
+            ),
+            "the image must show at least two bars each way",
+        ));
+    }
+    Ok((lines, n_vertical))
 }
 
 #[cfg(test)]

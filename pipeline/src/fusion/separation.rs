@@ -34,24 +34,18 @@ impl OutlierFilter {
         self.keep_at(points.len(), |i| points[i])
     }
 
-    /// [`OutlierFilter::keep`] for the `n` points `at(0..n)` (a cloud's positions without
-    /// copying them out).
-    pub fn keep_at<F: Fn(usize) -> Point3<f64> + Sync>(&self, n: usize, at: F) -> Vec<bool> {
-        let r = self.radius_m;
-        if !(r > 0.0 && r.is_finite()) || self.min_neighbors == 0 {
-            return (0..n).map(|i| at(i).iter().all(|x| x.is_finite())).collect();
-        }
-        let r2 = r * r;
-        let finite = |p: &Point3<f64>| p.iter().all(|x| x.is_finite());
-        // A quick exact proof first: a scanner's cloud keeps neighbouring beams next to each
-        // other, so most surface points already have enough neighbours among the points just
-        // before and after them in the input. Only the others need the cell search.
+    /// A quick exact proof first: a scanner's cloud keeps neighbouring beams next to each other,
+    /// so most surface points already have enough neighbours among the points just before and
+    /// after them in the input. Per point, whether those four on each side prove it kept; only
+    /// the others need the cell search of [`OutlierFilter::keep_at`].
+    fn proven_by_order<F: Fn(usize) -> Point3<f64> + Sync>(&self, n: usize, at: &F) -> Vec<bool> {
         const WINDOW: usize = 4;
-        let proven: Vec<bool> = (0..n)
+        let r2 = self.radius_m * self.radius_m;
+        (0..n)
             .into_par_iter()
             .map(|i| {
                 let p = &at(i);
-                if !finite(p) {
+                if !p.iter().all(|x| x.is_finite()) {
                     return false;
                 }
                 let mut count = 0;
@@ -63,7 +57,19 @@ impl OutlierFilter {
                 }
                 count >= self.min_neighbors
             })
-            .collect();
+            .collect()
+    }
+
+    /// [`OutlierFilter::keep`] for the `n` points `at(0..n)` (a cloud's positions without
+    /// copying them out).
+    pub fn keep_at<F: Fn(usize) -> Point3<f64> + Sync>(&self, n: usize, at: F) -> Vec<bool> {
+        let r = self.radius_m;
+        if !(r > 0.0 && r.is_finite()) || self.min_neighbors == 0 {
+            return (0..n).map(|i| at(i).iter().all(|x| x.is_finite())).collect();
+        }
+        let r2 = r * r;
+        let finite = |p: &Point3<f64>| p.iter().all(|x| x.is_finite());
+        let proven = self.proven_by_order(n, &at);
         if proven.iter().enumerate().all(|(i, &k)| k || !finite(&at(i))) {
             return proven;
         }

@@ -45,7 +45,7 @@ impl GridSpec {
         if voxel_size.iter().any(|s| !(s.is_finite() && *s > 0.0)) {
             return Err(PipelineError::invalid(
                 "voxel_size",
-                format!("{voxel_size:?}"),
+                format!("{:?}", voxel_size.as_slice()),
                 "must be positive",
             ));
         }

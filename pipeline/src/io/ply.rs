@@ -107,66 +107,16 @@ pub fn read_ply(path: &Path) -> Result<PlyTable, PipelineError> {
 /// ```
 pub fn parse_ply(bytes: &[u8], path: &Path) -> Result<PlyTable, PipelineError> {
     let err = |m: String| PipelineError::file(path, m);
-    let not_finite = |k: usize, name: &str, x: f64| {
-        err(format!(
-            "vertex {k}: property '{name}' is {x}: PLY values must be finite numbers"
-        ))
-    };
     let end = bytes
         .windows(11)
         .position(|w| w == b"end_header\n")
         .ok_or_else(|| err("no 'end_header' line: not a PLY file".into()))?;
-    let header = String::from_utf8_lossy(&bytes[..end]).to_string();
-    let mut lines = header.lines();
-    if lines.next().map(str::trim) != Some("ply") {
-        return Err(err("missing 'ply' magic".into()));
-    }
-    let (mut format, mut count, mut in_vertex, mut seen_vertex) = (String::new(), 0usize, false, false);
-    let mut elements_after_vertex = false;
-    let mut props: Vec<(String, String)> = Vec::new();
-    let mut comments = Vec::new();
-    for line in lines {
-        let f: Vec<&str> = line.split_whitespace().collect();
-        match f.as_slice() {
-            ["format", fmt, ..] => format = fmt.to_string(),
-            ["comment", rest @ ..] => comments.push(rest.join(" ")),
-            ["element", name, n] => {
-                in_vertex = *name == "vertex";
-                if in_vertex {
-                    if seen_vertex {
-                        return Err(err("two vertex elements".into()));
-                    }
-                    seen_vertex = true;
-                    count = n
-                        .parse()
-                        .map_err(|_| err(format!("element vertex count '{n}' is not a number")))?;
-                } else if seen_vertex {
-                    // Elements after the vertices do not affect reading them.
-                    in_vertex = false;
-                    elements_after_vertex = true;
-                } else {
-                    return Err(err(format!(
-                        "element '{name}' before the vertices is not supported"
-                    )));
-                }
-            }
-            ["property", "list", ..] if in_vertex => {
-                return Err(err("list properties on vertices are not supported".into()));
-            }
-            ["property", ty, name] if in_vertex => props.push((ty.to_string(), name.to_string())),
-            _ => {}
-        }
-    }
-    if !seen_vertex {
-        return Err(err("no vertex element".into()));
-    }
-    if props.is_empty() && count > 0 {
-        return Err(err("the vertex element has no properties".into()));
-    }
+    let header = PlyHeader::parse(&String::from_utf8_lossy(&bytes[..end]), &err)?;
     let body = &bytes[end + 11..];
     // The header's count against what the body can hold, before anything is allocated: an
     // ASCII value takes at least two bytes (a digit and a separator), a binary row its stride.
-    let most = match format.as_str() {
+    let (count, props) = (header.count, &header.props);
+    let most = match header.format.as_str() {
         "ascii" => (body.len() + 1) / (2 * props.len().max(1)),
         _ => usize::MAX,
     };
@@ -176,97 +126,196 @@ pub fn parse_ply(bytes: &[u8], path: &Path) -> Result<PlyTable, PipelineError> {
             body.len()
         )));
     }
-    let mut rows = Vec::new();
-    match format.as_str() {
-        "ascii" => {
-            let text = String::from_utf8_lossy(body);
-            let mut tokens = text.split_whitespace();
-            rows.reserve(count);
-            for k in 0..count {
-                let mut row = Vec::with_capacity(props.len());
-                for (_, name) in &props {
-                    let t = tokens
-                        .next()
-                        .ok_or_else(|| err(format!("vertex {k}: missing value of '{name}'")))?;
-                    let x: f64 = t
-                        .parse()
-                        .map_err(|_| err(format!("vertex {k}: '{t}' for '{name}' is not a number")))?;
-                    if !x.is_finite() {
-                        return Err(not_finite(k, name, x));
-                    }
-                    row.push(x);
-                }
-                rows.push(row);
-            }
-            if !elements_after_vertex && tokens.next().is_some() {
-                return Err(err(format!(
-                    "the body holds more values than the header's {count} vertices of {} properties",
-                    props.len()
-                )));
-            }
-        }
-        "binary_little_endian" => {
-            let size = |ty: &str| -> Result<usize, PipelineError> {
-                Ok(match ty {
-                    "char" | "uchar" | "int8" | "uint8" => 1,
-                    "short" | "ushort" | "int16" | "uint16" => 2,
-                    "int" | "uint" | "float" | "int32" | "uint32" | "float32" => 4,
-                    "double" | "float64" => 8,
-                    other => return Err(err(format!("unknown PLY type '{other}'"))),
-                })
-            };
-            let sizes: Vec<usize> = props.iter().map(|(t, _)| size(t)).collect::<Result<_, _>>()?;
-            let stride: usize = sizes.iter().sum();
-            let need = stride.saturating_mul(count);
-            if body.len() < need {
-                return Err(err(format!(
-                    "binary body has {} bytes, the header's {count} vertices need {need}",
-                    body.len()
-                )));
-            }
-            if !elements_after_vertex && body.len() > need {
-                return Err(err(format!(
-                    "binary body has {} bytes, {} more than the header's {count} vertices",
-                    body.len(),
-                    body.len() - need
-                )));
-            }
-            rows.reserve(count);
-            for k in 0..count {
-                let mut at = k * stride;
-                let mut row = Vec::with_capacity(props.len());
-                for ((ty, name), s) in props.iter().zip(&sizes) {
-                    let b = &body[at..at + s];
-                    let x = match ty.as_str() {
-                        "char" | "int8" => f64::from(b[0] as i8),
-                        "uchar" | "uint8" => f64::from(b[0]),
-                        "short" | "int16" => f64::from(i16::from_le_bytes([b[0], b[1]])),
-                        "ushort" | "uint16" => f64::from(u16::from_le_bytes([b[0], b[1]])),
-                        "int" | "int32" => f64::from(i32::from_le_bytes([b[0], b[1], b[2], b[3]])),
-                        "uint" | "uint32" => f64::from(u32::from_le_bytes([b[0], b[1], b[2], b[3]])),
-                        "float" | "float32" => f64::from(f32::from_le_bytes([b[0], b[1], b[2], b[3]])),
-                        _ => f64::from_le_bytes([b[0], b[1], b[2], b[3], b[4], b[5], b[6], b[7]]),
-                    };
-                    if !x.is_finite() {
-                        return Err(not_finite(k, name, x));
-                    }
-                    row.push(x);
-                    at += s;
-                }
-                rows.push(row);
-            }
-        }
+    let rows = match header.format.as_str() {
+        "ascii" => header.ascii_rows(body, &err)?,
+        "binary_little_endian" => header.binary_rows(body, &err)?,
         other => {
             return Err(err(format!(
                 "PLY format '{other}' is not supported (ascii, binary_little_endian)"
             )));
         }
-    }
+    };
     Ok(PlyTable {
-        names: props.into_iter().map(|(_, n)| n).collect(),
+        names: header.props.into_iter().map(|(_, n)| n).collect(),
         rows,
-        comments,
+        comments: header.comments,
     })
+}
+
+/// Makes the error of a PLY file, naming it.
+type PlyError<'a> = dyn Fn(String) -> PipelineError + 'a;
+
+/// A PLY header: the format, the vertex element's count and properties (type, name), the
+/// comments, and whether other elements follow the vertices.
+struct PlyHeader {
+    format: String,
+    count: usize,
+    props: Vec<(String, String)>,
+    comments: Vec<String>,
+    elements_after_vertex: bool,
+}
+
+impl PlyHeader {
+    /// The header's lines up to `end_header`: the `ply` magic, one vertex element (no list
+    /// properties), no element before it.
+    fn parse(header: &str, err: &PlyError) -> Result<Self, PipelineError> {
+        let mut lines = header.lines();
+        if lines.next().map(str::trim) != Some("ply") {
+            return Err(err("missing 'ply' magic".into()));
+        }
+        let (mut format, mut count, mut in_vertex, mut seen_vertex) = (String::new(), 0usize, false, false);
+        let mut elements_after_vertex = false;
+        let mut props: Vec<(String, String)> = Vec::new();
+        let mut comments = Vec::new();
+        for line in lines {
+            let f: Vec<&str> = line.split_whitespace().collect();
+            match f.as_slice() {
+                ["format", fmt, ..] => format = fmt.to_string(),
+                ["comment", rest @ ..] => comments.push(rest.join(" ")),
+                ["element", name, n] => {
+                    in_vertex = *name == "vertex";
+                    if in_vertex {
+                        if seen_vertex {
+                            return Err(err("two vertex elements".into()));
+                        }
+                        seen_vertex = true;
+                        count = n
+                            .parse()
+                            .map_err(|_| err(format!("element vertex count '{n}' is not a number")))?;
+                    } else if seen_vertex {
+                        // Elements after the vertices do not affect reading them.
+                        in_vertex = false;
+                        elements_after_vertex = true;
+                    } else {
+                        return Err(err(format!(
+                            "element '{name}' before the vertices is not supported"
+                        )));
+                    }
+                }
+                ["property", "list", ..] if in_vertex => {
+                    return Err(err("list properties on vertices are not supported".into()));
+                }
+                ["property", ty, name] if in_vertex => props.push((ty.to_string(), name.to_string())),
+                _ => {}
+            }
+        }
+        if !seen_vertex {
+            return Err(err("no vertex element".into()));
+        }
+        if props.is_empty() && count > 0 {
+            return Err(err("the vertex element has no properties".into()));
+        }
+        Ok(Self {
+            format,
+            count,
+            props,
+            comments,
+            elements_after_vertex,
+        })
+    }
+
+    /// The vertices of an ASCII body, whitespace-separated values in the properties' order.
+    fn ascii_rows(&self, body: &[u8], err: &PlyError) -> Result<Vec<Vec<f64>>, PipelineError> {
+        let (count, props) = (self.count, &self.props);
+        let text = String::from_utf8_lossy(body);
+        let mut tokens = text.split_whitespace();
+        let mut rows = Vec::with_capacity(count);
+        for k in 0..count {
+            let mut row = Vec::with_capacity(props.len());
+            for (_, name) in props {
+                let t = tokens
+                    .next()
+                    .ok_or_else(|| err(format!("vertex {k}: missing value of '{name}'")))?;
+                let x: f64 = t
+                    .parse()
+                    .map_err(|_| err(format!("vertex {k}: '{t}' for '{name}' is not a number")))?;
+                if !x.is_finite() {
+                    return Err(not_finite(err, k, name, x));
+                }
+                row.push(x);
+            }
+            rows.push(row);
+        }
+        if !self.elements_after_vertex && tokens.next().is_some() {
+            return Err(err(format!(
+                "the body holds more values than the header's {count} vertices of {} properties",
+                props.len()
+            )));
+        }
+        Ok(rows)
+    }
+
+    /// The vertices of a little-endian binary body, exactly as long as the header says unless
+    /// other elements follow.
+    fn binary_rows(&self, body: &[u8], err: &PlyError) -> Result<Vec<Vec<f64>>, PipelineError> {
+        let (count, props) = (self.count, &self.props);
+        let sizes: Vec<usize> = props
+            .iter()
+            .map(|(t, _)| binary_size(t).ok_or_else(|| err(format!("unknown PLY type '{t}'"))))
+            .collect::<Result<_, _>>()?;
+        let stride: usize = sizes.iter().sum();
+        let need = stride.saturating_mul(count);
+        if body.len() < need {
+            return Err(err(format!(
+                "binary body has {} bytes, the header's {count} vertices need {need}",
+                body.len()
+            )));
+        }
+        if !self.elements_after_vertex && body.len() > need {
+            return Err(err(format!(
+                "binary body has {} bytes, {} more than the header's {count} vertices",
+                body.len(),
+                body.len() - need
+            )));
+        }
+        let mut rows = Vec::with_capacity(count);
+        for k in 0..count {
+            let mut at = k * stride;
+            let mut row = Vec::with_capacity(props.len());
+            for ((ty, name), s) in props.iter().zip(&sizes) {
+                let x = binary_value(ty, &body[at..at + s]);
+                if !x.is_finite() {
+                    return Err(not_finite(err, k, name, x));
+                }
+                row.push(x);
+                at += s;
+            }
+            rows.push(row);
+        }
+        Ok(rows)
+    }
+}
+
+/// The error of a value that is not a finite number.
+fn not_finite(err: &PlyError, k: usize, name: &str, x: f64) -> PipelineError {
+    err(format!(
+        "vertex {k}: property '{name}' is {x}: PLY values must be finite numbers"
+    ))
+}
+
+/// Bytes of a PLY scalar type, `None` for an unknown type.
+fn binary_size(ty: &str) -> Option<usize> {
+    Some(match ty {
+        "char" | "uchar" | "int8" | "uint8" => 1,
+        "short" | "ushort" | "int16" | "uint16" => 2,
+        "int" | "uint" | "float" | "int32" | "uint32" | "float32" => 4,
+        "double" | "float64" => 8,
+        _ => return None,
+    })
+}
+
+/// A little-endian value of PLY type `ty` (of [`binary_size`] bytes `b`) as a number.
+fn binary_value(ty: &str, b: &[u8]) -> f64 {
+    match ty {
+        "char" | "int8" => f64::from(b[0] as i8),
+        "uchar" | "uint8" => f64::from(b[0]),
+        "short" | "int16" => f64::from(i16::from_le_bytes([b[0], b[1]])),
+        "ushort" | "uint16" => f64::from(u16::from_le_bytes([b[0], b[1]])),
+        "int" | "int32" => f64::from(i32::from_le_bytes([b[0], b[1], b[2], b[3]])),
+        "uint" | "uint32" => f64::from(u32::from_le_bytes([b[0], b[1], b[2], b[3]])),
+        "float" | "float32" => f64::from(f32::from_le_bytes([b[0], b[1], b[2], b[3]])),
+        _ => f64::from_le_bytes([b[0], b[1], b[2], b[3], b[4], b[5], b[6], b[7]]),
+    }
 }
 
 /// Reads a LIDAR cloud written by [`write_lidar_ply`] (or any PLY with `x y z intensity`;

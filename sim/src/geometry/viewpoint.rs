@@ -199,110 +199,179 @@ fn box_distance(o: Vec3, lo: Vec3, hi: Vec3) -> f32 {
     (lo - o).max(o - hi).max(Vec3::ZERO).length()
 }
 
+/// The pieces a viewpoint at `o` can see: box faces tiled and back-face culled (faces are
+/// one-sided, as in the BVH), every other leaf as it is in the BVH.
+fn visible_leaves(geometry: &Geometry, o: Vec3) -> Vec<Leaf> {
+    // Pieces: box faces tiled and back-face culled (faces are one-sided, as in the BVH),
+    // every other leaf as it is in the BVH.
+    let mut leaves: Vec<Leaf> = Vec::new();
+    for object in geometry.objects() {
+        if let ShapeKind::Cuboid { half_extents } = object.spec.shape {
+            let pose = object.spec.world_from_object;
+            for leaf in cuboid_faces(
+                object.id,
+                pose.translation.as_vec3(),
+                pose.rotation.as_quat(),
+                half_extents.as_vec3(),
+                MAX_TILE_M,
+            ) {
+                if let LeafKind::Quad { center, normal, .. } = leaf.kind
+                    && (o - center).dot(normal) <= 0.0
+                {
+                    continue;
+                }
+                leaves.push(leaf);
+            }
+        }
+    }
+    leaves.extend(
+        geometry
+            .leaves()
+            .iter()
+            .filter(|l| !matches!(l.kind, LeafKind::Quad { .. }))
+            .copied(),
+    );
+
+    leaves
+}
+
+/// One piece as seen from `o`: its least distance, the polygons (relative to `o`) whose cells
+/// it may cover, and what the closest-hit test keeps of it.
+fn prepare(leaf: &Leaf, o: Vec3) -> (f32, [Option<Poly>; 6], Piece) {
+    let piece;
+    let min_distance;
+    let mut polygons: [Option<Poly>; 6] = [None; 6];
+    match leaf.kind {
+        LeafKind::Quad {
+            center,
+            normal,
+            axis_u,
+            axis_v,
+            half_u,
+            half_v,
+        } => {
+            let rel = o - center;
+            let along = rel - normal * rel.dot(normal);
+            let nearest = axis_u * along.dot(axis_u).clamp(-half_u, half_u)
+                + axis_v * along.dot(axis_v).clamp(-half_v, half_v);
+            min_distance = (rel - nearest).length();
+            let (u, v) = (axis_u * half_u, axis_v * half_v);
+            polygons[0] = Some(Poly::new(&[
+                center - u - v - o,
+                center + u - v - o,
+                center + u + v - o,
+                center - u + v - o,
+            ]));
+            piece = Piece::Quad(PreparedQuad {
+                n: normal,
+                u: axis_u,
+                v: axis_v,
+                plane: (center - o).dot(normal),
+                ou: rel.dot(axis_u),
+                ov: rel.dot(axis_v),
+                hu: half_u + EDGE_TOLERANCE_M,
+                hv: half_v + EDGE_TOLERANCE_M,
+            });
+        }
+        LeafKind::Triangle { v0, e1, e2 } => {
+            min_distance = box_distance(o, leaf.aabb.min.into(), leaf.aabb.max.into());
+            polygons[0] = Some(Poly::new(&[v0 - o, v0 + e1 - o, v0 + e2 - o]));
+            piece = Piece::Other;
+        }
+        LeafKind::Ball { .. } | LeafKind::Parry => {
+            let (lo, hi): (Vec3, Vec3) = (leaf.aabb.min.into(), leaf.aabb.max.into());
+            min_distance = box_distance(o, lo, hi);
+            let corner = |k: usize| {
+                Vec3::new(
+                    if k & 1 == 0 { lo.x } else { hi.x },
+                    if k & 2 == 0 { lo.y } else { hi.y },
+                    if k & 4 == 0 { lo.z } else { hi.z },
+                ) - o
+            };
+            for (slot, (a, b, c, d)) in [
+                (0, 1, 3, 2),
+                (4, 5, 7, 6),
+                (0, 1, 5, 4),
+                (2, 3, 7, 6),
+                (0, 2, 6, 4),
+                (1, 3, 7, 5),
+            ]
+            .into_iter()
+            .enumerate()
+            {
+                polygons[slot] = Some(Poly::new(&[corner(a), corner(b), corner(c), corner(d)]));
+            }
+            piece = Piece::Other;
+        }
+    }
+    (min_distance, polygons, piece)
+}
+
+/// The per-cell runs of the `(cell, min distance, piece)` triples, by a counting sort on the
+/// cell, each run sorted by distance (then piece) and without repeats: each cell's first entry
+/// and the entries.
+fn cell_runs(cells: usize, triples: &[(u32, f32, u32)]) -> (Vec<u32>, Vec<Entry>) {
+    // Counting sort by cell, then each cell's short run by distance.
+    let mut cell_start = vec![0u32; cells + 1];
+    for &(cell, _, _) in triples {
+        cell_start[cell as usize + 1] += 1;
+    }
+    for k in 0..cells {
+        cell_start[k + 1] += cell_start[k];
+    }
+    let mut fill = cell_start.clone();
+    let mut entries = vec![
+        Entry {
+            leaf: 0,
+            min_distance: 0.0
+        };
+        triples.len()
+    ];
+    for &(cell, min_distance, leaf) in triples {
+        let slot = &mut fill[cell as usize];
+        entries[*slot as usize] = Entry { leaf, min_distance };
+        *slot += 1;
+    }
+    // Sort and deduplicate each run in place, compacting the array.
+    let mut write = 0usize;
+    let mut new_start = vec![0u32; cells + 1];
+    for k in 0..cells {
+        let (a, b) = (cell_start[k] as usize, cell_start[k + 1] as usize);
+        let run = &mut entries[a..b];
+        run.sort_unstable_by(|x, y| {
+            x.min_distance
+                .total_cmp(&y.min_distance)
+                .then(x.leaf.cmp(&y.leaf))
+        });
+        new_start[k] = write as u32;
+        for i in a..b {
+            let e = entries[i];
+            if !entries[new_start[k] as usize..write]
+                .iter()
+                .any(|w| w.leaf == e.leaf)
+            {
+                entries[write] = e;
+                write += 1;
+            }
+        }
+    }
+    new_start[cells] = write as u32;
+    entries.truncate(write);
+    (new_start, entries)
+}
+
 impl<'g> Viewpoint<'g> {
     /// Builds the light buffer of `geometry` around `origin`.
     pub fn new(geometry: &'g Geometry, origin: DVec3) -> Self {
         let o = origin.as_vec3();
-        // Pieces: box faces tiled and back-face culled (faces are one-sided, as in the BVH),
-        // every other leaf as it is in the BVH.
-        let mut leaves: Vec<Leaf> = Vec::new();
-        for object in geometry.objects() {
-            if let ShapeKind::Cuboid { half_extents } = object.spec.shape {
-                let pose = object.spec.world_from_object;
-                for leaf in cuboid_faces(
-                    object.id,
-                    pose.translation.as_vec3(),
-                    pose.rotation.as_quat(),
-                    half_extents.as_vec3(),
-                    MAX_TILE_M,
-                ) {
-                    if let LeafKind::Quad { center, normal, .. } = leaf.kind
-                        && (o - center).dot(normal) <= 0.0
-                    {
-                        continue;
-                    }
-                    leaves.push(leaf);
-                }
-            }
-        }
-        leaves.extend(
-            geometry
-                .leaves()
-                .iter()
-                .filter(|l| !matches!(l.kind, LeafKind::Quad { .. }))
-                .copied(),
-        );
-
+        let leaves = visible_leaves(geometry, o);
         let cells = 6 * RESOLUTION * RESOLUTION;
         // (cell, min distance, piece) triples, then sorted into per-cell runs.
         let mut triples: Vec<(u32, f32, u32)> = Vec::new();
         let mut pieces = Vec::with_capacity(leaves.len());
         for (index, leaf) in leaves.iter().enumerate() {
-            let min_distance;
-            let mut polygons: [Option<Poly>; 6] = [None; 6];
-            match leaf.kind {
-                LeafKind::Quad {
-                    center,
-                    normal,
-                    axis_u,
-                    axis_v,
-                    half_u,
-                    half_v,
-                } => {
-                    let rel = o - center;
-                    let along = rel - normal * rel.dot(normal);
-                    let nearest = axis_u * along.dot(axis_u).clamp(-half_u, half_u)
-                        + axis_v * along.dot(axis_v).clamp(-half_v, half_v);
-                    min_distance = (rel - nearest).length();
-                    let (u, v) = (axis_u * half_u, axis_v * half_v);
-                    polygons[0] = Some(Poly::new(&[
-                        center - u - v - o,
-                        center + u - v - o,
-                        center + u + v - o,
-                        center - u + v - o,
-                    ]));
-                    pieces.push(Piece::Quad(PreparedQuad {
-                        n: normal,
-                        u: axis_u,
-                        v: axis_v,
-                        plane: (center - o).dot(normal),
-                        ou: rel.dot(axis_u),
-                        ov: rel.dot(axis_v),
-                        hu: half_u + EDGE_TOLERANCE_M,
-                        hv: half_v + EDGE_TOLERANCE_M,
-                    }));
-                }
-                LeafKind::Triangle { v0, e1, e2 } => {
-                    min_distance = box_distance(o, leaf.aabb.min.into(), leaf.aabb.max.into());
-                    polygons[0] = Some(Poly::new(&[v0 - o, v0 + e1 - o, v0 + e2 - o]));
-                    pieces.push(Piece::Other);
-                }
-                LeafKind::Ball { .. } | LeafKind::Parry => {
-                    let (lo, hi): (Vec3, Vec3) = (leaf.aabb.min.into(), leaf.aabb.max.into());
-                    min_distance = box_distance(o, lo, hi);
-                    let corner = |k: usize| {
-                        Vec3::new(
-                            if k & 1 == 0 { lo.x } else { hi.x },
-                            if k & 2 == 0 { lo.y } else { hi.y },
-                            if k & 4 == 0 { lo.z } else { hi.z },
-                        ) - o
-                    };
-                    for (slot, (a, b, c, d)) in [
-                        (0, 1, 3, 2),
-                        (4, 5, 7, 6),
-                        (0, 1, 5, 4),
-                        (2, 3, 7, 6),
-                        (0, 2, 6, 4),
-                        (1, 3, 7, 5),
-                    ]
-                    .into_iter()
-                    .enumerate()
-                    {
-                        polygons[slot] = Some(Poly::new(&[corner(a), corner(b), corner(c), corner(d)]));
-                    }
-                    pieces.push(Piece::Other);
-                }
-            }
+            let (min_distance, polygons, piece) = prepare(leaf, o);
+            pieces.push(piece);
             let bound = (min_distance * (1.0 - 1e-6) - 1e-6).max(0.0);
             if min_distance <= 0.0 {
                 // The origin touches the piece's bounds: every direction may meet it.
@@ -313,53 +382,7 @@ impl<'g> Viewpoint<'g> {
                 cover(poly, |cell| triples.push((cell as u32, bound, index as u32)));
             }
         }
-        // Counting sort by cell, then each cell's short run by distance.
-        let mut cell_start = vec![0u32; cells + 1];
-        for &(cell, _, _) in &triples {
-            cell_start[cell as usize + 1] += 1;
-        }
-        for k in 0..cells {
-            cell_start[k + 1] += cell_start[k];
-        }
-        let mut fill = cell_start.clone();
-        let mut entries = vec![
-            Entry {
-                leaf: 0,
-                min_distance: 0.0
-            };
-            triples.len()
-        ];
-        for &(cell, min_distance, leaf) in &triples {
-            let slot = &mut fill[cell as usize];
-            entries[*slot as usize] = Entry { leaf, min_distance };
-            *slot += 1;
-        }
-        // Sort and deduplicate each run in place, compacting the array.
-        let mut write = 0usize;
-        let mut new_start = vec![0u32; cells + 1];
-        for k in 0..cells {
-            let (a, b) = (cell_start[k] as usize, cell_start[k + 1] as usize);
-            let run = &mut entries[a..b];
-            run.sort_unstable_by(|x, y| {
-                x.min_distance
-                    .total_cmp(&y.min_distance)
-                    .then(x.leaf.cmp(&y.leaf))
-            });
-            new_start[k] = write as u32;
-            for i in a..b {
-                let e = entries[i];
-                if !entries[new_start[k] as usize..write]
-                    .iter()
-                    .any(|w| w.leaf == e.leaf)
-                {
-                    entries[write] = e;
-                    write += 1;
-                }
-            }
-        }
-        new_start[cells] = write as u32;
-        entries.truncate(write);
-        let cell_start = new_start;
+        let (cell_start, entries) = cell_runs(cells, &triples);
         Self {
             geometry,
             origin,

@@ -3,14 +3,14 @@
 //! from the smoke, the other surfaces and the openings.
 
 use super::conduction::{FaceFlux, Slab, SlabGrid, SlabScratch};
-use super::patches::SurfacePatches;
+use super::patches::{Patch, SurfacePatches};
 use super::radiation::{
     PlanckMeanTable, REFLECTION_BAND, STEFAN_BOLTZMANN, hemisphere_directions, through_smoke, transmittance,
 };
 use super::texture::{PatchTexture, TextureSpec};
 use super::{BackFace, ThermalProperties};
 use crate::radiometry::BandTable;
-use crate::{Geometry, Hit, SimError, World};
+use crate::{Geometry, Hit, SimError, SmokeState, World};
 
 use rayon::prelude::*;
 use std::sync::{Arc, Mutex};
@@ -639,186 +639,23 @@ impl SurfaceHeating {
     /// Integrates `history` on to `t_end`.
     fn integrate(&self, world: &World, mut history: HeatHistory, t_end: f64) -> HeatHistory {
         let cfg = self.config;
-        let lwir = BandTable::shared(REFLECTION_BAND);
-        let planck_mean = PlanckMeanTable::new(&world.smoke.optics);
-        let lwir_absorption = world
-            .smoke
-            .optics
-            .band_mass_absorption(REFLECTION_BAND, world.ambient_k);
-        let patches = self.patches.patches();
-        let amb = world.ambient_k;
+        let tables = RadiationTables {
+            lwir: BandTable::shared(REFLECTION_BAND),
+            planck_mean: PlanckMeanTable::new(&world.smoke.optics),
+            lwir_absorption: world
+                .smoke
+                .optics
+                .band_mass_absorption(REFLECTION_BAND, world.ambient_k),
+        };
         let steps_per_record = (cfg.record_interval_s / cfg.step_s).round().max(1.0) as usize;
         let dt = cfg.record_interval_s / steps_per_record as f64;
         while history.end_s() < t_end {
             for _ in 0..steps_per_record {
-                let state = &mut history.state;
-                let t = state.t;
-                // The laminar mean smoke: the structure's fluctuations average out over the
-                // minutes a wall takes to warm.
-                if t >= state.next_radiation - 1e-9 {
-                    let smoke = world.smoke.field.at(t);
-                    let faces: Vec<f64> = state.slabs.iter().map(Slab::face).collect();
-                    let g_amb = STEFAN_BOLTZMANN * amb.powi(4);
-                    let lwir_amb = lwir.radiance(amb);
-                    let open = (g_amb / std::f64::consts::PI, lwir_amb);
-                    // The hot sources' radiance over the ambient's, and the mass absorption
-                    // (Planck mean at the source's temperature) their radiation meets.
-                    let excess: Vec<(f64, f64, f64)> = self
-                        .sources
-                        .patches()
-                        .iter()
-                        .map(|e| {
-                            let m = &world.materials[e.material];
-                            let t_s = m.temperature.at(t);
-                            let (a, b) = surface_radiance(m.emissivity, t_s, amb, &lwir);
-                            (a - open.0, b - open.1, planck_mean.at(t_s))
-                        })
-                        .collect();
-                    // The flame points' emission per unit volume and solid angle (total, band)
-                    // and the Planck-mean absorption their radiation meets in the smoke.
-                    let flame_emission: Vec<(f64, f64, f64)> = self
-                        .flame_points
-                        .iter()
-                        .map(|f| {
-                            let kappa = planck_mean.at(f.temperature_k);
-                            (
-                                kappa * f.soot_g_m3 * STEFAN_BOLTZMANN * f.temperature_k.powi(4)
-                                    / std::f64::consts::PI,
-                                lwir_absorption * f.soot_g_m3 * lwir.radiance(f.temperature_k),
-                                kappa,
-                            )
-                        })
-                        .collect();
-                    let received: Vec<(f64, f64)> = patches
-                        .par_iter()
-                        .zip(state.rays.par_iter())
-                        .zip(state.source_rays.par_iter())
-                        .zip(state.flame_rays.par_iter())
-                        .zip(state.exterior.par_iter())
-                        .map(|((((p, rays), source_rays), flame_rays), exterior)| {
-                            if *exterior {
-                                return (g_amb, lwir_amb * std::f64::consts::PI);
-                            }
-                            let origin = p.center + p.normal * 1e-4;
-                            let (mut total, mut band) = (0.0, 0.0);
-                            for r in rays {
-                                let leaving = match r.end {
-                                    RayEnd::Open => open,
-                                    RayEnd::Patch(k) => {
-                                        let q = &patches[k as usize];
-                                        surface_radiance(
-                                            world.materials[q.material].emissivity,
-                                            faces[k as usize],
-                                            amb,
-                                            &lwir,
-                                        )
-                                    }
-                                    // Hot sources come in below, explicitly.
-                                    RayEnd::Prescribed(m) if self.source_materials[m as usize] => open,
-                                    RayEnd::Prescribed(m) => {
-                                        let m = &world.materials[m as usize];
-                                        surface_radiance(m.emissivity, m.temperature.at(t), amb, &lwir)
-                                    }
-                                };
-                                let (a, b) = if r.crosses_smoke {
-                                    through_smoke(
-                                        smoke.as_ref(),
-                                        &planck_mean,
-                                        &lwir,
-                                        lwir_absorption,
-                                        origin,
-                                        r.dir,
-                                        r.distance,
-                                        leaving,
-                                    )
-                                } else {
-                                    leaving
-                                };
-                                total += a;
-                                band += b;
-                            }
-                            let k = std::f64::consts::PI / rays.len().max(1) as f64;
-                            let (mut src_total, mut src_band) = (0.0, 0.0);
-                            // Hot surfaces' elements and flame points: the same sum over
-                            // their rays, each with its own emission table.
-                            for (rays, emission) in
-                                [(source_rays, &excess[..]), (flame_rays, &flame_emission[..])]
-                            {
-                                for r in rays {
-                                    let (e_total, e_band, kappa_total) = emission[r.element as usize];
-                                    let (t_total, t_band) = if r.crosses_smoke {
-                                        transmittance(
-                                            smoke.as_ref(),
-                                            kappa_total,
-                                            lwir_absorption,
-                                            origin,
-                                            r.dir,
-                                            r.distance,
-                                        )
-                                    } else {
-                                        (1.0, 1.0)
-                                    };
-                                    src_total += e_total * t_total * r.factor;
-                                    src_band += e_band * t_band * r.factor;
-                                }
-                            }
-                            (total * k + src_total, band * k + src_band)
-                        })
-                        .collect();
-                    for (i, (g, b)) in received.into_iter().enumerate() {
-                        state.g_total[i] = g;
-                        state.g_lwir[i] = b;
-                    }
-                    state.next_radiation += cfg.radiation_interval_s;
+                if history.state.t >= history.state.next_radiation - 1e-9 {
+                    self.update_radiation(world, &tables, &mut history.state);
+                    history.state.next_radiation += cfg.radiation_interval_s;
                 }
-                let smoke = world.smoke.field.at(t + 0.5 * dt);
-                let g_amb = STEFAN_BOLTZMANN * amb.powi(4);
-                let air_k = history.air_k.clone();
-                let heat: Vec<f64> = state
-                    .slabs
-                    .par_iter_mut()
-                    .zip(patches.par_iter())
-                    .zip(state.g_total.par_iter())
-                    .zip(air_k.par_iter())
-                    .map_init(SlabScratch::default, |scratch, (((slab, p), g), air)| {
-                        let (Some(props), Some(grid)) =
-                            (&self.properties[p.material], &self.grids[p.material])
-                        else {
-                            return 0.0;
-                        };
-                        let eps = world.materials[p.material].emissivity;
-                        let t_s = slab.face();
-                        // The smoke's gas temperature, over the room air's stratification.
-                        let t_gas = smoke.gas_temperature(p.center + p.normal * 0.02) + (air - amb);
-                        // At rest with its air, surroundings and core: nothing changes.
-                        if (t_gas - air).abs() < 1e-6
-                            && (g - g_amb).abs() < 1e-6 * g_amb
-                            && slab.is_at(*air, 1e-9)
-                        {
-                            return 0.0;
-                        }
-                        let vertical = p.normal.z.abs() < std::f64::consts::FRAC_1_SQRT_2;
-                        let h = self.config.convection_scale * natural_convection_h(vertical, t_gas - t_s);
-                        let front = FaceFlux {
-                            flux: h * (t_gas - t_s) + eps * (g - STEFAN_BOLTZMANN * t_s.powi(4)),
-                            derivative: -4.0 / 3.0 * h - 4.0 * eps * STEFAN_BOLTZMANN * t_s.powi(3),
-                        };
-                        // An exposed back face: natural convection and radiation to the
-                        // ambient air and surroundings, linearised (one coefficient).
-                        let back_h = match props.back {
-                            BackFace::Insulated => 0.0,
-                            BackFace::Ambient => {
-                                let t_b = slab.back();
-                                let radiative =
-                                    eps * STEFAN_BOLTZMANN * (t_b * t_b + air * air) * (t_b + air);
-                                self.config.convection_scale * natural_convection_h(vertical, t_b - air)
-                                    + radiative
-                            }
-                        };
-                        let (f, b) = slab.step(props, grid, dt, front, back_h, *air, scratch);
-                        (f + b) * dt * p.area_m2
-                    })
-                    .collect();
+                let heat = self.conduction_step(world, &mut history, dt);
                 // Summed in patch order: the same for any thread count.
                 history.heat_in_j += heat.iter().sum::<f64>();
                 history.state.t += dt;
@@ -837,4 +674,220 @@ impl SurfaceHeating {
         }
         history
     }
+
+    /// Every patch's incident irradiance (total and LWIR band) at the state's time, from the
+    /// laminar mean smoke: the structure's fluctuations average out over the minutes a wall
+    /// takes to warm.
+    fn update_radiation(&self, world: &World, tables: &RadiationTables, state: &mut IntegrationState) {
+        let t = state.t;
+        let amb = world.ambient_k;
+        let lwir = &*tables.lwir;
+        let g_amb = STEFAN_BOLTZMANN * amb.powi(4);
+        let lwir_amb = lwir.radiance(amb);
+        let open = (g_amb / std::f64::consts::PI, lwir_amb);
+        // The hot sources' radiance over the ambient's, and the mass absorption
+        // (Planck mean at the source's temperature) their radiation meets.
+        let excess: Vec<(f64, f64, f64)> = self
+            .sources
+            .patches()
+            .iter()
+            .map(|e| {
+                let m = &world.materials[e.material];
+                let t_s = m.temperature.at(t);
+                let (a, b) = surface_radiance(m.emissivity, t_s, amb, lwir);
+                (a - open.0, b - open.1, tables.planck_mean.at(t_s))
+            })
+            .collect();
+        // The flame points' emission per unit volume and solid angle (total, band)
+        // and the Planck-mean absorption their radiation meets in the smoke.
+        let flame_emission: Vec<(f64, f64, f64)> = self
+            .flame_points
+            .iter()
+            .map(|f| {
+                let kappa = tables.planck_mean.at(f.temperature_k);
+                (
+                    kappa * f.soot_g_m3 * STEFAN_BOLTZMANN * f.temperature_k.powi(4) / std::f64::consts::PI,
+                    tables.lwir_absorption * f.soot_g_m3 * lwir.radiance(f.temperature_k),
+                    kappa,
+                )
+            })
+            .collect();
+        let at = RadiationAt {
+            world,
+            tables,
+            smoke: world.smoke.field.at(t),
+            t,
+            open,
+            faces: state.slabs.iter().map(Slab::face).collect(),
+            excess,
+            flame_emission,
+        };
+        let patches = self.patches.patches();
+        let received: Vec<(f64, f64)> = patches
+            .par_iter()
+            .zip(state.rays.par_iter())
+            .zip(state.source_rays.par_iter())
+            .zip(state.flame_rays.par_iter())
+            .zip(state.exterior.par_iter())
+            .map(|((((p, rays), source_rays), flame_rays), exterior)| {
+                if *exterior {
+                    return (g_amb, lwir_amb * std::f64::consts::PI);
+                }
+                self.received(&at, p, rays, [source_rays, flame_rays])
+            })
+            .collect();
+        for (i, (g, b)) in received.into_iter().enumerate() {
+            state.g_total[i] = g;
+            state.g_lwir[i] = b;
+        }
+    }
+
+    /// The irradiance (total, LWIR band) patch `p` receives along its hemisphere's `rays` and
+    /// its rays to the hot surfaces' elements and the flame points (`sources`).
+    fn received(
+        &self,
+        at: &RadiationAt,
+        p: &Patch,
+        rays: &[CachedRay],
+        sources: [&Vec<SourceRay>; 2],
+    ) -> (f64, f64) {
+        let (world, tables, smoke) = (at.world, at.tables, at.smoke.as_ref());
+        let (amb, lwir) = (world.ambient_k, &*tables.lwir);
+        let patches = self.patches.patches();
+        let origin = p.center + p.normal * 1e-4;
+        let (mut total, mut band) = (0.0, 0.0);
+        for r in rays {
+            let leaving = match r.end {
+                RayEnd::Open => at.open,
+                RayEnd::Patch(k) => {
+                    let q = &patches[k as usize];
+                    surface_radiance(
+                        world.materials[q.material].emissivity,
+                        at.faces[k as usize],
+                        amb,
+                        lwir,
+                    )
+                }
+                // Hot sources come in below, explicitly.
+                RayEnd::Prescribed(m) if self.source_materials[m as usize] => at.open,
+                RayEnd::Prescribed(m) => {
+                    let m = &world.materials[m as usize];
+                    surface_radiance(m.emissivity, m.temperature.at(at.t), amb, lwir)
+                }
+            };
+            let (a, b) = if r.crosses_smoke {
+                through_smoke(
+                    smoke,
+                    &tables.planck_mean,
+                    lwir,
+                    tables.lwir_absorption,
+                    origin,
+                    r.dir,
+                    r.distance,
+                    leaving,
+                )
+            } else {
+                leaving
+            };
+            total += a;
+            band += b;
+        }
+        let k = std::f64::consts::PI / rays.len().max(1) as f64;
+        let (mut src_total, mut src_band) = (0.0, 0.0);
+        // Hot surfaces' elements and flame points: the same sum over their rays, each with its
+        // own emission table.
+        for (rays, emission) in [(sources[0], &at.excess[..]), (sources[1], &at.flame_emission[..])] {
+            for r in rays {
+                let (e_total, e_band, kappa_total) = emission[r.element as usize];
+                let (t_total, t_band) = if r.crosses_smoke {
+                    transmittance(
+                        smoke,
+                        kappa_total,
+                        tables.lwir_absorption,
+                        origin,
+                        r.dir,
+                        r.distance,
+                    )
+                } else {
+                    (1.0, 1.0)
+                };
+                src_total += e_total * t_total * r.factor;
+                src_band += e_band * t_band * r.factor;
+            }
+        }
+        (total * k + src_total, band * k + src_band)
+    }
+
+    /// One conduction step of `dt` of every patch's slab under convection from the local gas
+    /// (the smoke's at the step's middle, over the room air's stratification) and the
+    /// radiation last computed; the heat each patch took in, J.
+    fn conduction_step(&self, world: &World, history: &mut HeatHistory, dt: f64) -> Vec<f64> {
+        let amb = world.ambient_k;
+        let patches = self.patches.patches();
+        let state = &mut history.state;
+        let smoke = world.smoke.field.at(state.t + 0.5 * dt);
+        let g_amb = STEFAN_BOLTZMANN * amb.powi(4);
+        let air_k = history.air_k.clone();
+        state
+            .slabs
+            .par_iter_mut()
+            .zip(patches.par_iter())
+            .zip(state.g_total.par_iter())
+            .zip(air_k.par_iter())
+            .map_init(SlabScratch::default, |scratch, (((slab, p), g), air)| {
+                let (Some(props), Some(grid)) = (&self.properties[p.material], &self.grids[p.material])
+                else {
+                    return 0.0;
+                };
+                let eps = world.materials[p.material].emissivity;
+                let t_s = slab.face();
+                // The smoke's gas temperature, over the room air's stratification.
+                let t_gas = smoke.gas_temperature(p.center + p.normal * 0.02) + (air - amb);
+                // At rest with its air, surroundings and core: nothing changes.
+                if (t_gas - air).abs() < 1e-6 && (g - g_amb).abs() < 1e-6 * g_amb && slab.is_at(*air, 1e-9) {
+                    return 0.0;
+                }
+                let vertical = p.normal.z.abs() < std::f64::consts::FRAC_1_SQRT_2;
+                let h = self.config.convection_scale * natural_convection_h(vertical, t_gas - t_s);
+                let front = FaceFlux {
+                    flux: h * (t_gas - t_s) + eps * (g - STEFAN_BOLTZMANN * t_s.powi(4)),
+                    derivative: -4.0 / 3.0 * h - 4.0 * eps * STEFAN_BOLTZMANN * t_s.powi(3),
+                };
+                // An exposed back face: natural convection and radiation to the
+                // ambient air and surroundings, linearised (one coefficient).
+                let back_h = match props.back {
+                    BackFace::Insulated => 0.0,
+                    BackFace::Ambient => {
+                        let t_b = slab.back();
+                        let radiative = eps * STEFAN_BOLTZMANN * (t_b * t_b + air * air) * (t_b + air);
+                        self.config.convection_scale * natural_convection_h(vertical, t_b - air) + radiative
+                    }
+                };
+                let (f, b) = slab.step(props, grid, dt, front, back_h, *air, scratch);
+                (f + b) * dt * p.area_m2
+            })
+            .collect()
+    }
+}
+
+/// The tables the radiation update reads: the LWIR band's radiance, the smoke's Planck-mean
+/// absorption by temperature, and its LWIR band mass absorption (m^2/g).
+struct RadiationTables {
+    lwir: Arc<BandTable>,
+    planck_mean: PlanckMeanTable,
+    lwir_absorption: f64,
+}
+
+/// What every patch's radiation reads at one instant `t`: the laminar smoke, the open
+/// surroundings' radiance (total, band), the heated patches' face temperatures, and the hot
+/// sources' and flame points' emission with the absorption their radiation meets.
+struct RadiationAt<'a> {
+    world: &'a World,
+    tables: &'a RadiationTables,
+    smoke: Box<dyn SmokeState + 'a>,
+    t: f64,
+    open: (f64, f64),
+    faces: Vec<f64>,
+    excess: Vec<(f64, f64, f64)>,
+    flame_emission: Vec<(f64, f64, f64)>,
 }

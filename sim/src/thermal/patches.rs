@@ -74,6 +74,200 @@ fn edge_for(axis: DVec3, vertical_m: f64, horizontal_m: f64) -> f64 {
     }
 }
 
+/// Cuts one object's surface into patches of about `vertical_m` high and `horizontal_m` wide,
+/// placed in the world by its pose.
+struct Cutter<'a> {
+    object: ObjectId,
+    material: usize,
+    pose: &'a crate::RigidTransform,
+    name: &'a str,
+    vertical_m: f64,
+    horizontal_m: f64,
+}
+
+impl Cutter<'_> {
+    /// Adds the patch at `center_local` with outward `normal_local` (object frame).
+    fn push(&self, patches: &mut Vec<Patch>, center_local: DVec3, normal_local: DVec3, area: f64) {
+        patches.push(Patch {
+            object: self.object,
+            material: self.material,
+            center: self.pose.transform_point(center_local),
+            normal: self.pose.transform_vector(normal_local).normalize(),
+            area_m2: area,
+        });
+    }
+
+    /// The patch edge along the object's axis `axis_in_object` ([`edge_for`] in the world).
+    fn edge(&self, axis_in_object: DVec3) -> f64 {
+        edge_for(
+            self.pose.transform_vector(axis_in_object),
+            self.vertical_m,
+            self.horizontal_m,
+        )
+    }
+
+    /// Refuses (before allocating) a scene of more than [`MAX_PATCHES`] patches, `n` with
+    /// this object's.
+    fn check(&self, n: f64) -> Result<(), crate::SimError> {
+        if n > MAX_PATCHES as f64 {
+            return Err(crate::SimError::invalid(
+                "thermal.patch_vertical_m",
+                self.vertical_m,
+                &format!("cuts object '{}' into more than {MAX_PATCHES} patches", self.name),
+            ));
+        }
+        Ok(())
+    }
+
+    /// A box: a grid on each of its six faces.
+    fn cuboid(
+        &self,
+        patches: &mut Vec<Patch>,
+        half_extents: DVec3,
+    ) -> Result<ObjectPatches, crate::SimError> {
+        let h = half_extents.to_array();
+        let mut faces = [FaceGrid::default(); 6];
+        for a in 0..3 {
+            let (b, c) = ((a + 1) % 3, (a + 2) % 3);
+            let axis = |k: usize| {
+                let mut v = DVec3::ZERO;
+                v[k] = 1.0;
+                v
+            };
+            let (eu, ev) = (self.edge(axis(b)), self.edge(axis(c)));
+            let (nu, nv) = (
+                (2.0 * h[b] / eu).ceil().max(1.0),
+                (2.0 * h[c] / ev).ceil().max(1.0),
+            );
+            self.check(patches.len() as f64 + 6.0 * nu * nv)?;
+            let (nu, nv) = (nu as usize, nv as usize);
+            let (du, dv) = (2.0 * h[b] / nu as f64, 2.0 * h[c] / nv as f64);
+            for (s, sign) in [-1.0, 1.0].into_iter().enumerate() {
+                faces[2 * a + s] = FaceGrid {
+                    first: patches.len(),
+                    nu,
+                    nv,
+                };
+                for i in 0..nu {
+                    for j in 0..nv {
+                        let mut p = DVec3::ZERO;
+                        p[a] = sign * h[a];
+                        p[b] = -h[b] + (i as f64 + 0.5) * du;
+                        p[c] = -h[c] + (j as f64 + 0.5) * dv;
+                        self.push(patches, p, axis(a) * sign, du * dv);
+                    }
+                }
+            }
+        }
+        Ok(ObjectPatches::Cuboid {
+            half: half_extents,
+            faces,
+        })
+    }
+
+    /// A cylinder: an (angle, height) grid on its side, square grids on its caps.
+    fn cylinder(
+        &self,
+        patches: &mut Vec<Patch>,
+        half_height: f64,
+        radius: f64,
+    ) -> Result<ObjectPatches, crate::SimError> {
+        let axis_vertical = self.pose.transform_vector(DVec3::Z).z.abs() > std::f64::consts::FRAC_1_SQRT_2;
+        let (e_height, e_around) = if axis_vertical {
+            (self.vertical_m, self.horizontal_m)
+        } else {
+            (self.horizontal_m, self.vertical_m.min(self.horizontal_m))
+        };
+        let n_angle = (std::f64::consts::TAU * radius / e_around).ceil().max(6.0);
+        let n_height = (2.0 * half_height / e_height).ceil().max(1.0);
+        let n_cap = (2.0 * radius / self.horizontal_m.min(self.vertical_m))
+            .ceil()
+            .max(1.0);
+        self.check(patches.len() as f64 + n_angle * n_height + 2.0 * n_cap * n_cap)?;
+        let (n_angle, n_height, n_cap) = (n_angle as usize, n_height as usize, n_cap as usize);
+        let first = patches.len();
+        let dz = 2.0 * half_height / n_height as f64;
+        let arc = std::f64::consts::TAU * radius / n_angle as f64;
+        for i in 0..n_angle {
+            let phi = (i as f64 + 0.5) * std::f64::consts::TAU / n_angle as f64;
+            let n = DVec3::new(phi.cos(), phi.sin(), 0.0);
+            for j in 0..n_height {
+                let z = -half_height + (j as f64 + 0.5) * dz;
+                self.push(patches, n * radius + DVec3::Z * z, n, arc * dz);
+            }
+        }
+        let d = 2.0 * radius / n_cap as f64;
+        for sign in [-1.0, 1.0] {
+            for i in 0..n_cap {
+                for j in 0..n_cap {
+                    let (x, y) = (-radius + (i as f64 + 0.5) * d, -radius + (j as f64 + 0.5) * d);
+                    self.push(
+                        patches,
+                        DVec3::new(x, y, sign * half_height),
+                        DVec3::Z * sign,
+                        d * d,
+                    );
+                }
+            }
+        }
+        Ok(ObjectPatches::Cylinder {
+            first,
+            n_angle,
+            n_height,
+            half_height,
+            radius,
+            n_cap,
+        })
+    }
+
+    /// A ball: a (latitude, longitude) grid of equal-angle cells.
+    fn ball(&self, patches: &mut Vec<Patch>, radius: f64) -> Result<ObjectPatches, crate::SimError> {
+        let e = self.vertical_m.min(self.horizontal_m);
+        let n_lat = (std::f64::consts::PI * radius / e).ceil().max(4.0);
+        let n_lon = (std::f64::consts::TAU * radius / e).ceil().max(8.0);
+        self.check(patches.len() as f64 + n_lat * n_lon)?;
+        let (n_lat, n_lon) = (n_lat as usize, n_lon as usize);
+        let first = patches.len();
+        for i in 0..n_lat {
+            let (t0, t1) = (
+                std::f64::consts::PI * i as f64 / n_lat as f64,
+                std::f64::consts::PI * (i + 1) as f64 / n_lat as f64,
+            );
+            let theta = 0.5 * (t0 + t1);
+            let band = std::f64::consts::TAU * radius * radius * (t0.cos() - t1.cos());
+            for j in 0..n_lon {
+                let phi = (j as f64 + 0.5) * std::f64::consts::TAU / n_lon as f64;
+                let n = DVec3::new(theta.sin() * phi.cos(), theta.sin() * phi.sin(), theta.cos());
+                self.push(patches, n * radius, n, band / n_lon as f64);
+            }
+        }
+        Ok(ObjectPatches::Ball { first, n_lat, n_lon })
+    }
+
+    /// A mesh: one patch per triangle, at its centroid.
+    fn mesh(
+        &self,
+        patches: &mut Vec<Patch>,
+        vertices: &[DVec3],
+        indices: &[[u32; 3]],
+    ) -> Result<ObjectPatches, crate::SimError> {
+        self.check(patches.len() as f64 + indices.len() as f64)?;
+        let first = patches.len();
+        for t in indices {
+            let [a, b, c] = t.map(|i| vertices[i as usize]);
+            let cross = (b - a).cross(c - a);
+            let area = 0.5 * cross.length();
+            let n = if area > 0.0 {
+                cross / (2.0 * area)
+            } else {
+                DVec3::Z
+            };
+            self.push(patches, (a + b + c) / 3.0, n, area);
+        }
+        Ok(ObjectPatches::Mesh { first })
+    }
+}
+
 impl SurfacePatches {
     /// Cuts the surfaces of the objects whose material satisfies `patched` into patches of
     /// about `vertical_m` high and `horizontal_m` wide. Fails (before allocating) beyond
@@ -86,165 +280,28 @@ impl SurfacePatches {
     ) -> Result<Self, crate::SimError> {
         let mut patches = Vec::new();
         let mut objects = Vec::new();
-        let count_check = |n: f64, name: &str| -> Result<(), crate::SimError> {
-            if n > MAX_PATCHES as f64 {
-                return Err(crate::SimError::invalid(
-                    "thermal.patch_vertical_m",
-                    vertical_m,
-                    &format!("cuts object '{name}' into more than {MAX_PATCHES} patches"),
-                ));
-            }
-            Ok(())
-        };
         for object in geometry.objects() {
             let spec = &object.spec;
             if !patched(spec.material) {
                 objects.push(ObjectPatches::None);
                 continue;
             }
-            let pose = &spec.world_from_object;
-            let push = |patches: &mut Vec<Patch>, center_local: DVec3, normal_local: DVec3, area: f64| {
-                patches.push(Patch {
-                    object: object.id,
-                    material: spec.material,
-                    center: pose.transform_point(center_local),
-                    normal: pose.transform_vector(normal_local).normalize(),
-                    area_m2: area,
-                });
+            let cutter = Cutter {
+                object: object.id,
+                material: spec.material,
+                pose: &spec.world_from_object,
+                name: &spec.name,
+                vertical_m,
+                horizontal_m,
             };
-            match &spec.shape {
-                ShapeKind::Cuboid { half_extents } => {
-                    let h = half_extents.to_array();
-                    let mut faces = [FaceGrid::default(); 6];
-                    for a in 0..3 {
-                        let (b, c) = ((a + 1) % 3, (a + 2) % 3);
-                        let axis = |k: usize| {
-                            let mut v = DVec3::ZERO;
-                            v[k] = 1.0;
-                            v
-                        };
-                        let (eu, ev) = (
-                            edge_for(pose.transform_vector(axis(b)), vertical_m, horizontal_m),
-                            edge_for(pose.transform_vector(axis(c)), vertical_m, horizontal_m),
-                        );
-                        let (nu, nv) = (
-                            (2.0 * h[b] / eu).ceil().max(1.0),
-                            (2.0 * h[c] / ev).ceil().max(1.0),
-                        );
-                        count_check(patches.len() as f64 + 6.0 * nu * nv, &spec.name)?;
-                        let (nu, nv) = (nu as usize, nv as usize);
-                        let (du, dv) = (2.0 * h[b] / nu as f64, 2.0 * h[c] / nv as f64);
-                        for (s, sign) in [-1.0, 1.0].into_iter().enumerate() {
-                            faces[2 * a + s] = FaceGrid {
-                                first: patches.len(),
-                                nu,
-                                nv,
-                            };
-                            for i in 0..nu {
-                                for j in 0..nv {
-                                    let mut p = DVec3::ZERO;
-                                    p[a] = sign * h[a];
-                                    p[b] = -h[b] + (i as f64 + 0.5) * du;
-                                    p[c] = -h[c] + (j as f64 + 0.5) * dv;
-                                    push(&mut patches, p, axis(a) * sign, du * dv);
-                                }
-                            }
-                        }
-                    }
-                    objects.push(ObjectPatches::Cuboid {
-                        half: *half_extents,
-                        faces,
-                    });
-                }
+            objects.push(match &spec.shape {
+                ShapeKind::Cuboid { half_extents } => cutter.cuboid(&mut patches, *half_extents)?,
                 ShapeKind::Cylinder { half_height, radius } => {
-                    let axis_vertical =
-                        pose.transform_vector(DVec3::Z).z.abs() > std::f64::consts::FRAC_1_SQRT_2;
-                    let (e_height, e_around) = if axis_vertical {
-                        (vertical_m, horizontal_m)
-                    } else {
-                        (horizontal_m, vertical_m.min(horizontal_m))
-                    };
-                    let n_angle = (std::f64::consts::TAU * radius / e_around).ceil().max(6.0);
-                    let n_height = (2.0 * half_height / e_height).ceil().max(1.0);
-                    let n_cap = (2.0 * radius / horizontal_m.min(vertical_m)).ceil().max(1.0);
-                    count_check(
-                        patches.len() as f64 + n_angle * n_height + 2.0 * n_cap * n_cap,
-                        &spec.name,
-                    )?;
-                    let (n_angle, n_height, n_cap) = (n_angle as usize, n_height as usize, n_cap as usize);
-                    let first = patches.len();
-                    let dz = 2.0 * half_height / n_height as f64;
-                    let arc = std::f64::consts::TAU * radius / n_angle as f64;
-                    for i in 0..n_angle {
-                        let phi = (i as f64 + 0.5) * std::f64::consts::TAU / n_angle as f64;
-                        let n = DVec3::new(phi.cos(), phi.sin(), 0.0);
-                        for j in 0..n_height {
-                            let z = -half_height + (j as f64 + 0.5) * dz;
-                            push(&mut patches, n * *radius + DVec3::Z * z, n, arc * dz);
-                        }
-                    }
-                    let d = 2.0 * radius / n_cap as f64;
-                    for sign in [-1.0, 1.0] {
-                        for i in 0..n_cap {
-                            for j in 0..n_cap {
-                                let (x, y) = (-radius + (i as f64 + 0.5) * d, -radius + (j as f64 + 0.5) * d);
-                                push(
-                                    &mut patches,
-                                    DVec3::new(x, y, sign * half_height),
-                                    DVec3::Z * sign,
-                                    d * d,
-                                );
-                            }
-                        }
-                    }
-                    objects.push(ObjectPatches::Cylinder {
-                        first,
-                        n_angle,
-                        n_height,
-                        half_height: *half_height,
-                        radius: *radius,
-                        n_cap,
-                    });
+                    cutter.cylinder(&mut patches, *half_height, *radius)?
                 }
-                ShapeKind::Ball { radius } => {
-                    let e = vertical_m.min(horizontal_m);
-                    let n_lat = (std::f64::consts::PI * radius / e).ceil().max(4.0);
-                    let n_lon = (std::f64::consts::TAU * radius / e).ceil().max(8.0);
-                    count_check(patches.len() as f64 + n_lat * n_lon, &spec.name)?;
-                    let (n_lat, n_lon) = (n_lat as usize, n_lon as usize);
-                    let first = patches.len();
-                    for i in 0..n_lat {
-                        let (t0, t1) = (
-                            std::f64::consts::PI * i as f64 / n_lat as f64,
-                            std::f64::consts::PI * (i + 1) as f64 / n_lat as f64,
-                        );
-                        let theta = 0.5 * (t0 + t1);
-                        let band = std::f64::consts::TAU * radius * radius * (t0.cos() - t1.cos());
-                        for j in 0..n_lon {
-                            let phi = (j as f64 + 0.5) * std::f64::consts::TAU / n_lon as f64;
-                            let n = DVec3::new(theta.sin() * phi.cos(), theta.sin() * phi.sin(), theta.cos());
-                            push(&mut patches, n * *radius, n, band / n_lon as f64);
-                        }
-                    }
-                    objects.push(ObjectPatches::Ball { first, n_lat, n_lon });
-                }
-                ShapeKind::TriMesh { vertices, indices } => {
-                    count_check(patches.len() as f64 + indices.len() as f64, &spec.name)?;
-                    let first = patches.len();
-                    for t in indices {
-                        let [a, b, c] = t.map(|i| vertices[i as usize]);
-                        let cross = (b - a).cross(c - a);
-                        let area = 0.5 * cross.length();
-                        let n = if area > 0.0 {
-                            cross / (2.0 * area)
-                        } else {
-                            DVec3::Z
-                        };
-                        push(&mut patches, (a + b + c) / 3.0, n, area);
-                    }
-                    objects.push(ObjectPatches::Mesh { first });
-                }
-            }
+                ShapeKind::Ball { radius } => cutter.ball(&mut patches, *radius)?,
+                ShapeKind::TriMesh { vertices, indices } => cutter.mesh(&mut patches, vertices, indices)?,
+            });
         }
         Ok(Self { patches, objects })
     }

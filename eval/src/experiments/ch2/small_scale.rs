@@ -453,9 +453,31 @@ fn sample(cfg: &Ch2SmallFile, d: &Devices, t: f64, frame: u64, seed: u64) -> Res
         .measure(&at, &d.views[4], &mut rng)
         .map_or(f64::NAN, |r| r.range_m);
 
-    // Cameras, in parallel.
-    // Heated-target contrast: the 100 C target against the ceiling between the two heated
-    // targets; the 60 C target where the 100 C one is out of view.
+    let target_contrast = camera_signals(cfg, d, &at, (t, frame, seed), ceiling_z, &mut signals);
+    Ok(Sample {
+        t_s: t,
+        visibility_m,
+        gas_c,
+        signals,
+        sonar_truth,
+        sonar_corrected,
+        ibeo_first_m,
+        target_contrast,
+    })
+}
+
+/// Every camera's signal at time `t` (rendered in parallel) into `signals`, and the heated-target
+/// contrast of the SC655 and the Tau 320: the 100 C target against the ceiling (at `ceiling_z`)
+/// between the two heated targets; the 60 C target where the 100 C one is out of view.
+fn camera_signals(
+    cfg: &Ch2SmallFile,
+    d: &Devices,
+    at: &sim::WorldAt,
+    (t, frame, seed): (f64, u64, u64),
+    ceiling_z: f64,
+    signals: &mut [f64],
+) -> [f64; 2] {
+    let s = d.scenario;
     let targets: Vec<DVec3> = ["target_heated_100c", "target_heated_60c"]
         .iter()
         .filter_map(|n| object_center(s, n))
@@ -466,7 +488,7 @@ fn sample(cfg: &Ch2SmallFile, d: &Devices, t: f64, frame: u64, seed: u64) -> Res
     let camera_results: Vec<(usize, f64, f64)> = d
         .renderers
         .par_iter()
-        .map(|(k, renderer)| camera_signal(cfg, d, *k, renderer, &at, t, frame, seed, contrast_points))
+        .map(|(k, renderer)| camera_signal(cfg, d, *k, renderer, at, t, frame, seed, contrast_points))
         .collect();
     let mut target_contrast = [f64::NAN; 2];
     for (k, v, c) in camera_results {
@@ -478,16 +500,7 @@ fn sample(cfg: &Ch2SmallFile, d: &Devices, t: f64, frame: u64, seed: u64) -> Res
             target_contrast[1] = c;
         }
     }
-    Ok(Sample {
-        t_s: t,
-        visibility_m,
-        gas_c,
-        signals,
-        sonar_truth,
-        sonar_corrected,
-        ibeo_first_m,
-        target_contrast,
-    })
+    target_contrast
 }
 
 /// The median over the beams near straight up (within the cone of cosine `cone`) of each
@@ -1063,25 +1076,7 @@ fn table3_rows(cfg: &Ch2SmallFile, tests: Tests, out: &mut ExperimentOutput) -> 
         let (seed_dense, seed_light) = seed_table3(s.id);
         let flame_effect = effect(cfg, light, no_flame, k);
         let temperature_effect = effect(cfg, light, cold_gas, k);
-        let light_text = if jl.max_change_pct < 100.0 * cfg.attenuation_change {
-            format!("No effect (largest change {:.1}%)", jl.max_change_pct)
-        } else {
-            let mut causes = Vec::new();
-            if flame_effect >= 100.0 * cfg.attenuation_change {
-                causes.push("flame light");
-            }
-            if temperature_effect >= 100.0 * cfg.attenuation_change {
-                causes.push("gas temperature");
-            }
-            if causes.is_empty() {
-                causes.push("smoke");
-            }
-            format!(
-                "Changes by up to {:.1}% ({})",
-                jl.max_change_pct,
-                causes.join(", ")
-            )
-        };
+        let light_text = light_test_text(cfg, jl.max_change_pct, flame_effect, temperature_effect);
         let opt = |v: Option<f64>| v.map(|v| format!("{v:.2}")).unwrap_or_default();
         rows.push(vec![
             s.id.to_string(),
@@ -1152,6 +1147,32 @@ fn table3_rows(cfg: &Ch2SmallFile, tests: Tests, out: &mut ExperimentOutput) -> 
         );
     }
     rows
+}
+
+/// Table 3's light-test column for one sensor: "No effect" below the attenuation change, else
+/// the largest change with its causes (flame light, gas temperature, else the smoke), from the
+/// effects (%) of the counterfactual runs.
+fn light_test_text(
+    cfg: &Ch2SmallFile,
+    max_change_pct: f64,
+    flame_effect: f64,
+    temperature_effect: f64,
+) -> String {
+    let threshold_pct = 100.0 * cfg.attenuation_change;
+    if max_change_pct < threshold_pct {
+        return format!("No effect (largest change {max_change_pct:.1}%)");
+    }
+    let mut causes = Vec::new();
+    if flame_effect >= threshold_pct {
+        causes.push("flame light");
+    }
+    if temperature_effect >= threshold_pct {
+        causes.push("gas temperature");
+    }
+    if causes.is_empty() {
+        causes.push("smoke");
+    }
+    format!("Changes by up to {max_change_pct:.1}% ({})", causes.join(", "))
 }
 
 /// The sonars' largest light-test errors, raw and corrected (summary rows).

@@ -12,7 +12,7 @@ use pipeline::alignment::{AlignMethod, AlignOptions, align};
 use pipeline::calibration::undistort_map;
 use pipeline::{Image, Point3};
 use scenarios::Scenario;
-use scenarios::experiments::{AlignmentSceneFile, Ch3};
+use scenarios::experiments::{AlignmentSceneFile, Ch3, FeatureFile};
 use sim::camera::{CameraImage, StereoRenderer};
 
 /// The `ch3-alignment` experiment.
@@ -159,19 +159,7 @@ fn align_scene(
     for (j, (method_name, method)) in METHODS.into_iter().enumerate() {
         let aligned = align(&left, &right, method, &AlignOptions::default())?;
         for (f, point) in scene.features.iter().zip(&points) {
-            let (Some(pl), Some(pr)) = (project(&pair.left, *point), project(&pair.right, *point)) else {
-                return Err(EvalError::Scene(format!(
-                    "{}: feature {} is behind a camera",
-                    scene.scene, f.name
-                )));
-            };
-            let (Some(a), Some(b)) = (window(&left, pl, f.size), window(&aligned.right, pr, f.size)) else {
-                return Err(EvalError::Scene(format!(
-                    "{}: feature {} is out of view",
-                    scene.scene, f.name
-                )));
-            };
-            let diff = mean_abs_difference(&a, &b);
+            let diff = feature_difference(&scene.scene, f, pair, *point, (&left, &aligned.right))?;
             let seed = seed_table4(&scene.scene, &f.name);
             out.summary.push(
                 &format!("{}.{}.{method_name}", scene.scene, f.name),
@@ -211,19 +199,52 @@ fn align_scene(
     if !scenario.world.flames.is_empty() {
         write_delayed_exposures(scene, scenario, pair, &renderer, &points, out)?;
     }
-    let name = format!("figure{}_histograms_{}", 25 + k, scene.scene);
-    line_chart(&out.path(&format!("{name}.png")), &hist_panels, 1, 3, (1500, 420))?;
-    write_panels_csv(out, &format!("{name}.csv"), &hist_panels)?;
-    let name = format!("figure{}_epipolar_{}", 28 + k, scene.scene);
-    line_chart(
-        &out.path(&format!("{name}.png")),
-        &line_panels,
-        3,
-        2,
-        (1200, 1000),
-    )?;
-    write_panels_csv(out, &format!("{name}.csv"), &line_panels)?;
+    write_scene_figures(k, &scene.scene, &hist_panels, &line_panels, out)?;
     Ok(rows)
+}
+
+/// The mean absolute difference of feature `f`'s windows about its projections of
+/// `point_in_world` into the left image and the aligned right one, counts.
+fn feature_difference(
+    scene: &str,
+    f: &FeatureFile,
+    pair: &sim::StereoRig,
+    point_in_world: DVec3,
+    (left, aligned_right): (&Image<f32>, &Image<f32>),
+) -> Result<f64, EvalError> {
+    let (Some(pl), Some(pr)) = (
+        project(&pair.left, point_in_world),
+        project(&pair.right, point_in_world),
+    ) else {
+        return Err(EvalError::Scene(format!(
+            "{scene}: feature {} is behind a camera",
+            f.name
+        )));
+    };
+    let (Some(a), Some(b)) = (window(left, pl, f.size), window(aligned_right, pr, f.size)) else {
+        return Err(EvalError::Scene(format!(
+            "{scene}: feature {} is out of view",
+            f.name
+        )));
+    };
+    Ok(mean_abs_difference(&a, &b))
+}
+
+/// Scene `k`'s figures 25-27 (histograms of the three methods) and 28-30 (epipolar lines),
+/// with their data.
+fn write_scene_figures(
+    k: usize,
+    scene: &str,
+    hist_panels: &[Panel],
+    line_panels: &[Panel],
+    out: &ExperimentOutput,
+) -> Result<(), EvalError> {
+    let name = format!("figure{}_histograms_{scene}", 25 + k);
+    line_chart(&out.path(&format!("{name}.png")), hist_panels, 1, 3, (1500, 420))?;
+    write_panels_csv(out, &format!("{name}.csv"), hist_panels)?;
+    let name = format!("figure{}_epipolar_{scene}", 28 + k);
+    line_chart(&out.path(&format!("{name}.png")), line_panels, 3, 2, (1200, 1000))?;
+    write_panels_csv(out, &format!("{name}.csv"), line_panels)
 }
 
 /// Each feature's point: given, or found on a flame's axis (the lowest window of the left

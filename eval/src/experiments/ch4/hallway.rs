@@ -17,7 +17,7 @@ use crate::fusion_view::{
     with_metre_axes, write_rgb,
 };
 use crate::harness::{
-    FramePipeline, FrameResult, LidarResult, LwirHead, MapRequest, MapScore, PipelineSpec, Stages,
+    Frame, FramePipeline, FrameResult, LidarResult, LwirHead, MapRequest, MapScore, PipelineSpec, Stages,
     clear_curve_of,
 };
 use crate::output::ExperimentOutput;
@@ -177,34 +177,24 @@ pub fn run_hallway(ch4: &Ch4, options: &HallwayOptions) -> Result<HallwayRun, Ev
     let mut stages = Stages::new();
     let lidar_device = find_lidar(scenario, &h.lidar, "hallway.lidar")?;
     let pair = find_pair(scenario, &h.stereo, "hallway.stereo")?;
-    let frames = options.frames.clamp(1, h.frames);
+    let devices = (lidar_device, pair);
+    let (frames, seed) = (options.frames.clamp(1, h.frames), options.seed);
 
     // 1. The clear frames: the separation curve (section 4.2.4.1), the seed's baseline and
     // exact truth, in the frame pipeline.
-    let clear_clouds = stages.time("lidar simulation", || clear_clouds(ch4, frames, options.seed))?;
+    let clear_clouds = stages.time("lidar simulation", || clear_clouds(ch4, frames, seed))?;
     let (union, curve) = stages.time("separation", || {
         clear_curve_of(&clear_clouds, &ch4.config.fusion.separation.curve_fit())
     })?;
     let origin = union.origin;
-    let frame_pipeline = hallway_pipeline(
-        ch4,
-        (lidar_device, pair),
-        curve,
-        origin,
-        options.seed,
-        &mut stages,
-    )?;
+    let frame_pipeline = hallway_pipeline(ch4, devices, curve, origin, seed, &mut stages)?;
     let union_sep = frame_pipeline.separate(union, &mut stages);
     let frame_pipeline = frame_pipeline
         .with_baseline(&union_sep, &mut stages)?
         .with_masses(options.recorder.is_some());
-    let mut intensity = Vec::new();
-    let mut removal_baseline = Vec::new();
+    let mut samples = FigureSamples::default();
     if options.keep_figures {
-        sample_intensity(&union_sep.cloud, None, 0, 3000, &mut intensity);
-        for z in [h.upper_slice_z_m, h.lower_slice_z_m] {
-            removal_baseline.extend(low_points_near(&union_sep, z));
-        }
+        samples.clear_frames(&union_sep, [h.upper_slice_z_m, h.lower_slice_z_m]);
     }
 
     // 2. Every frame: cloud, separation, smoke percentage; every fuse_every-th: the whole
@@ -218,7 +208,6 @@ pub fn run_hallway(ch4: &Ch4, options: &HallwayOptions) -> Result<HallwayRun, Ev
         .collect();
     let mut out_frames = Vec::with_capacity(frames);
     let mut fused_frames = Vec::new();
-    let mut removal = Vec::new();
     let mut accumulated = None;
     let mut clear_cache = clear_clouds;
     let bar = crate::progress::bar(frames as u64, "ch4 hallway frames");
@@ -228,7 +217,7 @@ pub fn run_hallway(ch4: &Ch4, options: &HallwayOptions) -> Result<HallwayRun, Ev
             Some(i) => frame_pipeline.separate(clear_cache.swap_remove(i).1, &mut stages),
             None => frame_pipeline.lidar(&frame, &mut stages),
         };
-        let (cloud, sep) = (&lidar.cloud, &lidar.separation);
+        let cloud = &lidar.cloud;
         // Frames without a stereo pair are recorded here; fused ones after the pipeline.
         if let (Some(rec), None) = (options.recorder, frame.lwir_t_s) {
             rec.borrow_mut().lidar(
@@ -240,26 +229,14 @@ pub fn run_hallway(ch4: &Ch4, options: &HallwayOptions) -> Result<HallwayRun, Ev
         }
         out_frames.push(HallwayFrame::of(k, frame.lidar_t0_s, &lidar));
         if options.keep_figures {
-            if Some(k) == intensity_frame {
-                sample_intensity(cloud, None, 1, 3000, &mut intensity);
-                sample_intensity(cloud, Some(&sep.low), 2, 3000, &mut intensity);
-            }
-            if h.removal_frames.contains(&k) {
-                removal.push(RemovalFrame::of(k, &lidar));
-            }
+            let removal = h.removal_frames.contains(&k);
+            samples.frame(k, &lidar, Some(k) == intensity_frame, removal);
         }
         if frame.lwir_t_s.is_some() {
             let result = frame_pipeline.complete(lidar, &frame, &maps, &mut accumulated, &mut stages)?;
             if let Some(rec) = options.recorder {
-                let mut rec = rec.borrow_mut();
-                if fused_frames.is_empty() {
-                    rec.truth(
-                        &frame_pipeline.fusion.space,
-                        &frame_pipeline.truth,
-                        frame.lidar_t0_s,
-                    )?;
-                }
-                rec.pipeline_frame(lidar_device, pair, &frame, &result, &frame_pipeline.fusion.space)?;
+                let (mut rec, first) = (rec.borrow_mut(), fused_frames.is_empty());
+                record_fused(&mut rec, first, &frame_pipeline, devices, &frame, &result)?;
             }
             let keep = options.keep_figures && keep_maps.contains(&k);
             fused_frames.push(FusedFrame::of(k, h.dense_frames, result, keep));
@@ -277,15 +254,69 @@ pub fn run_hallway(ch4: &Ch4, options: &HallwayOptions) -> Result<HallwayRun, Ev
         truth,
         baseline,
         lidar_origin: origin,
-        intensity,
+        intensity: samples.intensity,
         intensity_frame,
-        removal,
-        removal_baseline,
+        removal: samples.removal,
+        removal_baseline: samples.removal_baseline,
         timings: stages,
     })
 }
 
-/// The frame whose intensities figure 57 shows beside the clear ones: the second removal frame,
+/// Records a fused frame (its stereo pair, clouds and maps), after the exact truth map when it
+/// is the `first`.
+fn record_fused(
+    rec: &mut RigRecorder,
+    first: bool,
+    frame_pipeline: &FramePipeline,
+    (lidar_device, pair): (&sim::lidar::Lidar, &sim::StereoRig),
+    frame: &Frame,
+    result: &FrameResult,
+) -> Result<(), EvalError> {
+    let space = &frame_pipeline.fusion.space;
+    if first {
+        rec.truth(space, &frame_pipeline.truth, frame.lidar_t0_s)?;
+    }
+    rec.pipeline_frame(lidar_device, pair, frame, result, space)
+}
+
+/// What the figures keep of the frames: intensities (figure 50) and the removal frames with the
+/// clear frames' boundary (figure 59).
+#[derive(Default)]
+struct FigureSamples {
+    intensity: Vec<IntensitySample>,
+    removal: Vec<RemovalFrame>,
+    removal_baseline: Vec<Point3<f64>>,
+}
+
+impl FigureSamples {
+    /// The clear frames' union: figure 50's clear panel and figure 59's boundary near each slice.
+    fn clear_frames(&mut self, union: &LidarResult, slices_z_m: [f64; 2]) {
+        sample_intensity(&union.cloud, None, 0, 3000, &mut self.intensity);
+        for z in slices_z_m {
+            self.removal_baseline.extend(low_points_near(union, z));
+        }
+    }
+
+    /// Frame `k`: figure 50's smoke panels (all returns, then the low-attenuation ones) when
+    /// `intensities`, and its returns for figure 59 when `removal`.
+    fn frame(&mut self, k: usize, lidar: &LidarResult, intensities: bool, removal: bool) {
+        if intensities {
+            sample_intensity(&lidar.cloud, None, 1, 3000, &mut self.intensity);
+            sample_intensity(
+                &lidar.cloud,
+                Some(&lidar.separation.low),
+                2,
+                3000,
+                &mut self.intensity,
+            );
+        }
+        if removal {
+            self.removal.push(RemovalFrame::of(k, lidar));
+        }
+    }
+}
+
+/// The frame whose intensities figure 50 shows beside the clear ones: the second removal frame,
 /// else the last dense frame the run reaches (`None` when the run ends before the smoke).
 fn intensity_frame_of(h: &Ch4HallwayFile, frames: usize) -> Option<usize> {
     h.removal_frames
