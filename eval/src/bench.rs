@@ -83,11 +83,26 @@ pub const BENCHMARKS: &[Benchmark] = &[
     },
 ];
 
-/// Runs every benchmark (fewer repeats with `quick`).
-pub fn run(quick: bool) -> Result<Vec<BenchFigure>, EvalError> {
+/// Runs the benchmarks named in `only` (every one when it is empty), in [`BENCHMARKS`]' order,
+/// with fewer repeats with `quick`. A name that is not a benchmark's is refused, listing the
+/// names, before anything is measured.
+pub fn run(quick: bool, only: &[String]) -> Result<Vec<BenchFigure>, EvalError> {
+    if let Some(unknown) = only
+        .iter()
+        .find(|n| !BENCHMARKS.iter().any(|b| b.name == n.as_str()))
+    {
+        let names: Vec<String> = BENCHMARKS.iter().map(|b| format!("\"{}\"", b.name)).collect();
+        return Err(EvalError::Usage(format!(
+            "--only: no benchmark is named \"{unknown}\"; the benchmarks are {}",
+            names.join(", ")
+        )));
+    }
     let setup = Setup::new(quick)?;
     let mut figures = Vec::new();
-    for b in BENCHMARKS {
+    for b in BENCHMARKS
+        .iter()
+        .filter(|b| only.is_empty() || only.iter().any(|n| n == b.name))
+    {
         figures.extend((b.measure)(&setup)?);
     }
     Ok(figures)
@@ -861,4 +876,22 @@ fn whole_runs(s: &Setup) -> Result<Vec<BenchFigure>, EvalError> {
             ),
         ),
     ])
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Property: a name that is no benchmark's is refused before any setup, and the message
+    /// lists every benchmark's name.
+    #[test]
+    fn an_unknown_benchmark_is_refused_with_the_names() {
+        let Err(EvalError::Usage(message)) = run(true, &["LIDAR".to_string()]) else {
+            panic!("an unknown name was not refused as a usage error");
+        };
+        assert!(message.contains("\"LIDAR\""), "{message}");
+        for b in BENCHMARKS {
+            assert!(message.contains(&format!("\"{}\"", b.name)), "{message}");
+        }
+    }
 }

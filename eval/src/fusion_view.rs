@@ -18,6 +18,27 @@ const GRID: [u8; 3] = [150, 150, 150];
 /// level drawn at its own resolution with finer levels on top; occupied red, free green,
 /// unknown grey, outside the space white. `px_per_m` pixels per metre.
 pub fn slice_image(space: &FusionSpace, states: &StateMap, z: f64, px_per_m: f64) -> image::RgbImage {
+    paint_slice(space, z, px_per_m, true, |k, li| {
+        Some(match states.levels[k][li] {
+            VoxelState::Occupied => OCCUPIED,
+            VoxelState::Free => FREE,
+            VoxelState::Unknown => UNKNOWN,
+        })
+    })
+}
+
+/// Paints the horizontal slice through height `z` of the space, `px_per_m` pixels per metre:
+/// x to the right, y up, every level at its own resolution, the coarsest first (finer levels
+/// on top); each voxel in `colour(level, linear index)` (none: left as it is), its top and
+/// left edges blended with grey where `grid_lines` and the voxel is at least 4 px wide;
+/// outside the space white.
+fn paint_slice(
+    space: &FusionSpace,
+    z: f64,
+    px_per_m: f64,
+    grid_lines: bool,
+    colour: impl Fn(usize, usize) -> Option<[u8; 3]>,
+) -> image::RgbImage {
     let outer = &space.levels()[space.levels().len() - 1];
     let hi = outer.max_corner();
     let (w, h) = (
@@ -33,11 +54,8 @@ pub fn slice_image(space: &FusionSpace, states: &StateMap, z: f64, px_per_m: f64
         let iz = iz as usize;
         for iy in 0..grid.dims[1] {
             for ix in 0..grid.dims[0] {
-                let li = grid.linear([ix, iy, iz]);
-                let colour = match states.levels[k][li] {
-                    VoxelState::Occupied => OCCUPIED,
-                    VoxelState::Free => FREE,
-                    VoxelState::Unknown => UNKNOWN,
+                let Some(colour) = colour(k, grid.linear([ix, iy, iz])) else {
+                    continue;
                 };
                 let (lo, vhi) = grid.voxel_bounds([ix, iy, iz]);
                 let px0 = ((lo[0] - outer.origin[0]) * px_per_m).round() as i64;
@@ -48,7 +66,7 @@ pub fn slice_image(space: &FusionSpace, states: &StateMap, z: f64, px_per_m: f64
                 for py in py0.max(0)..py1.min(h as i64) {
                     for px in px0.max(0)..px1.min(w as i64) {
                         let edge = px == px0 || py == py0;
-                        let c = if edge && px1 - px0 >= 4 {
+                        let c = if grid_lines && edge && px1 - px0 >= 4 {
                             blend(colour, GRID)
                         } else {
                             colour
@@ -205,46 +223,35 @@ pub fn slice_compare(
         VoxelState::Occupied => ([200, 30, 30], [245, 180, 180]),
         _ => ([40, 150, 70], [180, 230, 190]),
     };
-    let outer = &space.levels()[space.levels().len() - 1];
-    let hi = outer.max_corner();
-    let (w, h) = (
-        ((hi[0] - outer.origin[0]) * px_per_m).ceil().max(1.0) as u32,
-        ((hi[1] - outer.origin[1]) * px_per_m).ceil().max(1.0) as u32,
-    );
-    let mut img = image::RgbImage::from_pixel(w, h, image::Rgb(OUTSIDE));
-    for (k, grid) in space.levels().iter().enumerate().rev() {
-        let iz = ((z - grid.origin[2]) / grid.voxel_size[2]).floor();
-        if iz < 0.0 || iz >= grid.dims[2] as f64 {
-            continue;
+    paint_slice(space, z, px_per_m, false, |k, li| {
+        if space.is_covered(k, li) {
+            return None;
         }
-        let iz = iz as usize;
-        for iy in 0..grid.dims[1] {
-            for ix in 0..grid.dims[0] {
-                let li = grid.linear([ix, iy, iz]);
-                if space.is_covered(k, li) {
-                    continue;
-                }
-                let (i, t) = (indicated.levels[k][li] == state, truth.levels[k][li] == state);
-                let colour = match (i, t) {
-                    (true, true) => strong,
-                    (false, true) => pale,
-                    (true, false) => [0, 0, 0],
-                    (false, false) => UNKNOWN,
-                };
-                let (lo, vhi) = grid.voxel_bounds([ix, iy, iz]);
-                let px0 = ((lo[0] - outer.origin[0]) * px_per_m).round() as i64;
-                let px1 = ((vhi[0] - outer.origin[0]) * px_per_m).round() as i64;
-                let py0 = ((hi[1] - vhi[1]) * px_per_m).round() as i64;
-                let py1 = ((hi[1] - lo[1]) * px_per_m).round() as i64;
-                for py in py0.max(0)..py1.min(h as i64) {
-                    for px in px0.max(0)..px1.min(w as i64) {
-                        img.put_pixel(px as u32, py as u32, image::Rgb(colour));
-                    }
-                }
-            }
-        }
+        let (i, t) = (indicated.levels[k][li] == state, truth.levels[k][li] == state);
+        Some(match (i, t) {
+            (true, true) => strong,
+            (false, true) => pale,
+            (true, false) => [0, 0, 0],
+            (false, false) => UNKNOWN,
+        })
+    })
+}
+
+/// Where an occupied view's eye is from the LIDAR, in words, by its offset along x (m):
+/// `behind the LIDAR`, `ahead of the LIDAR` or `at the LIDAR`.
+///
+/// ```
+/// assert_eq!(eval::fusion_view::side_of_lidar(-1.0), "behind the LIDAR");
+/// assert_eq!(eval::fusion_view::side_of_lidar(0.45), "ahead of the LIDAR");
+/// ```
+pub fn side_of_lidar(offset_x_m: f64) -> &'static str {
+    if offset_x_m < 0.0 {
+        "behind the LIDAR"
+    } else if offset_x_m > 0.0 {
+        "ahead of the LIDAR"
+    } else {
+        "at the LIDAR"
     }
-    img
 }
 
 /// The occupied voxels seen from `eye` looking along +x (figures 63-65): a pinhole view of

@@ -125,6 +125,10 @@ enum Command {
         /// Fewer repetitions.
         #[arg(long)]
         quick: bool,
+        /// Run only this group of benchmarks (repeatable; default: all).
+        #[arg(long, value_name = "NAME",
+              value_parser = clap::builder::PossibleValuesParser::new(eval::bench::BENCHMARKS.iter().map(|b| b.name)))]
+        only: Vec<String>,
     },
 }
 
@@ -915,8 +919,8 @@ fn run(cli: Cli) -> Result<()> {
             println!("{}", out.display());
         }
         Command::Fuse(a) => a.run()?,
-        Command::Bench { quick } => {
-            for f in eval::bench::run(quick)? {
+        Command::Bench { quick, only } => {
+            for f in eval::bench::run(quick, &only)? {
                 println!("{:<40} {:>10.2} {:<8} ({})", f.name, f.value, f.unit, f.detail);
             }
         }
@@ -1333,19 +1337,7 @@ impl ScoreArgs {
             truth_max_range_m: truth_max_range,
             out: out.clone(),
         })?;
-        println!("state\tregion\taccuracy\tinaccuracy\ttruth_voxels\tmatched\tmismatched");
-        for r in rows {
-            println!(
-                "{}\t{}\t{:.5}\t{:.5}\t{}\t{}\t{}",
-                r.state.name(),
-                r.region,
-                r.score.accuracy,
-                r.score.inaccuracy,
-                r.score.truth,
-                r.score.matched,
-                r.score.mismatched
-            );
-        }
+        print!("{}", eval::score_cli::score_table(&rows, "\t"));
         if let Some(dir) = out {
             eprintln!("wrote {}", dir.join("scores.csv").display());
         }

@@ -227,21 +227,37 @@ pub fn run_score(args: &ScoreArgs) -> Result<Vec<MapScoreRow>, EvalError> {
         std::fs::create_dir_all(dir).map_err(|e| EvalError::io(dir, e))?;
         let path = dir.join("scores.csv");
         crate::output::atomic_write(&path, |p| {
-            let mut text = String::from("state,region,accuracy,inaccuracy,truth_voxels,matched,mismatched\n");
-            for r in &rows {
-                text.push_str(&format!(
-                    "{},{},{:.5},{:.5},{},{},{}\n",
-                    r.state.name(),
-                    r.region,
-                    r.score.accuracy,
-                    r.score.inaccuracy,
-                    r.score.truth,
-                    r.score.matched,
-                    r.score.mismatched
-                ));
-            }
-            std::fs::write(p, text).map_err(|e| EvalError::io(p, e))
+            std::fs::write(p, score_table(&rows, ",")).map_err(|e| EvalError::io(p, e))
         })?;
     }
     Ok(rows)
+}
+
+/// The rows of `score` as a table with a header, fields separated by `sep` (`,` for
+/// `scores.csv`, a tab for the terminal): `state region accuracy inaccuracy truth_voxels
+/// matched mismatched`, the two scores to 5 decimals.
+pub fn score_table(rows: &[MapScoreRow], sep: &str) -> String {
+    let header = [
+        "state",
+        "region",
+        "accuracy",
+        "inaccuracy",
+        "truth_voxels",
+        "matched",
+        "mismatched",
+    ];
+    let mut text = header.join(sep) + "\n";
+    for r in rows {
+        let fields = [
+            r.state.name().to_string(),
+            r.region.to_string(),
+            format!("{:.5}", r.score.accuracy),
+            format!("{:.5}", r.score.inaccuracy),
+            r.score.truth.to_string(),
+            r.score.matched.to_string(),
+            r.score.mismatched.to_string(),
+        ];
+        text.push_str(&(fields.join(sep) + "\n"));
+    }
+    text
 }

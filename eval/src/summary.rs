@@ -120,6 +120,17 @@ pub fn format_short(x: f64) -> String {
     }
 }
 
+/// A value of the notes to `places` decimals, `n/a` where there is none.
+///
+/// ```
+/// assert_eq!(eval::summary::format_decimals(Some(0.72345), 3), "0.723");
+/// assert_eq!(eval::summary::format_decimals(Some(12.0), 1), "12.0");
+/// assert_eq!(eval::summary::format_decimals(None, 3), "n/a");
+/// ```
+pub fn format_decimals(v: Option<f64>, places: usize) -> String {
+    v.map(|v| format!("{v:.places$}")).unwrap_or_else(|| "n/a".into())
+}
+
 /// A number with up to 6 significant digits, without trailing zeros.
 ///
 /// ```

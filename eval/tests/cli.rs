@@ -84,6 +84,8 @@ fn bad_arguments_give_one_line() {
         "stereo", "--left", "l.png", "--right", "r.png", "--match", "edges",
     ]);
     assert_one_line_error(&o, "[possible values: intensity, sobel]");
+    let o = smokebench(&["bench", "--only", "LIDAR"]);
+    assert_one_line_error(&o, "\"LIDAR clouds\", \"stereo and filters\"");
     let o = smokebench(&["render", "hallway-large-scale", "--time", "NaN"]);
     assert_one_line_error(&o, "--time");
     let dir = temp_dir("bad-args");

@@ -484,6 +484,8 @@ pub struct Ch4HallwayFile {
     /// The visual stereo pair whose left images figure 61 shows (none: no figure 61).
     #[serde(default)]
     pub visual_pair: Option<String>,
+    /// The occupied views of figures 63-65.
+    pub view: OccupiedViewFile,
     /// Fields replacing those of the scenario's `[smoke]` table (none: the scenario's smoke).
     #[serde(default)]
     pub smoke: toml::Table,
@@ -625,6 +627,49 @@ pub struct Ch4SaffirFile {
     pub vertical_m: [f64; 2],
     /// Truth free voxels within this distance of the LIDAR, m.
     pub truth_max_range_m: f64,
+    /// The occupied views of figure 78.
+    pub view: OccupiedViewFile,
+}
+
+/// An occupied view of fused maps (figures 63-65 and 78): a pinhole eye looking along +x.
+/// Presentation settings: no score or summary value depends on them.
+#[derive(Clone, Copy, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct OccupiedViewFile {
+    /// The eye's offset from the LIDAR along x and y, m.
+    pub eye_offset_m: [f64; 2],
+    /// The eye's height above the floor, m.
+    pub eye_height_m: f64,
+    /// Image width and height, px (each 1 to [`OccupiedViewFile::MAX_PX`]).
+    pub size_px: [u32; 2],
+    /// Horizontal field of view, deg (above 0, below 180).
+    pub hfov_deg: f64,
+}
+
+impl OccupiedViewFile {
+    /// The largest side of a view, px.
+    pub const MAX_PX: u32 = 4096;
+
+    /// The eye's placement, the image size and the field of view (`key`: the table's path).
+    fn check(&self, ctx: &Ctx, key: &str) -> Result<(), ScenarioError> {
+        for v in self.eye_offset_m {
+            ctx.finite(&format!("{key}.eye_offset_m"), v)?;
+        }
+        ctx.finite(&format!("{key}.eye_height_m"), self.eye_height_m)?;
+        if self.size_px.iter().any(|&n| n == 0 || n > Self::MAX_PX) {
+            return Err(ctx.err(
+                &format!("{key}.size_px"),
+                format!("must be [width, height] with each in 1..={}", Self::MAX_PX),
+            ));
+        }
+        if !(self.hfov_deg > 0.0 && self.hfov_deg < 180.0) {
+            return Err(ctx.err(
+                &format!("{key}.hfov_deg"),
+                format!("{} must be above 0 and below 180", self.hfov_deg),
+            ));
+        }
+        Ok(())
+    }
 }
 
 /// The validated chapter 4 configuration with its two scenarios.
@@ -725,6 +770,7 @@ impl Ch4HallwayFile {
         ctx.finite("hallway.lower_slice_z_m", h.lower_slice_z_m)?;
         low_high(ctx, "hallway.vertical_m", h.vertical_m)?;
         ctx.positive("hallway.truth_max_range_m", h.truth_max_range_m)?;
+        h.view.check(ctx, "hallway.view")?;
         Ok(())
     }
 }
@@ -738,6 +784,7 @@ impl Ch4SaffirFile {
         ctx.positive("saffir.truth_max_range_m", self.truth_max_range_m)?;
         ctx.non_negative("saffir.time_s", self.time_s)?;
         ctx.non_negative("saffir.match_quality_cutoff", self.match_quality_cutoff)?;
+        self.view.check(ctx, "saffir.view")?;
         Ok(())
     }
 }
@@ -1603,19 +1650,35 @@ mod tests {
             (
                 "align = \"offset\"",
                 "align = \"median\"",
-                "t.toml:52: field lwir.align: unknown variant `median`",
+                "t.toml:61: field lwir.align: unknown variant `median`",
             ),
             (
                 "filter = \"StereoWienFC\"",
                 "filter = \"StereoWiener\"",
-                "t.toml:53: field lwir.filter:",
+                "t.toml:62: field lwir.filter:",
             ),
             (
                 "noise_level = \"32\"",
                 "noise_level = \"loud\"",
-                "t.toml:53: field lwir.filter: ",
+                "t.toml:62: field lwir.filter: ",
             ),
             ("cap = 0.99", "cap = 1.5", "fusion.cap"),
+            (
+                "size_px = [260, 200]",
+                "size_px = [260, 0]",
+                "hallway.view.size_px",
+            ),
+            ("hfov_deg = 75.0", "hfov_deg = 180.0", "hallway.view.hfov_deg"),
+            (
+                "eye_height_m = 1.3",
+                "eye_height_m = nan",
+                "hallway.view.eye_height_m",
+            ),
+            (
+                "size_px = [300, 230]",
+                "size_px = [300, 5000]",
+                "saffir.view.size_px",
+            ),
             ("lidar = \"lidar_spin\"", "lidar = \"nope\"", "hallway.lidar"),
             (
                 "scenario = \"hallway-large-scale\"",

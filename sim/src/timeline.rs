@@ -100,13 +100,7 @@ impl Timeline {
         };
         let mut header: Option<String> = None;
         let mut points: Vec<(f64, f64)> = Vec::new();
-        for (k, raw) in text.lines().enumerate() {
-            let line_no = k + 1;
-            let line = raw.trim();
-            if line.is_empty() || line.starts_with('#') {
-                continue;
-            }
-            let fields: Vec<&str> = line.split(',').map(str::trim).collect();
+        for (line_no, fields) in csv_rows(text) {
             if fields.len() != 2 {
                 return Err(err(
                     line_no,
@@ -195,6 +189,16 @@ impl Timeline {
     pub fn values(&self) -> &[f64] {
         &self.values
     }
+}
+
+/// The data rows of a small CSV text (a timeline or a voxel grid file): each line's 1-based
+/// number and its comma-separated fields, trimmed; blank lines and `#` comments skipped.
+pub(crate) fn csv_rows(text: &str) -> impl Iterator<Item = (usize, Vec<&str>)> {
+    text.lines().enumerate().filter_map(|(k, raw)| {
+        let line = raw.trim();
+        (!line.is_empty() && !line.starts_with('#'))
+            .then(|| (k + 1, line.split(',').map(str::trim).collect()))
+    })
 }
 
 #[cfg(test)]

@@ -272,11 +272,9 @@ pub fn infos() -> Vec<FilterInfo> {
 
 /// Builds a filter of this family.
 pub fn build(name: &str, pairs: &[(String, String)]) -> Option<Result<Box<dyn StereoFilter>, PipelineError>> {
-    let info = INFOS.iter().find(|i| i.name == name)?;
-    let mut p = Params::new(info.name, pairs);
-    let result = (|| -> Result<Box<dyn StereoFilter>, PipelineError> {
+    Params::build_in(&INFOS, name, pairs, |name, p| {
         let box_size = p.odd("box_size", 3, 1)?;
-        let f: Box<dyn StereoFilter> = match info.name {
+        let f: Box<dyn StereoFilter> = match name {
             "StereoLLMMSE" => {
                 let noise_level = p.f64_in("noise_level", 16.0, 0.0, f64::MAX)?;
                 Box::new(Llmmse {
@@ -305,8 +303,7 @@ pub fn build(name: &str, pairs: &[(String, String)]) -> Option<Result<Box<dyn St
             }
         };
         Ok(f)
-    })();
-    Some(result.and_then(|f| p.finish().map(|_| f)))
+    })
 }
 
 impl StereoFilter for Wiener {

@@ -1,5 +1,6 @@
 //! Parsing and validating filter parameters given as `key=value` text.
 
+use super::StereoFilter;
 use crate::PipelineError;
 
 /// Largest count a filter parameter takes (iterations, passes, frames, frequencies): 5 times
@@ -202,6 +203,20 @@ impl Params {
             ));
         }
         Ok(())
+    }
+
+    /// The filter `name` of a family listed by `infos`, if it is one of them: `read` makes it
+    /// from its parameters `pairs` (given the filter's name), then a key it did not read is
+    /// refused ([`Params::finish`]). Every family's `build` is this with its own `read`.
+    pub fn build_in(
+        infos: &[FilterInfo],
+        name: &str,
+        pairs: &[(String, String)],
+        read: impl FnOnce(&'static str, &mut Params) -> Result<Box<dyn StereoFilter>, PipelineError>,
+    ) -> Option<Result<Box<dyn StereoFilter>, PipelineError>> {
+        let info = infos.iter().find(|i| i.name == name)?;
+        let mut p = Params::new(info.name, pairs);
+        Some(read(info.name, &mut p).and_then(|f| p.finish().map(|_| f)))
     }
 }
 

@@ -104,10 +104,8 @@ pub fn infos() -> Vec<FilterInfo> {
 
 /// Builds a filter of this family.
 pub fn build(name: &str, pairs: &[(String, String)]) -> Option<Result<Box<dyn StereoFilter>, PipelineError>> {
-    let info = INFOS.iter().find(|i| i.name == name)?;
-    let mut p = Params::new(info.name, pairs);
-    let result = (|| -> Result<Box<dyn StereoFilter>, PipelineError> {
-        Ok(if info.name == "StereoAniDif" {
+    Params::build_in(&INFOS, name, pairs, |name, p| {
+        Ok(if name == "StereoAniDif" {
             let function = match p.choice("function", "exponential", &["exponential", "exp", "1/k"])? {
                 "1/k" => Diffusion::InverseQuadratic,
                 _ => Diffusion::Exponential,
@@ -125,8 +123,7 @@ pub fn build(name: &str, pairs: &[(String, String)]) -> Option<Result<Box<dyn St
                 h_parameter: p.f64_in("h_parameter", 11.0, f64::MIN_POSITIVE, f64::MAX)?,
             })
         })
-    })();
-    Some(result.and_then(|f| p.finish().map(|_| f)))
+    })
 }
 
 impl StereoFilter for AnisotropicDiffusion {
@@ -193,6 +190,55 @@ fn exp_neg(x: f32) -> f32 {
     if t >= 126.0 { 0.0 } else { p * scale }
 }
 
+/// The squared differences of rows `rows` of `img` to their partners at offset `(dy, dx)`
+/// over the columns `cols` (those with a partner), into `diff`: one row per image row, padded
+/// by `r` zeros on both sides, 0 where the partner is absent.
+#[inline(always)]
+fn squared_differences(
+    img: &Image<f32>,
+    rows: std::ops::Range<usize>,
+    (dy, dx): (isize, isize),
+    cols: std::ops::Range<usize>,
+    r: usize,
+    diff: &mut [f32],
+) {
+    let (w, h) = (img.width(), img.height());
+    let pw = w + 2 * r;
+    let (v0, v1) = (cols.start, cols.end);
+    for (k, u) in rows.enumerate() {
+        let uu = u as isize + dy;
+        let row = &mut diff[k * pw..(k + 1) * pw];
+        row.fill(0.0);
+        if uu < 0 || uu >= h as isize {
+            continue;
+        }
+        let a = &img.row(u)[v0..v1];
+        let p = &img.row(uu as usize)[(v0 as isize + dx) as usize..(v1 as isize + dx) as usize];
+        for ((o, &x), &y) in row[r + v0..r + v1].iter_mut().zip(a).zip(p) {
+            let d = x - y;
+            *o = d * d;
+        }
+    }
+}
+
+/// Horizontal patch sums of the first `rows` padded rows of `diff` (width `w` plus `b - 1`)
+/// into `hsum` (width `w`): `b` shifted adds of each padded row (vectorised, exact; no
+/// running-sum drift).
+#[inline(always)]
+fn horizontal_sums(diff: &[f32], rows: usize, w: usize, b: usize, hsum: &mut [f32]) {
+    let pw = w + 2 * (b / 2);
+    for k in 0..rows {
+        let src = &diff[k * pw..(k + 1) * pw];
+        let dst = &mut hsum[k * w..(k + 1) * w];
+        dst.copy_from_slice(&src[..w]);
+        for j in 1..b {
+            for (d, &x) in dst.iter_mut().zip(&src[j..j + w]) {
+                *d += x;
+            }
+        }
+    }
+}
+
 impl NlMeans {
     /// Rows `u0 .. u0 + band` of the output (see [`StereoFilter::apply`]).
     #[inline(always)]
@@ -220,32 +266,8 @@ impl NlMeans {
                 if v0 >= v1 {
                     continue;
                 }
-                for (k, u) in (lo..hi).enumerate() {
-                    let uu = u as isize + dy;
-                    let row = &mut diff[k * pw..(k + 1) * pw];
-                    row.fill(0.0);
-                    if uu < 0 || uu >= h as isize {
-                        continue;
-                    }
-                    let a = &img.row(u)[v0..v1];
-                    let p = &img.row(uu as usize)[(v0 as isize + dx) as usize..(v1 as isize + dx) as usize];
-                    for ((o, &x), &y) in row[r + v0..r + v1].iter_mut().zip(a).zip(p) {
-                        let d = x - y;
-                        *o = d * d;
-                    }
-                }
-                // Horizontal patch sums: b shifted adds of the padded row (vectorised, exact;
-                // no running-sum drift).
-                for k in 0..rows {
-                    let src = &diff[k * pw..(k + 1) * pw];
-                    let dst = &mut hsum[k * w..(k + 1) * w];
-                    dst.copy_from_slice(&src[..w]);
-                    for j in 1..b {
-                        for (d, &x) in dst.iter_mut().zip(&src[j..j + w]) {
-                            *d += x;
-                        }
-                    }
-                }
+                squared_differences(img, lo..hi, (dy, dx), v0..v1, r, &mut diff);
+                horizontal_sums(&diff, rows, w, b, &mut hsum);
                 // Patch columns valid for both pixels.
                 for (v, c) in inv_cols.iter_mut().enumerate() {
                     let lo_v = (v as isize - r as isize).max(0).max(-dx);

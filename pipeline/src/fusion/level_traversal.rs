@@ -77,49 +77,17 @@ pub(crate) fn cast_from<F: FnMut(usize, f64, f64)>(
         return;
     }
     let inv: [f64; 3] = std::array::from_fn(|a| 1.0 / dir[a]);
-    let hi = grid.max_corner();
-    // Clip to the grid's box (slab method).
-    let (mut s_in, mut s_out) = (s_start.max(0.0), s_max);
-    for a in 0..3 {
-        if dir[a] == 0.0 {
-            if origin[a] < grid.origin[a] || origin[a] >= hi[a] {
-                return;
-            }
-        } else {
-            let s_lo = (grid.origin[a] - origin[a]) * inv[a];
-            let s_hi = (hi[a] - origin[a]) * inv[a];
-            s_in = s_in.max(s_lo.min(s_hi));
-            s_out = s_out.min(s_lo.max(s_hi));
-        }
-    }
-    if s_in >= s_out {
+    let Some((s_in, s_out)) = clip_to_grid(grid, origin, dir, &inv, s_start.max(0.0), s_max) else {
         return;
-    }
+    };
     let dims = [grid.dims[0] as i64, grid.dims[1] as i64, grid.dims[2] as i64];
     let stride = [1_i64, dims[0], dims[0] * dims[1]];
-    let mut index = [0_i64; 3];
-    let mut step = [0_i64; 3];
-    let mut next = [f64::INFINITY; 3];
-    let mut delta = [f64::INFINITY; 3];
-    for a in 0..3 {
-        let size = grid.voxel_size[a];
-        let p = origin[a] + dir[a] * s_in;
-        let mut i = floor_i64((p - grid.origin[a]) / size);
-        // On a face, move into the voxel the ray enters.
-        if dir[a] < 0.0 && p == grid.origin[a] + i as f64 * size {
-            i -= 1;
-        }
-        index[a] = i.clamp(0, dims[a] - 1);
-        if dir[a] > 0.0 {
-            step[a] = 1;
-            next[a] = (grid.origin[a] + (index[a] + 1) as f64 * size - origin[a]) * inv[a];
-            delta[a] = size * inv[a];
-        } else if dir[a] < 0.0 {
-            step[a] = -1;
-            next[a] = (grid.origin[a] + index[a] as f64 * size - origin[a]) * inv[a];
-            delta[a] = -size * inv[a];
-        }
-    }
+    let CastStart {
+        index,
+        step,
+        next,
+        delta,
+    } = cast_start(grid, origin, dir, &inv, s_in, dims);
     // The stepping loop keeps every per-axis quantity in its own variable (registers, not an
     // array indexed by the axis). Boundaries are accumulated in f64: the error stays below
     // 1e-12 m over the few hundred steps a ray makes in one level.
@@ -179,6 +147,83 @@ pub(crate) fn cast_from<F: FnMut(usize, f64, f64)>(
             tz += dtz;
         }
     }
+}
+
+/// The part `[s_in, s_out)` of `[s_start, s_max)` of the ray `origin + s * dir` inside the
+/// grid's box (slab method; `inv` holds `1 / dir` per axis), none where the ray misses it.
+#[inline(always)]
+fn clip_to_grid(
+    grid: &GridSpec,
+    origin: Point3<f64>,
+    dir: Vector3<f64>,
+    inv: &[f64; 3],
+    s_start: f64,
+    s_max: f64,
+) -> Option<(f64, f64)> {
+    let hi = grid.max_corner();
+    let (mut s_in, mut s_out) = (s_start, s_max);
+    for a in 0..3 {
+        if dir[a] == 0.0 {
+            if origin[a] < grid.origin[a] || origin[a] >= hi[a] {
+                return None;
+            }
+        } else {
+            let s_lo = (grid.origin[a] - origin[a]) * inv[a];
+            let s_hi = (hi[a] - origin[a]) * inv[a];
+            s_in = s_in.max(s_lo.min(s_hi));
+            s_out = s_out.min(s_lo.max(s_hi));
+        }
+    }
+    (s_in < s_out).then_some((s_in, s_out))
+}
+
+/// Where [`cast_from`] starts stepping, per axis: the voxel index at `s_in`, the step (-1, 0
+/// or 1), the ray length to the next boundary and between two boundaries.
+struct CastStart {
+    index: [i64; 3],
+    step: [i64; 3],
+    next: [f64; 3],
+    delta: [f64; 3],
+}
+
+/// The [`CastStart`] of the ray `origin + s * dir` entering the grid (of `dims` voxels) at
+/// `s_in`; `inv` holds `1 / dir` per axis.
+#[inline(always)]
+fn cast_start(
+    grid: &GridSpec,
+    origin: Point3<f64>,
+    dir: Vector3<f64>,
+    inv: &[f64; 3],
+    s_in: f64,
+    dims: [i64; 3],
+) -> CastStart {
+    let mut start = CastStart {
+        index: [0; 3],
+        step: [0; 3],
+        next: [f64::INFINITY; 3],
+        delta: [f64::INFINITY; 3],
+    };
+    for a in 0..3 {
+        let size = grid.voxel_size[a];
+        let p = origin[a] + dir[a] * s_in;
+        let mut i = floor_i64((p - grid.origin[a]) / size);
+        // On a face, move into the voxel the ray enters.
+        if dir[a] < 0.0 && p == grid.origin[a] + i as f64 * size {
+            i -= 1;
+        }
+        let index = i.clamp(0, dims[a] - 1);
+        start.index[a] = index;
+        if dir[a] > 0.0 {
+            start.step[a] = 1;
+            start.next[a] = (grid.origin[a] + (index + 1) as f64 * size - origin[a]) * inv[a];
+            start.delta[a] = size * inv[a];
+        } else if dir[a] < 0.0 {
+            start.step[a] = -1;
+            start.next[a] = (grid.origin[a] + index as f64 * size - origin[a]) * inv[a];
+            start.delta[a] = -size * inv[a];
+        }
+    }
+    start
 }
 
 #[cfg(test)]

@@ -45,7 +45,7 @@ impl OutlierFilter {
             .into_par_iter()
             .map(|i| {
                 let p = &at(i);
-                if !p.iter().all(|x| x.is_finite()) {
+                if !finite(p) {
                     return false;
                 }
                 let mut count = 0;
@@ -65,10 +65,9 @@ impl OutlierFilter {
     pub fn keep_at<F: Fn(usize) -> Point3<f64> + Sync>(&self, n: usize, at: F) -> Vec<bool> {
         let r = self.radius_m;
         if !(r > 0.0 && r.is_finite()) || self.min_neighbors == 0 {
-            return (0..n).map(|i| at(i).iter().all(|x| x.is_finite())).collect();
+            return (0..n).map(|i| finite(&at(i))).collect();
         }
         let r2 = r * r;
-        let finite = |p: &Point3<f64>| p.iter().all(|x| x.is_finite());
         let proven = self.proven_by_order(n, &at);
         if proven.iter().enumerate().all(|(i, &k)| k || !finite(&at(i))) {
             return proven;
@@ -83,7 +82,7 @@ impl OutlierFilter {
         let mut own: Vec<u64> = (0..n)
             .filter(|&i| !proven[i])
             .map(&at)
-            .filter(|p| finite(p))
+            .filter(finite)
             .map(|p| pack(&p))
             .collect();
         own.sort_unstable();
@@ -634,6 +633,12 @@ pub fn separate(cloud: &PointCloud, filter: &OutlierFilter, curve: &ThresholdCur
         low,
         outlier: keep.iter().map(|k| !k).collect(),
     }
+}
+
+/// Whether every coordinate of `p` is finite (a point the filter can place).
+#[inline]
+fn finite(p: &Point3<f64>) -> bool {
+    p.iter().all(|x| x.is_finite())
 }
 
 #[cfg(test)]

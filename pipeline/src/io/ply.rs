@@ -12,55 +12,78 @@ use std::path::Path;
 /// `time` (double: when the beam was fired, s).
 /// The emitter origin is recorded in a `comment origin x y z` line.
 pub fn write_lidar_ply(path: &Path, cloud: &PointCloud) -> Result<(), PipelineError> {
-    let mut bytes: Vec<u8> = Vec::with_capacity(64 + cloud.points.len() * 29);
-    let o = cloud.origin;
-    write!(
-        bytes,
-        "ply\nformat binary_little_endian 1.0\ncomment smokebench LIDAR cloud\ncomment origin {} {} {}\n\
-         element vertex {}\nproperty float x\nproperty float y\nproperty float z\nproperty float intensity\n\
-         property uchar echo\nproperty int truth\nproperty double time\nend_header\n",
-        o[0],
-        o[1],
-        o[2],
-        cloud.points.len()
-    )
-    .map_err(|e| PipelineError::file(path, e))?;
-    for p in &cloud.points {
-        for c in p.position.iter() {
-            bytes.extend_from_slice(&(*c as f32).to_le_bytes());
+    let header = BinaryPly {
+        what: "LIDAR cloud",
+        origin: cloud.origin,
+        vertices: cloud.points.len(),
+        properties: "property float intensity\nproperty uchar echo\nproperty int truth\nproperty double time\n",
+        vertex_bytes: 29,
+    };
+    header.write(path, |bytes| {
+        for p in &cloud.points {
+            push_position(bytes, &p.position);
+            bytes.extend_from_slice(&p.intensity.to_le_bytes());
+            bytes.push(p.echo);
+            bytes.extend_from_slice(&p.label.code().to_le_bytes());
+            bytes.extend_from_slice(&p.time_s.to_le_bytes());
         }
-        bytes.extend_from_slice(&p.intensity.to_le_bytes());
-        bytes.push(p.echo);
-        bytes.extend_from_slice(&p.label.code().to_le_bytes());
-        bytes.extend_from_slice(&p.time_s.to_le_bytes());
-    }
-    std::fs::write(path, bytes).map_err(|e| PipelineError::file(path, e))
+    })
 }
 
 /// Writes a stereo cloud as binary PLY with `x y z disparity cost` (float) and the camera
 /// origin in a `comment origin x y z` line.
 pub fn write_stereo_ply(path: &Path, cloud: &crate::stereo::StereoCloud) -> Result<(), PipelineError> {
-    let mut bytes: Vec<u8> = Vec::with_capacity(64 + cloud.points.len() * 20);
-    let o = cloud.origin;
-    write!(
-        bytes,
-        "ply\nformat binary_little_endian 1.0\ncomment smokebench LWIR stereo cloud\ncomment origin {} {} {}\n\
-         element vertex {}\nproperty float x\nproperty float y\nproperty float z\nproperty float disparity\n\
-         property float cost\nend_header\n",
-        o[0],
-        o[1],
-        o[2],
-        cloud.points.len()
-    )
-    .map_err(|e| PipelineError::file(path, e))?;
-    for p in &cloud.points {
-        for c in p.position.iter() {
-            bytes.extend_from_slice(&(*c as f32).to_le_bytes());
+    let header = BinaryPly {
+        what: "LWIR stereo cloud",
+        origin: cloud.origin,
+        vertices: cloud.points.len(),
+        properties: "property float disparity\nproperty float cost\n",
+        vertex_bytes: 20,
+    };
+    header.write(path, |bytes| {
+        for p in &cloud.points {
+            push_position(bytes, &p.position);
+            bytes.extend_from_slice(&p.disparity.to_le_bytes());
+            bytes.extend_from_slice(&p.cost.to_le_bytes());
         }
-        bytes.extend_from_slice(&p.disparity.to_le_bytes());
-        bytes.extend_from_slice(&p.cost.to_le_bytes());
+    })
+}
+
+/// The header of a binary little-endian PLY cloud that smokebench writes: a comment naming
+/// it, the origin's comment, then `x y z` (float) and its other vertex `properties` (their
+/// header lines).
+struct BinaryPly {
+    what: &'static str,
+    origin: Point3<f64>,
+    vertices: usize,
+    properties: &'static str,
+    vertex_bytes: usize,
+}
+
+impl BinaryPly {
+    /// Writes the header and the vertices (`vertices` appends them, in the properties' order)
+    /// to `path`.
+    fn write(&self, path: &Path, vertices: impl FnOnce(&mut Vec<u8>)) -> Result<(), PipelineError> {
+        let mut bytes: Vec<u8> = Vec::with_capacity(64 + self.vertices * self.vertex_bytes);
+        let o = self.origin;
+        write!(
+            bytes,
+            "ply\nformat binary_little_endian 1.0\ncomment smokebench {}\ncomment origin {} {} {}\n\
+             element vertex {}\nproperty float x\nproperty float y\nproperty float z\n{}end_header\n",
+            self.what, o[0], o[1], o[2], self.vertices, self.properties
+        )
+        .map_err(|e| PipelineError::file(path, e))?;
+        vertices(&mut bytes);
+        std::fs::write(path, bytes).map_err(|e| PipelineError::file(path, e))
     }
-    std::fs::write(path, bytes).map_err(|e| PipelineError::file(path, e))
+}
+
+/// Appends a position's coordinates as three little-endian floats.
+#[inline]
+fn push_position(bytes: &mut Vec<u8>, position: &Point3<f64>) {
+    for c in position.iter() {
+        bytes.extend_from_slice(&(*c as f32).to_le_bytes());
+    }
 }
 
 /// A vertex table read from a PLY file: property names and one row of values per vertex.

@@ -5,20 +5,22 @@ use std::path::Path;
 
 /// Writes a 16-bit grayscale PNG.
 pub fn write_gray16(path: &Path, image: &Image<u16>) -> Result<(), PipelineError> {
-    let buffer = image::ImageBuffer::<image::Luma<u16>, Vec<u16>>::from_raw(
-        image.width() as u32,
-        image.height() as u32,
-        image.as_slice().to_vec(),
-    )
-    .ok_or_else(|| PipelineError::file(path, "image buffer size mismatch"))?;
-    buffer
-        .save_with_format(path, image::ImageFormat::Png)
-        .map_err(|e| PipelineError::file(path, e))
+    write_luma(path, image)
 }
 
 /// Writes an 8-bit grayscale PNG.
 pub fn write_gray8(path: &Path, image: &Image<u8>) -> Result<(), PipelineError> {
-    let buffer = image::GrayImage::from_raw(
+    write_luma(path, image)
+}
+
+/// Writes a grayscale PNG at the bit depth of `T`.
+fn write_luma<T>(path: &Path, image: &Image<T>) -> Result<(), PipelineError>
+where
+    T: image::Primitive,
+    image::Luma<T>: image::Pixel<Subpixel = T> + image::PixelWithColorType,
+    [T]: image::EncodableLayout,
+{
+    let buffer = image::ImageBuffer::<image::Luma<T>, Vec<T>>::from_raw(
         image.width() as u32,
         image.height() as u32,
         image.as_slice().to_vec(),

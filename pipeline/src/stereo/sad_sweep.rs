@@ -216,12 +216,15 @@ impl Sweep {
     }
 
     /// The sweep in plain Rust: the operations of [`avx512::sweep`] lane by lane, written as
-    /// loops over 16-lane groups that the compiler vectorises.
+    /// loops over 16-lane groups that the compiler vectorises. Per column `t`: the column sums
+    /// take the entering row and drop the leaving one ([`portable_columns`]); with winners
+    /// asked, the window costs slide along the row ([`portable_window`]), the disparities
+    /// whose right window leaves the image are masked ([`portable_valid`]), and the left
+    /// ([`portable_left`]) and right ([`portable_right`]) winners are searched.
     #[inline(always)]
     fn portable(&mut self, le: &[f32], ll: Option<&[f32]>, mut out: Option<&mut RowWinners>) {
         let (w, bx, md, nd, groups) = (self.w, self.box_size, self.min_disparity, self.nd, self.groups);
         let a = bx / 2;
-        const INF: f32 = f32::INFINITY;
         let Sweep {
             col,
             rev_enter,
@@ -233,58 +236,18 @@ impl Sweep {
             ..
         } = self;
         run.fill(Lanes([0.0; GROUP]));
-        diag.fill(INF);
-        diag_k.fill(INF);
+        diag.fill(f32::INFINITY);
+        diag_k.fill(f32::INFINITY);
         let full: Vec<u16> = (0..groups).map(|g| lane_mask(nd, g)).collect();
         let mut masks = vec![0_u16; groups];
         for t in 0..w {
             let base = w - 1 - t + md;
-            let ct = &mut col[t * groups..(t + 1) * groups];
-            let xe = le[t];
-            match ll {
-                Some(ll) => {
-                    let xl = ll[t];
-                    for (g, cg) in ct.iter_mut().enumerate() {
-                        // Local copies: the compiler cannot tell the buffers apart otherwise
-                        // and would not vectorise.
-                        let (re, rl) = (
-                            group_at(rev_enter, base + GROUP * g),
-                            group_at(rev_leave, base + GROUP * g),
-                        );
-                        let mut c = cg.0;
-                        for j in 0..GROUP {
-                            let e = (xe - re[j]).abs();
-                            let l = (xl - rl[j]).abs();
-                            c[j] += e - l;
-                        }
-                        cg.0 = c;
-                    }
-                }
-                None => {
-                    for (g, cg) in ct.iter_mut().enumerate() {
-                        let re = group_at(rev_enter, base + GROUP * g);
-                        let mut c = cg.0;
-                        for j in 0..GROUP {
-                            c[j] += (xe - re[j]).abs();
-                        }
-                        cg.0 = c;
-                    }
-                }
-            }
+            let entering = (le[t], &rev_enter[..]);
+            let leaving = ll.map(|ll| (ll[t], &rev_leave[..]));
+            portable_columns(&mut col[t * groups..(t + 1) * groups], base, entering, leaving);
             let Some(out) = out.as_deref_mut() else { continue };
-            for (g, rg) in run.iter_mut().enumerate() {
-                let (mut r, c) = (rg.0, col[t * groups + g].0);
-                for j in 0..GROUP {
-                    r[j] += c[j];
-                }
-                if t >= bx {
-                    let c = col[(t - bx) * groups + g].0;
-                    for j in 0..GROUP {
-                        r[j] -= c[j];
-                    }
-                }
-                rg.0 = r;
-            }
+            let left_behind = t.checked_sub(bx).map(|tb| &col[tb * groups..(tb + 1) * groups]);
+            portable_window(run, &col[t * groups..(t + 1) * groups], left_behind);
             if t + 1 < bx {
                 continue;
             }
@@ -299,67 +262,13 @@ impl Sweep {
                     lane_mask(n_valid, g)
                 };
             }
-            for ((c, r), &m) in cv.iter_mut().zip(run.iter()).zip(&masks) {
-                let r = r.0;
-                c.0 = if m == u16::MAX {
-                    r
-                } else {
-                    std::array::from_fn(|j| if m >> j & 1 == 1 { r[j] } else { INF })
-                };
-            }
-            // Left winner: the first lane holding the minimum, then the minimum over the lanes
-            // more than one away from it.
-            let mut m = [INF; GROUP];
-            for c in cv.iter() {
-                for j in 0..GROUP {
-                    m[j] = if c.0[j] < m[j] { c.0[j] } else { m[j] };
-                }
-            }
-            let best = across_lanes_min(m);
-            if best < INF {
-                let mut bk = 0;
-                for (g, c) in cv.iter().enumerate() {
-                    let mut bits = 0_u32;
-                    for j in 0..GROUP {
-                        bits |= ((c.0[j] == best) as u32) << j;
-                    }
-                    if bits != 0 {
-                        bk = GROUP * g + bits.trailing_zeros() as usize;
-                        break;
-                    }
-                }
-                let mut m = [INF; GROUP];
-                for (g, c) in cv.iter().enumerate() {
-                    // Lane j of group g is index 16 g + j; bk's offset from the group in i32.
-                    let rel = bk as i32 - (GROUP * g) as i32;
-                    for j in 0..GROUP {
-                        let x = if (j as i32 - rel).abs() > 1 { c.0[j] } else { INF };
-                        m[j] = if x < m[j] { x } else { m[j] };
-                    }
-                }
-                let second = across_lanes_min(m);
+            portable_valid(cv, run, &masks);
+            if let Some((best, bk, second)) = portable_left(cv) {
                 out.best[v] = best;
                 out.best_k[v] = bk as u32;
                 out.second[v] = second;
             }
-            // Right winners: lane k follows right pixel v - md - k; shift one lane, then keep
-            // the first minimum over increasing disparity.
-            let (ds, dks) = (diag.as_chunks_mut::<GROUP>().0, diag_k.as_chunks_mut::<GROUP>().0);
-            let (mut carry, mut carry_k) = (INF, INF);
-            for (g, ((c, sg), skg)) in cv.iter().zip(ds).zip(dks).enumerate() {
-                let (old, old_k) = (*sg, *skg);
-                let mut s: [f32; GROUP] = std::array::from_fn(|j| if j == 0 { carry } else { old[j - 1] });
-                let mut sk: [f32; GROUP] =
-                    std::array::from_fn(|j| if j == 0 { carry_k } else { old_k[j - 1] });
-                (carry, carry_k) = (old[GROUP - 1], old_k[GROUP - 1]);
-                let (c, kbase) = (c.0, (GROUP * g) as f32);
-                for j in 0..GROUP {
-                    let lt = c[j] < s[j];
-                    s[j] = if lt { c[j] } else { s[j] };
-                    sk[j] = if lt { kbase + IOTA[j] } else { sk[j] };
-                }
-                (*sg, *skg) = (s, sk);
-            }
+            portable_right(cv, diag, diag_k);
             if let Some(vr) = v.checked_sub(md + nd - 1) {
                 out.right_k[vr] = to_index(diag_k[nd - 1]);
             }
@@ -372,6 +281,137 @@ impl Sweep {
                 }
             }
         }
+    }
+}
+
+/// One column's sums of [`Sweep::portable`]: lane `j` of each group `g` of `ct` adds
+/// `|x - rev[base + 16 g + j]|` of the entering row's pixel `x` and its reversed right row
+/// `rev`, and subtracts the same of the leaving row's (if any).
+#[inline(always)]
+fn portable_columns(ct: &mut [Lanes], base: usize, entering: (f32, &[f32]), leaving: Option<(f32, &[f32])>) {
+    let (xe, rev_enter) = entering;
+    match leaving {
+        Some((xl, rev_leave)) => {
+            for (g, cg) in ct.iter_mut().enumerate() {
+                // Local copies: the compiler cannot tell the buffers apart otherwise and
+                // would not vectorise.
+                let (re, rl) = (
+                    group_at(rev_enter, base + GROUP * g),
+                    group_at(rev_leave, base + GROUP * g),
+                );
+                let mut c = cg.0;
+                for j in 0..GROUP {
+                    let e = (xe - re[j]).abs();
+                    let l = (xl - rl[j]).abs();
+                    c[j] += e - l;
+                }
+                cg.0 = c;
+            }
+        }
+        None => {
+            for (g, cg) in ct.iter_mut().enumerate() {
+                let re = group_at(rev_enter, base + GROUP * g);
+                let mut c = cg.0;
+                for j in 0..GROUP {
+                    c[j] += (xe - re[j]).abs();
+                }
+                cg.0 = c;
+            }
+        }
+    }
+}
+
+/// The running sum along the row of [`Sweep::portable`]: `run` takes the column that enters
+/// the window (`entered`) and drops the one `box_size` columns back (`left_behind`, once there
+/// is one).
+#[inline(always)]
+fn portable_window(run: &mut [Lanes], entered: &[Lanes], left_behind: Option<&[Lanes]>) {
+    for (g, rg) in run.iter_mut().enumerate() {
+        let (mut r, c) = (rg.0, entered[g].0);
+        for j in 0..GROUP {
+            r[j] += c[j];
+        }
+        if let Some(behind) = left_behind {
+            let c = behind[g].0;
+            for j in 0..GROUP {
+                r[j] -= c[j];
+            }
+        }
+        rg.0 = r;
+    }
+}
+
+/// The window costs `run` with the lanes outside `masks` (per group) set to infinity, into `cv`.
+#[inline(always)]
+fn portable_valid(cv: &mut [Lanes], run: &[Lanes], masks: &[u16]) {
+    for ((c, r), &m) in cv.iter_mut().zip(run.iter()).zip(masks) {
+        let r = r.0;
+        c.0 = if m == u16::MAX {
+            r
+        } else {
+            std::array::from_fn(|j| if m >> j & 1 == 1 { r[j] } else { f32::INFINITY })
+        };
+    }
+}
+
+/// The left winner of one pixel's costs `cv`: the minimum, the first lane holding it and the
+/// minimum over the lanes more than one away from it; none where every cost is infinite.
+#[inline(always)]
+fn portable_left(cv: &[Lanes]) -> Option<(f32, usize, f32)> {
+    const INF: f32 = f32::INFINITY;
+    let mut m = [INF; GROUP];
+    for c in cv.iter() {
+        for j in 0..GROUP {
+            m[j] = if c.0[j] < m[j] { c.0[j] } else { m[j] };
+        }
+    }
+    let best = across_lanes_min(m);
+    if best >= INF {
+        return None;
+    }
+    let mut bk = 0;
+    for (g, c) in cv.iter().enumerate() {
+        let mut bits = 0_u32;
+        for j in 0..GROUP {
+            bits |= ((c.0[j] == best) as u32) << j;
+        }
+        if bits != 0 {
+            bk = GROUP * g + bits.trailing_zeros() as usize;
+            break;
+        }
+    }
+    let mut m = [INF; GROUP];
+    for (g, c) in cv.iter().enumerate() {
+        // Lane j of group g is index 16 g + j; bk's offset from the group in i32.
+        let rel = bk as i32 - (GROUP * g) as i32;
+        for j in 0..GROUP {
+            let x = if (j as i32 - rel).abs() > 1 { c.0[j] } else { INF };
+            m[j] = if x < m[j] { x } else { m[j] };
+        }
+    }
+    Some((best, bk, across_lanes_min(m)))
+}
+
+/// One pixel's step of the right winners' diagonal: lane `k` follows right pixel `v - md - k`,
+/// so the minima `diag` and their indices `diag_k` shift one lane, then keep the first minimum
+/// over increasing disparity against the costs `cv`.
+#[inline(always)]
+fn portable_right(cv: &[Lanes], diag: &mut [f32], diag_k: &mut [f32]) {
+    const INF: f32 = f32::INFINITY;
+    let (ds, dks) = (diag.as_chunks_mut::<GROUP>().0, diag_k.as_chunks_mut::<GROUP>().0);
+    let (mut carry, mut carry_k) = (INF, INF);
+    for (g, ((c, sg), skg)) in cv.iter().zip(ds).zip(dks).enumerate() {
+        let (old, old_k) = (*sg, *skg);
+        let mut s: [f32; GROUP] = std::array::from_fn(|j| if j == 0 { carry } else { old[j - 1] });
+        let mut sk: [f32; GROUP] = std::array::from_fn(|j| if j == 0 { carry_k } else { old_k[j - 1] });
+        (carry, carry_k) = (old[GROUP - 1], old_k[GROUP - 1]);
+        let (c, kbase) = (c.0, (GROUP * g) as f32);
+        for j in 0..GROUP {
+            let lt = c[j] < s[j];
+            s[j] = if lt { c[j] } else { s[j] };
+            sk[j] = if lt { kbase + IOTA[j] } else { sk[j] };
+        }
+        (*sg, *skg) = (s, sk);
     }
 }
 
@@ -449,7 +489,8 @@ mod avx512 {
         ))
     }
 
-    /// [`Sweep::portable`] on AVX-512 F with `G` groups of 16 disparities in registers.
+    /// [`Sweep::portable`] on AVX-512 F with `G` groups of 16 disparities in registers, in the
+    /// same steps: [`columns`], [`window`], [`valid`], [`left`] and [`right`].
     ///
     /// # Safety
     /// The CPU must have AVX-512 F.
@@ -493,78 +534,33 @@ mod avx512 {
             // SAFETY: t < w, so ct + 16 G stays in col, and base + 16 G <= w + md + 16 G - 1
             // in the padded rows (asserted above).
             let ct = unsafe { col.add(t * G * GROUP) };
-            let xe = _mm512_set1_ps(unsafe { *le.get_unchecked(t) });
-            let mut cs = [inf; G];
-            match ll {
-                Some(ll) => {
-                    let xl = _mm512_set1_ps(unsafe { *ll.get_unchecked(t) });
-                    for g in 0..G {
-                        // SAFETY: as above.
-                        unsafe {
-                            let e = abs(_mm512_sub_ps(xe, _mm512_loadu_ps(re.add(base + GROUP * g))));
-                            let l = abs(_mm512_sub_ps(xl, _mm512_loadu_ps(rl.add(base + GROUP * g))));
-                            let c = _mm512_add_ps(_mm512_load_ps(ct.add(GROUP * g)), _mm512_sub_ps(e, l));
-                            _mm512_store_ps(ct.add(GROUP * g), c);
-                            cs[g] = c;
-                        }
-                    }
-                }
-                None => {
-                    for g in 0..G {
-                        // SAFETY: as above.
-                        unsafe {
-                            let e = abs(_mm512_sub_ps(xe, _mm512_loadu_ps(re.add(base + GROUP * g))));
-                            let c = _mm512_add_ps(_mm512_load_ps(ct.add(GROUP * g)), e);
-                            _mm512_store_ps(ct.add(GROUP * g), c);
-                            cs[g] = c;
-                        }
-                    }
-                }
-            }
+            let entering = (_mm512_set1_ps(unsafe { *le.get_unchecked(t) }), unsafe {
+                re.add(base)
+            });
+            let leaving = ll.map(|ll| {
+                (_mm512_set1_ps(unsafe { *ll.get_unchecked(t) }), unsafe {
+                    rl.add(base)
+                })
+            });
+            // SAFETY: as above.
+            let cs = unsafe { columns::<G>(ct, entering, leaving) };
             let Some(out) = out.as_deref_mut() else { continue };
-            for g in 0..G {
-                run[g] = _mm512_add_ps(run[g], cs[g]);
-            }
-            if t >= bx {
-                // SAFETY: t - bx < w.
-                let cb = unsafe { col.add((t - bx) * G * GROUP) };
-                for g in 0..G {
-                    run[g] = _mm512_sub_ps(run[g], unsafe { _mm512_load_ps(cb.add(GROUP * g)) });
-                }
-            }
+            // SAFETY: t - bx < w.
+            let left_behind = if t >= bx {
+                Some(unsafe { col.add((t - bx) * G * GROUP) } as *const f32)
+            } else {
+                None
+            };
+            // SAFETY: as above.
+            unsafe { window::<G>(&mut run, &cs, left_behind) };
             if t + 1 < bx {
                 continue;
             }
             let v = t - a;
             let n_valid = (v + 1).saturating_sub(a + md).min(nd);
-            let mut cv = [inf; G];
-            if n_valid == nd {
-                for g in 0..G {
-                    cv[g] = if full[g] == u16::MAX {
-                        run[g]
-                    } else {
-                        _mm512_mask_mov_ps(inf, full[g], run[g])
-                    };
-                }
-            } else {
-                for g in 0..G {
-                    cv[g] = _mm512_mask_mov_ps(inf, lane_mask(n_valid, g), run[g]);
-                }
-            }
-            let m = hmin(tree_min(&cv));
-            let best = _mm512_cvtss_f32(m);
-            if best < f32::INFINITY {
-                let mut bits = 0_u128;
-                for g in 0..G {
-                    bits |= (_mm512_cmp_ps_mask::<_CMP_EQ_OQ>(cv[g], m) as u128) << (GROUP * g);
-                }
-                let bk = bits.trailing_zeros() as usize;
-                let mut sv = [inf; G];
-                for g in 0..G {
-                    // SAFETY: bk < 16 G and keep holds 16 G x G masks.
-                    sv[g] = _mm512_mask_mov_ps(inf, unsafe { *keep.add(bk * G + g) }, cv[g]);
-                }
-                let second = _mm512_cvtss_f32(hmin(tree_min(&sv)));
+            let cv = valid::<G>(&run, &full, n_valid, nd);
+            // SAFETY: keep holds 16 G x G masks (asserted above).
+            if let Some((best, bk, second)) = unsafe { left::<G>(&cv, keep) } {
                 // SAFETY: v < w and the row buffers hold w entries (asserted above).
                 unsafe {
                     *out.best.get_unchecked_mut(v) = best;
@@ -572,18 +568,7 @@ mod avx512 {
                     *out.second.get_unchecked_mut(v) = second;
                 }
             }
-
-            // Right winners along the diagonal.
-            let (mut prev, mut prev_k) = (inf, inf);
-            for g in 0..G {
-                let shifted = shift_in(diag[g], prev);
-                let shifted_k = shift_in(diag_k[g], prev_k);
-                prev = diag[g];
-                prev_k = diag_k[g];
-                let lt = _mm512_cmp_ps_mask::<_CMP_LT_OQ>(cv[g], shifted);
-                diag[g] = _mm512_mask_mov_ps(shifted, lt, cv[g]);
-                diag_k[g] = _mm512_mask_mov_ps(shifted_k, lt, kvec[g]);
-            }
+            right::<G>(&cv, &kvec, &mut diag, &mut diag_k);
             if let Some(vr) = v.checked_sub(md + nd - 1) {
                 // SAFETY: a local array of 16 floats.
                 unsafe { _mm512_storeu_ps(lanes_out[0].as_mut_ptr(), diag_k[last_g]) };
@@ -601,6 +586,146 @@ mod avx512 {
                     out.right_k[vr] = to_index(lanes_out[k / GROUP][k % GROUP]);
                 }
             }
+        }
+    }
+
+    /// One column's sums: the `G` groups at `ct` add `|x - rev[16 g ..]|` of the entering
+    /// row's pixel (broadcast) and its reversed right row from the column's base, and subtract
+    /// the same of the leaving row's (if any); the new sums are returned too.
+    ///
+    /// # Safety
+    /// `ct` holds 16 `G` floats, 64-byte aligned, and each `rev` pointer 16 `G` readable floats.
+    #[target_feature(enable = "avx512f")]
+    #[inline]
+    unsafe fn columns<const G: usize>(
+        ct: *mut f32,
+        entering: (__m512, *const f32),
+        leaving: Option<(__m512, *const f32)>,
+    ) -> [__m512; G] {
+        let (xe, re) = entering;
+        let mut cs = [_mm512_set1_ps(f32::INFINITY); G];
+        match leaving {
+            Some((xl, rl)) => {
+                for g in 0..G {
+                    // SAFETY: the caller's bounds.
+                    unsafe {
+                        let e = abs(_mm512_sub_ps(xe, _mm512_loadu_ps(re.add(GROUP * g))));
+                        let l = abs(_mm512_sub_ps(xl, _mm512_loadu_ps(rl.add(GROUP * g))));
+                        let c = _mm512_add_ps(_mm512_load_ps(ct.add(GROUP * g)), _mm512_sub_ps(e, l));
+                        _mm512_store_ps(ct.add(GROUP * g), c);
+                        cs[g] = c;
+                    }
+                }
+            }
+            None => {
+                for g in 0..G {
+                    // SAFETY: the caller's bounds.
+                    unsafe {
+                        let e = abs(_mm512_sub_ps(xe, _mm512_loadu_ps(re.add(GROUP * g))));
+                        let c = _mm512_add_ps(_mm512_load_ps(ct.add(GROUP * g)), e);
+                        _mm512_store_ps(ct.add(GROUP * g), c);
+                        cs[g] = c;
+                    }
+                }
+            }
+        }
+        cs
+    }
+
+    /// The running sum along the row: `run` takes the entered column's sums `cs` and drops
+    /// the column `box_size` back (`left_behind`, once there is one).
+    ///
+    /// # Safety
+    /// `left_behind` holds 16 `G` floats, 64-byte aligned.
+    #[target_feature(enable = "avx512f")]
+    #[inline]
+    unsafe fn window<const G: usize>(
+        run: &mut [__m512; G],
+        cs: &[__m512; G],
+        left_behind: Option<*const f32>,
+    ) {
+        for g in 0..G {
+            run[g] = _mm512_add_ps(run[g], cs[g]);
+        }
+        if let Some(cb) = left_behind {
+            for g in 0..G {
+                // SAFETY: the caller's bounds.
+                run[g] = _mm512_sub_ps(run[g], unsafe { _mm512_load_ps(cb.add(GROUP * g)) });
+            }
+        }
+    }
+
+    /// The window costs with the disparity indices from `n_valid` on set to infinity (`full`:
+    /// the masks of all `nd`).
+    #[target_feature(enable = "avx512f")]
+    #[inline]
+    fn valid<const G: usize>(run: &[__m512; G], full: &[u16; G], n_valid: usize, nd: usize) -> [__m512; G] {
+        let inf = _mm512_set1_ps(f32::INFINITY);
+        let mut cv = [inf; G];
+        if n_valid == nd {
+            for g in 0..G {
+                cv[g] = if full[g] == u16::MAX {
+                    run[g]
+                } else {
+                    _mm512_mask_mov_ps(inf, full[g], run[g])
+                };
+            }
+        } else {
+            for g in 0..G {
+                cv[g] = _mm512_mask_mov_ps(inf, lane_mask(n_valid, g), run[g]);
+            }
+        }
+        cv
+    }
+
+    /// The left winner of one pixel's costs: the minimum, the first lane holding it and the
+    /// minimum over the lanes more than one away (`keep`'s masks); none where all are infinite.
+    ///
+    /// # Safety
+    /// `keep` holds 16 `G` x `G` masks.
+    #[target_feature(enable = "avx512f")]
+    #[inline]
+    unsafe fn left<const G: usize>(cv: &[__m512; G], keep: *const u16) -> Option<(f32, usize, f32)> {
+        let m = hmin(tree_min(cv));
+        let best = _mm512_cvtss_f32(m);
+        if best >= f32::INFINITY {
+            return None;
+        }
+        let mut bits = 0_u128;
+        for g in 0..G {
+            bits |= (_mm512_cmp_ps_mask::<_CMP_EQ_OQ>(cv[g], m) as u128) << (GROUP * g);
+        }
+        let bk = bits.trailing_zeros() as usize;
+        let inf = _mm512_set1_ps(f32::INFINITY);
+        let mut sv = [inf; G];
+        for g in 0..G {
+            // SAFETY: bk < 16 G and keep holds 16 G x G masks.
+            sv[g] = _mm512_mask_mov_ps(inf, unsafe { *keep.add(bk * G + g) }, cv[g]);
+        }
+        Some((best, bk, _mm512_cvtss_f32(hmin(tree_min(&sv)))))
+    }
+
+    /// One pixel's step of the right winners' diagonal: shifted one lane across the groups,
+    /// then the first minimum over increasing disparity against the costs `cv` (indices
+    /// `kvec`).
+    #[target_feature(enable = "avx512f")]
+    #[inline]
+    fn right<const G: usize>(
+        cv: &[__m512; G],
+        kvec: &[__m512; G],
+        diag: &mut [__m512; G],
+        diag_k: &mut [__m512; G],
+    ) {
+        let inf = _mm512_set1_ps(f32::INFINITY);
+        let (mut prev, mut prev_k) = (inf, inf);
+        for g in 0..G {
+            let shifted = shift_in(diag[g], prev);
+            let shifted_k = shift_in(diag_k[g], prev_k);
+            prev = diag[g];
+            prev_k = diag_k[g];
+            let lt = _mm512_cmp_ps_mask::<_CMP_LT_OQ>(cv[g], shifted);
+            diag[g] = _mm512_mask_mov_ps(shifted, lt, cv[g]);
+            diag_k[g] = _mm512_mask_mov_ps(shifted_k, lt, kvec[g]);
         }
     }
 }
@@ -643,7 +768,8 @@ mod avx2 {
     }
 
     /// [`Sweep::portable`] on AVX2 with `G` groups of 16 disparities, each as two 8-lane
-    /// halves (`H = 2 G`); masks are vectors here, lane indices compared as floats.
+    /// halves (`H = 2 G`); masks are vectors here, lane indices compared as floats. The same
+    /// steps: [`columns`], [`window`], [`valid`], [`left`] and [`right`].
     ///
     /// # Safety
     /// The CPU must have AVX2.
@@ -655,7 +781,6 @@ mod avx2 {
         mut out: Option<&mut RowWinners>,
     ) {
         let (w, bx, md, nd) = (sweep.w, sweep.box_size, sweep.min_disparity, sweep.nd);
-        const HALF: usize = 8;
         // The bounds every unchecked access below relies on.
         assert!(H == 2 * G && sweep.groups == G && le.len() >= w && ll.is_none_or(|l| l.len() >= w));
         assert!(sweep.col.len() >= w * G);
@@ -666,7 +791,6 @@ mod avx2 {
         );
         let a = bx / 2;
         let inf = _mm256_set1_ps(f32::INFINITY);
-        let one = _mm256_set1_ps(1.0);
         let col = sweep.col.as_mut_ptr() as *mut f32;
         let (re, rl) = (sweep.rev_enter.as_ptr(), sweep.rev_leave.as_ptr());
         let iota = _mm256_setr_ps(0.0, 1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0);
@@ -674,9 +798,6 @@ mod avx2 {
         for (h, k) in kvec.iter_mut().enumerate() {
             *k = _mm256_add_ps(iota, _mm256_set1_ps((HALF * h) as f32));
         }
-        // Rotation one lane up: lane 0 takes lane 7.
-        let rot = _mm256_setr_epi32(7, 0, 1, 2, 3, 4, 5, 6);
-        let nd_v = _mm256_set1_ps(nd as f32);
         let (last_h, last_j) = ((nd - 1) / HALF, (nd - 1) % HALF);
         let mut run = [_mm256_setzero_ps(); H];
         let mut diag = [inf; H];
@@ -687,83 +808,34 @@ mod avx2 {
             // SAFETY: t < w, so ct + 16 G stays in col, and base + 16 G <= w + md + 16 G - 1
             // in the padded rows (asserted above).
             let ct = unsafe { col.add(t * G * GROUP) };
-            let xe = _mm256_set1_ps(unsafe { *le.get_unchecked(t) });
-            let mut cs = [inf; H];
-            match ll {
-                Some(ll) => {
-                    let xl = _mm256_set1_ps(unsafe { *ll.get_unchecked(t) });
-                    for h in 0..H {
-                        // SAFETY: as above.
-                        unsafe {
-                            let e = abs(_mm256_sub_ps(xe, _mm256_loadu_ps(re.add(base + HALF * h))));
-                            let l = abs(_mm256_sub_ps(xl, _mm256_loadu_ps(rl.add(base + HALF * h))));
-                            let c = _mm256_add_ps(_mm256_load_ps(ct.add(HALF * h)), _mm256_sub_ps(e, l));
-                            _mm256_store_ps(ct.add(HALF * h), c);
-                            cs[h] = c;
-                        }
-                    }
-                }
-                None => {
-                    for h in 0..H {
-                        // SAFETY: as above.
-                        unsafe {
-                            let e = abs(_mm256_sub_ps(xe, _mm256_loadu_ps(re.add(base + HALF * h))));
-                            let c = _mm256_add_ps(_mm256_load_ps(ct.add(HALF * h)), e);
-                            _mm256_store_ps(ct.add(HALF * h), c);
-                            cs[h] = c;
-                        }
-                    }
-                }
-            }
+            let entering = (_mm256_set1_ps(unsafe { *le.get_unchecked(t) }), unsafe {
+                re.add(base)
+            });
+            let leaving = ll.map(|ll| {
+                (_mm256_set1_ps(unsafe { *ll.get_unchecked(t) }), unsafe {
+                    rl.add(base)
+                })
+            });
+            // SAFETY: as above.
+            let cs = unsafe { columns::<H>(ct, entering, leaving) };
             let Some(out) = out.as_deref_mut() else { continue };
-            for h in 0..H {
-                run[h] = _mm256_add_ps(run[h], cs[h]);
-            }
-            if t >= bx {
-                // SAFETY: t - bx < w.
-                let cb = unsafe { col.add((t - bx) * G * GROUP) };
-                for h in 0..H {
-                    run[h] = _mm256_sub_ps(run[h], unsafe { _mm256_load_ps(cb.add(HALF * h)) });
-                }
-            }
+            // SAFETY: t - bx < w.
+            let left_behind = if t >= bx {
+                Some(unsafe { col.add((t - bx) * G * GROUP) } as *const f32)
+            } else {
+                None
+            };
+            // SAFETY: as above.
+            unsafe { window::<H>(&mut run, &cs, left_behind) };
             if t + 1 < bx {
                 continue;
             }
             let v = t - a;
             let n_valid = (v + 1).saturating_sub(a + md).min(nd);
-            let mut cv = [inf; H];
-            if n_valid == nd {
-                for h in 0..H {
-                    cv[h] = if HALF * (h + 1) <= nd {
-                        run[h]
-                    } else {
-                        _mm256_blendv_ps(inf, run[h], _mm256_cmp_ps::<_CMP_LT_OQ>(kvec[h], nd_v))
-                    };
-                }
-            } else {
-                let n_v = _mm256_set1_ps(n_valid as f32);
-                for h in 0..H {
-                    cv[h] = _mm256_blendv_ps(inf, run[h], _mm256_cmp_ps::<_CMP_LT_OQ>(kvec[h], n_v));
-                }
-            }
+            let cv = valid::<H>(&run, &kvec, n_valid, nd);
             // Left winner: the first lane holding the minimum, then the minimum over the lanes
             // more than one away from it.
-            let m = hmin(tree_min(&cv));
-            let best = _mm256_cvtss_f32(m);
-            if best < f32::INFINITY {
-                let mut bits = 0_u128;
-                for h in 0..H {
-                    let eq = _mm256_movemask_ps(_mm256_cmp_ps::<_CMP_EQ_OQ>(cv[h], m)) as u32;
-                    bits |= (eq as u128) << (HALF * h);
-                }
-                let bk = bits.trailing_zeros() as usize;
-                let bkv = _mm256_set1_ps(bk as f32);
-                let mut sv = [inf; H];
-                for h in 0..H {
-                    let far = _mm256_cmp_ps::<_CMP_GT_OQ>(abs(_mm256_sub_ps(kvec[h], bkv)), one);
-                    sv[h] = _mm256_blendv_ps(inf, cv[h], far);
-                }
-                let second = _mm256_cvtss_f32(hmin(tree_min(&sv)));
+            if let Some((best, bk, second)) = left::<H>(&cv, &kvec) {
                 // SAFETY: v < w and the row buffers hold w entries (asserted above).
                 unsafe {
                     *out.best.get_unchecked_mut(v) = best;
@@ -771,21 +843,7 @@ mod avx2 {
                     *out.second.get_unchecked_mut(v) = second;
                 }
             }
-            // Right winners along the diagonal: every half rotated one lane up, lane 0 taken
-            // from the previous half's lane 7.
-            let (mut prev, mut prev_k) = (inf, inf);
-            for h in 0..H {
-                let (r, rk) = (
-                    _mm256_permutevar8x32_ps(diag[h], rot),
-                    _mm256_permutevar8x32_ps(diag_k[h], rot),
-                );
-                let shifted = _mm256_blend_ps::<0b0000_0001>(r, prev);
-                let shifted_k = _mm256_blend_ps::<0b0000_0001>(rk, prev_k);
-                (prev, prev_k) = (r, rk);
-                let lt = _mm256_cmp_ps::<_CMP_LT_OQ>(cv[h], shifted);
-                diag[h] = _mm256_blendv_ps(shifted, cv[h], lt);
-                diag_k[h] = _mm256_blendv_ps(shifted_k, kvec[h], lt);
-            }
+            right::<H>(&cv, &kvec, &mut diag, &mut diag_k);
             if let Some(vr) = v.checked_sub(md + nd - 1) {
                 // SAFETY: a local array of 8 floats.
                 unsafe { _mm256_storeu_ps(lanes_out[0].as_mut_ptr(), diag_k[last_h]) };
@@ -803,6 +861,161 @@ mod avx2 {
                     out.right_k[vr] = to_index(lanes_out[k / HALF][k % HALF]);
                 }
             }
+        }
+    }
+
+    /// Lanes per half.
+    const HALF: usize = 8;
+
+    /// One column's sums: the `H` halves at `ct` add `|x - rev[8 h ..]|` of the entering row's
+    /// pixel (broadcast) and its reversed right row from the column's base, and subtract the
+    /// same of the leaving row's (if any); the new sums are returned too.
+    ///
+    /// # Safety
+    /// `ct` holds 8 `H` floats, 32-byte aligned, and each `rev` pointer 8 `H` readable floats.
+    #[target_feature(enable = "avx2")]
+    #[inline]
+    unsafe fn columns<const H: usize>(
+        ct: *mut f32,
+        entering: (__m256, *const f32),
+        leaving: Option<(__m256, *const f32)>,
+    ) -> [__m256; H] {
+        let (xe, re) = entering;
+        let mut cs = [_mm256_set1_ps(f32::INFINITY); H];
+        match leaving {
+            Some((xl, rl)) => {
+                for h in 0..H {
+                    // SAFETY: the caller's bounds.
+                    unsafe {
+                        let e = abs(_mm256_sub_ps(xe, _mm256_loadu_ps(re.add(HALF * h))));
+                        let l = abs(_mm256_sub_ps(xl, _mm256_loadu_ps(rl.add(HALF * h))));
+                        let c = _mm256_add_ps(_mm256_load_ps(ct.add(HALF * h)), _mm256_sub_ps(e, l));
+                        _mm256_store_ps(ct.add(HALF * h), c);
+                        cs[h] = c;
+                    }
+                }
+            }
+            None => {
+                for h in 0..H {
+                    // SAFETY: the caller's bounds.
+                    unsafe {
+                        let e = abs(_mm256_sub_ps(xe, _mm256_loadu_ps(re.add(HALF * h))));
+                        let c = _mm256_add_ps(_mm256_load_ps(ct.add(HALF * h)), e);
+                        _mm256_store_ps(ct.add(HALF * h), c);
+                        cs[h] = c;
+                    }
+                }
+            }
+        }
+        cs
+    }
+
+    /// The running sum along the row: `run` takes the entered column's sums `cs` and drops
+    /// the column `box_size` back (`left_behind`, once there is one).
+    ///
+    /// # Safety
+    /// `left_behind` holds 8 `H` floats, 32-byte aligned.
+    #[target_feature(enable = "avx2")]
+    #[inline]
+    unsafe fn window<const H: usize>(
+        run: &mut [__m256; H],
+        cs: &[__m256; H],
+        left_behind: Option<*const f32>,
+    ) {
+        for h in 0..H {
+            run[h] = _mm256_add_ps(run[h], cs[h]);
+        }
+        if let Some(cb) = left_behind {
+            for h in 0..H {
+                // SAFETY: the caller's bounds.
+                run[h] = _mm256_sub_ps(run[h], unsafe { _mm256_load_ps(cb.add(HALF * h)) });
+            }
+        }
+    }
+
+    /// The window costs with the disparity indices from `n_valid` on (compared as floats with
+    /// the lane indices `kvec`) set to infinity.
+    #[target_feature(enable = "avx2")]
+    #[inline]
+    fn valid<const H: usize>(
+        run: &[__m256; H],
+        kvec: &[__m256; H],
+        n_valid: usize,
+        nd: usize,
+    ) -> [__m256; H] {
+        let inf = _mm256_set1_ps(f32::INFINITY);
+        let mut cv = [inf; H];
+        if n_valid == nd {
+            let nd_v = _mm256_set1_ps(nd as f32);
+            for h in 0..H {
+                cv[h] = if HALF * (h + 1) <= nd {
+                    run[h]
+                } else {
+                    _mm256_blendv_ps(inf, run[h], _mm256_cmp_ps::<_CMP_LT_OQ>(kvec[h], nd_v))
+                };
+            }
+        } else {
+            let n_v = _mm256_set1_ps(n_valid as f32);
+            for h in 0..H {
+                cv[h] = _mm256_blendv_ps(inf, run[h], _mm256_cmp_ps::<_CMP_LT_OQ>(kvec[h], n_v));
+            }
+        }
+        cv
+    }
+
+    /// The left winner of one pixel's costs: the minimum, the first lane holding it and the
+    /// minimum over the lanes more than one away (lane indices `kvec`); none where all are
+    /// infinite.
+    #[target_feature(enable = "avx2")]
+    #[inline]
+    fn left<const H: usize>(cv: &[__m256; H], kvec: &[__m256; H]) -> Option<(f32, usize, f32)> {
+        let m = hmin(tree_min(cv));
+        let best = _mm256_cvtss_f32(m);
+        if best >= f32::INFINITY {
+            return None;
+        }
+        let mut bits = 0_u128;
+        for h in 0..H {
+            let eq = _mm256_movemask_ps(_mm256_cmp_ps::<_CMP_EQ_OQ>(cv[h], m)) as u32;
+            bits |= (eq as u128) << (HALF * h);
+        }
+        let bk = bits.trailing_zeros() as usize;
+        let bkv = _mm256_set1_ps(bk as f32);
+        let (inf, one) = (_mm256_set1_ps(f32::INFINITY), _mm256_set1_ps(1.0));
+        let mut sv = [inf; H];
+        for h in 0..H {
+            let far = _mm256_cmp_ps::<_CMP_GT_OQ>(abs(_mm256_sub_ps(kvec[h], bkv)), one);
+            sv[h] = _mm256_blendv_ps(inf, cv[h], far);
+        }
+        Some((best, bk, _mm256_cvtss_f32(hmin(tree_min(&sv)))))
+    }
+
+    /// One pixel's step of the right winners' diagonal: every half rotated one lane up, lane 0
+    /// taken from the previous half's lane 7, then the first minimum over increasing disparity
+    /// against the costs `cv` (indices `kvec`).
+    #[target_feature(enable = "avx2")]
+    #[inline]
+    fn right<const H: usize>(
+        cv: &[__m256; H],
+        kvec: &[__m256; H],
+        diag: &mut [__m256; H],
+        diag_k: &mut [__m256; H],
+    ) {
+        let inf = _mm256_set1_ps(f32::INFINITY);
+        // Rotation one lane up: lane 0 takes lane 7.
+        let rot = _mm256_setr_epi32(7, 0, 1, 2, 3, 4, 5, 6);
+        let (mut prev, mut prev_k) = (inf, inf);
+        for h in 0..H {
+            let (r, rk) = (
+                _mm256_permutevar8x32_ps(diag[h], rot),
+                _mm256_permutevar8x32_ps(diag_k[h], rot),
+            );
+            let shifted = _mm256_blend_ps::<0b0000_0001>(r, prev);
+            let shifted_k = _mm256_blend_ps::<0b0000_0001>(rk, prev_k);
+            (prev, prev_k) = (r, rk);
+            let lt = _mm256_cmp_ps::<_CMP_LT_OQ>(cv[h], shifted);
+            diag[h] = _mm256_blendv_ps(shifted, cv[h], lt);
+            diag_k[h] = _mm256_blendv_ps(shifted_k, kvec[h], lt);
         }
     }
 }

@@ -83,7 +83,56 @@ pub fn lwir_radiance_along(
     let slices = &slices[..n];
     let origin = view.origin();
     let mut surface = [0.0_f64; MAX_LWIR_SLICES];
-    let end = match view.closest_hit(dir, max_range_m) {
+    let end = surface_radiance(
+        world,
+        view,
+        slices,
+        (dir, max_range_m),
+        surroundings_k,
+        reflection,
+        &mut surface,
+    );
+    let mut path = [0.0_f64; MAX_LWIR_SLICES];
+    let mass_path = smoke_emission(world, origin, dir, end, slices, &mut path);
+    for i in 0..n {
+        surface[i] *= (-slices[i].mass_extinction * mass_path).exp();
+    }
+    // Flames in front of the surface (the smoke's own emission is taken as in front of them).
+    if !world.flames.is_empty() {
+        let mut absorption = [0.0_f64; MAX_LWIR_SLICES];
+        let mut extinction = [0.0_f64; MAX_LWIR_SLICES];
+        for ((a, e), slice) in absorption.iter_mut().zip(extinction.iter_mut()).zip(slices) {
+            (*a, *e) = (slice.mass_absorption, slice.mass_extinction);
+        }
+        through_flames(
+            world,
+            origin,
+            dir,
+            end,
+            &absorption[..n],
+            &extinction[..n],
+            |i, t| slices[i].table.radiance(t),
+            &mut surface[..n],
+        );
+    }
+    (0..n).map(|i| surface[i] + path[i]).sum()
+}
+
+/// The radiance per slice leaving the first surface along `dir` (within `max_range_m`) toward
+/// the viewpoint, into `surface`: emitted plus reflected, the reflected radiance the one incident
+/// where the heating traced it (with `reflection`), else the surroundings'; the surroundings'
+/// where the ray meets nothing. Returns the distance to the surface (`max_range_m` if none).
+#[inline(always)]
+fn surface_radiance(
+    world: &WorldAt,
+    view: &Viewpoint,
+    slices: &[LwirSlice],
+    (dir, max_range_m): (DVec3, f64),
+    surroundings_k: f64,
+    reflection: Option<&BandTable>,
+    surface: &mut [f64; MAX_LWIR_SLICES],
+) -> f64 {
+    match view.closest_hit(dir, max_range_m) {
         Some(hit) => {
             let s = world.surface(&hit);
             // Reflected: the radiance actually incident where the heating traced it (the hot
@@ -105,14 +154,27 @@ pub fn lwir_radiance_along(
             }
             max_range_m
         }
-    };
+    }
+}
+
+/// The smoke's own emission per slice reaching `origin` along `dir` from before `end`, added
+/// to `path`: exact over a piece of constant temperature, by Gauss-Legendre panels where it
+/// varies (see [`lwir_radiance_along`]). Returns the mass path to `end` (g/m^2).
+#[inline(always)]
+fn smoke_emission(
+    world: &WorldAt,
+    origin: DVec3,
+    dir: DVec3,
+    end: f64,
+    slices: &[LwirSlice],
+    path: &mut [f64; MAX_LWIR_SLICES],
+) -> f64 {
     let k_max = slices.iter().map(|s| s.mass_extinction).fold(0.0, f64::max);
     let state = &world.smoke.state;
     // Mass path so far (g/m^2): slice i's optical depth is its extinction times this; and
     // each slice's transmittance from the origin, carried piece to piece (one exponential
     // per piece and slice).
     let mut mass_path = 0.0_f64;
-    let mut path = [0.0_f64; MAX_LWIR_SLICES];
     let mut transmittance = [1.0_f64; MAX_LWIR_SLICES];
     state.for_each_segment(origin, origin + dir * end, &mut |piece| {
         let c = piece.mass_concentration;
@@ -160,28 +222,7 @@ pub fn lwir_radiance_along(
         }
         mass_path += c * length;
     });
-    for i in 0..n {
-        surface[i] *= (-slices[i].mass_extinction * mass_path).exp();
-    }
-    // Flames in front of the surface (the smoke's own emission is taken as in front of them).
-    if !world.flames.is_empty() {
-        let mut absorption = [0.0_f64; MAX_LWIR_SLICES];
-        let mut extinction = [0.0_f64; MAX_LWIR_SLICES];
-        for ((a, e), slice) in absorption.iter_mut().zip(extinction.iter_mut()).zip(slices) {
-            (*a, *e) = (slice.mass_absorption, slice.mass_extinction);
-        }
-        through_flames(
-            world,
-            origin,
-            dir,
-            end,
-            &absorption[..n],
-            &extinction[..n],
-            |i, t| slices[i].table.radiance(t),
-            &mut surface[..n],
-        );
-    }
-    (0..n).map(|i| surface[i] + path[i]).sum()
+    mass_path
 }
 
 /// The flames of `world` crossed by the ray `origin + s dir` before `end`, per spectral slice:

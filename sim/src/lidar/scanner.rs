@@ -4,7 +4,7 @@ use super::footprint_offsets;
 use super::waveform::{BeamEcho, EchoSource, SubRay, WaveformScratch, beam_echoes};
 use super::{EchoSelection, LidarModel};
 use crate::geometry::{RayCaster, RaysFrom, Viewpoint};
-use crate::rng::stream;
+use crate::rng::{SimRng, stream};
 use crate::smoke::wavelengths;
 use crate::{RigidTransform, World};
 use glam::{DQuat, DVec3};
@@ -148,14 +148,13 @@ impl Lidar {
                 let caster = caster_at(origin);
                 sub_rays.clear();
                 if footprint.len() > 1 {
-                    let world_from_beam = world_from_lidar.rotation * spin;
-                    let ((sa, ca), (se, ce)) = (az.sin_cos(), el.sin_cos());
-                    sub_rays.extend(footprint.iter().map(|&[cda, sda, cde, sde, share]| {
-                        let (c_az, s_az) = (ca * cda - sa * sda, sa * cda + ca * sda);
-                        let (c_el, s_el) = (ce * cde - se * sde, se * cde + ce * sde);
-                        let local = DVec3::new(c_el * c_az, c_el * s_az, s_el);
-                        (world_from_beam * local, share)
-                    }));
+                    footprint_rays(
+                        &footprint,
+                        world_from_lidar.rotation * spin,
+                        *az,
+                        el,
+                        &mut sub_rays,
+                    );
                 }
                 beam_echoes(
                     &at,
@@ -168,20 +167,7 @@ impl Lidar {
                     &mut scratch,
                     &mut echoes,
                 );
-                // Detection against the receiver noise.
-                echoes.retain(|e| {
-                    let z: f64 = StandardNormal.sample(&mut rng);
-                    e.amplitude + z * m.noise_std >= m.threshold()
-                });
-                if m.selection == EchoSelection::Strongest && echoes.len() > 1 {
-                    let best = echoes
-                        .iter()
-                        .copied()
-                        .fold(echoes[0], |a, b| if b.amplitude > a.amplitude { b } else { a });
-                    echoes.clear();
-                    echoes.push(best);
-                }
-                echoes.truncate(m.max_echoes);
+                detect(m, &mut echoes, &mut rng);
                 for (e, echo) in echoes.iter().enumerate() {
                     let z: f64 = StandardNormal.sample(&mut rng);
                     let range = (echo.range_m + z * m.range_noise_m).max(0.0);
@@ -267,4 +253,45 @@ impl Lidar {
             origin: Point3::from(base_from_lidar.translation),
         }
     }
+}
+
+/// The directions and energy shares of a beam's sub-rays into `sub_rays`: the footprint's
+/// cells (cos and sin of their azimuth and elevation offsets, and their shares) about the beam
+/// at azimuth `az` and elevation `el` (radians) of the frame `world_from_beam`, by the
+/// angle-addition formulas.
+#[inline]
+fn footprint_rays(
+    footprint: &[[f64; 5]],
+    world_from_beam: DQuat,
+    az: f64,
+    el: f64,
+    sub_rays: &mut Vec<SubRay>,
+) {
+    let ((sa, ca), (se, ce)) = (az.sin_cos(), el.sin_cos());
+    sub_rays.extend(footprint.iter().map(|&[cda, sda, cde, sde, share]| {
+        let (c_az, s_az) = (ca * cda - sa * sda, sa * cda + ca * sda);
+        let (c_el, s_el) = (ce * cde - se * sde, se * cde + ce * sde);
+        let local = DVec3::new(c_el * c_az, c_el * s_az, s_el);
+        (world_from_beam * local, share)
+    }));
+}
+
+/// Detection against the receiver noise, as the device reports: each echo is kept where its
+/// amplitude plus the noise (one draw of `rng` per echo, in order) reaches the threshold; then
+/// the strongest alone if the device selects it; at most `max_echoes`.
+#[inline]
+fn detect(m: &LidarModel, echoes: &mut Vec<BeamEcho>, rng: &mut SimRng) {
+    echoes.retain(|e| {
+        let z: f64 = StandardNormal.sample(rng);
+        e.amplitude + z * m.noise_std >= m.threshold()
+    });
+    if m.selection == EchoSelection::Strongest && echoes.len() > 1 {
+        let best = echoes
+            .iter()
+            .copied()
+            .fold(echoes[0], |a, b| if b.amplitude > a.amplitude { b } else { a });
+        echoes.clear();
+        echoes.push(best);
+    }
+    echoes.truncate(m.max_echoes);
 }

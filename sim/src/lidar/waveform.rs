@@ -132,27 +132,7 @@ pub fn beam_echoes<C: RayCaster>(
     } else {
         sub_rays
     };
-
-    // The sub-rays' hard targets: (range, share, object, reflectivity cos / pi).
-    scratch.hits.clear();
-    let mut end = 0.0_f64;
-    for &(d, share) in sub_rays {
-        match view.closest_hit(d, model.max_range_m) {
-            Some(hit) => {
-                let (reflectivity_905, _) = world.reflectance(&hit);
-                let cos = hit.normal_in_world.dot(-d).clamp(0.0, 1.0);
-                scratch.hits.push((
-                    hit.distance,
-                    share,
-                    hit.object,
-                    reflectivity_905 * cos / std::f64::consts::PI,
-                ));
-                end = end.max(hit.distance);
-            }
-            None => end = model.max_range_m,
-        }
-    }
-    scratch.hits.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let end = sub_ray_hits(world, view, sub_rays, model, &mut scratch.hits);
 
     // Smoke pieces along the beam: (start, end, extinction, backscatter).
     scratch.pieces.clear();
@@ -165,15 +145,84 @@ pub fn beam_echoes<C: RayCaster>(
             let beta_pi = mass_backscatter * p.mass_concentration;
             pieces.push((p.s_start, p.s_end, alpha, beta_pi));
         });
-    let optical_depth_to = |r: f64, pieces: &[(f64, f64, f64, f64)]| -> f64 {
-        pieces
-            .iter()
-            .map(|&(a, b, alpha, _)| alpha * (r.min(b) - a).max(0.0))
-            .sum()
-    };
+    hard_targets(model, h, scratch);
 
-    // The hard targets' peak amplitudes, nearest first; sub-rays meeting one surface within
-    // one sample of range make one target (their shares summed, the range share-weighted).
+    // Can the smoke be seen at all? Bound its echo by its backscatter over half a pulse at the
+    // nearest point of each piece, with no attenuation.
+    let volume_bound = scratch
+        .pieces
+        .iter()
+        .map(|&(a, _, _, beta_pi)| {
+            let r = a.max(model.blind_range_m).max(1e-3);
+            beta_pi * 0.5 * extent / (r * r)
+        })
+        .fold(0.0, f64::max);
+    if volume_bound < 0.05 * threshold {
+        pulses_alone(0, extent, threshold, scratch, out);
+        return;
+    }
+
+    let r_lo = volume_weights(model, end, extent, scratch);
+    let n_out = scratch.weights.len() + TAPS + 1;
+    scratch.reset_samples(n_out);
+    convolve_pulse(&scratch.weights, &mut scratch.wave);
+    let sampled_to = r_lo + (n_out - 1) as f64 * h;
+    // The targets whose pulse ends within the sampled stretch join the waveform.
+    let inside = scratch
+        .targets
+        .iter()
+        .take_while(|t| t.0 + extent <= sampled_to)
+        .count();
+    add_targets_and_detect(scratch, 0..inside, r_lo, h, extent, threshold, out);
+    // Targets beyond the sampled stretch are still seen if strong enough.
+    pulses_alone(inside, extent, threshold, scratch, out);
+}
+
+/// The sub-rays' hard targets into `hits`, nearest first: (range, share, object, reflectivity
+/// cos / pi). Returns how far the beam must be followed: the farthest hit, or the maximum
+/// range where a sub-ray meets nothing.
+fn sub_ray_hits<C: RayCaster>(
+    world: &WorldAt,
+    view: &C,
+    sub_rays: &[SubRay],
+    model: &LidarModel,
+    hits: &mut Vec<(f64, f64, u32, f64)>,
+) -> f64 {
+    hits.clear();
+    let mut end = 0.0_f64;
+    for &(d, share) in sub_rays {
+        match view.closest_hit(d, model.max_range_m) {
+            Some(hit) => {
+                let (reflectivity_905, _) = world.reflectance(&hit);
+                let cos = hit.normal_in_world.dot(-d).clamp(0.0, 1.0);
+                hits.push((
+                    hit.distance,
+                    share,
+                    hit.object,
+                    reflectivity_905 * cos / std::f64::consts::PI,
+                ));
+                end = end.max(hit.distance);
+            }
+            None => end = model.max_range_m,
+        }
+    }
+    hits.sort_by(|a, b| a.0.total_cmp(&b.0));
+    end
+}
+
+/// The optical depth (at the smoke pieces' extinction) from the origin to range `r`.
+#[inline]
+fn optical_depth_to(r: f64, pieces: &[(f64, f64, f64, f64)]) -> f64 {
+    pieces
+        .iter()
+        .map(|&(a, b, alpha, _)| alpha * (r.min(b) - a).max(0.0))
+        .sum()
+}
+
+/// The hard targets' peak amplitudes into `scratch.targets`, nearest first, from the
+/// sub-rays' hits through the smoke pieces; sub-rays meeting one surface within one sample
+/// `h` of range make one target (their shares summed, the range share-weighted).
+fn hard_targets(model: &LidarModel, h: f64, scratch: &mut WaveformScratch) {
     scratch.targets.clear();
     for &(r0, share, id, reflectance) in &scratch.hits {
         let t2 = (-2.0 * optical_depth_to(r0, &scratch.pieces)).exp();
@@ -191,25 +240,16 @@ pub fn beam_echoes<C: RayCaster>(
             _ => scratch.targets.push((r0, amplitude, id)),
         }
     }
+}
 
-    // Can the smoke be seen at all? Bound its echo by its backscatter over half a pulse at the
-    // nearest point of each piece, with no attenuation.
-    let volume_bound = scratch
-        .pieces
-        .iter()
-        .map(|&(a, _, _, beta_pi)| {
-            let r = a.max(model.blind_range_m).max(1e-3);
-            beta_pi * 0.5 * extent / (r * r)
-        })
-        .fold(0.0, f64::max);
+/// The smoke's volume return sampled every `extent / TAPS` into `scratch.weights`, from the
+/// first smoke to where nothing more can be seen (or `end`); the return at range r is
+/// weighted by the share of the beam not intercepted before r. Returns the first sample's
+/// range.
+fn volume_weights(model: &LidarModel, end: f64, extent: f64, scratch: &mut WaveformScratch) -> f64 {
+    let h = extent / TAPS as f64;
+    let threshold = model.threshold();
     let beta_pi_max = scratch.pieces.iter().map(|p| p.3).fold(0.0, f64::max);
-    if volume_bound < 0.05 * threshold {
-        pulses_alone(0, extent, threshold, scratch, out);
-        return;
-    }
-
-    // Sample the waveform from the first smoke to where nothing more can be seen; the
-    // smoke's return at range r is weighted by the share of the beam not intercepted before r.
     let r_lo = scratch
         .pieces
         .first()
@@ -247,19 +287,7 @@ pub fn beam_echoes<C: RayCaster>(
             break;
         }
     }
-    let n_out = scratch.weights.len() + TAPS + 1;
-    scratch.reset_samples(n_out);
-    convolve_pulse(&scratch.weights, &mut scratch.wave);
-    let sampled_to = r_lo + (n_out - 1) as f64 * h;
-    // The targets whose pulse ends within the sampled stretch join the waveform.
-    let inside = scratch
-        .targets
-        .iter()
-        .take_while(|t| t.0 + extent <= sampled_to)
-        .count();
-    add_targets_and_detect(scratch, 0..inside, r_lo, h, extent, threshold, out);
-    // Targets beyond the sampled stretch are still seen if strong enough.
-    pulses_alone(inside, extent, threshold, scratch, out);
+    r_lo
 }
 
 /// The echoes of `scratch.targets[first..]` without smoke: one target (or none) analytically,

@@ -412,6 +412,48 @@ impl TurbulenceAt<'_> {
         self.displacement(self.wrap(self.cell_of(p)).1)
     }
 
+    /// Where [`TurbulenceAt::walk`] starts: the cell of `origin + s0 dir` on the tile of
+    /// `dims` cells (wrapped), and per axis the step, the ray length between boundaries and the
+    /// ray length to the first boundary.
+    #[inline(always)]
+    fn walk_start(&self, origin: DVec3, dir: DVec3, s0: f64, dims: [i64; 3]) -> WalkStart {
+        let v = self.turbulence.voxel_m;
+        let rel = (origin - self.origin).to_array();
+        let d = dir.to_array();
+        let mut start = WalkStart {
+            wrapped: [0; 3],
+            step: [0; 3],
+            delta: [f64::INFINITY; 3],
+            next: [f64::INFINITY; 3],
+        };
+        for a in 0..3 {
+            let p = (rel[a] + d[a] * s0) * self.inv_voxel;
+            // floor(p) by conversion (inline, unlike `floor` on baseline x86-64).
+            let truncated = p as i64;
+            let mut c = truncated - i64::from((truncated as f64) > p);
+            if d[a] < 0.0 && c as f64 == p {
+                c -= 1;
+            }
+            // Points of the region lie within two periods of the advected origin.
+            start.wrapped[a] = if (0..dims[a]).contains(&c) {
+                c
+            } else if (dims[a]..2 * dims[a]).contains(&c) {
+                c - dims[a]
+            } else {
+                c.rem_euclid(dims[a])
+            };
+            let c = c as f64;
+            if d[a] != 0.0 {
+                let inv_d = 1.0 / d[a];
+                start.step[a] = if d[a] > 0.0 { 1 } else { -1 };
+                let k = if d[a] > 0.0 { c + 1.0 } else { c };
+                start.next[a] = (k * v - rel[a]) * inv_d;
+                start.delta[a] = v * inv_d.abs();
+            }
+        }
+        start
+    }
+
     /// Visits, in order, the voxel pieces of the ray `origin + s dir` (unit `dir`) over
     /// `[s0, s1]`: `visit(s_a, s_b, factor, displacement)` with the voxel's concentration
     /// factor and its column's interface displacement. The pieces tile `[s0, s1]` exactly
@@ -431,40 +473,14 @@ impl TurbulenceAt<'_> {
         }
         let t = self.turbulence;
         let cells = &self.frozen().cells[..];
-        let v = t.voxel_m;
         let dims = [t.dims[0] as i64, t.dims[1] as i64, t.dims[2] as i64];
         let strides = [1, dims[0], dims[0] * dims[1]];
-        let rel = (origin - self.origin).to_array();
-        let d = dir.to_array();
-        let mut wrapped = [0i64; 3];
-        let mut step = [0i64; 3];
-        let mut delta = [f64::INFINITY; 3];
-        let mut next = [f64::INFINITY; 3];
-        for a in 0..3 {
-            let p = (rel[a] + d[a] * s0) * self.inv_voxel;
-            // floor(p) by conversion (inline, unlike `floor` on baseline x86-64).
-            let truncated = p as i64;
-            let mut c = truncated - i64::from((truncated as f64) > p);
-            if d[a] < 0.0 && c as f64 == p {
-                c -= 1;
-            }
-            // Points of the region lie within two periods of the advected origin.
-            wrapped[a] = if (0..dims[a]).contains(&c) {
-                c
-            } else if (dims[a]..2 * dims[a]).contains(&c) {
-                c - dims[a]
-            } else {
-                c.rem_euclid(dims[a])
-            };
-            let c = c as f64;
-            if d[a] != 0.0 {
-                let inv_d = 1.0 / d[a];
-                step[a] = if d[a] > 0.0 { 1 } else { -1 };
-                let k = if d[a] > 0.0 { c + 1.0 } else { c };
-                next[a] = (k * v - rel[a]) * inv_d;
-                delta[a] = v * inv_d.abs();
-            }
-        }
+        let WalkStart {
+            wrapped,
+            step,
+            delta,
+            next,
+        } = self.walk_start(origin, dir, s0, dims);
         // Scalars rather than arrays indexed by the axis, so the loop stays in registers.
         let (mut tx, mut ty, mut tz) = (next[0], next[1], next[2]);
         let (mut ix, mut iy, mut iz) = (wrapped[0], wrapped[1], wrapped[2]);
@@ -536,6 +552,18 @@ impl TurbulenceAt<'_> {
             }
         }
     }
+}
+
+/// The start of a walk over the periodic tile (see [`TurbulenceAt::walk_start`]).
+struct WalkStart {
+    /// The starting cell, wrapped onto the tile.
+    wrapped: [i64; 3],
+    /// The cell step per axis (-1, 0 or 1).
+    step: [i64; 3],
+    /// The ray length between two boundaries per axis (infinite along an axis not crossed).
+    delta: [f64; 3],
+    /// The ray length to the first boundary per axis.
+    next: [f64; 3],
 }
 
 #[cfg(test)]

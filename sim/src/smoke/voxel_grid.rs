@@ -1,6 +1,7 @@
 //! A heterogeneous smoke field on a voxel grid, loadable from a CSV file.
 
 use super::{MediumSegment, SmokeField, SmokeState};
+use crate::timeline::csv_rows;
 use crate::{SimError, Timeline, ZERO_CELSIUS_K};
 use glam::DVec3;
 use pipeline::{GridSpec, Point3, traverse_segment};
@@ -42,13 +43,7 @@ impl VoxelGridSmoke {
         let mut mass = vec![0.0; grid.len()];
         let mut temperature = vec![ambient_k; grid.len()];
         let mut seen_header = false;
-        for (k, raw) in text.lines().enumerate() {
-            let line_no = k + 1;
-            let line = raw.trim();
-            if line.is_empty() || line.starts_with('#') {
-                continue;
-            }
-            let fields: Vec<&str> = line.split(',').map(str::trim).collect();
+        for (line_no, fields) in csv_rows(text) {
             if !seen_header {
                 if fields != HEADER {
                     return Err(err(line_no, format!("header must be '{}'", HEADER.join(","))));

@@ -559,76 +559,79 @@ impl SurfaceHeating {
     /// Every patch's lines to the hot-source elements it sees: both faces turned toward each
     /// other and nothing else in between.
     fn cast_source_rays(&self, world: &World) -> Vec<Vec<SourceRay>> {
-        let bounds = world.smoke.field.bounds();
         let elements = self.sources.patches();
+        self.rays_to(
+            world,
+            elements,
+            |e| e.center,
+            |p, e, origin, dir, r| {
+                let (cos_r, cos_s) = (dir.dot(p.normal), -dir.dot(e.normal));
+                if cos_r <= 0.0 || cos_s <= 0.0 {
+                    return None;
+                }
+                let visible = match world.geometry.closest_hit(origin, dir, r + 1e-3) {
+                    None => true,
+                    Some(h) => h.object == e.object || h.distance >= r - 1e-4,
+                };
+                // On-axis irradiance of a disc of the element's area: exact as r -> 0 and the
+                // point-source law far away.
+                visible.then(|| cos_r * cos_s * e.area_m2 / (r * r + e.area_m2 / std::f64::consts::PI))
+            },
+        )
+    }
+
+    /// Every patch's lines to the flame points it sees (in front of it, nothing between).
+    fn cast_flame_rays(&self, world: &World) -> Vec<Vec<SourceRay>> {
+        self.rays_to(
+            world,
+            &self.flame_points,
+            |f| f.position,
+            |p, f, origin, dir, r| {
+                let cos_r = dir.dot(p.normal);
+                if cos_r <= 0.0 || world.geometry.closest_hit(origin, dir, r).is_some() {
+                    return None;
+                }
+                // Irradiance per unit emission (W/(m^3 sr)): cos / r^2 times the point's volume, r
+                // held at the cell's size near the flame.
+                Some(cos_r * f.volume_m3 / (r * r).max(f.volume_m3.powf(2.0 / 3.0)))
+            },
+        )
+    }
+
+    /// For every patch (in parallel, in patch order), the lines from just off its front face
+    /// to each target's `position` (in target order) where `factor(patch, target, origin, dir,
+    /// distance)` gives the line's irradiance factor (none: not seen); a target closer than
+    /// 1 um is skipped.
+    fn rays_to<T: Sync>(
+        &self,
+        world: &World,
+        targets: &[T],
+        position: impl Fn(&T) -> glam::DVec3 + Sync,
+        factor: impl Fn(&Patch, &T, glam::DVec3, glam::DVec3, f64) -> Option<f64> + Sync,
+    ) -> Vec<Vec<SourceRay>> {
+        let bounds = world.smoke.field.bounds();
         self.patches
             .patches()
             .par_iter()
             .map(|p| {
                 let origin = p.center + p.normal * 1e-4;
                 let mut out = Vec::new();
-                for (k, e) in elements.iter().enumerate() {
-                    let to = e.center - origin;
+                for (k, target) in targets.iter().enumerate() {
+                    let to = position(target) - origin;
                     let r = to.length();
                     if r < 1e-6 {
                         continue;
                     }
                     let dir = to / r;
-                    let (cos_r, cos_s) = (dir.dot(p.normal), -dir.dot(e.normal));
-                    if cos_r <= 0.0 || cos_s <= 0.0 {
+                    let Some(factor) = factor(p, target, origin, dir, r) else {
                         continue;
-                    }
-                    let visible = match world.geometry.closest_hit(origin, dir, r + 1e-3) {
-                        None => true,
-                        Some(h) => h.object == e.object || h.distance >= r - 1e-4,
                     };
-                    if !visible {
-                        continue;
-                    }
-                    // On-axis irradiance of a disc of the element's area: exact as r -> 0
-                    // and the point-source law far away.
-                    let factor = cos_r * cos_s * e.area_m2 / (r * r + e.area_m2 / std::f64::consts::PI);
                     out.push(SourceRay {
                         element: k as u32,
                         dir,
                         distance: r,
                         factor,
-                        crosses_smoke: bounds.is_some_and(|b| b.chord(origin, e.center).is_some()),
-                    });
-                }
-                out
-            })
-            .collect()
-    }
-
-    /// Every patch's lines to the flame points it sees (in front of it, nothing between).
-    fn cast_flame_rays(&self, world: &World) -> Vec<Vec<SourceRay>> {
-        let bounds = world.smoke.field.bounds();
-        self.patches
-            .patches()
-            .par_iter()
-            .map(|p| {
-                let origin = p.center + p.normal * 1e-4;
-                let mut out = Vec::new();
-                for (k, f) in self.flame_points.iter().enumerate() {
-                    let to = f.position - origin;
-                    let r = to.length();
-                    if r < 1e-6 {
-                        continue;
-                    }
-                    let dir = to / r;
-                    let cos_r = dir.dot(p.normal);
-                    if cos_r <= 0.0 || world.geometry.closest_hit(origin, dir, r).is_some() {
-                        continue;
-                    }
-                    out.push(SourceRay {
-                        element: k as u32,
-                        dir,
-                        distance: r,
-                        // Irradiance per unit emission (W/(m^3 sr)): cos / r^2 times the
-                        // point's volume, r held at the cell's size near the flame.
-                        factor: cos_r * f.volume_m3 / (r * r).max(f.volume_m3.powf(2.0 / 3.0)),
-                        crosses_smoke: bounds.is_some_and(|b| b.chord(origin, f.position).is_some()),
+                        crosses_smoke: bounds.is_some_and(|b| b.chord(origin, position(target)).is_some()),
                     });
                 }
                 out

@@ -823,12 +823,14 @@ fn write_signals(run: &SmallScaleRun, out: &mut ExperimentOutput) -> Result<(), 
 fn write_signal_figures(tests: Tests, out: &ExperimentOutput) -> Result<(), EvalError> {
     let Tests { dense, light, .. } = tests;
     let both = [("dense", dense), ("light", light)];
+    // Figures 5 and 8 show the light test first, as the seed's do.
+    let light_first = [("light", light), ("dense", dense)];
     let signal = |name: &str, ids: &[&str], y: &str| signal_figure(name, ids, y, both);
     let figures = [
-        figure5_visibility_temperature(dense, light),
+        figure5_visibility_temperature(light_first),
         signal("figure6_hokuyo_utm30lx", &["hokuyo_utm30lx"], "range (m)"),
         figure7_ibeo_lux(both),
-        figure8_sonar(dense, light),
+        figure8_sonar(light_first),
         signal(
             "figure9_visual_cameras",
             &["hp_webcam", "kinect_rgb"],
@@ -910,10 +912,10 @@ fn signal_figure(name: &str, ids: &[&str], y: &str, tests: NamedTests) -> (Strin
 }
 
 /// Figure 5: each test's visibility and gas temperature.
-fn figure5_visibility_temperature(dense: &TestRun, light: &TestRun) -> (String, Vec<Panel>) {
+fn figure5_visibility_temperature(tests: NamedTests) -> (String, Vec<Panel>) {
     (
         "figure5_visibility_temperature".into(),
-        [("light", light), ("dense", dense)]
+        tests
             .iter()
             .flat_map(|(n, t)| {
                 [
@@ -957,10 +959,10 @@ fn figure7_ibeo_lux(tests: NamedTests) -> (String, Vec<Panel>) {
 }
 
 /// Figure 8: the sonars' readings, the temperature-corrected one and the true range.
-fn figure8_sonar(dense: &TestRun, light: &TestRun) -> (String, Vec<Panel>) {
+fn figure8_sonar(tests: NamedTests) -> (String, Vec<Panel>) {
     (
         "figure8_sonar".into(),
-        [("light", light), ("dense", dense)]
+        tests
             .iter()
             .map(|(n, t)| {
                 time_panel(

@@ -33,6 +33,23 @@ const WIENFC_OBJECT: Setting = (
         ("number_of_consecutive_applications", "9"),
     ],
 );
+const WIENFC_BOUNDARY: Setting = (
+    "StereoWienFC",
+    &[
+        ("box_size", "3"),
+        ("noise_level", "32"),
+        ("number_of_consecutive_applications", "5"),
+    ],
+);
+const ANIDIF_BOUNDARY: Setting = (
+    "StereoAniDif",
+    &[
+        ("function", "exponential"),
+        ("iterations", "10"),
+        ("gamma", "0.1"),
+        ("k", "200"),
+    ],
+);
 const AVGS: Setting = ("StereoAvgS", &[("method", "mean"), ("box_size", "5")]);
 const FRS: Setting = (
     "StereoFrS",
@@ -85,14 +102,7 @@ const TABLE9: [(&str, &str, &[Setting]); 6] = [
         "boundary",
         "isothermal",
         &[
-            (
-                "StereoWienFC",
-                &[
-                    ("box_size", "3"),
-                    ("noise_level", "32"),
-                    ("number_of_consecutive_applications", "5"),
-                ],
-            ),
+            WIENFC_BOUNDARY,
             (
                 "StereoAniDif",
                 &[
@@ -121,15 +131,7 @@ const TABLE9: [(&str, &str, &[Setting]); 6] = [
                     ("number_of_consecutive_applications", "3"),
                 ],
             ),
-            (
-                "StereoAniDif",
-                &[
-                    ("function", "exponential"),
-                    ("iterations", "10"),
-                    ("gamma", "0.1"),
-                    ("k", "200"),
-                ],
-            ),
+            ANIDIF_BOUNDARY,
         ],
     ),
     (
@@ -140,23 +142,8 @@ const TABLE9: [(&str, &str, &[Setting]); 6] = [
                 "StereoAvgST",
                 &[("method", "mean"), ("box_size", "5"), ("number_of_frames", "7")],
             ),
-            (
-                "StereoWienFC",
-                &[
-                    ("box_size", "3"),
-                    ("noise_level", "32"),
-                    ("number_of_consecutive_applications", "5"),
-                ],
-            ),
-            (
-                "StereoAniDif",
-                &[
-                    ("function", "exponential"),
-                    ("iterations", "10"),
-                    ("gamma", "0.1"),
-                    ("k", "200"),
-                ],
-            ),
+            WIENFC_BOUNDARY,
+            ANIDIF_BOUNDARY,
             ("StereoWienF", &[("box_size", "3"), ("noise_level", "256")]),
         ],
     ),

@@ -13,8 +13,8 @@ use crate::experiments::{Experiment, RunOptions, Scale};
 use crate::figures::{Panel, Series, line_chart};
 use crate::fusion_metrics::{Measure, smoke_percentage};
 use crate::fusion_view::{
-    VIEW_SHADE_M, compose_grid, occupied_view, slice_compare, slice_origin, with_distance_scale,
-    with_metre_axes, write_rgb,
+    VIEW_SHADE_M, compose_grid, occupied_view, side_of_lidar, slice_compare, slice_origin,
+    with_distance_scale, with_metre_axes, write_rgb,
 };
 use crate::harness::{
     Frame, FramePipeline, FrameResult, LidarResult, LwirHead, MapRequest, MapScore, PipelineSpec, Stages,
@@ -22,6 +22,7 @@ use crate::harness::{
 };
 use crate::output::ExperimentOutput;
 use crate::recording::{RigRecorder, beams_per_layer};
+use crate::summary::format_decimals;
 use pipeline::fusion::{Fusion, StateMap, ThresholdCurve, Variant, VoxelState};
 use pipeline::{Point3, PointCloud, ReturnLabel};
 use scenarios::experiments::{Ch4, Ch4HallwayFile};
@@ -932,9 +933,18 @@ fn figures63_65_occupied_views(
 ) -> Result<(), EvalError> {
     let h = &ch4.config.hallway;
     let space = &run.fusion.space;
-    let eye = Point3::new(run.lidar_origin.x - 1.0, run.lidar_origin.y, 1.3);
+    let v = &h.view;
+    let eye = Point3::new(
+        run.lidar_origin.x + v.eye_offset_m[0],
+        run.lidar_origin.y + v.eye_offset_m[1],
+        v.eye_height_m,
+    );
     let view = |m: &StateMap| -> Result<image::RgbImage, EvalError> {
-        with_distance_scale(&occupied_view(space, m, eye, 260, 200, 75.0), VIEW_SHADE_M)
+        let [width, height] = v.size_px;
+        with_distance_scale(
+            &occupied_view(space, m, eye, width, height, v.hfov_deg),
+            VIEW_SHADE_M,
+        )
     };
     write_rgb(
         &out.path("figure63_baseline_occupied_view.png"),
@@ -947,11 +957,12 @@ fn figures63_65_occupied_views(
             2,
         )?,
     )?;
+    let side = side_of_lidar(v.eye_offset_m[0]);
     let mut view_rows = Vec::new();
     for (fig, title, frames) in [
         (
             "figure64_occupied_views",
-            "Occupied voxels seen from behind the LIDAR, up to the dense phase's end (lighter = closer)",
+            format!("Occupied voxels seen from {side}, up to the dense phase's end (lighter = closer)"),
             h.view_frames
                 .iter()
                 .filter(|&&k| k <= h.dense_frames[1])
@@ -959,7 +970,7 @@ fn figures63_65_occupied_views(
         ),
         (
             "figure65_occupied_views",
-            "Occupied voxels seen from behind the LIDAR, as the smoke thins (lighter = closer)",
+            format!("Occupied voxels seen from {side}, as the smoke thins (lighter = closer)"),
             h.view_frames.iter().filter(|&&k| k > h.dense_frames[1]).collect(),
         ),
     ] {
@@ -987,7 +998,7 @@ fn figures63_65_occupied_views(
             let cols = run.fused.iter().map(|f| f.maps.len()).max().unwrap_or(1).max(1);
             write_rgb(
                 &out.path(&format!("{fig}.png")),
-                &compose_grid(title, &cells, cols)?,
+                &compose_grid(&title, &cells, cols)?,
             )?;
         }
     }
@@ -1449,11 +1460,6 @@ fn hallway_notes(ch4: &Ch4, run: &HallwayRun) -> String {
     s
 }
 
-/// A value of the notes with three decimals, `n/a` when the phase has none.
-fn three_decimals(v: Option<f64>) -> String {
-    v.map(|v| format!("{v:.3}")).unwrap_or_else(|| "n/a".into())
-}
-
 /// `accuracy / inaccuracy` of one map, state and region, averaged over a phase's fused frames.
 fn accuracy_and_inaccuracy(
     run: &HallwayRun,
@@ -1464,7 +1470,11 @@ fn accuracy_and_inaccuracy(
 ) -> String {
     let accuracy = phase_mean(run, sensor, state, region, phase, |s| s.truth.accuracy);
     let inaccuracy = phase_mean(run, sensor, state, region, phase, |s| s.truth.inaccuracy);
-    format!("{} / {}", three_decimals(accuracy), three_decimals(inaccuracy))
+    format!(
+        "{} / {}",
+        format_decimals(accuracy, 3),
+        format_decimals(inaccuracy, 3)
+    )
 }
 
 /// The notes' first paragraph: frames, phases and how the maps are scored.
@@ -1517,6 +1527,6 @@ fn notes_upper_free_per_frame(run: &HallwayRun) -> String {
         per_frame("lidar"),
         per_frame("lwir"),
         per_frame("fused"),
-        three_decimals(seed_protocol),
+        format_decimals(seed_protocol, 3),
     )
 }

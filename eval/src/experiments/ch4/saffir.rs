@@ -6,8 +6,8 @@ use crate::EvalError;
 use crate::experiments::{Experiment, RunOptions};
 use crate::fusion_metrics::{StateScore, smoke_percentage};
 use crate::fusion_view::{
-    VIEW_SHADE_M, compose_grid, occupied_view, slice_compare, slice_origin, with_distance_scale,
-    with_metre_axes, write_rgb,
+    VIEW_SHADE_M, compose_grid, occupied_view, side_of_lidar, slice_compare, slice_origin,
+    with_distance_scale, with_metre_axes, write_rgb,
 };
 use crate::harness::{
     Frame, FramePipeline, LwirHead, MapKind, MapRequest, MapScore, PipelineSpec, Stages, clear_curve_of,
@@ -15,7 +15,7 @@ use crate::harness::{
 use crate::output::ExperimentOutput;
 use pipeline::fusion::{FusionSpace, StateMap, ThresholdCurve, Variant, VoxelState};
 use pipeline::{Point3, PointCloud, ReturnLabel};
-use scenarios::experiments::{Ch4, Ch4SaffirFile};
+use scenarios::experiments::{Ch4, Ch4SaffirFile, OccupiedViewFile};
 use std::time::Instant;
 
 /// The `ch4-saffir` experiment.
@@ -131,13 +131,7 @@ impl Experiment for Ch4SaffirExperiment {
         // 4. Figures 77-79, scores, summary.
         let t = Instant::now();
         figure77_lwir_image(filtered_left, out)?;
-        figure78_occupied_views(
-            &fusion.space,
-            maps,
-            truth,
-            Point3::new(cloud.origin.x + 0.45, cloud.origin.y, 1.3),
-            out,
-        )?;
+        figure78_occupied_views(&fusion.space, maps, truth, (cloud.origin, &c.view), out)?;
         let all_scores = scores_by_map(maps, &result.scores);
         figure79_slices(&fusion.space, maps, truth, c, out)?;
         write_scores(&all_scores, out)?;
@@ -302,14 +296,27 @@ fn figure77_lwir_image(
     Ok(())
 }
 
-/// Figure 78: the occupied views of the maps and of exact truth from `eye`.
+/// Figure 78: the occupied views of the maps and of exact truth, from the configuration's eye
+/// placed relative to the LIDAR's origin.
 fn figure78_occupied_views(
     space: &pipeline::fusion::FusionSpace,
     maps: &[(String, pipeline::fusion::StateMap)],
     truth: &pipeline::fusion::StateMap,
-    eye: Point3<f64>,
+    (lidar_origin, v): (Point3<f64>, &OccupiedViewFile),
     out: &mut ExperimentOutput,
 ) -> Result<(), EvalError> {
+    let eye = Point3::new(
+        lidar_origin.x + v.eye_offset_m[0],
+        lidar_origin.y + v.eye_offset_m[1],
+        v.eye_height_m,
+    );
+    let [width, height] = v.size_px;
+    let view = |m: &StateMap| {
+        with_distance_scale(
+            &occupied_view(space, m, eye, width, height, v.hfov_deg),
+            VIEW_SHADE_M,
+        )
+    };
     let titles = [
         "(a) LIDAR, separated",
         "(b) LIDAR, no separation",
@@ -319,19 +326,17 @@ fn figure78_occupied_views(
     let mut cells: Vec<(String, image::RgbImage)> = maps
         .iter()
         .zip(titles)
-        .map(|((_, m), t)| {
-            with_distance_scale(&occupied_view(space, m, eye, 300, 230, 75.0), VIEW_SHADE_M)
-                .map(|v| (t.to_string(), v))
-        })
+        .map(|((_, m), t)| view(m).map(|v| (t.to_string(), v)))
         .collect::<Result<_, _>>()?;
-    cells.push((
-        "exact truth".into(),
-        with_distance_scale(&occupied_view(space, truth, eye, 300, 230, 75.0), VIEW_SHADE_M)?,
-    ));
+    cells.push(("exact truth".into(), view(truth)?));
     write_rgb(
         &out.path("figure78_occupied_views.png"),
         &compose_grid(
-            "SAFFiR compartment, occupied state (viewpoint 0.45 m ahead of the LIDAR)",
+            &format!(
+                "SAFFiR compartment, occupied state (viewpoint {} m {})",
+                v.eye_offset_m[0].abs(),
+                side_of_lidar(v.eye_offset_m[0])
+            ),
             &cells,
             3,
         )?,

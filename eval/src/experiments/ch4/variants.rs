@@ -9,6 +9,7 @@ use crate::experiments::{Experiment, RunOptions, Scale};
 use crate::figures::{BarPanel, bar_chart};
 use crate::fusion_metrics::Measure;
 use crate::output::ExperimentOutput;
+use crate::summary::format_decimals;
 use pipeline::fusion::Variant;
 use scenarios::experiments::Ch4;
 use std::time::Instant;
@@ -176,7 +177,7 @@ fn variant_notes(run: &HallwayRun, variants: &[(&str, Variant)]) -> String {
     let g = |v: &str, state: VoxelState, metric: Measure, phase: &str| {
         phase_mean(run, v, state, "overall", phase, |s| metric.of(&s.truth))
     };
-    let f = |v: Option<f64>| v.map(|v| format!("{v:.3}")).unwrap_or_else(|| "n/a".into());
+    let f = |v: Option<f64>| format_decimals(v, 3);
     let mut s = format!(
         "The {} fused frames of the hallway test (seed {} frames) through {} variants, scored against exact truth; \
          `ds-accumulated` combines each frame's fused evidence into one persistent map with Dempster's rule.\n\n",

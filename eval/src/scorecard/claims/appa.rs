@@ -3,6 +3,7 @@
 
 use super::Claim;
 use crate::scorecard::evidence::{Check, Evidence};
+use crate::summary::format_decimals;
 
 fn smoke(metric: &str) -> String {
     format!("appA-smoke/{metric}")
@@ -13,7 +14,7 @@ fn within_two_sigma(ev: &Evidence, fuel: &str, other: &str, label: &str) -> Chec
     let laser = ev.value(&smoke(&format!("{fuel}.laser.intensity_ratio")));
     let two_sigma = ev.value(&smoke(&format!("{fuel}.laser.two_sigma")));
     let value = ev.value(&smoke(&format!("{fuel}.{other}.intensity_ratio")));
-    let f = |v: Option<f64>| v.map(|v| format!("{v:.3}")).unwrap_or_else(|| "n/a".into());
+    let f = |v: Option<f64>| format_decimals(v, 3);
     Check::new(
         format!("{fuel}: {label} I/I0 within the laser's 2 sigma of the laser's"),
         format!(

@@ -2,6 +2,7 @@
 
 use super::{Claim, VISIBILITY_FACTOR};
 use crate::scorecard::evidence::{Check, Evidence, Reading};
+use crate::summary::format_decimals;
 
 fn small(metric: &str) -> String {
     format!("ch2-small-scale/{metric}")
@@ -223,7 +224,7 @@ pub(super) const CLAIMS: &[Claim] = &[
             for (id, label) in SONARS {
                 let err = ev.value(&small(&format!("{id}.light.max_error_pct")));
                 let corrected = ev.value(&small(&format!("{id}.light.corrected_max_error_pct")));
-                let f = |v: Option<f64>| v.map(|v| format!("{v:.1}")).unwrap_or_else(|| "n/a".into());
+                let f = |v: Option<f64>| format_decimals(v, 1);
                 c.push(Check::new(
                     format!("{label} error within 9-22%"),
                     format!("{label} error {}%", f(err)),

@@ -3,6 +3,7 @@
 
 use super::Claim;
 use crate::scorecard::evidence::{Check, Evidence};
+use crate::summary::format_decimals;
 
 fn align(metric: &str) -> String {
     format!("ch3-alignment/{metric}")
@@ -99,7 +100,7 @@ pub(super) const CLAIMS: &[Claim] = &[
                 let original = ev.value(&align(&format!("fire.{feature}.original")));
                 for method in ["offset", "linear"] {
                     let after = ev.value(&align(&format!("fire.{feature}.{method}")));
-                    let f = |v: Option<f64>| v.map(|v| format!("{v:.1}")).unwrap_or_else(|| "n/a".into());
+                    let f = |v: Option<f64>| format_decimals(v, 1);
                     c.push(Check::new(
                         format!(
                             "fire scene {feature}: {method} {} half the original",

@@ -51,23 +51,17 @@ pub fn build(
     name: &str,
     params: &[(String, String)],
 ) -> Option<Result<Box<dyn StereoFilter>, PipelineError>> {
-    let info = infos().into_iter().find(|i| i.name == name)?;
-    let mut p = Params::new(info.name, params);
-    fn boxed<F: StereoFilter + 'static>(
-        f: Result<F, PipelineError>,
-    ) -> Result<Box<dyn StereoFilter>, PipelineError> {
-        f.map(|f| Box::new(f) as Box<dyn StereoFilter>)
-    }
-    let result = match info.name {
-        "StereoAvgS" => boxed(StereoAvgS::read(&mut p)),
-        "StereoMeanShift" => boxed(StereoMeanShift::read(&mut p)),
-        "StereoAvgT" => boxed(StereoAvgT::read(&mut p)),
-        "StereoWMeanT" => boxed(StereoWMeanT::read(&mut p)),
-        "StereoAvgST" => boxed(StereoAvgST::read(&mut p)),
-        "StereoWMeanST" => boxed(StereoWMeanST::read(&mut p)),
-        _ => boxed(RowMeanShift::read(&mut p)),
-    };
-    Some(result.and_then(|f| p.finish().map(|_| f)))
+    Params::build_in(&infos(), name, params, |name, p| {
+        Ok(match name {
+            "StereoAvgS" => Box::new(StereoAvgS::read(p)?),
+            "StereoMeanShift" => Box::new(StereoMeanShift::read(p)?),
+            "StereoAvgT" => Box::new(StereoAvgT::read(p)?),
+            "StereoWMeanT" => Box::new(StereoWMeanT::read(p)?),
+            "StereoAvgST" => Box::new(StereoAvgST::read(p)?),
+            "StereoWMeanST" => Box::new(StereoWMeanST::read(p)?),
+            _ => Box::new(RowMeanShift::read(p)?),
+        })
+    })
 }
 
 /// Reads a number `> 0` (a closeness strength or a power).

@@ -22,15 +22,12 @@ pub fn infos() -> Vec<FilterInfo> {
 /// The filter `name` of this family, if it is one; every parameter is read, then unknown keys
 /// are refused.
 pub fn build(name: &str, pairs: &[(String, String)]) -> Option<Result<Box<dyn StereoFilter>, PipelineError>> {
-    let info = INFOS.iter().find(|i| i.name == name)?;
-    let mut p = Params::new(info.name, pairs);
-    let result = (|| -> Result<Box<dyn StereoFilter>, PipelineError> {
-        Ok(match info.name {
-            "StereoFrS" => Box::new(StereoFrS::from_params(&mut p)?),
-            _ => Box::new(StereoFrT::from_params(&mut p)?),
+    Params::build_in(&INFOS, name, pairs, |name, p| {
+        Ok(match name {
+            "StereoFrS" => Box::new(StereoFrS::from_params(p)?),
+            _ => Box::new(StereoFrT::from_params(p)?),
         })
-    })();
-    Some(result.and_then(|f| p.finish().map(|_| f)))
+    })
 }
 
 #[cfg(test)]

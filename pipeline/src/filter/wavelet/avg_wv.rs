@@ -1,6 +1,6 @@
 //! StereoAvgWv: mean, median or mode averaging in the Haar wavelet domain (seed appendix C).
 
-use super::{Haar, WAVELET_SIZE, check_wavelet_size};
+use super::{Haar, WAVELET_SIZE, check_odd_box, check_wavelet_size};
 use crate::filter::box_stats::local_mean_clipped;
 use crate::filter::{FilterInfo, Method, ParamInfo, Params, StereoFilter, check_window, current};
 use crate::{Image, PipelineError};
@@ -55,14 +55,11 @@ impl StereoAvgWv {
     /// Fails on a wavelet size other than 4 or 8 or an even averaging box.
     fn check(&self) -> Result<(), PipelineError> {
         check_wavelet_size("StereoAvgWv", self.box_size)?;
-        let b = self.averaging_box_size_in_wavelet_domain;
-        if b.is_multiple_of(2) {
-            return Err(PipelineError::invalid(
-                "StereoAvgWv.averaging_box_size_in_wavelet_domain",
-                b,
-                "must be odd (a symmetric window)",
-            ));
-        }
+        check_odd_box(
+            "StereoAvgWv",
+            "averaging_box_size_in_wavelet_domain",
+            self.averaging_box_size_in_wavelet_domain,
+        )?;
         Ok(())
     }
 }

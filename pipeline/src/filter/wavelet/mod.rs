@@ -35,6 +35,18 @@ fn check_wavelet_size(filter: &str, box_size: usize) -> Result<(), PipelineError
     Ok(())
 }
 
+/// Fails on an even box in the wavelet domain (`filter.key`).
+fn check_odd_box(filter: &str, key: &str, b: usize) -> Result<(), PipelineError> {
+    if b.is_multiple_of(2) {
+        return Err(PipelineError::invalid(
+            &format!("{filter}.{key}"),
+            b,
+            "must be odd (a symmetric window)",
+        ));
+    }
+    Ok(())
+}
+
 const INFOS: [FilterInfo; 3] = [wien_fwv::INFO, avg_wv::INFO, wmean_wv::INFO];
 
 /// The filters of this family.
@@ -45,16 +57,13 @@ pub fn infos() -> Vec<FilterInfo> {
 /// The filter `name` of this family, if it is one; every parameter is read, then unknown keys
 /// are refused.
 pub fn build(name: &str, pairs: &[(String, String)]) -> Option<Result<Box<dyn StereoFilter>, PipelineError>> {
-    let info = INFOS.iter().find(|i| i.name == name)?;
-    let mut p = Params::new(info.name, pairs);
-    let result = (|| -> Result<Box<dyn StereoFilter>, PipelineError> {
-        Ok(match info.name {
-            "StereoWienFWv" => Box::new(StereoWienFWv::from_params(&mut p)?),
-            "StereoAvgWv" => Box::new(StereoAvgWv::from_params(&mut p)?),
-            _ => Box::new(StereoWMeanWv::from_params(&mut p)?),
+    Params::build_in(&INFOS, name, pairs, |name, p| {
+        Ok(match name {
+            "StereoWienFWv" => Box::new(StereoWienFWv::from_params(p)?),
+            "StereoAvgWv" => Box::new(StereoAvgWv::from_params(p)?),
+            _ => Box::new(StereoWMeanWv::from_params(p)?),
         })
-    })();
-    Some(result.and_then(|f| p.finish().map(|_| f)))
+    })
 }
 
 #[cfg(test)]

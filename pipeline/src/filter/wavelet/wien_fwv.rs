@@ -1,6 +1,6 @@
 //! StereoWienFWv: Wiener filtering in the Haar wavelet domain (seed appendix C).
 
-use super::{Haar, WAVELET_SIZE, check_wavelet_size};
+use super::{Haar, WAVELET_SIZE, check_odd_box, check_wavelet_size};
 use crate::filter::{FilterInfo, ParamInfo, Params, StereoFilter, check_window, current, wiener2};
 use crate::{Image, PipelineError};
 
@@ -73,14 +73,11 @@ impl StereoWienFWv {
     /// a low-frequency noise level above `noise_level`.
     fn check(&self) -> Result<(), PipelineError> {
         check_wavelet_size("StereoWienFWv", self.box_size)?;
-        let b = self.wiener_box_size_in_wavelet_domain;
-        if b.is_multiple_of(2) {
-            return Err(PipelineError::invalid(
-                "StereoWienFWv.wiener_box_size_in_wavelet_domain",
-                b,
-                "must be odd (a symmetric window)",
-            ));
-        }
+        check_odd_box(
+            "StereoWienFWv",
+            "wiener_box_size_in_wavelet_domain",
+            self.wiener_box_size_in_wavelet_domain,
+        )?;
         if !(self.noise_level >= 0.0 && self.noise_level.is_finite()) {
             return Err(PipelineError::invalid(
                 "StereoWienFWv.noise_level",

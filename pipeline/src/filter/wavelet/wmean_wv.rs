@@ -1,7 +1,7 @@
 //! StereoWMeanWv: weighted (mean shift) averaging in the Haar wavelet domain (seed
 //! appendix C).
 
-use super::{Haar, WAVELET_SIZE, check_wavelet_size};
+use super::{Haar, WAVELET_SIZE, check_odd_box, check_wavelet_size};
 use crate::filter::average::mean_shift_image;
 use crate::filter::{FilterInfo, ParamInfo, Params, StereoFilter, check_window, current};
 use crate::{Image, PipelineError};
@@ -82,14 +82,11 @@ impl StereoWMeanWv {
     /// that is not positive.
     fn check(&self) -> Result<(), PipelineError> {
         check_wavelet_size("StereoWMeanWv", self.box_size)?;
-        let b = self.weighted_averaging_box_size;
-        if b.is_multiple_of(2) {
-            return Err(PipelineError::invalid(
-                "StereoWMeanWv.weighted_averaging_box_size",
-                b,
-                "must be odd (a symmetric window)",
-            ));
-        }
+        check_odd_box(
+            "StereoWMeanWv",
+            "weighted_averaging_box_size",
+            self.weighted_averaging_box_size,
+        )?;
         for (key, x) in [
             ("color_closeness_strength", self.color_closeness_strength),
             ("power_of_color_closeness", self.power_of_color_closeness),
