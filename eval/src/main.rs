@@ -307,6 +307,17 @@ struct SweepArgs {
     /// one).
     #[arg(long)]
     binary: Option<PathBuf>,
+    /// A scenario file replacing the experiment's scene, passed on to every task's `run`.
+    #[arg(long)]
+    scenario: Option<PathBuf>,
+    /// An experiment configuration replacing scenarios/data/experiments/<chapter>.toml,
+    /// passed on to every task's `run`.
+    #[arg(long)]
+    config: Option<PathBuf>,
+    /// Change one key of the configuration, KEY=VALUE (repeatable), passed on to every
+    /// task's `run`.
+    #[arg(long = "set", value_parser = parse_set)]
+    set: Vec<(String, String)>,
 }
 
 /// The arguments of `smokebench suite`.
@@ -631,6 +642,7 @@ fn sweep_plan(
     out: Option<PathBuf>,
     binary: Option<PathBuf>,
     constants: &[(String, f64)],
+    overrides: eval::sweep::PlanOverrides,
 ) -> Result<eval::sweep::SweepPlan> {
     use eval::sweep::Workload;
     let workload = if let Some(seeds) = seeds {
@@ -662,6 +674,7 @@ fn sweep_plan(
     let mut plan = eval::sweep::SweepPlan::new(workload, tasks, seed, scale, task_binary(binary)?, dir)?;
     plan.slurm = given.over(plan.slurm);
     plan.constants = constants.iter().cloned().collect();
+    plan.overrides = overrides;
     plan.check()?;
     Ok(plan)
 }
@@ -815,8 +828,17 @@ fn main() -> ExitCode {
             ExitCode::from(3)
         }
         Err(e) => {
-            let chain: Vec<String> = e.chain().map(|c| c.to_string()).collect();
-            eprintln!("error: {}", chain.join(": "));
+            // Each cause once: errors that print their source (a file's I/O error) are not
+            // followed by it again.
+            let mut message = String::new();
+            for cause in e.chain().map(|c| c.to_string()) {
+                if message.is_empty() {
+                    message = cause;
+                } else if !message.ends_with(&cause) {
+                    message = format!("{message}: {cause}");
+                }
+            }
+            eprintln!("error: {message}");
             ExitCode::from(1)
         }
     }
@@ -1102,7 +1124,15 @@ impl SweepArgs {
             max_running,
             out,
             binary,
+            scenario,
+            config,
+            set,
         } = self;
+        let overrides = eval::sweep::PlanOverrides {
+            scenario: scenario.as_deref().map(absolute).transpose()?,
+            config: config.as_deref().map(absolute).transpose()?,
+            set: set.into_iter().map(|(k, v)| format!("{k}={v}")).collect(),
+        };
         let given = SlurmGiven {
             partition,
             time,
@@ -1112,6 +1142,11 @@ impl SweepArgs {
             max_running,
         };
         if resubmit {
+            if !overrides.is_empty() {
+                anyhow::bail!(
+                    "sweep --resubmit: --scenario, --config and --set are the sweep's own (its sweep.toml); give them to a new sweep"
+                );
+            }
             run_resubmit(&PathBuf::from(&workload), given, binary)?;
         } else {
             let tasks = tasks.context("--tasks is needed")?;
@@ -1125,6 +1160,7 @@ impl SweepArgs {
                 out,
                 binary,
                 constants,
+                overrides,
             )?;
             run_sweep(&plan, slurm)?;
         }

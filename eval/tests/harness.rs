@@ -1,7 +1,7 @@
 //! The harness on a user's own scene, end to end from the command line: an L-shaped corridor
 //! written by the test goes through a density suite (golden written, a passing check, a
-//! failing one with exit 3), a chapter 4 experiment with `--scenario`, `--set` checks, and
-//! `score` on a map with known errors.
+//! failing one with exit 3), a chapter 4 experiment, ch3-alignment and the filter sweeps with
+//! `--scenario`, `--set` checks, and `score` on a map with known errors.
 
 mod common;
 
@@ -286,6 +286,144 @@ fn suite_shards_merge_exactly() {
     assert!(!o.status.success() && text(&o).contains("2/2"), "{}", text(&o));
 }
 
+/// Property: the filter-selection sweeps run on the user's scene: boundary location scores the
+/// one scene (no seed value beside it), its shards merge into exactly the unsharded tables and
+/// refuse a shard of the built-in scenes; object location needs targets that are objects of
+/// the scene, and scores them.
+#[test]
+fn filter_sweeps_on_a_user_scene() {
+    let dir = temp_dir("sweeps");
+    let scene = dir.join("l-corridor.toml");
+    std::fs::write(&scene, l_corridor(true)).unwrap();
+    let sc = scene.to_str().unwrap();
+    let whole = dir.join("whole");
+    let run = |args: &[&str]| smokebench(&[&["run"], args].concat());
+    let o = run(&[
+        "ch3-filters-boundary",
+        "--quick",
+        "--scenario",
+        sc,
+        "--out",
+        whole.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", text(&o));
+    let tables = read(&whole.join("ch3-filters-boundary/tables19_20_top_settings.csv"));
+    let rows: Vec<&str> = tables.lines().skip(1).collect();
+    assert!(
+        !rows.is_empty() && rows.iter().all(|r| r.starts_with("l-corridor,")),
+        "{tables}"
+    );
+    let summary = read(&whole.join("ch3-filters-boundary/summary.csv"));
+    assert!(
+        summary.contains("boundary.l-corridor.StereoWienFC.accurate_minus_inaccurate_pct")
+            && !summary.contains("combined")
+            && !summary.contains("seed: about 6%"),
+        "{summary}"
+    );
+    let notes = read(&whole.join("ch3-filters-boundary/notes.md"));
+    assert!(
+        notes.contains("are nearer than") && !notes.contains("(seed:"),
+        "{notes}"
+    );
+    let mut shards = Vec::new();
+    for k in 1..=2 {
+        let d = dir.join(format!("shard{k}"));
+        let o = run(&[
+            "ch3-filters-boundary",
+            "--quick",
+            "--scenario",
+            sc,
+            "--shard",
+            &format!("{k}/2"),
+            "--out",
+            d.to_str().unwrap(),
+        ]);
+        assert!(o.status.success(), "{}", text(&o));
+        shards.push(d.join("ch3-filters-boundary").display().to_string());
+    }
+    let merged = dir.join("merged");
+    let o = smokebench(&["merge", &shards[0], &shards[1], "--out", merged.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", text(&o));
+    // Every job's scores (all but the last column, the filter's wall-clock time).
+    let scores = |p: &Path| -> Vec<String> {
+        let mut rows: Vec<String> = read(p)
+            .lines()
+            .map(|l| l.rsplit_once(',').map_or(l, |(a, _)| a).to_string())
+            .collect();
+        rows.sort();
+        rows
+    };
+    assert_eq!(
+        scores(&merged.join("ch3-filters-boundary/jobs.csv")),
+        scores(&whole.join("ch3-filters-boundary/jobs.csv")),
+        "merged scores equal the unsharded ones"
+    );
+    assert!(read(&merged.join("ch3-filters-boundary/run.toml")).contains("l-corridor.toml"));
+    // A shard of the built-in scenes does not merge with the user's.
+    let builtin = dir.join("builtin");
+    let o = run(&[
+        "ch3-filters-boundary",
+        "--quick",
+        "--shard",
+        "2/2",
+        "--out",
+        builtin.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", text(&o));
+    let b = builtin.join("ch3-filters-boundary").display().to_string();
+    let o = smokebench(&["merge", &shards[0], &b, "--out", merged.to_str().unwrap()]);
+    assert!(
+        !o.status.success() && text(&o).contains("[overrides]"),
+        "{}",
+        text(&o)
+    );
+
+    let o = run(&[
+        "ch3-filters-object",
+        "--quick",
+        "--scenario",
+        sc,
+        "--out",
+        whole.to_str().unwrap(),
+    ]);
+    assert!(
+        !o.status.success() && text(&o).contains("needs targets") && text(&o).contains("radiator"),
+        "{}",
+        text(&o)
+    );
+    let o = run(&[
+        "ch3-filters-object",
+        "--quick",
+        "--scenario",
+        sc,
+        "--set",
+        "sweep_scene.targets=[\"radiator\", \"nobody\"]",
+        "--out",
+        whole.to_str().unwrap(),
+    ]);
+    assert!(
+        !o.status.success() && text(&o).contains("sweep_scene.targets[1]") && text(&o).contains("'nobody'"),
+        "{}",
+        text(&o)
+    );
+    let o = run(&[
+        "ch3-filters-object",
+        "--quick",
+        "--scenario",
+        sc,
+        "--set",
+        "sweep_scene.targets=[\"radiator\", \"person\"]",
+        "--out",
+        whole.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", text(&o));
+    let notes = read(&whole.join("ch3-filters-object/notes.md"));
+    assert!(
+        notes.contains("averaged over the targets radiator, person"),
+        "{notes}"
+    );
+}
+
 /// Property: a chapter 4 experiment runs on the user's scene with `--scenario`; a scene
 /// without the experiment's sensors gets one error listing what it has; `--set` changes the
 /// configuration and refuses unknown keys and wrong types, naming the key.
@@ -388,7 +526,67 @@ fn experiments_on_a_user_scene_and_set_overrides() {
         "{}",
         text(&e)
     );
-    let e = smokebench(&["run", "ch3-feature", "--quick", "--set", "a.b=1", "--out", o]);
+    // ch3-alignment on the user's scene: the features are the scene's objects both cameras
+    // see, with no seed value beside them; a scene without an LWIR pair is one clear error.
+    let run = smokebench(&["run", "ch3-alignment", "--scenario", sc, "--out", o]);
+    assert!(run.status.success(), "{}", text(&run));
+    let table = read(&out.join("ch3-alignment/table4.csv"));
+    for method in ["original", "offset", "linear"] {
+        for object in ["radiator", "person"] {
+            assert!(
+                table.contains(&format!("l-corridor,{object},10x10,{method},")),
+                "{object} {method}: {table}"
+            );
+        }
+    }
+    assert!(
+        table.lines().skip(1).all(|l| l.ends_with(',')),
+        "no seed value on a user's scene: {table}"
+    );
+    assert!(
+        !table.contains(",floor,"),
+        "the floor is hidden from the left camera: {table}"
+    );
+    let e = smokebench(&[
+        "run",
+        "ch3-alignment",
+        "--scenario",
+        bare.to_str().unwrap(),
+        "--out",
+        o,
+    ]);
+    assert!(
+        !e.status.success()
+            && text(&e).contains("field own_scene.stereo: ch3-alignment needs an LWIR stereo pair")
+            && text(&e).contains("stereo []"),
+        "{}",
+        text(&e)
+    );
+    let e = smokebench(&[
+        "run",
+        "ch3-alignment",
+        "--scenario",
+        sc,
+        "--set",
+        "own_scene.feature_size=0",
+        "--out",
+        o,
+    ]);
+    assert!(
+        !e.status.success() && text(&e).contains("own_scene.feature_size"),
+        "{}",
+        text(&e)
+    );
+    // ch3-feature on the user's scene: the Hough profiles of its pair's left camera.
+    let run = smokebench(&["run", "ch3-feature", "--scenario", sc, "--out", o]);
+    assert!(run.status.success(), "{}", text(&run));
+    let notes = read(&out.join("ch3-feature/notes.md"));
+    assert!(
+        notes.contains("Your scene l-corridor") && !notes.contains("seed:"),
+        "{notes}"
+    );
+    assert!(!read(&out.join("ch3-feature/summary.csv")).contains("the bulb"));
+    let e = smokebench(&["run", "sensitivity", "--quick", "--set", "a.b=1", "--out", o]);
     assert!(
         !e.status.success() && text(&e).contains("not taken"),
         "{}",

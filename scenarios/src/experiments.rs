@@ -1360,6 +1360,86 @@ fn small_scale_test(
 pub struct Ch3File {
     /// The intensity alignment scenes.
     pub alignment: Vec<AlignmentSceneFile>,
+    /// A scene of the user's aligned instead of `alignment` (`run ch3-alignment --scenario
+    /// FILE`); absent or with an empty `scenario`: the `alignment` scenes.
+    #[serde(default)]
+    pub own_scene: OwnSceneFile,
+    /// A scene of the user's for the filter-selection sweeps instead of their built-in scenes
+    /// (`run ch3-filters-object|ch3-filters-boundary --scenario FILE`); absent or with an
+    /// empty `scenario`: the built-in scenes.
+    #[serde(default)]
+    pub sweep_scene: SweepSceneFile,
+    /// A scene of the user's for the feature-distortion test instead of the heated bulb (`run
+    /// ch3-feature --scenario FILE`); absent or with an empty `scenario`: the bulb.
+    #[serde(default)]
+    pub feature_scene: FeatureSceneFile,
+}
+
+/// `[feature_scene]`: a user's scene for the feature-distortion test (section 3.5.2).
+#[derive(Clone, Debug, Default, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct FeatureSceneFile {
+    /// A built-in scenario name or a scenario file (set by `--scenario`); empty: none.
+    #[serde(default)]
+    pub scenario: String,
+    /// Its LWIR stereo pair (its left camera's frames are filtered); empty: the first.
+    #[serde(default)]
+    pub stereo: String,
+}
+
+/// A user's scene with the LWIR pair an experiment uses, validated.
+#[derive(Debug)]
+pub struct SceneWithPair {
+    /// The scenario.
+    pub scenario: Scenario,
+    /// Its LWIR stereo pair's name.
+    pub stereo: String,
+}
+
+/// `[sweep_scene]`: a user's scene for the filter-selection sweeps (section 3.5.1).
+#[derive(Clone, Debug, Default, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct SweepSceneFile {
+    /// A built-in scenario name or a scenario file (set by `--scenario`); empty: none.
+    #[serde(default)]
+    pub scenario: String,
+    /// Its LWIR stereo pair; empty: the scenario's first LWIR pair.
+    #[serde(default)]
+    pub stereo: String,
+    /// Object location: the scene's objects whose disparity is scored (table 7).
+    #[serde(default)]
+    pub targets: Vec<String>,
+}
+
+/// A user's scene for the filter-selection sweeps, validated.
+#[derive(Debug)]
+pub struct SweepScene {
+    /// The scenario.
+    pub scenario: Scenario,
+    /// Its LWIR stereo pair's name.
+    pub stereo: String,
+    /// The objects scored by object location (empty: the scene cannot be used for it).
+    pub targets: Vec<String>,
+}
+
+/// `[own_scene]`: a user's scene for the alignment test, its features derived from the scene
+/// (the objects and flames both cameras see).
+#[derive(Clone, Debug, Default, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct OwnSceneFile {
+    /// A built-in scenario name or a scenario file (set by `--scenario`); empty: none.
+    #[serde(default)]
+    pub scenario: String,
+    /// Its LWIR stereo pair; empty: the scenario's first LWIR pair.
+    #[serde(default)]
+    pub stereo: String,
+    /// Window side of every derived feature, pixels (default 10, table 4's size).
+    #[serde(default = "default_feature_size")]
+    pub feature_size: usize,
+}
+
+fn default_feature_size() -> usize {
+    10
 }
 
 /// One scene of the intensity alignment test.
@@ -1395,10 +1475,18 @@ pub struct FeatureFile {
 /// The validated chapter 3 configuration with its scenarios.
 #[derive(Debug)]
 pub struct Ch3 {
-    /// The configuration as read.
+    /// The configuration as read; with an own scene, its `alignment` is that one scene, with
+    /// no features listed.
     pub config: Ch3File,
     /// The scenario of each alignment scene, in order.
     pub alignment: Vec<Scenario>,
+    /// With an own scene (`[own_scene]`): the window side of the features the experiment
+    /// derives from it, pixels.
+    pub derived_feature_size: Option<usize>,
+    /// The sweeps' scene of the user's (`[sweep_scene]`), if one is given.
+    pub sweep_scene: Option<SweepScene>,
+    /// The feature test's scene of the user's (`[feature_scene]`), if one is given.
+    pub feature_scene: Option<SceneWithPair>,
 }
 
 impl Ch3 {
@@ -1423,6 +1511,11 @@ impl Ch3 {
             text,
             source: &EmbeddedSource,
         };
+        let sweep_scene = Self::sweep_scene(&ctx, &config.sweep_scene)?;
+        let feature_scene = Self::feature_scene(&ctx, &config.feature_scene)?;
+        if !config.own_scene.scenario.is_empty() {
+            return Self::own_scene(&ctx, config, sweep_scene, feature_scene);
+        }
         let mut alignment = Vec::new();
         for (k, a) in config.alignment.iter().enumerate() {
             let f = |x: &str| format!("alignment[{k}].{x}");
@@ -1459,7 +1552,129 @@ impl Ch3 {
             }
             alignment.push(scenario);
         }
-        Ok(Self { config, alignment })
+        Ok(Self {
+            config,
+            alignment,
+            derived_feature_size: None,
+            sweep_scene,
+            feature_scene,
+        })
+    }
+
+    /// The configuration of `[own_scene]`: its scenario and LWIR pair as the one alignment
+    /// scene, named after the scenario.
+    fn own_scene(
+        ctx: &Ctx,
+        mut config: Ch3File,
+        sweep_scene: Option<SweepScene>,
+        feature_scene: Option<SceneWithPair>,
+    ) -> Result<Self, ScenarioError> {
+        let own = config.own_scene.clone();
+        let scenario = load_builtin(ctx, &own.scenario, "own_scene.scenario")?;
+        let stereo = lwir_pair_name(ctx, &scenario, &own.stereo, "own_scene", "ch3-alignment")?;
+        if own.feature_size == 0 {
+            return Err(ctx.err("own_scene.feature_size", "must be at least 1"));
+        }
+        config.alignment = vec![AlignmentSceneFile {
+            scene: scenario.name.clone(),
+            scenario: own.scenario.clone(),
+            stereo,
+            features: Vec::new(),
+        }];
+        Ok(Self {
+            config,
+            alignment: vec![scenario],
+            derived_feature_size: Some(own.feature_size),
+            sweep_scene,
+            feature_scene,
+        })
+    }
+
+    /// `[feature_scene]` validated: its scenario and LWIR pair; none when its `scenario` is
+    /// empty.
+    fn feature_scene(ctx: &Ctx, file: &FeatureSceneFile) -> Result<Option<SceneWithPair>, ScenarioError> {
+        if file.scenario.is_empty() {
+            return Ok(None);
+        }
+        let scenario = load_builtin(ctx, &file.scenario, "feature_scene.scenario")?;
+        let stereo = lwir_pair_name(ctx, &scenario, &file.stereo, "feature_scene", "ch3-feature")?;
+        Ok(Some(SceneWithPair { scenario, stereo }))
+    }
+
+    /// `[sweep_scene]` validated: its scenario, LWIR pair and targets (which must be objects of
+    /// the scene); none when its `scenario` is empty.
+    fn sweep_scene(ctx: &Ctx, file: &SweepSceneFile) -> Result<Option<SweepScene>, ScenarioError> {
+        if file.scenario.is_empty() {
+            return Ok(None);
+        }
+        let scenario = load_builtin(ctx, &file.scenario, "sweep_scene.scenario")?;
+        let stereo = lwir_pair_name(
+            ctx,
+            &scenario,
+            &file.stereo,
+            "sweep_scene",
+            "the ch3 filter sweeps",
+        )?;
+        for (j, t) in file.targets.iter().enumerate() {
+            if scenario.world.geometry.find(t).is_none() {
+                let names: Vec<&str> = scenario
+                    .world
+                    .geometry
+                    .objects()
+                    .iter()
+                    .map(|o| o.spec.name.as_str())
+                    .collect();
+                return Err(ctx.err(
+                    &format!("sweep_scene.targets[{j}]"),
+                    format!(
+                        "scenario {} has no object '{t}' (its objects: {})",
+                        scenario.name,
+                        names.join(", ")
+                    ),
+                ));
+            }
+        }
+        Ok(Some(SweepScene {
+            scenario,
+            stereo,
+            targets: file.targets.clone(),
+        }))
+    }
+}
+
+/// The name of `scenario`'s LWIR stereo pair `stereo` (empty: its first LWIR pair) for
+/// `experiment`, or an error at `<table>.stereo` listing the scenario's sensors.
+fn lwir_pair_name(
+    ctx: &Ctx,
+    scenario: &Scenario,
+    stereo: &str,
+    table: &str,
+    experiment: &str,
+) -> Result<String, ScenarioError> {
+    let lwir = |p: &&sim::StereoRig| matches!(p.left.params.kind, sim::camera::CameraKind::Lwir(_));
+    let mut pairs = scenario.rig.stereo.iter().filter(lwir);
+    let pair = if stereo.is_empty() {
+        pairs.next()
+    } else {
+        pairs.find(|p| p.name == stereo)
+    };
+    match pair {
+        Some(p) => Ok(p.name.clone()),
+        None => {
+            let wanted = if stereo.is_empty() {
+                "an LWIR stereo pair".to_string()
+            } else {
+                format!("the LWIR stereo pair '{stereo}'")
+            };
+            Err(ctx.err(
+                &format!("{table}.stereo"),
+                format!(
+                    "{experiment} needs {wanted}: scenario {} has {} (name one with --set {table}.stereo=NAME)",
+                    scenario.name,
+                    scenario.sensor_inventory()
+                ),
+            ))
+        }
     }
 }
 

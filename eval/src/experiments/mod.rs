@@ -57,6 +57,66 @@ pub struct ConfigOverrides {
 }
 
 impl ConfigOverrides {
+    /// The `[overrides]` table of a result's `run.toml` (empty without changes): what
+    /// [`ConfigOverrides::from_record`] reads back.
+    pub fn run_toml_section(&self) -> String {
+        if self.is_empty() {
+            return String::new();
+        }
+        let mut info = String::from("\n[overrides]\n");
+        if let Some(p) = &self.scenario {
+            info.push_str(&format!("scenario = {:?}\n", p.display().to_string()));
+        }
+        if let Some(p) = &self.config {
+            info.push_str(&format!("config = {:?}\n", p.display().to_string()));
+        }
+        if !self.set.is_empty() {
+            let sets: Vec<String> = self
+                .set
+                .iter()
+                .map(|(k, v)| format!("{:?}", format!("{k}={v}")))
+                .collect();
+            info.push_str(&format!("set = [{}]\n", sets.join(", ")));
+        }
+        info
+    }
+
+    /// The changes a result was run with, from its `run.toml`'s `[overrides]` (none when
+    /// absent); a malformed table is an error naming the file.
+    pub fn from_record(record: &crate::run_record::RunRecord) -> Result<Self, EvalError> {
+        let Some(table) = record.table().get("overrides") else {
+            return Ok(Self::default());
+        };
+        let bad = |what: &str| EvalError::data(record.path(), format!("[overrides]: bad {what}"));
+        let Some(table) = table.as_table() else {
+            return Err(bad("table"));
+        };
+        let path = |key: &str| -> Result<Option<PathBuf>, EvalError> {
+            match table.get(key) {
+                None => Ok(None),
+                Some(toml::Value::String(p)) => Ok(Some(PathBuf::from(p))),
+                Some(_) => Err(bad(key)),
+            }
+        };
+        let mut set = Vec::new();
+        if let Some(v) = table.get("set") {
+            let Some(items) = v.as_array() else {
+                return Err(bad("set"));
+            };
+            for item in items {
+                let Some((k, v)) = item.as_str().and_then(|t| t.split_once('=')) else {
+                    return Err(bad("set"));
+                };
+                set.push((k.to_string(), v.to_string()));
+            }
+        }
+        Ok(Self {
+            scenario: path("scenario")?,
+            config: path("config")?,
+            set,
+        })
+    }
+
     /// No change.
     pub fn is_empty(&self) -> bool {
         self.scenario.is_none() && self.config.is_none() && self.set.is_empty()
@@ -312,27 +372,7 @@ pub fn run_into(
         }
         info
     };
-    let info = if o.is_empty() {
-        info
-    } else {
-        let mut info = info;
-        info.push_str("\n[overrides]\n");
-        if let Some(p) = &o.scenario {
-            info.push_str(&format!("scenario = {:?}\n", p.display().to_string()));
-        }
-        if let Some(p) = &o.config {
-            info.push_str(&format!("config = {:?}\n", p.display().to_string()));
-        }
-        if !o.set.is_empty() {
-            let sets: Vec<String> = o
-                .set
-                .iter()
-                .map(|(k, v)| format!("{:?}", format!("{k}={v}")))
-                .collect();
-            info.push_str(&format!("set = [{}]\n", sets.join(", ")));
-        }
-        info
-    };
+    let info = info + &o.run_toml_section();
     let p = out.path("run.toml");
     std::fs::write(&p, info).map_err(|e| EvalError::io(&p, e))?;
     out.commit()

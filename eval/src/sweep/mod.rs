@@ -34,7 +34,7 @@ mod submit;
 
 pub use crate::replicates::{ReplicateStats, replicate_stats};
 pub use missing::{Incomplete, MissingReport, ShardState, ShardStatus, check, check_shards, check_sweep};
-pub use plan::{MAX_SEEDS, MAX_TASKS, SweepPlan, Workload, seed_dir, shard_dir};
+pub use plan::{MAX_SEEDS, MAX_TASKS, PlanOverrides, SweepPlan, Workload, seed_dir, shard_dir};
 pub use replicates::merge_replicates;
 pub use script::{SlurmOptions, array_script, merge_script, shell_quote, submit_script, write_scripts};
 pub use submit::{Submitted, submit};

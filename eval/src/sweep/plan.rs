@@ -85,6 +85,50 @@ pub struct SweepPlan {
     /// Constant overrides (`--constant NAME=VALUE`) every task passes on.
     #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
     pub constants: BTreeMap<String, f64>,
+    /// The user's scene and configuration changes every task passes on to `run` (an
+    /// experiment's jobs or seeds, not a suite's: a suite names its own scene).
+    #[serde(default, skip_serializing_if = "PlanOverrides::is_empty")]
+    pub overrides: PlanOverrides,
+}
+
+/// `--scenario`, `--config` and `--set` of a sweep, as its tasks give them to `run`.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PlanOverrides {
+    /// The scenario file, an absolute path.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub scenario: Option<PathBuf>,
+    /// The configuration file, an absolute path.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub config: Option<PathBuf>,
+    /// `KEY=VALUE` changes, in order.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub set: Vec<String>,
+}
+
+impl PlanOverrides {
+    /// No change.
+    pub fn is_empty(&self) -> bool {
+        self.scenario.is_none() && self.config.is_none() && self.set.is_empty()
+    }
+
+    /// As `run` takes them.
+    pub fn to_config(&self) -> Result<crate::experiments::ConfigOverrides, EvalError> {
+        let set = self
+            .set
+            .iter()
+            .map(|kv| {
+                kv.split_once('=')
+                    .map(|(k, v)| (k.to_string(), v.to_string()))
+                    .ok_or_else(|| EvalError::Usage(format!("sweep: set '{kv}' is not KEY=VALUE")))
+            })
+            .collect::<Result<_, _>>()?;
+        Ok(crate::experiments::ConfigOverrides {
+            scenario: self.scenario.clone(),
+            config: self.config.clone(),
+            set,
+        })
+    }
 }
 
 impl SweepPlan {
@@ -108,6 +152,7 @@ impl SweepPlan {
             smokebench: env!("CARGO_PKG_VERSION").to_string(),
             slurm: SlurmOptions::default(),
             constants: BTreeMap::new(),
+            overrides: PlanOverrides::default(),
         };
         plan.check()?;
         Ok(plan)
@@ -213,6 +258,7 @@ impl SweepPlan {
             }
             _ => {}
         }
+        self.check_overrides()?;
         let units = self.units()?;
         if self.tasks == 0 || self.tasks > MAX_TASKS {
             return Err(EvalError::Usage(format!(
@@ -229,6 +275,36 @@ impl SweepPlan {
                 self.scale
             )));
         }
+        Ok(())
+    }
+
+    /// The overrides are taken by the workload and leave a valid configuration (checked as
+    /// `run` checks them, before any task runs).
+    fn check_overrides(&self) -> Result<(), EvalError> {
+        if self.overrides.is_empty() {
+            return Ok(());
+        }
+        let id = match &self.workload {
+            Workload::Experiment { id } | Workload::Replicates { id, .. } => id,
+            Workload::Suite { .. } => {
+                return Err(EvalError::Usage(
+                    "sweep: --scenario, --config and --set are not taken by a suite (its file names its scene and settings)".into(),
+                ));
+            }
+        };
+        let Some(experiment) = crate::experiments::find(id) else {
+            return Ok(());
+        };
+        if experiment.config_name().is_none() {
+            return Err(EvalError::Usage(format!(
+                "sweep: {id}: --config, --set and --scenario are not taken"
+            )));
+        }
+        let options = RunOptions {
+            overrides: self.overrides.to_config()?,
+            ..Default::default()
+        };
+        options.config_text(experiment)?;
         Ok(())
     }
 
@@ -404,5 +480,44 @@ mod tests {
         };
         let e = plan(reps, 1, Scale::Quick).unwrap_err().to_string();
         assert!(e.contains("--seeds 0"), "{e}");
+    }
+
+    /// Property: a sweep's scene and configuration changes are checked as `run` checks them
+    /// (an unknown key, a suite, an experiment without a configuration are refused) and a
+    /// valid one reaches every task's command line.
+    #[test]
+    fn overrides_are_checked_and_passed_on() {
+        let with = |workload: Workload, set: &[&str]| {
+            let mut p = plan(exp_of("ch3-filters-boundary"), 2, Scale::Quick).unwrap();
+            p.workload = workload;
+            p.overrides.set = set.iter().map(|s| s.to_string()).collect();
+            p.check().map(|_| p)
+        };
+        let e = with(exp_of("ch3-filters-boundary"), &["sweep_scene.stereoo=a"])
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("sweep_scene.stereoo"), "{e}");
+        let suite = Workload::Suite {
+            source: "hallway-density".into(),
+            name: "hallway-density".into(),
+        };
+        let e = with(suite, &["a.b=1"]).unwrap_err().to_string();
+        assert!(e.contains("not taken by a suite"), "{e}");
+        let e = with(exp_of("sensitivity"), &["a.b=1"]).unwrap_err().to_string();
+        assert!(e.contains("not taken"), "{e}");
+        let p = with(
+            exp_of("ch3-filters-object"),
+            &["sweep_scene.targets=[\"bucket\"]"],
+        )
+        .unwrap();
+        let script = super::super::script::array_script(&p);
+        assert!(
+            script.contains("--set 'sweep_scene.targets=[\"bucket\"]'"),
+            "{script}"
+        );
+    }
+
+    fn exp_of(id: &str) -> Workload {
+        Workload::Experiment { id: id.into() }
     }
 }

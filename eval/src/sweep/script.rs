@@ -139,6 +139,22 @@ fn global_args(plan: &SweepPlan, slurm: &SlurmOptions) -> String {
     s
 }
 
+/// The scene and configuration changes of `run`: ` --scenario F --config F --set K=V ...`.
+fn override_args(plan: &SweepPlan) -> String {
+    let o = &plan.overrides;
+    let mut s = String::new();
+    if let Some(p) = &o.scenario {
+        let _ = write!(s, " --scenario {}", shell_quote(&p.display().to_string()));
+    }
+    if let Some(p) = &o.config {
+        let _ = write!(s, " --config {}", shell_quote(&p.display().to_string()));
+    }
+    for kv in &o.set {
+        let _ = write!(s, " --set {}", shell_quote(kv));
+    }
+    s
+}
+
 /// The scale flag of `run`: `--quick`, `--full` or nothing.
 fn scale_flag(plan: &SweepPlan) -> &'static str {
     match plan.scale.as_str() {
@@ -222,9 +238,10 @@ pub fn array_script(plan: &SweepPlan) -> String {
         Workload::Experiment { id } => {
             let _ = writeln!(
                 s,
-                "exec {global} run {}{} --seed {} --shard \"$K/{n}\" --out {q_dir}/shards/\"$K\"",
+                "exec {global} run {}{}{} --seed {} --shard \"$K/{n}\" --out {q_dir}/shards/\"$K\"",
                 shell_quote(id),
                 scale_flag(plan),
+                override_args(plan),
                 plan.seed
             );
         }
@@ -243,9 +260,10 @@ pub fn array_script(plan: &SweepPlan) -> String {
             let _ = writeln!(s, "  S=$(({} + i))", plan.seed);
             let _ = writeln!(
                 s,
-                "  {global} run {}{} --seed \"$S\" --out {q_dir}/seeds/\"$S\"",
+                "  {global} run {}{}{} --seed \"$S\" --out {q_dir}/seeds/\"$S\"",
                 shell_quote(id),
-                scale_flag(plan)
+                scale_flag(plan),
+                override_args(plan)
             );
             s.push_str("done\n");
         }

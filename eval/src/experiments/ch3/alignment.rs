@@ -68,16 +68,33 @@ impl Experiment for Ch3AlignmentExperiment {
         Some("ch3")
     }
 
+    fn scene_keys(&self) -> Option<crate::experiments::SceneKeys> {
+        Some(crate::experiments::SceneKeys {
+            scenario: "own_scene.scenario",
+            clear: &[],
+        })
+    }
+
     fn run(&self, options: &RunOptions, out: &mut ExperimentOutput) -> Result<(), EvalError> {
         let (text, file) = options.config_text(self)?;
         let mut ch3 = Ch3::from_toml(&text, &file)?;
         ch3.set_seed(options.seed);
         let mut rows = Vec::new();
         for (k, (scene, scenario)) in ch3.config.alignment.iter().zip(&ch3.alignment).enumerate() {
-            rows.extend(align_scene(k, scene, scenario, options.seed, out)?);
+            rows.extend(align_scene(
+                k,
+                scene,
+                scenario,
+                ch3.derived_feature_size,
+                options.seed,
+                out,
+            )?);
         }
         write_table4(&rows, out)?;
-        let notes = notes(&rows, out);
+        let notes = match ch3.derived_feature_size {
+            None => notes(&rows, out),
+            Some(_) => own_scene_notes(&rows),
+        };
         out.note(&notes);
         Ok(())
     }
@@ -119,11 +136,14 @@ fn undistorted_pair(
 
 /// One scene of table 4: its pair rendered and undistorted, every feature's difference after
 /// each method (rows of table 4, and the summary's), the unsynchronised exposures of a scene
-/// with flames, and its histogram (figures 25-27) and epipolar line (28-30) figures.
+/// with flames, and its histogram (figures 25-27) and epipolar line (28-30) figures. With
+/// `derived_feature_size` (a user's scene) the features are derived from the scene
+/// ([`derived_features`]) and no seed value stands beside them.
 fn align_scene(
     k: usize,
     scene: &AlignmentSceneFile,
     scenario: &Scenario,
+    derived_feature_size: Option<usize>,
     seed: u64,
     out: &mut ExperimentOutput,
 ) -> Result<Vec<Vec<String>>, EvalError> {
@@ -145,6 +165,24 @@ fn align_scene(
             scene.stereo
         )));
     };
+    let derived;
+    let scene = match derived_feature_size {
+        None => scene,
+        Some(size) => {
+            derived = AlignmentSceneFile {
+                features: derived_features(scenario, pair, size, (&left, &right)),
+                ..scene.clone()
+            };
+            if derived.features.is_empty() {
+                return Err(EvalError::Scene(format!(
+                    "{}: no object or flame of the scene is seen by both cameras of {} with a {size}x{size} window inside both images",
+                    scenario.name, pair.name
+                )));
+            }
+            &derived
+        }
+    };
+    let own = derived_feature_size.is_some();
     let points = feature_points(scene, scenario, pair, &left)?;
     let range = left
         .as_slice()
@@ -160,7 +198,7 @@ fn align_scene(
         let aligned = align(&left, &right, method, &AlignOptions::default())?;
         for (f, point) in scene.features.iter().zip(&points) {
             let diff = feature_difference(&scene.scene, f, pair, *point, (&left, &aligned.right))?;
-            let seed = seed_table4(&scene.scene, &f.name);
+            let seed = seed_table4(&scene.scene, &f.name).filter(|_| !own);
             out.summary.push(
                 &format!("{}.{}.{method_name}", scene.scene, f.name),
                 Some(diff),
@@ -171,7 +209,7 @@ fn align_scene(
                     f.size,
                     aligned.gain,
                     aligned.offset,
-                    if scene.scene == "isothermal" && method_name == "original" {
+                    if !own && scene.scene == "isothermal" && method_name == "original" {
                         "; by construction (the pair's offset is calibrated on this row of table 4)"
                     } else {
                         ""
@@ -245,6 +283,60 @@ fn write_scene_figures(
     let name = format!("figure{}_epipolar_{scene}", 28 + k);
     line_chart(&out.path(&format!("{name}.png")), line_panels, 3, 2, (1200, 1000))?;
     write_panels_csv(out, &format!("{name}.csv"), line_panels)
+}
+
+/// The features of a user's scene, `size` pixels square: for every object, the point of its
+/// surface the left camera sees on the line to the object's centre (its bounding box's),
+/// where the right camera sees that point too; and every flame (its point found on its axis
+/// as for table 4's fire, [`feature_points`]) whose axis midpoint both cameras see. Only
+/// features whose windows lie inside both images are kept, in the scene's order.
+fn derived_features(
+    scenario: &Scenario,
+    pair: &sim::StereoRig,
+    size: usize,
+    (left, right): (&Image<f32>, &Image<f32>),
+) -> Vec<FeatureFile> {
+    let geometry = &scenario.world.geometry;
+    let in_both = |point_in_world: DVec3| {
+        project(&pair.left, point_in_world)
+            .zip(project(&pair.right, point_in_world))
+            .is_some_and(|(pl, pr)| window(left, pl, size).is_some() && window(right, pr, size).is_some())
+            && geometry.is_visible(pair.right.origin_in_world(), point_in_world)
+    };
+    let mut features = Vec::new();
+    let left_origin = pair.left.origin_in_world();
+    for object in geometry.objects() {
+        let (lo, hi) = object.aabb();
+        let towards = (lo + hi) / 2.0 - left_origin;
+        let Some(dir) = towards.try_normalize() else {
+            continue;
+        };
+        let reach = towards.length() + (hi - lo).length();
+        let Some(hit) = geometry.closest_hit(left_origin, dir, reach) else {
+            continue;
+        };
+        if hit.object == object.id && in_both(hit.point_in_world) {
+            features.push(FeatureFile {
+                name: object.spec.name.clone(),
+                point_m: Some(hit.point_in_world.to_array()),
+                on_flame: None,
+                size,
+            });
+        }
+    }
+    for flame in &scenario.world.flames {
+        let (base, _, height) = flame.bounds();
+        let middle = base + DVec3::Z * (height / 2.0);
+        if in_both(middle) && geometry.is_visible(left_origin, middle) {
+            features.push(FeatureFile {
+                name: flame.spec().name.clone(),
+                point_m: None,
+                on_flame: Some(flame.spec().name.clone()),
+                size,
+            });
+        }
+    }
+    features
 }
 
 /// Each feature's point: given, or found on a flame's axis (the lowest window of the left
@@ -444,6 +536,28 @@ fn write_table4(rows: &[Vec<String>], out: &ExperimentOutput) -> Result<(), Eval
         ],
         rows,
     )
+}
+
+/// The notes of a user's scene: what the features are, and the table.
+fn own_scene_notes(rows: &[Vec<String>]) -> String {
+    let mut notes = String::from(
+        "Your scene's LWIR pair, aligned by the offset (eq. 4) and linear means-fitting (eq. 5-8) methods of \
+         section 3.4. Each feature is a window around the projection, in each undistorted image, of the point of an \
+         object's surface the left camera sees towards the object's centre (where the right camera sees it too), \
+         or of a flame's point found on its axis as for table 4's fire; the value is the average absolute \
+         intensity difference (14-bit counts) between the left window and the aligned right one. Pixels within \
+         6% of saturation are ignored by both methods. A lower difference after a method is better; a feature \
+         the methods cannot bring together differs between the views (a flame seen along different chords, a \
+         surface whose radiance depends on the view).\n\n",
+    );
+    notes.push_str("| scene | feature | window | method | difference (counts) |\n|---|---|---|---|---:|\n");
+    for r in rows {
+        notes.push_str(&format!(
+            "| {} | {} | {} | {} | {} |\n",
+            r[0], r[1], r[2], r[3], r[4]
+        ));
+    }
+    notes
 }
 
 /// The notes: table 4 beside the seed's, the fire feature, and what the scorecard's claims on

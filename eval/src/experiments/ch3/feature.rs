@@ -178,17 +178,37 @@ impl Experiment for Ch3FeatureExperiment {
         "Feature distortion: Hough circle profile of a heated bulb, unfiltered and with the top filters of table 9 (figures 42-43)"
     }
 
+    fn config_name(&self) -> Option<&'static str> {
+        Some("ch3")
+    }
+
+    fn scene_keys(&self) -> Option<crate::experiments::SceneKeys> {
+        Some(crate::experiments::SceneKeys {
+            scenario: "feature_scene.scenario",
+            clear: &[],
+        })
+    }
+
     fn run(&self, options: &RunOptions, out: &mut ExperimentOutput) -> Result<(), EvalError> {
-        let frames = bulb_frames(options.seed)?;
+        let (text, file) = options.config_text(self)?;
+        let mut own = scenarios::experiments::Ch3::from_toml(&text, &file)?.feature_scene;
+        let frames = match &mut own {
+            None => bulb_frames(options.seed)?,
+            Some(own) => scene_frames(own, options.seed)?,
+        };
         let latest = frames.len() - 1;
         let radii: Vec<usize> = RADII.collect();
+        let radius_note = match own {
+            None => "radius of the profile's maximum (the bulb is about 11 px in radius)",
+            Some(_) => "radius of the profile's maximum",
+        };
         let unfiltered = normalised(hough_circle_profile(&frames[latest], &radii)?);
         let mut rows = Vec::new();
         let mut figures: Vec<(&str, Vec<Panel>)> =
             vec![("figure42_object", Vec::new()), ("figure43_boundary", Vec::new())];
         for (group, scene, settings) in TABLE9 {
             let mut series = vec![profile_series("unfiltered", &unfiltered, 6)];
-            record_peak([group, scene, "none"], &unfiltered, out, &mut rows);
+            record_peak([group, scene, "none"], &unfiltered, radius_note, out, &mut rows);
             for (c, (name, params)) in settings.iter().enumerate() {
                 let params: Vec<(String, String)> = params
                     .iter()
@@ -198,7 +218,7 @@ impl Experiment for Ch3FeatureExperiment {
                 let history: Vec<&Image<f32>> = frames.iter().collect();
                 let (filtered, _, _) = pipeline::filter::apply_to_pair(filter.as_ref(), &history, &history)?;
                 let profile = normalised(hough_circle_profile(&filtered, &radii)?);
-                record_peak([group, scene, name], &profile, out, &mut rows);
+                record_peak([group, scene, name], &profile, radius_note, out, &mut rows);
                 series.push(profile_series(name, &profile, c));
             }
             if let Some((_, panels)) = figures.iter_mut().find(|(f, _)| f.ends_with(group)) {
@@ -223,9 +243,62 @@ impl Experiment for Ch3FeatureExperiment {
             &["group", "scene", "filter", "peak_width_px", "peak_radius_px"],
             &rows,
         )?;
-        out.note(&feature_notes(&rows));
+        out.note(&match &own {
+            None => feature_notes(&rows),
+            Some(own) => own_scene_notes(own, &rows),
+        });
         Ok(())
     }
+}
+
+/// The left LWIR frames of a user's scene at 30 frames per second from time 0 (its smoke and
+/// flames move; a static scene's frames differ by their noise only).
+fn scene_frames(
+    own: &mut scenarios::experiments::SceneWithPair,
+    seed: u64,
+) -> Result<Vec<Image<f32>>, EvalError> {
+    own.scenario.set_seed(seed);
+    let scenario = &own.scenario;
+    let Some(pair) = scenario.rig.stereo.iter().find(|p| p.name == own.stereo) else {
+        return Err(EvalError::Scene(format!(
+            "{}: no stereo pair {}",
+            scenario.name, own.stereo
+        )));
+    };
+    let renderer = StereoRenderer::new(&scenario.world.geometry, pair, seed);
+    (0..FRAMES)
+        .map(
+            |k| match renderer.render(&scenario.world.at(k as f64 / 30.0), k, true).left {
+                CameraImage::Lwir(f) => Ok(f.values()),
+                _ => Err(EvalError::Scene(format!("{}'s pair is not LWIR", scenario.name))),
+            },
+        )
+        .collect()
+}
+
+/// The notes of a user's scene: what was run, and each filter's peak width beside the
+/// unfiltered one.
+fn own_scene_notes(own: &scenarios::experiments::SceneWithPair, rows: &[Vec<String>]) -> String {
+    let mut notes = format!(
+        "Your scene {} seen by the left camera of its pair {}: {FRAMES} frames from time 0 at 30 Hz (the temporal \
+         filters use them; the others filter the last), the Hough transform for circles on the Sobel gradient \
+         magnitude, maximum accumulator against radius ({}-{} px), normalised per filter. Peak width = radii in \
+         the upper half of the normalised profile (smaller is sharper); peak radius = the radius of the \
+         maximum. A profile without a clear peak means the image holds no dominant circle of these radii.\n\n\
+         The filters are table 9's, each at its setting for one column (group and scene of table 9).\n\n\
+         | group | table 9 column | filter | peak width (px) | peak radius (px) |\n|---|---|---|---:|---:|\n",
+        own.scenario.name,
+        own.stereo,
+        RADII.start(),
+        RADII.end()
+    );
+    for r in rows {
+        notes.push_str(&format!(
+            "| {} | {} | {} | {} | {} |\n",
+            r[0], r[1], r[2], r[3], r[4]
+        ));
+    }
+    notes
 }
 
 /// The bulb scene's left LWIR frames: a static scene, so frames differ by their noise only.
@@ -270,6 +343,7 @@ fn profile_series(name: &str, profile: &[(usize, f64)], color: usize) -> Series 
 fn record_peak(
     [group, scene, name]: [&str; 3],
     profile: &[(usize, f64)],
+    radius_note: &str,
     out: &mut ExperimentOutput,
     rows: &mut Vec<Vec<String>>,
 ) {
@@ -289,7 +363,7 @@ fn record_peak(
         Some(peak.0 as f64),
         None,
         "px",
-        "radius of the profile's maximum (the bulb is about 11 px in radius)",
+        radius_note,
     );
     rows.push(vec![
         group.to_string(),

@@ -38,7 +38,21 @@ impl Sweep {
             Sweep::Boundary => "boundary",
         }
     }
+
+    /// The experiment running the sweep.
+    fn experiment(self) -> &'static dyn Experiment {
+        match self {
+            Sweep::Object => &Ch3FiltersObjectExperiment,
+            Sweep::Boundary => &Ch3FiltersBoundaryExperiment,
+        }
+    }
 }
+
+/// Where the sweeps' scene of the user's is named in the chapter 3 configuration.
+const SWEEP_SCENE: crate::experiments::SceneKeys = crate::experiments::SceneKeys {
+    scenario: "sweep_scene.scenario",
+    clear: &[],
+};
 
 /// The `ch3-filters-object` experiment.
 pub struct Ch3FiltersObjectExperiment;
@@ -249,7 +263,7 @@ pub fn jobs(sweep: Sweep, scale: Scale) -> Result<Vec<Job>, EvalError> {
 
 /// The frames of one scene, aligned, with what scoring needs.
 struct SceneData {
-    name: &'static str,
+    name: String,
     left: Vec<Image<f32>>,
     right: Vec<Image<f32>>,
     undistort: (pipeline::calibration::Remap, pipeline::calibration::Remap),
@@ -262,13 +276,32 @@ struct SceneData {
 /// Frames rendered per scene (table 6's longest temporal window).
 const FRAMES: usize = 27;
 
-fn scene_data(
-    sweep: Sweep,
-    name: &'static str,
-    scenario: &Scenario,
-    seed: u64,
-) -> Result<SceneData, EvalError> {
-    let Some(pair) = scenario.rig.stereo.first() else {
+fn scene_data(sweep: Sweep, scene: &SweepSceneSpec, seed: u64) -> Result<SceneData, EvalError> {
+    let SweepSceneSpec {
+        name,
+        scenario,
+        stereo,
+        targets: target_names,
+    } = scene;
+    if sweep == Sweep::Object && target_names.is_empty() {
+        let objects: Vec<&str> = scenario
+            .world
+            .geometry
+            .objects()
+            .iter()
+            .map(|o| o.spec.name.as_str())
+            .collect();
+        return Err(EvalError::Scene(format!(
+            "{}: object location needs targets: --set 'sweep_scene.targets=[\"NAME\", ...]' (its objects: {})",
+            scenario.name,
+            objects.join(", ")
+        )));
+    }
+    let pair = match stereo {
+        None => scenario.rig.stereo.first(),
+        Some(n) => scenario.rig.stereo.iter().find(|p| &p.name == n),
+    };
+    let Some(pair) = pair else {
         return Err(EvalError::Scene(format!("{}: no stereo pair", scenario.name)));
     };
     let renderer = StereoRenderer::new(
@@ -300,13 +333,13 @@ fn scene_data(
     match sweep {
         Sweep::Object => {
             let view = Viewpoint::new(&scenario.world.geometry, pair.left.origin_in_world());
-            for target in ["bucket", "heater"] {
+            for target in target_names {
                 let Some(id) = scenario
                     .world
                     .geometry
                     .objects()
                     .iter()
-                    .find(|o| o.spec.name == target)
+                    .find(|o| o.spec.name == *target)
                     .map(|o| o.id)
                 else {
                     return Err(EvalError::Scene(format!("{}: no object {target}", scenario.name)));
@@ -334,7 +367,7 @@ fn scene_data(
                 } else {
                     closest - 1.0
                 };
-                targets.push((target.to_string(), pixels, closest, second));
+                targets.push((target.clone(), pixels, closest, second));
             }
         }
         Sweep::Boundary => {
@@ -348,7 +381,7 @@ fn scene_data(
         }
     }
     Ok(SceneData {
-        name,
+        name: name.clone(),
         left,
         right,
         undistort: (
@@ -364,7 +397,7 @@ fn scene_data(
 #[derive(Clone, Debug, PartialEq)]
 pub struct JobResult {
     /// Scene name.
-    pub scene: &'static str,
+    pub scene: String,
     /// Accurate matches, % (per target averaged, or of the scene's truth pixels).
     pub accurate_pct: f64,
     /// Inaccurate matches, %.
@@ -443,7 +476,7 @@ fn run_job(sweep: Sweep, scene: &SceneData, job: &Job) -> Result<JobResult, Eval
         let sad = BiSad {
             box_size,
             min_disparity: 0,
-            max_disparity: 32,
+            max_disparity: MAX_DISPARITY,
             match_quality_cutoff: 0.0,
             lr_tolerance: 1,
         };
@@ -457,7 +490,7 @@ fn run_job(sweep: Sweep, scene: &SceneData, job: &Job) -> Result<JobResult, Eval
                 .is_none_or(|b| a - i > b.accurate_pct - b.inaccurate_pct)
             {
                 best = Some(JobResult {
-                    scene: scene.name,
+                    scene: scene.name.clone(),
                     accurate_pct: a,
                     inaccurate_pct: i,
                     box_size,
@@ -470,8 +503,56 @@ fn run_job(sweep: Sweep, scene: &SceneData, job: &Job) -> Result<JobResult, Eval
     best.ok_or_else(|| EvalError::Usage("no stereo setting".into()))
 }
 
-/// The two scenes of a sweep: approximately isothermal and thermally diverse.
-fn scenes(sweep: Sweep) -> Result<Vec<(&'static str, Scenario)>, EvalError> {
+/// One scene of a sweep: its name in results, the scenario, its pair (none: the first) and
+/// the objects object location scores.
+struct SweepSceneSpec {
+    name: String,
+    scenario: Scenario,
+    stereo: Option<String>,
+    targets: Vec<String>,
+}
+
+/// The scenes of a sweep: the user's one (`[sweep_scene]` of the configuration, named after
+/// its scenario), or the two built-in ones, approximately isothermal and thermally diverse.
+fn scenes(sweep: Sweep, options: &RunOptions) -> Result<Vec<SweepSceneSpec>, EvalError> {
+    let (text, file) = options.config_text(sweep.experiment())?;
+    let ch3 = scenarios::experiments::Ch3::from_toml(&text, &file)?;
+    let mut scenes = match ch3.sweep_scene {
+        Some(own) => vec![SweepSceneSpec {
+            name: own.scenario.name.clone(),
+            scenario: own.scenario,
+            stereo: Some(own.stereo),
+            targets: own.targets,
+        }],
+        None => builtin_scenes(sweep)?
+            .into_iter()
+            .map(|(name, scenario)| SweepSceneSpec {
+                name: name.to_string(),
+                scenario,
+                stereo: None,
+                targets: match sweep {
+                    Sweep::Object => vec!["bucket".into(), "heater".into()],
+                    Sweep::Boundary => Vec::new(),
+                },
+            })
+            .collect(),
+    };
+    for s in &mut scenes {
+        s.scenario.set_seed(options.seed);
+    }
+    Ok(scenes)
+}
+
+/// Whether the sweep runs on the built-in scenes (whose seed values stand beside ours).
+fn builtin_names(specs: &[SweepSceneSpec]) -> bool {
+    specs
+        .iter()
+        .map(|d| d.name.as_str())
+        .eq(["isothermal", "diverse"])
+}
+
+/// The two built-in scenes of a sweep: approximately isothermal and thermally diverse.
+fn builtin_scenes(sweep: Sweep) -> Result<Vec<(&'static str, Scenario)>, EvalError> {
     let set_temperature = |s: &mut Scenario, material: &str, c: f64| {
         if let Some(m) = s.world.materials.iter_mut().find(|m| m.name == material) {
             m.temperature = sim::Temperature::Constant(c + sim::ZERO_CELSIUS_K);
@@ -545,13 +626,10 @@ fn run_sweep(sweep: Sweep, options: &RunOptions, out: &mut ExperimentOutput) -> 
             all_jobs.len()
         );
     }
-    let mut scenes = scenes(sweep)?;
-    for (_, s) in &mut scenes {
-        s.set_seed(options.seed);
-    }
-    let data: Vec<SceneData> = scenes
+    let specs = scenes(sweep, options)?;
+    let data: Vec<SceneData> = specs
         .iter()
-        .map(|(n, s)| scene_data(sweep, n, s, options.seed))
+        .map(|s| scene_data(sweep, s, options.seed))
         .collect::<Result<_, _>>()?;
     let bar = crate::progress::bar(selected.len() as u64, &format!("ch3 {} sweep", sweep.name()));
     let results: Vec<(usize, Vec<JobResult>)> = selected
@@ -569,7 +647,88 @@ fn run_sweep(sweep: Sweep, options: &RunOptions, out: &mut ExperimentOutput) -> 
     if sweep == Sweep::Boundary {
         write_figure37(&data, out)?;
     }
-    write_sweep(sweep, &all_jobs, &results, options.scale, options.shard, out)
+    let names = scene_names(&specs);
+    write_sweep(
+        sweep,
+        &names,
+        &all_jobs,
+        &results,
+        options.scale,
+        options.shard,
+        out,
+    )
+}
+
+/// The scenes a sweep's results are reported for: each scene, and `combined` (their mean)
+/// where there are several.
+fn scene_names(specs: &[SweepSceneSpec]) -> SceneNames {
+    let mut names: Vec<String> = specs.iter().map(|d| d.name.clone()).collect();
+    if names.len() > 1 {
+        names.push("combined".into());
+    }
+    let builtin = builtin_names(specs);
+    let targets: Vec<&str> = specs
+        .first()
+        .map(|d| d.targets.iter().map(String::as_str).collect())
+        .unwrap_or_default();
+    SceneNames {
+        beyond_search: if builtin {
+            String::new()
+        } else {
+            specs.iter().map(beyond_search).collect()
+        },
+        names,
+        builtin,
+        targets_text: if builtin {
+            "the bucket and the heater".into()
+        } else {
+            format!("the targets {}", targets.join(", "))
+        },
+    }
+}
+
+/// The scenes of a sweep's report, and whether they are the built-in ones.
+struct SceneNames {
+    /// Each scene's name, then `combined` where there are several.
+    names: Vec<String>,
+    /// The built-in scenes (the seed's values stand beside ours).
+    builtin: bool,
+    /// Object location's targets, for the notes.
+    targets_text: String,
+    /// A user's scene: how much of it lies nearer than the searched disparities reach, for the
+    /// notes (empty for the built-in scenes).
+    beyond_search: String,
+}
+
+/// The largest disparity searched (table 8's stereo settings), pixels.
+const MAX_DISPARITY: usize = 32;
+
+/// The share of `spec`'s left-image pixels whose surface is nearer than the largest searched
+/// disparity reaches (`B f / 32`): no setting can match them, for the notes.
+fn beyond_search(spec: &SweepSceneSpec) -> String {
+    let pair = match &spec.stereo {
+        None => spec.scenario.rig.stereo.first(),
+        Some(n) => spec.scenario.rig.stereo.iter().find(|p| &p.name == n),
+    };
+    let Some(pair) = pair else {
+        return String::new();
+    };
+    let bf = pair.baseline_m * pair.left.camera.fx;
+    let nearest = bf / MAX_DISPARITY as f64;
+    let depth = sim::truth::depth_image(&spec.scenario.world.geometry, &pair.left, 50.0);
+    let seen: Vec<f32> = depth
+        .as_slice()
+        .iter()
+        .copied()
+        .filter(|z| z.is_finite() && *z > 0.0)
+        .collect();
+    let near = seen.iter().filter(|z| f64::from(**z) < nearest).count();
+    format!(
+        " In {}, {:.1}% of the pixels with a surface in view are nearer than {nearest:.2} m (disparity above the \
+         searched {MAX_DISPARITY}): no setting can match them, and they count against every filter alike.",
+        spec.name,
+        100.0 * near as f64 / seen.len().max(1) as f64
+    )
 }
 
 /// Figure 37: the boundary scenes' left images (undistorted, scaled linearly together to 8 bits)
@@ -586,16 +745,8 @@ fn write_figure37(data: &[SceneData], out: &ExperimentOutput) -> Result<(), Eval
     let mut cells: Vec<(String, image::RgbImage)> = data
         .iter()
         .zip(lefts.iter().map(|l| crate::figures::linear_8bit(&[l]).remove(0)))
-        .map(|(d, img)| {
-            (
-                format!(
-                    "({}) {} scene, left",
-                    if d.name == "isothermal" { "a" } else { "b" },
-                    d.name
-                ),
-                img,
-            )
-        })
+        .enumerate()
+        .map(|(k, (d, img))| (format!("({}) {} scene, left", panel_letter(k), d.name), img))
         .collect();
     let (w, h) = (lefts[0].width(), lefts[0].height());
     let mut disparity = Image::filled(w, h, f32::NAN);
@@ -610,7 +761,10 @@ fn write_figure37(data: &[SceneData], out: &ExperimentOutput) -> Result<(), Eval
             *p = image::Rgb([g, g, g]);
         }
     }
-    cells.push(("(c) exact truth disparity".to_string(), shown));
+    cells.push((
+        format!("({}) exact truth disparity", panel_letter(data.len())),
+        shown,
+    ));
     crate::fusion_view::write_rgb(
         &out.path("figure37_boundary_scenes.png"),
         &crate::fusion_view::compose_grid(
@@ -619,6 +773,11 @@ fn write_figure37(data: &[SceneData], out: &ExperimentOutput) -> Result<(), Eval
             3,
         )?,
     )
+}
+
+/// The letter of a figure's `k`-th panel: (a), (b), ...
+fn panel_letter(k: usize) -> char {
+    char::from(b'a' + (k % 26) as u8)
 }
 
 /// Writes a sweep's results (`results`: job index and its result per scene).
@@ -654,6 +813,7 @@ fn filters_of(all_jobs: &[Job]) -> Vec<String> {
 /// 17-18 or 19-20, figures 34-36 or 38-40, summary rows) and the ranking notes.
 fn write_sweep(
     sweep: Sweep,
+    scenes: &SceneNames,
     all_jobs: &[Job],
     results: &[(usize, Vec<JobResult>)],
     scale: Scale,
@@ -665,9 +825,11 @@ fn write_sweep(
     let mut table = Vec::new();
     let mut panels = Vec::new();
     let mut ranking = String::new();
-    for scene in ["isothermal", "diverse", "combined"] {
-        let tops = scene_tops(sweep, scene, &filters, all_jobs, results, out);
-        ranking.push_str(&ranking_line(sweep, scene, &tops));
+    for scene in &scenes.names {
+        let scene = scene.as_str();
+        let seeds = scenes.builtin.then_some(sweep);
+        let tops = scene_tops(sweep, seeds, scene, &filters, all_jobs, results, out);
+        ranking.push_str(&ranking_line(seeds, scene, &tops));
         for t in &tops {
             table.push(vec![
                 scene.to_string(),
@@ -682,11 +844,20 @@ fn write_sweep(
         panels.push(top_panel(sweep, scene, &tops));
     }
     write_top_settings(sweep, &table, &panels, out)?;
-    out.note(&format!(
-        "Ranking by accurate minus inaccurate (each filter at its best setting):\n\n{ranking}\n\
-         Where the rankings differ, our scenes are simulated with their own noise (NETD, fixed pattern) and \
+    let about_scenes = if scenes.builtin {
+        "Where the rankings differ, our scenes are simulated with their own noise (NETD, fixed pattern) and \
          textures, and the default scale varies one parameter at a time around the seed's top settings where \
-         the seed searched the whole grid (`--full`, as shards).\n\n"
+         the seed searched the whole grid (`--full`, as shards)."
+            .to_string()
+    } else {
+        format!(
+            "Your scene, as its scenario gives it. The default scale varies one parameter at a time around the \
+             seed's top settings (`--full`: the whole grid, as shards).{}",
+            scenes.beyond_search
+        )
+    };
+    out.note(&format!(
+        "Ranking by accurate minus inaccurate (each filter at its best setting):\n\n{ranking}\n{about_scenes}\n\n"
     ));
     out.note(&format!(
         "{} jobs ({} scale{}); each job's best of the 10 stereo settings of table 8 (box 3 and 5, cutoffs \
@@ -697,10 +868,12 @@ fn write_sweep(
         scale.name(),
         shard.map(|(k, n)| format!(", shard {k}/{n}")).unwrap_or_default(),
         match sweep {
-            Sweep::Object =>
-                "Accurate: the target's closest or second-closest whole disparity (table 7); per target, averaged over the bucket and the heater.",
+            Sweep::Object => format!(
+                "Accurate: the target's closest or second-closest whole disparity (table 7); per target, averaged over {}.",
+                scenes.targets_text
+            ),
             Sweep::Boundary =>
-                "Accurate: within one disparity plus the 30 mm LIDAR accuracy of the true disparity, over every pixel with truth.",
+                "Accurate: within one disparity plus the 30 mm LIDAR accuracy of the true disparity, over every pixel with truth.".into(),
         }
     ));
     Ok(())
@@ -750,6 +923,7 @@ fn write_jobs(
 /// scene's top filter other than `none`.
 fn scene_tops(
     sweep: Sweep,
+    seeds: Option<Sweep>,
     scene: &str,
     filters: &[String],
     all_jobs: &[Job],
@@ -784,7 +958,10 @@ fn scene_tops(
         let Some((i, a, b, t)) = best else {
             continue;
         };
-        let (seed, note) = seed_value(sweep, scene, f);
+        let (seed, note) = match seeds {
+            Some(sweep) => seed_value(sweep, scene, f),
+            None => (None, "best setting of the filter: accurate minus inaccurate, %"),
+        };
         let settings = all_jobs[i].label();
         out.summary.push(
             &format!("{}.{scene}.{f}.accurate_minus_inaccurate_pct", sweep.name()),
@@ -829,8 +1006,13 @@ fn scene_tops(
             None,
             "%",
             &format!(
-                "{} (accurate minus inaccurate of the winner; seed: StereoWienFC is the top filter overall)",
-                top.filter
+                "{} (accurate minus inaccurate of the winner{})",
+                top.filter,
+                if seeds.is_some() {
+                    "; seed: StereoWienFC is the top filter overall"
+                } else {
+                    ""
+                }
             ),
         );
     }
@@ -839,7 +1021,7 @@ fn scene_tops(
 
 /// The ranking note's line for `scene`: the top three, StereoWienFC's rank, and how many filters
 /// better the unfiltered case.
-fn ranking_line(sweep: Sweep, scene: &str, tops: &[Top]) -> String {
+fn ranking_line(seeds: Option<Sweep>, scene: &str, tops: &[Top]) -> String {
     let mut ranked: Vec<&Top> = tops.iter().collect();
     ranked.sort_by(|a, b| b.score().total_cmp(&a.score()));
     let rank_of = |f: &str| ranked.iter().position(|t| t.filter == f).map(|p| p + 1);
@@ -853,7 +1035,7 @@ fn ranking_line(sweep: Sweep, scene: &str, tops: &[Top]) -> String {
         .filter(|t| t.filter != "none" && t.score() > none)
         .count();
     format!(
-        "- {scene}: top three {}; StereoWienFC ranks {} of {}; unfiltered {none:.2}%, bettered by {better} of {} filters (seed: {}).\n",
+        "- {scene}: top three {}; StereoWienFC ranks {} of {}; unfiltered {none:.2}%, bettered by {better} of {} filters{}.\n",
         ranked
             .iter()
             .take(3)
@@ -865,7 +1047,9 @@ fn ranking_line(sweep: Sweep, scene: &str, tops: &[Top]) -> String {
             .unwrap_or_else(|| "-".into()),
         ranked.len(),
         tops.len().saturating_sub(1),
-        seed_tops(sweep, scene),
+        seeds
+            .map(|sweep| format!(" (seed: {})", seed_tops(sweep, scene)))
+            .unwrap_or_default(),
     )
 }
 
@@ -960,6 +1144,14 @@ impl Experiment for Ch3FiltersObjectExperiment {
         run_sweep(Sweep::Object, options, out)
     }
 
+    fn config_name(&self) -> Option<&'static str> {
+        Some("ch3")
+    }
+
+    fn scene_keys(&self) -> Option<crate::experiments::SceneKeys> {
+        Some(SWEEP_SCENE)
+    }
+
     fn shardable(&self) -> bool {
         true
     }
@@ -976,6 +1168,14 @@ impl Experiment for Ch3FiltersBoundaryExperiment {
 
     fn run(&self, options: &RunOptions, out: &mut ExperimentOutput) -> Result<(), EvalError> {
         run_sweep(Sweep::Boundary, options, out)
+    }
+
+    fn config_name(&self) -> Option<&'static str> {
+        Some("ch3")
+    }
+
+    fn scene_keys(&self) -> Option<crate::experiments::SceneKeys> {
+        Some(SWEEP_SCENE)
     }
 
     fn shardable(&self) -> bool {
@@ -995,12 +1195,14 @@ pub fn merge_sweeps(
     }
     let mut meta: Option<ShardMeta> = None;
     let mut found: ShardJobs = BTreeMap::new();
+    let mut overrides = crate::experiments::ConfigOverrides::default();
     for dir in dirs {
-        let m = shard_meta(dir, meta.as_ref())?;
+        let (m, o) = shard_meta(dir, meta.as_ref())?;
         meta = Some(m);
+        overrides = o;
         read_shard_jobs(dir, &mut found)?;
     }
-    let Some((id, seed, scale_name)) = meta else {
+    let Some((id, seed, scale_name, _)) = meta else {
         return Err(EvalError::Usage("merge: no shard".into()));
     };
     let sweep = if id == "ch3-filters-object" {
@@ -1014,38 +1216,68 @@ pub fn merge_sweeps(
         _ => Scale::Default,
     };
     let all_jobs = jobs(sweep, scale)?;
-    check_every_job(&all_jobs, &found, &id, &scale_name)?;
+    let options = RunOptions {
+        seed: seed
+            .parse()
+            .map_err(|_| EvalError::Usage(format!("merge: seed '{seed}' is not a number")))?,
+        scale,
+        overrides,
+        ..RunOptions::default()
+    };
+    // The shards' scenes, as their run.toml's overrides name them.
+    let specs = scenes(sweep, &options)?;
+    check_every_job(&all_jobs, &found, specs.len(), &id, &scale_name)?;
     let results: Vec<(usize, Vec<JobResult>)> = found.into_iter().map(|(i, (_, _, r))| (i, r)).collect();
     let mut out = ExperimentOutput::begin(out_dir, &id)?;
     if sweep == Sweep::Boundary {
-        boundary_figure37(sweep, &seed, &out)?;
+        let data: Vec<SceneData> = specs
+            .iter()
+            .map(|s| scene_data(sweep, s, options.seed))
+            .collect::<Result<_, _>>()?;
+        write_figure37(&data, &out)?;
     }
-    write_sweep(sweep, &all_jobs, &results, scale, None, &mut out)?;
+    write_sweep(
+        sweep,
+        &scene_names(&specs),
+        &all_jobs,
+        &results,
+        scale,
+        None,
+        &mut out,
+    )?;
     out.note(&format!("\nMerged from {} shard folders.\n", dirs.len()));
     let info = format!(
-        "experiment = \"{id}\"\nseed = {seed}\nscale = \"{scale_name}\"\nshard = \"\"\nmerged_shards = {}\nsmokebench = \"{}\"\n",
+        "experiment = \"{id}\"\nseed = {seed}\nscale = \"{scale_name}\"\nshard = \"\"\nmerged_shards = {}\nsmokebench = \"{}\"\n{}",
         dirs.len(),
         env!("CARGO_PKG_VERSION"),
+        options.overrides.run_toml_section(),
     );
     let p = out.path("run.toml");
     std::fs::write(&p, info).map_err(|e| EvalError::io(&p, e))?;
     out.commit()
 }
 
-/// A shard's experiment, seed and scale, as its run.toml records them.
-type ShardMeta = (String, String, String);
+/// A shard's experiment, seed, scale and overrides (as TOML text), as its run.toml records
+/// them.
+type ShardMeta = (String, String, String, String);
 
 /// The merged jobs: filter, setting label and the results of each scene.
 type ShardJobs = BTreeMap<usize, (String, String, Vec<JobResult>)>;
 
-/// A shard's experiment, seed and scale: a ch3 sweep, and the same as the first shard's.
-fn shard_meta(dir: &std::path::Path, first: Option<&ShardMeta>) -> Result<ShardMeta, EvalError> {
+/// A shard's experiment, seed, scale and overrides: a ch3 sweep, and the same as the first
+/// shard's.
+fn shard_meta(
+    dir: &std::path::Path,
+    first: Option<&ShardMeta>,
+) -> Result<(ShardMeta, crate::experiments::ConfigOverrides), EvalError> {
     let record = crate::run_record::RunRecord::read(dir)?;
     let run = record.path();
+    let overrides = crate::experiments::ConfigOverrides::from_record(&record)?;
     let m = (
         record.text("experiment"),
         record.text("seed"),
         record.text("scale"),
+        overrides.run_toml_section(),
     );
     if !m.0.starts_with("ch3-filters-") {
         return Err(EvalError::data(
@@ -1054,14 +1286,22 @@ fn shard_meta(dir: &std::path::Path, first: Option<&ShardMeta>) -> Result<ShardM
         ));
     }
     match first {
-        Some(first) if *first != m => Err(EvalError::data(
+        Some(first) if first.0 != m.0 || first.1 != m.1 || first.2 != m.2 => Err(EvalError::data(
             run,
             format!(
                 "{} seed {} scale {} differs from the first shard's {} seed {} scale {}",
                 m.0, m.1, m.2, first.0, first.1, first.2
             ),
         )),
-        _ => Ok(m),
+        Some(first) if first.3 != m.3 => Err(EvalError::data(
+            run,
+            format!(
+                "its [overrides] (scene and configuration changes) differ from the first shard's:{}\nagainst{}",
+                if m.3.is_empty() { " none" } else { &m.3 },
+                if first.3.is_empty() { " none" } else { &first.3 }
+            ),
+        )),
+        _ => Ok((m, overrides)),
     }
 }
 
@@ -1074,10 +1314,9 @@ fn read_shard_jobs(dir: &std::path::Path, found: &mut ShardJobs) -> Result<(), E
         let bad = |what: &str| EvalError::Usage(format!("{}:{}: bad {what}", path.display(), line + 2));
         let get = |k: usize| row.get(k).ok_or_else(|| bad("row"));
         let job: usize = get(0)?.parse().map_err(|_| bad("job"))?;
-        let scene: &'static str = match get(3)? {
-            "isothermal" => "isothermal",
-            "diverse" => "diverse",
-            _ => return Err(bad("scene")),
+        let scene = match get(3)? {
+            "" => return Err(bad("scene")),
+            name => name.to_string(),
         };
         let num = |k: usize, what: &str| -> Result<f64, EvalError> {
             get(k)?.parse::<f64>().map_err(|_| bad(what))
@@ -1097,7 +1336,7 @@ fn read_shard_jobs(dir: &std::path::Path, found: &mut ShardJobs) -> Result<(), E
                 Vec::new(),
             )
         });
-        if !e.2.iter().any(|x| x.scene == scene) {
+        if !e.2.iter().any(|x| x.scene == r.scene) {
             e.2.push(r);
         }
     }
@@ -1105,9 +1344,15 @@ fn read_shard_jobs(dir: &std::path::Path, found: &mut ShardJobs) -> Result<(), E
 }
 
 /// Every job of the sweep merged, each the job this smokebench would run.
-fn check_every_job(all_jobs: &[Job], found: &ShardJobs, id: &str, scale_name: &str) -> Result<(), EvalError> {
+fn check_every_job(
+    all_jobs: &[Job],
+    found: &ShardJobs,
+    scenes: usize,
+    id: &str,
+    scale_name: &str,
+) -> Result<(), EvalError> {
     let missing: Vec<usize> = (0..all_jobs.len())
-        .filter(|i| found.get(i).is_none_or(|f| f.2.len() < 2))
+        .filter(|i| found.get(i).is_none_or(|f| f.2.len() < scenes))
         .collect();
     if !missing.is_empty() {
         return Err(EvalError::Usage(format!(
@@ -1132,20 +1377,4 @@ fn check_every_job(all_jobs: &[Job], found: &ShardJobs, id: &str, scale_name: &s
         }
     }
     Ok(())
-}
-
-/// Figure 37 of the boundary sweep, from its scenes at the shards' seed.
-fn boundary_figure37(sweep: Sweep, seed: &str, out: &ExperimentOutput) -> Result<(), EvalError> {
-    let seed_value: u64 = seed
-        .parse()
-        .map_err(|_| EvalError::Usage(format!("merge: seed '{seed}' is not a number")))?;
-    let mut scenes = scenes(sweep)?;
-    for (_, s) in &mut scenes {
-        s.set_seed(seed_value);
-    }
-    let data: Vec<SceneData> = scenes
-        .iter()
-        .map(|(n, s)| scene_data(sweep, n, s, seed_value))
-        .collect::<Result<_, _>>()?;
-    write_figure37(&data, out)
 }
