@@ -2,7 +2,7 @@
 //! low-attenuation cloud (figure 60).
 
 use pipeline::fusion::{FusionSpace, Separation, StateMap, VoxelState};
-use pipeline::{Point3, PointCloud, ReturnLabel};
+use pipeline::{Point3, PointCloud, ReturnLabel, Vector3};
 
 /// Which voxels a score counts.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -160,6 +160,52 @@ pub fn truth_states(
     }
 }
 
+/// `truth` restricted to a fixed scanner's field of regard: only the voxels one of its beams
+/// (unit `directions` from `sensor`, the scanner's every azimuth and layer) reaches keep their
+/// state, every other voxel is unknown. A beam reaches the voxels it crosses up to its first
+/// surface (and just past it, so both voxels sharing a face the surface lies on), within
+/// `max_range_m`.
+pub fn restrict_to_scan(
+    truth: StateMap,
+    geometry: &sim::Geometry,
+    space: &FusionSpace,
+    sensor: Point3<f64>,
+    directions: &[Vector3<f64>],
+    max_range_m: f64,
+) -> StateMap {
+    let origin = glam::DVec3::from(sensor);
+    // Each beam's reach: its first surface (a hair beyond) or the range.
+    let reaches: Vec<(Vector3<f64>, f64)> = directions
+        .iter()
+        .filter_map(|d| {
+            let dir = d.try_normalize(1e-12)?;
+            let reach = geometry
+                .closest_distance(origin, glam::DVec3::from(dir), max_range_m)
+                .map_or(max_range_m, |h| h + 1e-6);
+            Some((dir, reach))
+        })
+        .collect();
+    let levels = space
+        .levels()
+        .iter()
+        .zip(truth.levels)
+        .map(|(grid, states)| {
+            let mut reached = vec![false; grid.len()];
+            for &(dir, reach) in &reaches {
+                pipeline::traverse_segment(grid, sensor, sensor + dir * reach, |i, _, _| {
+                    reached[grid.linear(i)] = true;
+                });
+            }
+            states
+                .into_iter()
+                .zip(reached)
+                .map(|(s, r)| if r { s } else { VoxelState::Unknown })
+                .collect()
+        })
+        .collect();
+    StateMap { levels }
+}
+
 /// The percentage of smoke returns among the low-attenuation points (figure 60); `None` when
 /// the low-attenuation cloud is empty.
 pub fn smoke_percentage(cloud: &PointCloud, separation: &Separation) -> Option<f64> {
@@ -177,6 +223,63 @@ pub fn smoke_percentage(cloud: &PointCloud, separation: &Separation) -> Option<f
 mod tests {
     use super::*;
     use pipeline::fusion::LevelSpec;
+
+    /// Property: restricted to a fixed scanner's scan, truth keeps its state only in voxels
+    /// the scan plane passes through (the small-scale apparatus' UTM-30LX scans the plane
+    /// x = 0.3 m), keeps both free and occupied voxels there, and leaves the voxels off the
+    /// plane unknown, though many of them are free in the unrestricted truth.
+    #[test]
+    fn restricted_truth_lies_in_the_scan() {
+        let scene = scenarios::load("small-scale-apparatus").unwrap();
+        let lidar = scene
+            .rig
+            .lidars
+            .iter()
+            .find(|l| l.name == "hokuyo_utm30lx")
+            .unwrap();
+        assert!(lidar.spin.is_none());
+        let origin = Point3::from(lidar.origin_in_world());
+        let space = FusionSpace::seed_levels(Point3::new(-0.05, 0.0, 0.93), Some((0.0, 1.93))).unwrap();
+        let full = truth_states(&scene.world.geometry, &space, origin, 12.0, true);
+        let directions: Vec<Vector3<f64>> = lidar
+            .model
+            .azimuths()
+            .into_iter()
+            .map(|az| Vector3::from(lidar.beam_direction(az, 0.0, 0.0)))
+            .collect();
+        let scan = restrict_to_scan(
+            full.clone(),
+            &scene.world.geometry,
+            &space,
+            origin,
+            &directions,
+            12.0,
+        );
+        let grid = &space.levels()[0];
+        let (mut kept, mut off_plane_free) = ([0usize; 2], 0usize);
+        for li in 0..grid.len() {
+            let (lo, hi) = grid.voxel_bounds(grid.unlinear(li));
+            let on_plane = lo.x <= 0.3 + 1e-6 && hi.x >= 0.3 - 1e-6;
+            match scan.levels[0][li] {
+                VoxelState::Unknown => {
+                    off_plane_free += (!on_plane && full.levels[0][li] == VoxelState::Free) as usize;
+                }
+                state => {
+                    assert!(
+                        on_plane,
+                        "voxel {lo:?}..{hi:?} is off the scan plane but {state:?}"
+                    );
+                    assert_eq!(state, full.levels[0][li], "a kept voxel keeps its state");
+                    kept[(state == VoxelState::Free) as usize] += 1;
+                }
+            }
+        }
+        assert!(kept[0] > 10 && kept[1] > 50, "occupied, free kept: {kept:?}");
+        assert!(
+            off_plane_free > 500,
+            "{off_plane_free} free voxels off the plane left unknown"
+        );
+    }
 
     /// Property: accuracy and inaccuracy count as defined, covered coarse voxels are not
     /// counted, and slices pick one voxel layer per level.

@@ -824,6 +824,10 @@ fn suite_listing_and_bad_input() {
         listed.lines().any(|l| l.starts_with("saffir-density\t")),
         "{listed}"
     );
+    assert!(
+        listed.lines().any(|l| l.starts_with("small-scale-density\t")),
+        "{listed}"
+    );
     let dir = temp_dir("bad-suite");
     let out = dir.join("out");
     let o = smokebench(&["suite", "no-such-suite", "--out", out.to_str().unwrap()]);

@@ -96,6 +96,10 @@ const DATA: &[(&str, &str)] = &[
         include_str!("../data/suites/saffir-density.toml"),
     ),
     (
+        "suites/small-scale-density.toml",
+        include_str!("../data/suites/small-scale-density.toml"),
+    ),
+    (
         "experiments/ch4.toml",
         include_str!("../data/experiments/ch4.toml"),
     ),

@@ -4,12 +4,12 @@
 
 use super::{LwirFrame, LwirHead, Stages, lidar_frame};
 use crate::EvalError;
-use crate::fusion_metrics::{Region, StateScore, score, truth_states};
+use crate::fusion_metrics::{Region, StateScore, restrict_to_scan, score, truth_states};
 use pipeline::fusion::{
     FrameFusion, Fusion, FusionSpace, LidarSensorModel, LogOdds, LwirSensorModel, OutlierFilter, Separation,
     StateMap, ThresholdCurve, Thresholds, Variant, VoxelState, separate,
 };
-use pipeline::{Point3, PointCloud};
+use pipeline::{Point3, PointCloud, Vector3};
 use scenarios::experiments::Ch4FusionFile;
 use sim::World;
 use sim::lidar::Lidar;
@@ -159,7 +159,8 @@ pub struct FramePipeline<'a> {
 pub struct PipelineSpec<'a> {
     /// The scene.
     pub world: &'a World,
-    /// Its spinning LIDAR.
+    /// Its LIDAR: spinning, or a fixed scanner (truth is then scored only where its scan
+    /// reaches, [`restrict_to_scan`]).
     pub lidar: &'a Lidar,
     /// Its LWIR pair with the pre-processing (none: LIDAR only).
     pub head: Option<LwirHead<'a>>,
@@ -175,23 +176,53 @@ pub struct PipelineSpec<'a> {
     pub regions: Regions,
     /// Experiment seed.
     pub seed: u64,
+    /// Where the fusion space's levels are laid out from (none: the LIDAR's emitter).
+    pub space_origin: Option<Point3<f64>>,
 }
 
 impl<'a> FramePipeline<'a> {
-    /// Builds the fusion space at `origin` (the LIDAR's emitter) and exact truth; no baseline
-    /// yet ([`FramePipeline::with_baseline`]).
+    /// Builds the fusion space at `origin` (the LIDAR's emitter; or the spec's
+    /// `space_origin`) and exact truth seen from `origin`; no baseline yet
+    /// ([`FramePipeline::with_baseline`]).
     pub fn new(spec: PipelineSpec<'a>, origin: Point3<f64>, stages: &mut Stages) -> Result<Self, EvalError> {
-        let space = FusionSpace::seed_levels(origin, spec.vertical_m.map(|v| (v[0], v[1])))?;
+        let space = FusionSpace::seed_levels(
+            spec.space_origin.unwrap_or(origin),
+            spec.vertical_m.map(|v| (v[0], v[1])),
+        )?;
         let fusion = fusion_for(space, spec.fusion);
-        let truth = stages.time("truth", || {
-            truth_states(
-                &spec.world.geometry,
-                &fusion.space,
-                origin,
-                spec.truth_max_range_m,
-                true,
-            )
-        });
+        let truth =
+            stages.time("truth", || {
+                let truth = truth_states(
+                    &spec.world.geometry,
+                    &fusion.space,
+                    origin,
+                    spec.truth_max_range_m,
+                    true,
+                );
+                if spec.lidar.spin.is_some() {
+                    return truth;
+                }
+                // A fixed scanner sees its scan only: its beams' directions (every layer).
+                let directions: Vec<Vector3<f64>> =
+                    spec.lidar
+                        .model
+                        .azimuths()
+                        .into_iter()
+                        .flat_map(|az| {
+                            spec.lidar.model.layers_deg.iter().map(move |el| {
+                                Vector3::from(spec.lidar.beam_direction(az, el.to_radians(), 0.0))
+                            })
+                        })
+                        .collect();
+                restrict_to_scan(
+                    truth,
+                    &spec.world.geometry,
+                    &fusion.space,
+                    origin,
+                    &directions,
+                    spec.truth_max_range_m,
+                )
+            });
         Ok(Self {
             world: spec.world,
             lidar: spec.lidar,

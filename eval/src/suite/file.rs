@@ -20,7 +20,8 @@ pub struct SuiteFile {
     pub description: String,
     /// A built-in scenario name, or a scenario file path relative to the suite file.
     pub scenario: String,
-    /// The scenario's spinning LIDAR.
+    /// The scenario's LIDAR: a spinning one, or a fixed scanner, whose scan is then its field
+    /// of regard (truth is scored only in the voxels its beams reach).
     pub lidar: String,
     /// The scenario's LWIR stereo pair (needed by every variant but `lidar-only`).
     pub stereo: Option<String>,
@@ -50,6 +51,10 @@ pub struct SuiteFile {
     pub config: Option<String>,
     /// Override of `[lwir].match_quality_cutoff`.
     pub match_quality_cutoff: Option<f64>,
+    /// Where the seed's three fusion levels are laid out from, world frame, m (default: the
+    /// LIDAR's emitter): the finest (0.1 m) spans 2 m along +x from it and 2 m across in y and
+    /// z about it, the others 4 and 8 m ([`pipeline::fusion::FusionSpace::seed_levels`]).
+    pub space_origin_m: Option<[f64; 3]>,
 }
 
 /// How the levels are given.
@@ -90,7 +95,7 @@ pub struct Suite {
 
 /// The built-in suites: (name, TOML text).
 pub fn builtin_suites() -> Vec<(&'static str, &'static str)> {
-    ["hallway-density", "saffir-density"]
+    ["hallway-density", "saffir-density", "small-scale-density"]
         .into_iter()
         .filter_map(|n| scenarios::builtin_data(&format!("suites/{n}.toml")).map(|t| (n, t)))
         .collect()
@@ -294,6 +299,14 @@ fn check_settings(file: &SuiteFile, err: &FieldError) -> Result<(), EvalError> {
     {
         return Err(err("vertical_m", "must be [low, high] with low < high".into()));
     }
+    if let Some(o) = file.space_origin_m
+        && let Some(a) = o.iter().position(|v| !v.is_finite())
+    {
+        return Err(err(
+            &format!("space_origin_m[{a}]"),
+            format!("{} is not a finite number", o[a]),
+        ));
+    }
     Ok(())
 }
 
@@ -319,7 +332,7 @@ slices_z_m = [0.3]
         for (name, text) in builtin_suites() {
             Suite::parse(text, name, None).unwrap();
         }
-        assert_eq!(builtin_suites().len(), 2);
+        assert_eq!(builtin_suites().len(), 3);
         let s = Suite::parse(GOOD, "t.toml", None).unwrap();
         assert_eq!(s.levels, vec![10.0, 1.0]);
         assert_eq!(s.level_kind, LevelKind::Visibility);
@@ -344,6 +357,11 @@ slices_z_m = [0.3]
                 "frame_s",
             ),
             ("stereo = \"a35\"\n", "", "stereo"),
+            (
+                "slices_z_m = [0.3]",
+                "slices_z_m = [0.3]\nspace_origin_m = [0.0, nan, 1.0]",
+                "space_origin_m[1]",
+            ),
         ] {
             let text = GOOD.replace(from, to);
             let e = Suite::parse(&text, "t.toml", None).unwrap_err().to_string();

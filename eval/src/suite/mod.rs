@@ -1,4 +1,4 @@
-//! Density suites: one scene, its spinning LIDAR and LWIR pair, a list of smoke levels and
+//! Density suites: one scene, its LIDAR (spinning, or a fixed scanner) and LWIR pair, a list of smoke levels and
 //! fusion variants, scored per level against exact truth, with golden checks for regression
 //! testing (`smokebench suite SUITE.toml --check GOLDEN.csv`).
 //!

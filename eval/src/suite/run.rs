@@ -112,20 +112,20 @@ pub fn shard_levels(levels: usize, shard: Option<(usize, usize)>) -> Vec<usize> 
         .collect()
 }
 
-/// The scenario's spinning LIDAR and LWIR pair the suite names, or one error listing what
-/// the scenario has.
+/// The scenario's LIDAR (spinning or fixed) and LWIR pair the suite names, or one error
+/// listing what the scenario has.
 fn sensors<'a>(
     suite: &Suite,
     scenario: &'a Scenario,
 ) -> Result<(&'a Lidar, Option<&'a StereoRig>), EvalError> {
     let f = &suite.file;
-    let lidar = scenario.spinning_lidar(&f.lidar);
+    let lidar = scenario.rig.lidars.iter().find(|l| l.name == f.lidar);
     let pair = f.stereo.as_ref().map(|name| scenario.lwir_pair(name));
     match (lidar, pair) {
         (Some(l), None) => Ok((l, None)),
         (Some(l), Some(Some(p))) => Ok((l, Some(p))),
         _ => Err(EvalError::Usage(format!(
-            "{}: suite {} needs a spinning LIDAR '{}'{}: scenario {} has {}",
+            "{}: suite {} needs a LIDAR '{}'{}: scenario {} has {}",
             suite.source,
             f.name,
             f.lidar,
@@ -264,6 +264,7 @@ pub fn run_suite(
                 truth_max_range_m: f.truth_max_range_m.unwrap_or(12.0),
                 regions: Regions::overall_and(&slice_refs),
                 seed: options.seed,
+                space_origin: f.space_origin_m.map(Point3::from),
             },
             Point3::from(lidar.origin_in_world()),
             &mut stages,

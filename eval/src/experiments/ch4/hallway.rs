@@ -373,6 +373,7 @@ fn hallway_pipeline<'a>(
             truth_max_range_m: h.truth_max_range_m,
             regions: regions(h.upper_slice_z_m, h.lower_slice_z_m),
             seed,
+            space_origin: None,
         },
         lidar_origin,
         stages,

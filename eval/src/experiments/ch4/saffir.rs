@@ -89,6 +89,7 @@ impl Experiment for Ch4SaffirExperiment {
                 truth_max_range_m: c.truth_max_range_m,
                 regions: regions(c.upper_slice_z_m, c.lower_slice_z_m),
                 seed: options.seed,
+                space_origin: None,
             },
             Point3::from(lidar.origin_in_world()),
             &mut stages,
