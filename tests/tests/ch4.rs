@@ -189,6 +189,7 @@ fn frame_pipeline_is_the_stages_composed() {
             truth_max_range_m: h.truth_max_range_m,
             regions: Regions::overall_and(&[("upper", 2.0)]),
             seed: 4,
+            space_origin: None,
         },
         origin,
         &mut stages,

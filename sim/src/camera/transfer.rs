@@ -119,9 +119,9 @@ pub fn lwir_radiance_along(
 }
 
 /// The radiance per slice leaving the first surface along `dir` (within `max_range_m`) toward
-/// the viewpoint, into `surface`: emitted plus reflected, the reflected radiance the one incident
-/// where the heating traced it (with `reflection`), else the surroundings'; the surroundings'
-/// where the ray meets nothing. Returns the distance to the surface (`max_range_m` if none).
+/// the viewpoint, into `surface`: emitted plus reflected, the reflected part the radiance incident
+/// on the surface where the heating traced it (with `reflection`), else the surroundings'; the
+/// surroundings' where the ray meets nothing. Returns the distance to the surface (`max_range_m` if none).
 #[inline(always)]
 fn surface_radiance(
     world: &WorldAt,

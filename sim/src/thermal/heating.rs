@@ -617,7 +617,8 @@ impl SurfaceHeating {
                 let origin = p.center + p.normal * 1e-4;
                 let mut out = Vec::new();
                 for (k, target) in targets.iter().enumerate() {
-                    let to = position(target) - origin;
+                    let at = position(target);
+                    let to = at - origin;
                     let r = to.length();
                     if r < 1e-6 {
                         continue;
@@ -631,7 +632,7 @@ impl SurfaceHeating {
                         dir,
                         distance: r,
                         factor,
-                        crosses_smoke: bounds.is_some_and(|b| b.chord(origin, position(target)).is_some()),
+                        crosses_smoke: bounds.is_some_and(|b| b.chord(origin, at).is_some()),
                     });
                 }
                 out
