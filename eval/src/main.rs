@@ -152,17 +152,8 @@ struct RunArgs {
     /// Run slice K of N of a sweep's jobs, e.g. 3/8.
     #[arg(long, value_parser = parse_shard)]
     shard: Option<(usize, usize)>,
-    /// A scenario file replacing the experiment's scene (it names the sensors the
-    /// experiment uses; its own smoke replaces the configuration's).
-    #[arg(long)]
-    scenario: Option<PathBuf>,
-    /// An experiment configuration replacing scenarios/data/experiments/<chapter>.toml.
-    #[arg(long)]
-    config: Option<PathBuf>,
-    /// Change one key of the configuration, KEY=VALUE (repeatable), e.g.
-    /// --set hallway.frames=20.
-    #[arg(long = "set", value_parser = parse_set)]
-    set: Vec<(String, String)>,
+    #[command(flatten)]
+    changes: SceneChanges,
     /// Also write the run's frames as an MCAP recording of ROS 2 messages,
     /// DIR/<id>/recording.mcap (ch4-hallway, ch4-saffir, moving-robot).
     #[arg(long)]
@@ -307,15 +298,24 @@ struct SweepArgs {
     /// one).
     #[arg(long)]
     binary: Option<PathBuf>,
-    /// A scenario file replacing the experiment's scene, passed on to every task's `run`.
+    /// The experiment's scene and configuration changes, passed on to every task's `run`.
+    #[command(flatten)]
+    changes: SceneChanges,
+}
+
+/// A user's scene and configuration changes to an experiment (`run`, and `sweep` for its
+/// tasks).
+#[derive(Args, Debug)]
+struct SceneChanges {
+    /// A scenario file replacing the experiment's scene (it names the sensors the
+    /// experiment uses; its own smoke replaces the configuration's).
     #[arg(long)]
     scenario: Option<PathBuf>,
-    /// An experiment configuration replacing scenarios/data/experiments/<chapter>.toml,
-    /// passed on to every task's `run`.
+    /// An experiment configuration replacing scenarios/data/experiments/<chapter>.toml.
     #[arg(long)]
     config: Option<PathBuf>,
-    /// Change one key of the configuration, KEY=VALUE (repeatable), passed on to every
-    /// task's `run`.
+    /// Change one key of the configuration, KEY=VALUE (repeatable), e.g.
+    /// --set hallway.frames=20.
     #[arg(long = "set", value_parser = parse_set)]
     set: Vec<(String, String)>,
 }
@@ -960,9 +960,12 @@ impl RunArgs {
             quick,
             full,
             shard,
-            scenario,
-            config,
-            set,
+            changes:
+                SceneChanges {
+                    scenario,
+                    config,
+                    set,
+                },
             mcap,
             mcap_compression,
             seeds,
@@ -1124,9 +1127,12 @@ impl SweepArgs {
             max_running,
             out,
             binary,
-            scenario,
-            config,
-            set,
+            changes:
+                SceneChanges {
+                    scenario,
+                    config,
+                    set,
+                },
         } = self;
         let overrides = eval::sweep::PlanOverrides {
             scenario: scenario.as_deref().map(absolute).transpose()?,

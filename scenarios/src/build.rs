@@ -251,6 +251,18 @@ impl Scenario {
             .find(|p| p.name == name && matches!(p.left.params.kind, CameraKind::Lwir(_)))
     }
 
+    /// The scene's object names, comma-separated, for messages: `floor, ceiling, radiator`.
+    pub fn object_names(&self) -> String {
+        let names: Vec<&str> = self
+            .world
+            .geometry
+            .objects()
+            .iter()
+            .map(|o| o.spec.name.as_str())
+            .collect();
+        names.join(", ")
+    }
+
     /// The rig's LIDARs and stereo pairs for messages: `lidars [a (spinning), b] and stereo
     /// [c (LWIR)]`.
     pub fn sensor_inventory(&self) -> String {

@@ -1617,19 +1617,12 @@ impl Ch3 {
         )?;
         for (j, t) in file.targets.iter().enumerate() {
             if scenario.world.geometry.find(t).is_none() {
-                let names: Vec<&str> = scenario
-                    .world
-                    .geometry
-                    .objects()
-                    .iter()
-                    .map(|o| o.spec.name.as_str())
-                    .collect();
                 return Err(ctx.err(
                     &format!("sweep_scene.targets[{j}]"),
                     format!(
                         "scenario {} has no object '{t}' (its objects: {})",
                         scenario.name,
-                        names.join(", ")
+                        scenario.object_names()
                     ),
                 ));
             }

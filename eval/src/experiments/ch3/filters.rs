@@ -284,17 +284,10 @@ fn scene_data(sweep: Sweep, scene: &SweepSceneSpec, seed: u64) -> Result<SceneDa
         targets: target_names,
     } = scene;
     if sweep == Sweep::Object && target_names.is_empty() {
-        let objects: Vec<&str> = scenario
-            .world
-            .geometry
-            .objects()
-            .iter()
-            .map(|o| o.spec.name.as_str())
-            .collect();
         return Err(EvalError::Scene(format!(
             "{}: object location needs targets: --set 'sweep_scene.targets=[\"NAME\", ...]' (its objects: {})",
             scenario.name,
-            objects.join(", ")
+            scenario.object_names()
         )));
     }
     let pair = match stereo {
