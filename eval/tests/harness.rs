@@ -547,6 +547,26 @@ fn experiments_on_a_user_scene_and_set_overrides() {
         !table.contains(",floor,"),
         "the floor is hidden from the left camera: {table}"
     );
+    // A scene named with characters a file name cannot hold still writes its figures.
+    let odd = dir.join("odd-name.toml");
+    std::fs::write(
+        &odd,
+        l_corridor(true).replace("name = \"l-corridor\"", "name = \"my scene/v2\""),
+    )
+    .unwrap();
+    let run = smokebench(&[
+        "run",
+        "ch3-alignment",
+        "--scenario",
+        odd.to_str().unwrap(),
+        "--out",
+        o,
+    ]);
+    assert!(run.status.success(), "{}", text(&run));
+    assert!(
+        out.join("ch3-alignment/figure25_histograms_my_scene_v2.png")
+            .is_file()
+    );
     let e = smokebench(&[
         "run",
         "ch3-alignment",

@@ -277,6 +277,18 @@ fn write_scene_figures(
     line_panels: &[Panel],
     out: &ExperimentOutput,
 ) -> Result<(), EvalError> {
+    // A user's scene is named by its scenario, which may hold any character: in file names
+    // only letters, digits, '-' and '_' are kept (others become '_').
+    let scene: String = scene
+        .chars()
+        .map(|c| {
+            if c.is_ascii_alphanumeric() || c == '-' || c == '_' {
+                c
+            } else {
+                '_'
+            }
+        })
+        .collect();
     let name = format!("figure{}_histograms_{scene}", 25 + k);
     line_chart(&out.path(&format!("{name}.png")), hist_panels, 1, 3, (1500, 420))?;
     write_panels_csv(out, &format!("{name}.csv"), hist_panels)?;
