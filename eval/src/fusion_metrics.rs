@@ -242,10 +242,9 @@ mod tests {
         let space = FusionSpace::seed_levels(Point3::new(-0.05, 0.0, 0.93), Some((0.0, 1.93))).unwrap();
         let full = truth_states(&scene.world.geometry, &space, origin, 12.0, true);
         let directions: Vec<Vector3<f64>> = lidar
-            .model
-            .azimuths()
+            .scan_directions(0.0)
             .into_iter()
-            .map(|az| Vector3::from(lidar.beam_direction(az, 0.0, 0.0)))
+            .map(Vector3::from)
             .collect();
         let scan = restrict_to_scan(
             full.clone(),

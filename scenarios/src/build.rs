@@ -245,10 +245,15 @@ impl Scenario {
 
     /// The rig's LWIR stereo pair `name`.
     pub fn lwir_pair(&self, name: &str) -> Option<&StereoRig> {
+        self.lwir_pairs().find(|p| p.name == name)
+    }
+
+    /// The rig's LWIR stereo pairs, in the scenario's order.
+    pub fn lwir_pairs(&self) -> impl Iterator<Item = &StereoRig> {
         self.rig
             .stereo
             .iter()
-            .find(|p| p.name == name && matches!(p.left.params.kind, CameraKind::Lwir(_)))
+            .filter(|p| matches!(p.left.params.kind, CameraKind::Lwir(_)))
     }
 
     /// The scene's object names, comma-separated, for messages: `floor, ceiling, radiator`.

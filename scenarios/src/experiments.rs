@@ -1414,10 +1414,8 @@ pub struct SweepSceneFile {
 /// A user's scene for the filter-selection sweeps, validated.
 #[derive(Debug)]
 pub struct SweepScene {
-    /// The scenario.
-    pub scenario: Scenario,
-    /// Its LWIR stereo pair's name.
-    pub stereo: String,
+    /// The scenario and its LWIR pair.
+    pub scene: SceneWithPair,
     /// The objects scored by object location (empty: the scene cannot be used for it).
     pub targets: Vec<String>,
 }
@@ -1570,8 +1568,8 @@ impl Ch3 {
         feature_scene: Option<SceneWithPair>,
     ) -> Result<Self, ScenarioError> {
         let own = config.own_scene.clone();
-        let scenario = load_builtin(ctx, &own.scenario, "own_scene.scenario")?;
-        let stereo = lwir_pair_name(ctx, &scenario, &own.stereo, "own_scene", "ch3-alignment")?;
+        let SceneWithPair { scenario, stereo } =
+            scene_with_pair(ctx, &own.scenario, &own.stereo, "own_scene", "ch3-alignment")?;
         if own.feature_size == 0 {
             return Err(ctx.err("own_scene.feature_size", "must be at least 1"));
         }
@@ -1596,9 +1594,7 @@ impl Ch3 {
         if file.scenario.is_empty() {
             return Ok(None);
         }
-        let scenario = load_builtin(ctx, &file.scenario, "feature_scene.scenario")?;
-        let stereo = lwir_pair_name(ctx, &scenario, &file.stereo, "feature_scene", "ch3-feature")?;
-        Ok(Some(SceneWithPair { scenario, stereo }))
+        scene_with_pair(ctx, &file.scenario, &file.stereo, "feature_scene", "ch3-feature").map(Some)
     }
 
     /// `[sweep_scene]` validated: its scenario, LWIR pair and targets (which must be objects of
@@ -1607,14 +1603,14 @@ impl Ch3 {
         if file.scenario.is_empty() {
             return Ok(None);
         }
-        let scenario = load_builtin(ctx, &file.scenario, "sweep_scene.scenario")?;
-        let stereo = lwir_pair_name(
+        let scene = scene_with_pair(
             ctx,
-            &scenario,
+            &file.scenario,
             &file.stereo,
             "sweep_scene",
             "the ch3 filter sweeps",
         )?;
+        let scenario = &scene.scenario;
         for (j, t) in file.targets.iter().enumerate() {
             if scenario.world.geometry.find(t).is_none() {
                 return Err(ctx.err(
@@ -1628,31 +1624,30 @@ impl Ch3 {
             }
         }
         Ok(Some(SweepScene {
-            scenario,
-            stereo,
+            scene,
             targets: file.targets.clone(),
         }))
     }
 }
 
-/// The name of `scenario`'s LWIR stereo pair `stereo` (empty: its first LWIR pair) for
-/// `experiment`, or an error at `<table>.stereo` listing the scenario's sensors.
-fn lwir_pair_name(
+/// A user's scene for `experiment` from `<table>.scenario` (a built-in name or a scenario
+/// file) with its LWIR stereo pair `stereo` (empty: the scenario's first LWIR pair), or an
+/// error at `<table>.stereo` listing the scenario's sensors.
+fn scene_with_pair(
     ctx: &Ctx,
-    scenario: &Scenario,
+    scenario: &str,
     stereo: &str,
     table: &str,
     experiment: &str,
-) -> Result<String, ScenarioError> {
-    let lwir = |p: &&sim::StereoRig| matches!(p.left.params.kind, sim::camera::CameraKind::Lwir(_));
-    let mut pairs = scenario.rig.stereo.iter().filter(lwir);
+) -> Result<SceneWithPair, ScenarioError> {
+    let scenario = load_builtin(ctx, scenario, &format!("{table}.scenario"))?;
     let pair = if stereo.is_empty() {
-        pairs.next()
+        scenario.lwir_pairs().next()
     } else {
-        pairs.find(|p| p.name == stereo)
+        scenario.lwir_pair(stereo)
     };
-    match pair {
-        Some(p) => Ok(p.name.clone()),
+    match pair.map(|p| p.name.clone()) {
+        Some(stereo) => Ok(SceneWithPair { scenario, stereo }),
         None => {
             let wanted = if stereo.is_empty() {
                 "an LWIR stereo pair".to_string()

@@ -190,39 +190,33 @@ impl<'a> FramePipeline<'a> {
             spec.vertical_m.map(|v| (v[0], v[1])),
         )?;
         let fusion = fusion_for(space, spec.fusion);
-        let truth =
-            stages.time("truth", || {
-                let truth = truth_states(
-                    &spec.world.geometry,
-                    &fusion.space,
-                    origin,
-                    spec.truth_max_range_m,
-                    true,
-                );
-                if spec.lidar.spin.is_some() {
-                    return truth;
-                }
-                // A fixed scanner sees its scan only: its beams' directions (every layer).
-                let directions: Vec<Vector3<f64>> =
-                    spec.lidar
-                        .model
-                        .azimuths()
-                        .into_iter()
-                        .flat_map(|az| {
-                            spec.lidar.model.layers_deg.iter().map(move |el| {
-                                Vector3::from(spec.lidar.beam_direction(az, el.to_radians(), 0.0))
-                            })
-                        })
-                        .collect();
-                restrict_to_scan(
-                    truth,
-                    &spec.world.geometry,
-                    &fusion.space,
-                    origin,
-                    &directions,
-                    spec.truth_max_range_m,
-                )
-            });
+        let truth = stages.time("truth", || {
+            let truth = truth_states(
+                &spec.world.geometry,
+                &fusion.space,
+                origin,
+                spec.truth_max_range_m,
+                true,
+            );
+            if spec.lidar.spin.is_some() {
+                return truth;
+            }
+            // A fixed scanner sees its scan only.
+            let directions: Vec<Vector3<f64>> = spec
+                .lidar
+                .scan_directions(0.0)
+                .into_iter()
+                .map(Vector3::from)
+                .collect();
+            restrict_to_scan(
+                truth,
+                &spec.world.geometry,
+                &fusion.space,
+                origin,
+                &directions,
+                spec.truth_max_range_m,
+            )
+        });
         Ok(Self {
             world: spec.world,
             lidar: spec.lidar,

@@ -51,6 +51,22 @@ impl Lidar {
         self.world_from_lidar.transform_vector(self.spin_at(t) * d)
     }
 
+    /// The world directions of every beam of one scan (every layer, every azimuth, layer by
+    /// layer as [`Lidar::scan`] fires them), the mount frozen at time `t`: the central ray of
+    /// each beam, without its footprint. For a fixed scanner, its field of regard.
+    pub fn scan_directions(&self, t: f64) -> Vec<DVec3> {
+        let azimuths = self.model.azimuths();
+        self.model
+            .layers_deg
+            .iter()
+            .flat_map(|el| {
+                azimuths
+                    .iter()
+                    .map(move |&az| self.beam_direction(az, el.to_radians(), t))
+            })
+            .collect()
+    }
+
     /// The spin mount's rotation at time `t` (in the LIDAR frame; identity without a spin).
     fn spin_at(&self, t: f64) -> DQuat {
         match self.spin {

@@ -10,6 +10,7 @@ use crate::figures::{Panel, Series, line_chart};
 use crate::output::ExperimentOutput;
 use pipeline::Image;
 use pipeline::feature::hough_circle_profile;
+use scenarios::Scenario;
 use sim::camera::{CameraImage, StereoRenderer};
 
 /// The `ch3-feature` experiment.
@@ -251,8 +252,8 @@ impl Experiment for Ch3FeatureExperiment {
     }
 }
 
-/// The left LWIR frames of a user's scene at 30 frames per second from time 0 (its smoke and
-/// flames move; a static scene's frames differ by their noise only).
+/// The left LWIR frames of a user's scene, its pair `own.stereo` (smoke and flames move; a
+/// static scene's frames differ by their noise only).
 fn scene_frames(
     own: &mut scenarios::experiments::SceneWithPair,
     seed: u64,
@@ -265,15 +266,7 @@ fn scene_frames(
             scenario.name, own.stereo
         )));
     };
-    let renderer = StereoRenderer::new(&scenario.world.geometry, pair, seed);
-    (0..FRAMES)
-        .map(
-            |k| match renderer.render(&scenario.world.at(k as f64 / 30.0), k, true).left {
-                CameraImage::Lwir(f) => Ok(f.values()),
-                _ => Err(EvalError::Scene(format!("{}'s pair is not LWIR", scenario.name))),
-            },
-        )
-        .collect()
+    left_frames(scenario, pair, seed)
 }
 
 /// The notes of a user's scene: what was run, and each filter's peak width beside the
@@ -308,12 +301,18 @@ fn bulb_frames(seed: u64) -> Result<Vec<Image<f32>>, EvalError> {
     let Some(pair) = scenario.rig.stereo.first() else {
         return Err(EvalError::Scene("ch3-bulb has no stereo pair".into()));
     };
+    left_frames(&scenario, pair, seed)
+}
+
+/// [`FRAMES`] left LWIR frames of `pair` in `scenario` from time 0 at 30 frames per second,
+/// the noise seeded from `seed`.
+fn left_frames(scenario: &Scenario, pair: &sim::StereoRig, seed: u64) -> Result<Vec<Image<f32>>, EvalError> {
     let renderer = StereoRenderer::new(&scenario.world.geometry, pair, seed);
     (0..FRAMES)
         .map(
             |k| match renderer.render(&scenario.world.at(k as f64 / 30.0), k, true).left {
                 CameraImage::Lwir(f) => Ok(f.values()),
-                _ => Err(EvalError::Scene("ch3-bulb's pair is not LWIR".into())),
+                _ => Err(EvalError::Scene(format!("{}'s pair is not LWIR", scenario.name))),
             },
         )
         .collect()

@@ -280,8 +280,8 @@ fn scene_data(sweep: Sweep, scene: &SweepSceneSpec, seed: u64) -> Result<SceneDa
     let SweepSceneSpec {
         name,
         scenario,
-        stereo,
         targets: target_names,
+        ..
     } = scene;
     if sweep == Sweep::Object && target_names.is_empty() {
         return Err(EvalError::Scene(format!(
@@ -290,11 +290,7 @@ fn scene_data(sweep: Sweep, scene: &SweepSceneSpec, seed: u64) -> Result<SceneDa
             scenario.object_names()
         )));
     }
-    let pair = match stereo {
-        None => scenario.rig.stereo.first(),
-        Some(n) => scenario.rig.stereo.iter().find(|p| &p.name == n),
-    };
-    let Some(pair) = pair else {
+    let Some(pair) = scene.pair() else {
         return Err(EvalError::Scene(format!("{}: no stereo pair", scenario.name)));
     };
     let renderer = StereoRenderer::new(
@@ -327,14 +323,7 @@ fn scene_data(sweep: Sweep, scene: &SweepSceneSpec, seed: u64) -> Result<SceneDa
         Sweep::Object => {
             let view = Viewpoint::new(&scenario.world.geometry, pair.left.origin_in_world());
             for target in target_names {
-                let Some(id) = scenario
-                    .world
-                    .geometry
-                    .objects()
-                    .iter()
-                    .find(|o| o.spec.name == *target)
-                    .map(|o| o.id)
-                else {
+                let Some(id) = scenario.world.geometry.find(target) else {
                     return Err(EvalError::Scene(format!("{}: no object {target}", scenario.name)));
                 };
                 let mut pixels = Vec::new();
@@ -496,13 +485,25 @@ fn run_job(sweep: Sweep, scene: &SceneData, job: &Job) -> Result<JobResult, Eval
     best.ok_or_else(|| EvalError::Usage("no stereo setting".into()))
 }
 
-/// One scene of a sweep: its name in results, the scenario, its pair (none: the first) and
-/// the objects object location scores.
+/// One scene of a sweep: its name in results, the scenario, its pair (none: the first), the
+/// objects object location scores, and whether it is a built-in scene (the seed's values
+/// stand beside its results).
 struct SweepSceneSpec {
     name: String,
     scenario: Scenario,
     stereo: Option<String>,
     targets: Vec<String>,
+    builtin: bool,
+}
+
+impl SweepSceneSpec {
+    /// The scene's stereo pair.
+    fn pair(&self) -> Option<&sim::StereoRig> {
+        match &self.stereo {
+            None => self.scenario.rig.stereo.first(),
+            Some(n) => self.scenario.rig.stereo.iter().find(|p| &p.name == n),
+        }
+    }
 }
 
 /// The scenes of a sweep: the user's one (`[sweep_scene]` of the configuration, named after
@@ -512,10 +513,11 @@ fn scenes(sweep: Sweep, options: &RunOptions) -> Result<Vec<SweepSceneSpec>, Eva
     let ch3 = scenarios::experiments::Ch3::from_toml(&text, &file)?;
     let mut scenes = match ch3.sweep_scene {
         Some(own) => vec![SweepSceneSpec {
-            name: own.scenario.name.clone(),
-            scenario: own.scenario,
-            stereo: Some(own.stereo),
+            name: own.scene.scenario.name.clone(),
+            scenario: own.scene.scenario,
+            stereo: Some(own.scene.stereo),
             targets: own.targets,
+            builtin: false,
         }],
         None => builtin_scenes(sweep)?
             .into_iter()
@@ -527,6 +529,7 @@ fn scenes(sweep: Sweep, options: &RunOptions) -> Result<Vec<SweepSceneSpec>, Eva
                     Sweep::Object => vec!["bucket".into(), "heater".into()],
                     Sweep::Boundary => Vec::new(),
                 },
+                builtin: true,
             })
             .collect(),
     };
@@ -534,14 +537,6 @@ fn scenes(sweep: Sweep, options: &RunOptions) -> Result<Vec<SweepSceneSpec>, Eva
         s.scenario.set_seed(options.seed);
     }
     Ok(scenes)
-}
-
-/// Whether the sweep runs on the built-in scenes (whose seed values stand beside ours).
-fn builtin_names(specs: &[SweepSceneSpec]) -> bool {
-    specs
-        .iter()
-        .map(|d| d.name.as_str())
-        .eq(["isothermal", "diverse"])
 }
 
 /// The two built-in scenes of a sweep: approximately isothermal and thermally diverse.
@@ -659,7 +654,7 @@ fn scene_names(specs: &[SweepSceneSpec]) -> SceneNames {
     if names.len() > 1 {
         names.push("combined".into());
     }
-    let builtin = builtin_names(specs);
+    let builtin = specs.iter().all(|s| s.builtin);
     let targets: Vec<&str> = specs
         .first()
         .map(|d| d.targets.iter().map(String::as_str).collect())
@@ -699,11 +694,7 @@ const MAX_DISPARITY: usize = 32;
 /// The share of `spec`'s left-image pixels whose surface is nearer than the largest searched
 /// disparity reaches (`B f / 32`): no setting can match them, for the notes.
 fn beyond_search(spec: &SweepSceneSpec) -> String {
-    let pair = match &spec.stereo {
-        None => spec.scenario.rig.stereo.first(),
-        Some(n) => spec.scenario.rig.stereo.iter().find(|p| &p.name == n),
-    };
-    let Some(pair) = pair else {
+    let Some(pair) = spec.pair() else {
         return String::new();
     };
     let bf = pair.baseline_m * pair.left.camera.fx;
